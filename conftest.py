@@ -16,8 +16,8 @@ from typing import Callable, Iterator
 
 import pytest
 
-from test_manager.core.isolation import DomainLease, allocate_domain
-from test_manager.supervisor import NodeProcess
+from test_manager.orchestration.isolation import DomainLease, allocate_domain
+from test_manager.orchestration.supervisor import NodeProcess
 
 ROOT = Path(__file__).resolve().parent
 

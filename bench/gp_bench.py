@@ -23,9 +23,9 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from test_manager.core.case import CaseDefinition, ParameterRange  # noqa: E402
-from test_manager.core.gp import GaussianProcess  # noqa: E402
-from test_manager.core.verifier import CampaignVerifier, GPSettings, Verifier  # noqa: E402
+from test_manager.search.case import CaseDefinition, ParameterRange  # noqa: E402
+from test_manager.search.gp import GaussianProcess  # noqa: E402
+from test_manager.search.verifier import CampaignVerifier, GPSettings, Verifier  # noqa: E402
 
 CHECKPOINTS = (10, 100, 300)
 TARGET_MS = 50.0

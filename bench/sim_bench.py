@@ -98,8 +98,8 @@ def bench_lock_step() -> None:
     import re
     import tempfile
 
-    from test_manager.core.isolation import allocate_domain
-    from test_manager.supervisor import NodeProcess, Supervisor
+    from test_manager.orchestration.isolation import allocate_domain
+    from test_manager.orchestration.supervisor import NodeProcess, Supervisor
 
     peers = ROOT / "tests" / "peers"
     params = SCENARIOS["case1_radial"].with_defaults({"theta": 40.0})

@@ -10,7 +10,7 @@ simulator + built-in BC-MPC + monitor, deterministic) in a process pool
 and scored against every requirement of the campaign. A progress line
 (points done / total, rate, ETA) goes to stderr.
 
-The result is ``<out>/<case>.npz`` (format: ``test_manager.ground_truth``),
+The result is ``<out>/<case>.npz`` (format: ``test_manager.analysis.ground_truth``),
 written atomically and only when every point is done. Progress is
 checkpointed into ``<out>/<case>.partial.npz`` every ``--checkpoint`` points;
 a rerun continues from it, provided the case, the requirements, the sim
@@ -51,13 +51,13 @@ autosim_env.ensure_environment()
 
 import numpy as np  # noqa: E402
 from stl_monitor.core.requirements import requirements_from_spec  # noqa: E402
-from test_manager import ground_truth as gt  # noqa: E402
-from test_manager.core.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
+from test_manager.analysis import ground_truth as gt  # noqa: E402
+from test_manager.orchestration.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
                                      requirement_specs)
-from test_manager.core.campaign import CampaignConfig  # noqa: E402
-from test_manager.core.case import CaseDefinition, ParameterRange  # noqa: E402
-from test_manager.core.direct import simulate  # noqa: E402
-from test_manager.figures import png_bytes  # noqa: E402
+from test_manager.search.campaign import CampaignConfig  # noqa: E402
+from test_manager.search.case import CaseDefinition, ParameterRange  # noqa: E402
+from test_manager.orchestration.direct import simulate  # noqa: E402
+from test_manager.analysis.figures import png_bytes  # noqa: E402
 
 ROOT = autosim_env.ROOT
 DEFAULT_CAMPAIGN = ROOT / "campaigns" / "paper_case_study.yaml"

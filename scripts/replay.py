@@ -33,8 +33,8 @@ autosim_env.ensure_environment()
 
 import yaml  # noqa: E402
 
-from test_manager.core.mcap_log import McapLogError, RunLog, open_run  # noqa: E402
-from test_manager.replay import ReplayError, RescoreResult, rescore  # noqa: E402
+from test_manager.runs.mcap_log import McapLogError, RunLog, open_run  # noqa: E402
+from test_manager.analysis.replay import ReplayError, RescoreResult, rescore  # noqa: E402
 
 EXIT_REPRODUCED = 0
 EXIT_MISMATCH = 1
@@ -122,7 +122,7 @@ def report(result: RescoreResult) -> int:
 
 
 def plot(result: RescoreResult, out: Path) -> None:
-    from test_manager import figures
+    from test_manager.analysis import figures
 
     lapse = result.time_lapse
     values = ", ".join(f"{k}={v:g}" for k, v in lapse.parameters.items())

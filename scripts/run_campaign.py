@@ -36,13 +36,13 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from test_manager.core.bench import load_bench_campaign  # noqa: E402
-from test_manager.core.campaign import CampaignConfig  # noqa: E402
-from test_manager.core.case import CampaignError  # noqa: E402
-from test_manager.core.journal import JournalError  # noqa: E402
-from test_manager.core.session import SessionError, check_journal  # noqa: E402
-from test_manager.core.isolation import DomainAllocationError, allocate_domain  # noqa: E402
-from test_manager.orchestrator import (CampaignFailed, DDSCampaign, Interrupted,  # noqa: E402
+from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
+from test_manager.search.campaign import CampaignConfig  # noqa: E402
+from test_manager.search.case import CampaignError  # noqa: E402
+from test_manager.runs.journal import JournalError  # noqa: E402
+from test_manager.runs.session import SessionError, check_journal  # noqa: E402
+from test_manager.orchestration.isolation import DomainAllocationError, allocate_domain  # noqa: E402
+from test_manager.orchestration.orchestrator import (CampaignFailed, DDSCampaign, Interrupted,  # noqa: E402
                                        Options, run_direct)
 
 ROOT = autosim_env.ROOT
@@ -193,7 +193,7 @@ def main(argv: list[str]) -> int:
     finally:
         if lease is not None:
             lease.close()
-    from test_manager.report import print_verdicts, write_report
+    from test_manager.analysis.report import print_verdicts, write_report
     try:
         report = write_report(run_dir, backend=args.backend, wall_time_s=wall)
     except OSError as error:

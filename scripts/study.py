@@ -9,7 +9,7 @@ it loads the ground truth ``docs/results/ground_truth/<case>.npz`` (made by
 ``scripts/ground_truth.py``) and, for each requirement, runs Algorithm 1
 with the campaign's GP settings and the brute-force baselines on it (a
 point's robustness is looked up, never re-simulated; see
-``test_manager.study``). The tables go to stdout.
+``test_manager.analysis.study``). The tables go to stdout.
 
 Full mode also writes the figures into ``docs/results/figures/`` (GP
 posterior of the headline run per pair, validation of the verified pairs,
@@ -36,13 +36,13 @@ import autosim_env  # noqa: E402
 autosim_env.ensure_environment()
 
 from stl_monitor.core.requirements import requirements_from_spec  # noqa: E402
-from test_manager import figures  # noqa: E402
-from test_manager import ground_truth as gt  # noqa: E402
-from test_manager import study  # noqa: E402
-from test_manager.core.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
+from test_manager.analysis import figures  # noqa: E402
+from test_manager.analysis import ground_truth as gt  # noqa: E402
+from test_manager.analysis import study  # noqa: E402
+from test_manager.orchestration.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
                                      requirement_specs)
-from test_manager.core.verifier import Verdict  # noqa: E402
-from test_manager.replay import resimulate  # noqa: E402
+from test_manager.search.verifier import Verdict  # noqa: E402
+from test_manager.analysis.replay import resimulate  # noqa: E402
 
 ROOT = autosim_env.ROOT
 DEFAULT_CAMPAIGN = ROOT / "campaigns" / "paper_case_study.yaml"

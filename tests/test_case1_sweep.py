@@ -9,8 +9,8 @@ from __future__ import annotations
 import pytest
 
 from stl_monitor.core.requirements import requirements_from_spec
-from test_manager.core.bench import complete_parameters
-from test_manager.core.direct import simulate
+from test_manager.orchestration.bench import complete_parameters
+from test_manager.orchestration.direct import simulate
 
 pytestmark = pytest.mark.slow
 

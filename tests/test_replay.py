@@ -27,14 +27,14 @@ from rosgraph_msgs.msg import Clock
 from stl_monitor.core.requirements import requirements_from_spec
 from stl_monitor.core.scoring import RunScorer
 
-from test_manager.core.bench import complete_parameters, load_bench_campaign
-from test_manager.core.direct import DirectResult, simulate
-from test_manager.core.mcap_log import open_run
-from test_manager.core.recorder import McapRunRecorder, ament_share_dirs, ros2msg_schema
-from test_manager.core.session import CampaignSession
+from test_manager.orchestration.bench import complete_parameters, load_bench_campaign
+from test_manager.orchestration.direct import DirectResult, simulate
+from test_manager.runs.mcap_log import open_run
+from test_manager.runs.recorder import McapRunRecorder, ament_share_dirs, ros2msg_schema
+from test_manager.runs.session import CampaignSession
 from test_manager.manager_node import RECORDED, offered, type_name
-from test_manager.replay import ReplayError, rescore, resimulate
-from test_manager.report import write_report
+from test_manager.analysis.replay import ReplayError, rescore, resimulate
+from test_manager.analysis.report import write_report
 from vessel_sim.core import VesselState, make_scenario
 from vessel_sim.sim_node import odometry_enu, to_time, vessel_msg
 

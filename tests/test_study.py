@@ -1,4 +1,4 @@
-"""The case study on a ground truth (test_manager.study, .ground_truth) and its scripts.
+"""The case study on a ground truth (test_manager.analysis.study, .ground_truth) and its scripts.
 
 Synthetic ground truths with known answers: a 1-parameter case on
 θ = -40:1:40 (81 points, ℓ = 5) where ``safety`` and ``colreg`` are the same
@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_manager import ground_truth as gt
-from test_manager import study
-from test_manager.core.case import CaseDefinition, ParameterRange
-from test_manager.core.verifier import GPSettings, Verdict, latin_hypercube_seeds
+from test_manager.analysis import ground_truth as gt
+from test_manager.analysis import study
+from test_manager.search.case import CaseDefinition, ParameterRange
+from test_manager.search.verifier import GPSettings, Verdict, latin_hypercube_seeds
 
 ROOT = Path(__file__).resolve().parent.parent
 REQUIREMENTS = ("safety", "mission", "colreg")

@@ -21,7 +21,7 @@ import run_campaign
 from campaign_util import run_dir_of
 from rel_util import OTHER_CAMPAIGN, REL_CAMPAIGN, REPLAY, assert_refused, run_script
 from rel_util import run_campaign as cli
-from test_manager.core.isolation import allocate_domain
+from test_manager.orchestration.isolation import allocate_domain
 
 BASE = REL_CAMPAIGN.read_text()
 THETA = "theta: {low: -160, high: 160, step: 40, length_scale: 40, unit: deg}"
@@ -363,12 +363,12 @@ def test_run_folder_whose_campaign_copy_fails_is_removed(tmp_path, capsys, monke
 
 def test_report_that_cannot_be_written_is_reported_without_traceback(tmp_path, capsys,
                                                                      monkeypatch):
-    import test_manager.report
+    import test_manager.analysis.report
 
     def full_disk(*_args, **_kwargs):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(test_manager.report, "write_report", full_disk)
+    monkeypatch.setattr(test_manager.analysis.report, "write_report", full_disk)
     code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
                                           str(tmp_path), "--backend", "direct"], capsys)
     run_dir = next(tmp_path.iterdir())
@@ -381,7 +381,7 @@ def test_report_that_cannot_be_written_is_reported_without_traceback(tmp_path, c
 
 
 def test_direct_backend_journal_on_a_full_disk_stops_cleanly(tmp_path, capsys, monkeypatch):
-    from test_manager.core.journal import Journal
+    from test_manager.runs.journal import Journal
 
     appended = []
     real_append = Journal.append

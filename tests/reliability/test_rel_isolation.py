@@ -15,7 +15,7 @@ import pytest
 from campaign_util import RUN_CAMPAIGN, domain_of, journal, node_pids
 from rel_util import (OTHER_CAMPAIGN, PEERS, REL_CAMPAIGN, run_dir_announced, socket_addresses,
                       without_timings)
-from test_manager.core.mcap_log import open_run
+from test_manager.runs.mcap_log import open_run
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 

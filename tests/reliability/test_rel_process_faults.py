@@ -24,11 +24,11 @@ import pytest
 from campaign_util import RUN_CAMPAIGN, domain_of, journal, node_pids
 from rel_util import (PEERS, REL_CAMPAIGN, ROOT, assert_same_verdicts, run_dir_announced,
                       valid_outcomes, verdicts, wait_for_path, without_timings)
-from test_manager.core.bench import load_bench_campaign, requirement_specs
-from test_manager.core.mcap_log import open_run
-from test_manager.orchestrator import STOP_ORDER
-from test_manager.report import write_report
-from test_manager.supervisor import STORAGE_ERROR_EXIT, NodeProcess, Supervisor, ros_args
+from test_manager.orchestration.bench import load_bench_campaign, requirement_specs
+from test_manager.runs.mcap_log import open_run
+from test_manager.orchestration.orchestrator import STOP_ORDER
+from test_manager.analysis.report import write_report
+from test_manager.orchestration.supervisor import STORAGE_ERROR_EXIT, NodeProcess, Supervisor, ros_args
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 

@@ -5,9 +5,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from test_manager.core.campaign import RequirementSpec, load_campaign, parse_campaign
-from test_manager.core.case import CampaignError, CaseDefinition
-from test_manager.core.verifier import CampaignSearch, GPSettings
+from test_manager.search.campaign import RequirementSpec, load_campaign, parse_campaign
+from test_manager.search.case import CampaignError, CaseDefinition
+from test_manager.search.verifier import CampaignSearch, GPSettings
 
 CAMPAIGNS = Path(__file__).resolve().parents[4] / "campaigns"
 SCENARIO_PARAMETERS = {"case1_radial": {"theta": "deg"},

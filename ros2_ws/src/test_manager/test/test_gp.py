@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from test_manager.core.gp import GaussianProcess, GPError, GridPosterior, matern52_kernel
+from test_manager.search.gp import GaussianProcess, GPError, GridPosterior, matern52_kernel
 
 SIGMA, SIGMA_N = 0.5, 0.02
 SCALES = (6.0, 2.0)  # Case 2: deg, m/s

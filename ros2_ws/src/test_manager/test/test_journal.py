@@ -5,9 +5,9 @@ import math
 
 import pytest
 
-from test_manager.core import journal as journal_module
-from test_manager.core.campaign import parse_campaign
-from test_manager.core.journal import (Journal, JournalError, JournalMismatchError, JournalWarning,
+from test_manager.runs import journal as journal_module
+from test_manager.search.campaign import parse_campaign
+from test_manager.runs.journal import (Journal, JournalError, JournalMismatchError, JournalWarning,
                                        RunRecord, read_journal, replay)
 
 

@@ -36,9 +36,9 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
-from test_manager.core import recorder as recorder_module
-from test_manager.core.mcap_log import McapLogError, open_run
-from test_manager.core.recorder import (
+from test_manager.runs import recorder as recorder_module
+from test_manager.runs.mcap_log import McapLogError, open_run
+from test_manager.runs.recorder import (
     RECORDING_METADATA_NAME,
     McapRunRecorder,
     MessageTypeNotFoundError,
@@ -65,7 +65,7 @@ LATCHED = OfferedQos("reliable", "transient_local", "keep_last", 1)
 
 
 def _child_env() -> dict[str, str]:
-    """Environment for a child Python that imports test_manager.core."""
+    """Environment for a child Python that imports test_manager.runs."""
     return dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(TEST_MANAGER_SRC), os.environ.get("PYTHONPATH", "")]))
 
@@ -713,7 +713,7 @@ def test_real_full_tmpfs(tmp_path):
     code = textwrap.dedent(f"""
         import json, random, struct, sys
         from pathlib import Path
-        from test_manager.core.recorder import McapRunRecorder, OfferedQos, RecorderError
+        from test_manager.runs.recorder import McapRunRecorder, OfferedQos, RecorderError
         path = Path({str(mount / "run.mcap")!r})
         rec = McapRunRecorder(path, chunk_size=16 * 1024)
         rec.add_channel("/blob", "std_msgs/msg/String", "string data\\n",
@@ -748,7 +748,7 @@ def test_real_full_tmpfs(tmp_path):
 CHILD = textwrap.dedent("""
     import signal, struct, sys
     from pathlib import Path
-    from test_manager.core.recorder import McapRunRecorder, OfferedQos
+    from test_manager.runs.recorder import McapRunRecorder, OfferedQos
     path = Path(sys.argv[1])
     rec = McapRunRecorder(path, metadata={"run": {"run_id": "interrupted"}})
     rec.add_channel("/chatter", "std_msgs/msg/String", "string data\\n",

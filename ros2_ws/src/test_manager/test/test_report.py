@@ -20,14 +20,14 @@ import numpy as np
 import pytest
 from stl_monitor.core.requirements import requirements_from_spec
 
-from test_manager import report as report_module
-from test_manager.core.bench import complete_parameters, load_bench_campaign, requirement_specs
-from test_manager.core.direct import simulate
-from test_manager.core.journal import read_journal, replay
-from test_manager.core.session import CampaignSession, PlannedRun
-from test_manager.core.validation import cross_validation_errors, normalized_errors
-from test_manager.core.verifier import CampaignSearch, Verdict
-from test_manager.report import ReportError, print_verdicts, write_report
+from test_manager.analysis import report as report_module
+from test_manager.orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from test_manager.orchestration.direct import simulate
+from test_manager.runs.journal import read_journal, replay
+from test_manager.runs.session import CampaignSession, PlannedRun
+from test_manager.search.validation import cross_validation_errors, normalized_errors
+from test_manager.search.verifier import CampaignSearch, Verdict
+from test_manager.analysis.report import ReportError, print_verdicts, write_report
 
 # Two cases (1 and 2 parameters), two paper requirements and one user
 # requirement that close encounters violate, so there are counterexamples.

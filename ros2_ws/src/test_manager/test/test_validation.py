@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from test_manager.core.gp import GaussianProcess
-from test_manager.core.validation import (ValidationError, cross_validation_errors,
+from test_manager.search.gp import GaussianProcess
+from test_manager.search.validation import (ValidationError, cross_validation_errors,
                                           normalized_errors, reference_errors)
 
 GRID = np.linspace(-160.0, 160.0, 321)[:, None]  # Case 1, deg

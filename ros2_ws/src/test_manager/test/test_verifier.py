@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from test_manager.core.case import CampaignError, CaseDefinition, ParameterRange
-from test_manager.core.gp import GaussianProcess
-from test_manager.core.verifier import (Ask, CampaignSearch, CampaignVerifier, GPSettings, Verdict,
+from test_manager.search.case import CampaignError, CaseDefinition, ParameterRange
+from test_manager.search.gp import GaussianProcess
+from test_manager.search.verifier import (Ask, CampaignSearch, CampaignVerifier, GPSettings, Verdict,
                                         Verifier, VerifierError, latin_hypercube,
                                         latin_hypercube_seeds)
 

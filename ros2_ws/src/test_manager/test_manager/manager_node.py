@@ -6,7 +6,7 @@ and requirement has a verdict. Each run is recorded from raw subscriptions
 (CDR as received) to ``<run_dir>/runs/<case>/<run_id>.mcap``; the file is
 finished once the monitor's verdict and every announced sample are in, and
 only then is the run journaled and fed to the GPs
-(``test_manager.core.session``). ``test_manager/status`` is published,
+(``test_manager.runs.session``). ``test_manager/status`` is published,
 latched, after every run.
 
 On SIGINT/SIGTERM the run in progress is not journaled (it will be run
@@ -15,7 +15,7 @@ A run whose MCAP file or journal line cannot be written (a full disk) is
 not journaled either: the node ends with ``STORAGE_ERROR_EXIT``. After
 ``CA_STALL_RUNS`` runs in a row ended in CA_TIMEOUT the CA node counts as
 hung: the node ends with ``CA_STALLED_EXIT``, for the orchestrator to
-restart the graph (exit codes: ``test_manager.supervisor``).
+restart the graph (exit codes: ``test_manager.orchestration.supervisor``).
 
 Parameters: ``campaign`` (path of the campaign YAML), ``run_dir``,
 ``resume`` (replay the run folder's journal first), ``record`` (write MCAP).
@@ -39,13 +39,13 @@ from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 
-from test_manager.core.bench import complete_parameters, load_bench_campaign, requirement_specs
-from test_manager.core.case import CampaignError
-from test_manager.core.recorder import (McapRunRecorder, OfferedQos, RecorderError,
+from test_manager.orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from test_manager.search.case import CampaignError
+from test_manager.runs.recorder import (McapRunRecorder, OfferedQos, RecorderError,
                                         ament_share_dirs, ros2msg_schema)
-from test_manager.core.session import (CampaignSession, PlannedRun, SessionError,
+from test_manager.runs.session import (CampaignSession, PlannedRun, SessionError,
                                        set_aside_interrupted)
-from test_manager.supervisor import CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT
+from test_manager.orchestration.supervisor import CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT
 
 RECORDED = {CLOCK: Clock, TRAFFIC: TrafficState, ROUTE: Route, SETPOINT: CourseSpeedSetpoint,
             RUN_EVENT: RunEvent, ODOMETRY: Odometry, ROBUSTNESS: Robustness,
@@ -281,7 +281,7 @@ class ManagerNode(Node):
                       "(CA_TIMEOUT); stopping so that the node graph is restarted")
 
     def stop(self, code: int, problem: str) -> None:
-        """End the node with exit ``code`` (see test_manager.supervisor) after ``problem``."""
+        """End the node with exit ``code`` (see test_manager.orchestration.supervisor) after ``problem``."""
         self.get_logger().error(problem)
         self.exit_code = code
         self.finished = True

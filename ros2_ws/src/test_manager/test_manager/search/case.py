@@ -194,7 +194,7 @@ def search_memory_bytes(n_points: int, n_dims: int, n_observations: int) -> int:
     The grid (k floats per point), mean/variance/acquisition (a few floats
     per point), one cached posterior row per observation per point and the
     Cholesky factor of the observations
-    (:class:`test_manager.core.gp.GridPosterior`), all float64.
+    (:class:`test_manager.search.gp.GridPosterior`), all float64.
     """
     return 8 * (n_points * (n_dims + 4 + n_observations) + n_observations**2)
 

@@ -3,7 +3,7 @@
 A :class:`GroundTruth` holds, for one case (its candidate grid P), the
 robustness [-] of every requirement at every grid point, computed once by
 simulating each point with the direct backend (``scripts/ground_truth.py``
-does that in a process pool). The study (:mod:`test_manager.study`) looks
+does that in a process pool). The study (:mod:`test_manager.analysis.study`) looks
 points up in it instead of simulating them, so every search method sees
 exactly the same robustness landscape.
 
@@ -44,7 +44,7 @@ import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
-from .core.case import CaseDefinition, ParameterRange
+from ..search.case import CaseDefinition, ParameterRange
 
 #: Sources whose code decides a ground truth's values: the cores of the
 #: simulator, the CA system and the monitor, and the direct backend that
@@ -52,7 +52,7 @@ from .core.case import CaseDefinition, ParameterRange
 #: and the rest of the test manager are left out so that their edits do not
 #: make a ground truth look stale.
 SOURCE_TREES = ("vessel_sim/vessel_sim/core", "bcmpc_ca/bcmpc_ca/core",
-                "stl_monitor/stl_monitor/core", "test_manager/test_manager/core/direct.py")
+                "stl_monitor/stl_monitor/core", "test_manager/test_manager/orchestration/direct.py")
 
 
 class GroundTruthError(ValueError):

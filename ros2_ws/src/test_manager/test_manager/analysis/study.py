@@ -1,13 +1,13 @@
 """The paper's case study on a ground truth: Algorithm 1 against brute force.
 
-Every search method here is run on a :class:`~test_manager.ground_truth.GroundTruth`
+Every search method here is run on a :class:`~test_manager.analysis.ground_truth.GroundTruth`
 instead of a simulator: a point's robustness is looked up, never
 re-simulated, so all methods face exactly the same robustness landscape
 and a study of thousands of searches takes seconds.
 
 Methods, per case x requirement pair:
 
-- ``gp`` — Algorithm 1 (:class:`~test_manager.core.verifier.CampaignVerifier`
+- ``gp`` — Algorithm 1 (:class:`~test_manager.search.verifier.CampaignVerifier`
   in the paper's *separate* protocol, the campaign's GP settings). Its LHS
   seeds depend on the seed, so it is run for every seed; the campaign's own
   seed is the headline run.
@@ -15,7 +15,7 @@ Methods, per case x requirement pair:
   :attr:`CaseDefinition.grid`); deterministic.
 - ``random`` — the grid in a uniformly random order (a permutation).
 - ``lhs+random`` — ``n_lhs`` Latin-hypercube points snapped to the grid
-  (:func:`~test_manager.core.verifier.latin_hypercube_seeds`), then the rest
+  (:func:`~test_manager.search.verifier.latin_hypercube_seeds`), then the rest
   in a random order.
 
 A brute-force order stops at its first point with ρ < 0 (Falsified) and
@@ -43,9 +43,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .core.case import CaseDefinition
-from .core.validation import NormalizedErrors, cross_validation_errors, reference_errors
-from .core.verifier import (CampaignVerifier, GPSettings, Mode, Verdict, VerifierState,
+from ..search.case import CaseDefinition
+from ..search.validation import NormalizedErrors, cross_validation_errors, reference_errors
+from ..search.verifier import (CampaignVerifier, GPSettings, Mode, Verdict, VerifierState,
                             latin_hypercube_seeds)
 from .ground_truth import GroundTruth
 
@@ -565,7 +565,7 @@ def render(studies: Sequence[CaseStudy], cases: Mapping[str, CaseDefinition],
         parts += ["### What-if: stricter requirements on the same ground truth "
                   "(not the paper's requirements)",
                   "Each derived requirement is the original with its robustness lowered by a "
-                  "margin (`test_manager.study.stricter`); neither the CA system nor the "
+                  "margin (`test_manager.analysis.study.stricter`); neither the CA system nor the "
                   "scenario changes.",
                   methods_table([pair for study in what_if for pair in study.pairs])]
     return "\n\n".join(parts) + "\n"

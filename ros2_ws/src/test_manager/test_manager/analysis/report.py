@@ -55,15 +55,15 @@ import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
-from .core.bench import complete_parameters, load_bench_campaign, requirement_specs
-from .core.campaign import CampaignConfig
-from .core.case import CaseDefinition
-from .core.journal import JournalContents, RunRecord, read_journal, replay
-from .core.mcap_log import McapLogError
-from .core.session import CampaignSession
-from .core.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
+from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from ..search.campaign import CampaignConfig
+from ..search.case import CaseDefinition
+from ..runs.journal import JournalContents, RunRecord, read_journal, replay
+from ..runs.mcap_log import McapLogError
+from ..runs.session import CampaignSession
+from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
-from .core.verifier import Ask, CampaignSearch, VerifierState
+from ..search.verifier import Ask, CampaignSearch, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1

@@ -36,10 +36,10 @@ are complete examples)::
         requirements: [safety] #   subset of the campaign's (default: all of them)
 
 Parameter ranges use the keys ``low``/``high`` (not min/max) so that a YAML
-key and the :class:`~test_manager.core.case.ParameterRange` field it fills
+key and the :class:`~test_manager.search.case.ParameterRange` field it fills
 have one name, and errors name the key the user wrote.
 
-Every problem raises :class:`~test_manager.core.case.CampaignError` naming
+Every problem raises :class:`~test_manager.search.case.CampaignError` naming
 the key path, e.g. ``cases[1].parameters.theta.step: must be > 0, got -1``:
 unknown keys, missing keys, wrong types (bool is not a number; integers
 must be integers), NaN/inf, impossible values, empty lists or mappings,

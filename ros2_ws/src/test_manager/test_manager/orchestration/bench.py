@@ -15,8 +15,8 @@ from pathlib import Path
 from stl_monitor.core.requirements import requirement_from_spec
 from vessel_sim.core import SCENARIOS, ScenarioError
 
-from .campaign import CampaignConfig, RequirementSpec, load_campaign
-from .case import CampaignError, CaseDefinition
+from ..search.campaign import CampaignConfig, RequirementSpec, load_campaign
+from ..search.case import CampaignError, CaseDefinition
 
 
 def check_scenario(case: CaseDefinition) -> None:

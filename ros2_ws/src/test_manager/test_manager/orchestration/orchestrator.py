@@ -32,12 +32,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from .core.bench import complete_parameters, requirement_specs
-from .core.campaign import CampaignConfig
-from .core.direct import simulate
-from .core.isolation import DomainLease
-from .core.session import CampaignSession, Progress
-from .core.verifier import Verdict
+from .bench import complete_parameters, requirement_specs
+from ..search.campaign import CampaignConfig
+from .direct import simulate
+from .isolation import DomainLease
+from ..runs.session import CampaignSession, Progress
+from ..search.verifier import Verdict
 from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT, Exit,
                          Supervisor)
 

@@ -26,7 +26,7 @@ After every observation the verdict is updated, in this order:
 
 A verdict, once reached, is final: the verifier accepts no more
 observations. The std is latent or of a new observation per ``variance``
-(see :mod:`test_manager.core.gp`). The budget counts valid observations.
+(see :mod:`test_manager.search.gp`). The budget counts valid observations.
 
 :class:`CampaignVerifier` holds one :class:`Verifier` per requirement of a
 case, where one simulation scores every requirement, in one of two modes:

@@ -19,7 +19,7 @@ above 1 says it is over-confident. Two sources of true values:
   when the model fits them).
 
 The std is the model's own (latent or observation, see
-:mod:`test_manager.core.gp`), so validation judges the std the verifier used.
+:mod:`test_manager.search.gp`), so validation judges the std the verifier used.
 """
 from __future__ import annotations
 

@@ -37,8 +37,8 @@ from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from stl_monitor.core.scoring import RunScorer
 from vessel_sim.core import make_scenario
 
-from .core.direct import simulate
-from .core.mcap_log import McapLogError, RunLog, open_run
+from ..orchestration.direct import simulate
+from ..runs.mcap_log import McapLogError, RunLog, open_run
 
 TRAFFIC_TYPE = "autosim_msgs/msg/TrafficState"
 ROUTE_TYPE = "autosim_msgs/msg/Route"

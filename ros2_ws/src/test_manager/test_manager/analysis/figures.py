@@ -26,9 +26,9 @@ from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 from scipy import stats
 
-from .core.case import CaseDefinition
-from .core.validation import NormalizedErrors
-from .core.verifier import Verdict, VerifierState
+from ..search.case import CaseDefinition
+from ..search.validation import NormalizedErrors
+from ..search.verifier import Verdict, VerifierState
 from .replay import TimeLapse
 
 DPI = 110

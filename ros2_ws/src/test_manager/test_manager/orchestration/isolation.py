@@ -37,7 +37,7 @@ PROFILE_VARIABLE = "FASTRTPS_DEFAULT_PROFILES_FILE"  # Fast DDS 2.x (Jazzy)
 # host (Fast DDS's default, 4, loses a graph's fifth and later participants).
 LOCALHOST_PROFILE = """\
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Written by AutoSim (test_manager/core/isolation.py): localhost only. -->
+<!-- Written by AutoSim (test_manager/orchestration/isolation.py): localhost only. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>

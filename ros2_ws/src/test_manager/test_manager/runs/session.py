@@ -28,9 +28,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .campaign import CampaignConfig
+from ..search.campaign import CampaignConfig
 from .journal import Journal, JournalMismatchError, RunRecord, read_journal, replay
-from .verifier import Ask, Verdict, VerifierState
+from ..search.verifier import Ask, Verdict, VerifierState
 
 ScenarioCompleter = Callable[[str, Mapping[str, float]], dict[str, float]]
 

@@ -29,7 +29,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Protocol
 
-from .verifier import Ask
+from ..search.verifier import Ask
 
 JOURNAL_VERSION = 1
 STATUSES = ("valid", "invalid")
@@ -278,8 +278,8 @@ class _Searchable(Protocol):
 
 def replay(search: _Searchable, records: Sequence[RunRecord]) -> int:
     """Feed finished runs back into a fresh search (a
-    :class:`~test_manager.core.verifier.CampaignSearch` or
-    :class:`~test_manager.core.verifier.CampaignVerifier`); returns their number.
+    :class:`~test_manager.search.verifier.CampaignSearch` or
+    :class:`~test_manager.search.verifier.CampaignVerifier`); returns their number.
 
     Valid records are told with their robustness, invalid ones as invalid.
     """
