@@ -3,19 +3,22 @@
 
     python3 scripts/ground_truth.py case1 [--workers N] [--out DIR] [--plot]
     python3 scripts/ground_truth.py case2 --zoom [--window T0 T1 U0 U1]
+    python3 scripts/ground_truth.py case1 --ca bcmpc:late_reaction
 
 CASE is a case of the campaign (default ``campaigns/paper_case_study.yaml``).
 Every grid point is simulated with the direct backend (in-process
-simulator + built-in BC-MPC + monitor, deterministic) in a process pool
-and scored against every requirement of the campaign. A progress line
-(points done / total, rate, ETA) goes to stderr.
+simulator + built-in BC-MPC, or with ``--ca`` one of its flawed variants
+(docs/flaws.md), + monitor, deterministic) in a process pool and scored
+against every requirement of the campaign. A progress line (points done /
+total, rate, ETA) goes to stderr.
 
-The result is ``<out>/<case>.npz`` (format: ``test_manager.analysis.ground_truth``),
+The result is ``<out>/<case>.npz``, for a variant ``<out>/<case>-<variant>.npz``
+(format: ``test_manager.analysis.ground_truth``; it records the CA system),
 written atomically and only when every point is done. Progress is
-checkpointed into ``<out>/<case>.partial.npz`` every ``--checkpoint`` points;
+checkpointed into ``<out>/<case>[-<variant>].partial.npz`` every ``--checkpoint`` points;
 a rerun continues from it, provided the case, the requirements, the sim
-settings and the source digest of the cores are unchanged (otherwise it
-stops and says which; ``--fresh`` discards the partial file).
+settings, the CA system and the source digest of the cores are unchanged
+(otherwise it stops and says which; ``--fresh`` discards the partial file).
 
 ``--zoom`` (case 2 only) computes a dense 71 x 41 grid (as the paper's
 Fig. 17) in a window around the lowest safety robustness of the finished
@@ -56,6 +59,7 @@ from test_manager.orchestration.bench import (complete_parameters, load_bench_ca
                                      requirement_specs)
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CaseDefinition, ParameterRange  # noqa: E402
+from test_manager.orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant  # noqa: E402
 from test_manager.orchestration.direct import simulate  # noqa: E402
 from test_manager.analysis.figures import png_bytes  # noqa: E402
 
@@ -79,16 +83,16 @@ _WORKER: dict[str, object] = {}
 
 
 def _init_worker(scenario: str, specs: list[object], sample_period: float,
-                 ca_period: float) -> None:
+                 ca_period: float, ca: str) -> None:
     _WORKER.update(scenario=scenario, requirements=requirements_from_spec(specs),
-                   sample_period=sample_period, ca_period=ca_period)
+                   sample_period=sample_period, ca_period=ca_period, ca=ca)
 
 
 def _run_point(job: tuple[int, dict[str, float]]) -> tuple[int, dict[str, float], bool, int, int]:
     index, parameters = job
     result = simulate(_WORKER["scenario"], parameters, _WORKER["requirements"],
                       sample_period=_WORKER["sample_period"], ca_period=_WORKER["ca_period"],
-                      run_id=f"ground_truth_{index}")
+                      run_id=f"ground_truth_{index}", ca=_WORKER["ca"])
     return index, dict(result.robustness), result.valid, int(result.end_reason), result.samples
 
 
@@ -104,14 +108,15 @@ def code_version() -> dict[str, object]:
             "source_digest": gt.source_digest(ROOT / "ros2_ws" / "src")}
 
 
-def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path) -> CaseDefinition:
+def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path,
+              ca: str) -> CaseDefinition:
     """The dense 71 x 41 case inside ``window`` (theta low/high, speed low/high) or,
     without one, about the lowest safety robustness of ``case``'s ground truth."""
     if case.names != ("theta", "obstacle_speed"):
         raise GroundTruthScriptError(f"--zoom needs a (theta, obstacle_speed) case; "
                                      f"{case.name!r} sweeps {list(case.names)}")
     if window is None:
-        path = out / f"{case.name}.npz"
+        path = out / gt.file_name(case.name, ca)
         if not path.is_file():
             raise GroundTruthScriptError(f"--zoom without --window needs the finished ground truth "
                                          f"{path}; compute it first")
@@ -136,7 +141,8 @@ def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path) -> Ca
 
 
 def _resume_key(metadata: dict[str, object]) -> dict[str, object]:
-    return {key: metadata.get(key) for key in ("case", "requirements", "sim", "source_digest")}
+    return {key: metadata.get(key)
+            for key in ("case", "requirements", "sim", "ca", "source_digest")}
 
 
 def start_or_resume(case: CaseDefinition, requirements: list[str], metadata: dict[str, Any],
@@ -148,7 +154,7 @@ def start_or_resume(case: CaseDefinition, requirements: list[str], metadata: dic
     wanted = {**metadata, "case": gt.case_to_dict(case), "requirements": list(requirements),
               "source_digest": metadata["code"]["source_digest"]}
     found = {**previous.metadata, "case": gt.case_to_dict(previous.case),
-             "requirements": list(previous.requirements),
+             "requirements": list(previous.requirements), "ca": gt.truth_ca(previous),
              "source_digest": previous.metadata["code"]["source_digest"]}
     differing = [key for key, value in _resume_key(wanted).items()
                  if _resume_key(found)[key] != value]
@@ -156,7 +162,7 @@ def start_or_resume(case: CaseDefinition, requirements: list[str], metadata: dic
         raise GroundTruthScriptError(
             f"{partial} was computed with a different {', '.join(differing)}; its points would "
             f"not match new ones. Rerun with --fresh to discard it.")
-    previous.metadata["code"] = metadata["code"]
+    previous.metadata.update(code=metadata["code"], ca=metadata["ca"])
     return previous
 
 
@@ -165,10 +171,12 @@ def _format_seconds(seconds: float) -> str:
     return f"{seconds // 3600:d}h{seconds // 60 % 60:02d}m{seconds % 60:02d}s"
 
 
-def compute(case: CaseDefinition, config: CampaignConfig, out: Path, workers: int,
+def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, workers: int,
             checkpoint: int, fresh: bool) -> Path:
-    """Simulate every missing grid point of ``case``; return the final file's path."""
-    final, partial = out / f"{case.name}.npz", out / f"{case.name}.partial.npz"
+    """Simulate every missing grid point of ``case`` with CA system ``ca``; return the
+    final file's path."""
+    final = out / gt.file_name(case.name, ca)
+    partial = out / gt.file_name(case.name, ca, ".partial.npz")
     specs = requirement_specs(config)
     requirements = [spec.name for spec in config.requirements]
     metadata = {"sim": {"sample_period": config.sim.sample_period,
@@ -177,12 +185,13 @@ def compute(case: CaseDefinition, config: CampaignConfig, out: Path, workers: in
                 "fixed_parameters": {name: value for name, value in complete_parameters(
                     case.scenario, case.scenario_parameters(case.point(0))).items()
                     if name not in case.names},
-                "code": code_version(), "info": {}}
+                "code": code_version(), "ca": ca, "info": {}}
     truth = start_or_resume(case, requirements, metadata, partial, fresh)
     pending = np.flatnonzero(~truth.done)
     total, already = case.n_points, case.n_points - pending.size
-    print(f"ground truth {case.name}: {total} points, {already} already done, {pending.size} to "
-          f"simulate with {workers} worker(s) -> {final}", file=sys.stderr, flush=True)
+    print(f"ground truth {case.name} of CA {ca}: {total} points, {already} already done, "
+          f"{pending.size} to simulate with {workers} worker(s) -> {final}",
+          file=sys.stderr, flush=True)
     jobs = [(int(i), complete_parameters(case.scenario, case.scenario_parameters(case.point(int(i)))))
             for i in pending]
     started = time.monotonic()
@@ -192,7 +201,7 @@ def compute(case: CaseDefinition, config: CampaignConfig, out: Path, workers: in
     context = multiprocessing.get_context("fork")
     with context.Pool(workers, initializer=_init_worker,
                       initargs=(case.scenario, specs, config.sim.sample_period,
-                                config.sim.ca_period)) as pool:
+                                config.sim.ca_period, ca)) as pool:
         for index, robustness, valid, end_reason, samples in pool.imap_unordered(_run_point, jobs):
             truth.record(index, robustness, valid, end_reason, samples)
             finished += 1
@@ -228,12 +237,13 @@ def plot(path: Path) -> Path:
     """Render a finished ground truth into FIGURES; return the PNG's path."""
     truth = gt.load(path)
     case = truth.case
-    title = (f"ground truth {case.name} ({case.scenario}): {case.n_points} simulations, "
-             f"{int((~truth.valid).sum())} invalid")
+    ca = gt.truth_ca(truth)
+    title = (f"ground truth {case.name} ({case.scenario}{', CA ' + ca if ca != BCMPC else ''}): "
+             f"{case.n_points} simulations, {int((~truth.valid).sum())} invalid")
     figure = (gt.curves_figure(truth, title=title) if len(case.parameters) == 1
               else gt.surfaces_figure(truth, title=title))
     FIGURES.mkdir(parents=True, exist_ok=True)
-    target = FIGURES / f"ground_truth_{case.name}.png"
+    target = FIGURES / f"ground_truth_{gt.file_name(case.name, ca, '.png')}"
     target.write_bytes(png_bytes(figure))
     print(f"figure -> {target}", file=sys.stderr)
     return target
@@ -252,6 +262,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--window", type=float, nargs=4, metavar=("T0", "T1", "U0", "U1"),
                         help="zoom window: theta low high [deg], obstacle speed low high [m/s]")
     parser.add_argument("--fresh", action="store_true", help="discard a partial file")
+    parser.add_argument("--ca", default=BCMPC, metavar="CA",
+                        help="CA system: bcmpc (default) or bcmpc:VARIANT, a flawed variant "
+                             "(docs/flaws.md)")
     parser.add_argument("--plot", action="store_true", help="render the finished ground truth")
     args = parser.parse_args(argv)
     try:
@@ -261,6 +274,7 @@ def main(argv: list[str] | None = None) -> int:
             raise GroundTruthScriptError(f"--checkpoint must be >= 1, got {args.checkpoint}")
         if args.window is not None and not args.zoom:
             raise GroundTruthScriptError("--window only applies with --zoom")
+        bcmpc_variant(args.ca)  # refuses an unknown or external CA system
         config = load_bench_campaign(args.campaign)
         cases = {case.name: case for case in config.cases}
         if args.case not in cases:
@@ -268,19 +282,24 @@ def main(argv: list[str] | None = None) -> int:
                                          f"its cases: {', '.join(cases)}")
         case = cases[args.case]
         if args.zoom:
-            case = zoom_case(case, args.window, args.out)
+            case = zoom_case(case, args.window, args.out, args.ca)
             print("zoom window: " + ", ".join(f"{p.name} [{p.low:g}, {p.high:g}] {p.unit} "
                                               f"step {p.step:g}" for p in case.parameters),
                   file=sys.stderr)
-        final = args.out / f"{case.name}.npz"
+        final = args.out / gt.file_name(case.name, args.ca)
         if final.is_file() and not args.fresh:
+            found = gt.truth_ca(gt.load(final))
+            if found != args.ca:
+                raise GroundTruthScriptError(f"{final} is the ground truth of CA {found}, not "
+                                             f"of {args.ca}; --fresh recomputes it")
             print(f"ground truth {case.name}: {final} is complete already "
                   f"(--fresh recomputes it)", file=sys.stderr)
         else:
-            final = compute(case, config, args.out, args.workers, args.checkpoint, args.fresh)
+            final = compute(case, config, args.ca, args.out, args.workers, args.checkpoint,
+                            args.fresh)
         if args.plot:
             plot(final)
-    except (GroundTruthScriptError, gt.GroundTruthError) as error:
+    except (GroundTruthScriptError, gt.GroundTruthError, CAChoiceError) as error:
         print(f"ground_truth: {error}", file=sys.stderr)
         return 2
     return 0

@@ -10,10 +10,12 @@ at the end a verdict table, and the run folder holds the journal, one MCAP
 file per run, summary.json, figures and report.md.
 
 Ctrl-C stops the campaign cleanly; ``--resume RUN_DIR`` continues it
-without repeating a finished run. ``--ca external`` tests your own CA node
-(see docs/interface.md): the bench prints the ROS domain to use and waits
-for it. ``--backend direct`` runs the same campaign in-process, without DDS
-and without MCAP files, for speed.
+without repeating a finished run, with the same CA system. ``--ca external``
+tests your own CA node (see docs/interface.md): the bench prints the ROS
+domain to use and waits for it. ``--ca bcmpc:VARIANT`` tests a BC-MPC with a
+known flaw (docs/flaws.md), to check that the bench catches it.
+``--backend direct`` runs the same campaign in-process, without DDS and
+without MCAP files, for speed.
 
 Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
@@ -37,6 +39,8 @@ import autosim_env  # noqa: E402
 autosim_env.ensure_environment()
 
 from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
+from test_manager.orchestration.ca import (BCMPC, CA_RECORD, EXTERNAL, CAChoiceError,  # noqa: E402
+                                           check_ca, known_choices, record_ca, recorded_ca)
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
 from test_manager.runs.journal import JournalError  # noqa: E402
@@ -53,7 +57,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="run_campaign.py", description=__doc__.split("\n\n")[1],
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="Outputs: RUN_DIR/journal.jsonl, RUN_DIR/runs/<case>/<run_id>.mcap, "
+        epilog="Outputs: RUN_DIR/ca.json (the CA system under test), RUN_DIR/journal.jsonl, "
+               "RUN_DIR/runs/<case>/<run_id>.mcap, "
                "RUN_DIR/summary.json, RUN_DIR/report.md, RUN_DIR/figures/, RUN_DIR/logs/.")
     parser.add_argument("--campaign", type=Path, default=None,
                         help="campaign YAML file (default: campaigns/default.yaml; with "
@@ -64,9 +69,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                         help="where new run folders are created (default: runs/)")
     parser.add_argument("--backend", choices=("dds", "direct"), default="dds",
                         help="dds: ROS 2 node processes (default); direct: in-process cores")
-    parser.add_argument("--ca", choices=("bcmpc", "external"), default="bcmpc",
-                        help="bcmpc: start the built-in BC-MPC node (default); external: "
-                             "start none and wait for yours")
+    parser.add_argument("--ca", default=None, metavar="CA",
+                        help="bcmpc: start the built-in BC-MPC node (default); bcmpc:VARIANT: "
+                             "it with a known flaw (" + ", ".join(known_choices()[1:-1])
+                             + "); external: start none and wait for yours. With --resume: "
+                               "the run folder's")
     parser.add_argument("--ca-wait-timeout", type=float, default=300.0, metavar="S",
                         help="with --ca external: how long to wait for your node (default 300)")
     parser.add_argument("--stall-timeout", type=float, default=180.0, metavar="S",
@@ -77,7 +84,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
     args = parser.parse_args(argv)
-    if args.backend == "direct" and args.ca == "external":
+    if args.backend == "direct" and args.ca == EXTERNAL:
         parser.error("--ca external needs --backend dds")
     for name in ("ca_wait_timeout", "stall_timeout"):
         if not getattr(args, name) > 0:
@@ -87,15 +94,19 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-def check_inputs(args: argparse.Namespace) -> CampaignConfig:
-    """The campaign, once every input of the run is known to be acceptable.
+def check_inputs(args: argparse.Namespace) -> tuple[CampaignConfig, str]:
+    """The campaign and the CA system, once every input of the run is known to be acceptable.
 
     Nothing is created before this passes, so a refused input leaves no
     output behind. For ``--resume``, the run folder's own campaign copy is
-    the campaign, and the folder's journal must be that campaign's.
+    the campaign, the folder's journal must be that campaign's, and its CA
+    system is the one recorded there (a run folder never mixes two).
     """
+    if args.ca is not None:
+        check_ca(args.ca)
     if args.resume is None:
-        return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
+        return (load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml")),
+                args.ca or BCMPC)
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
     if not copy.is_file():
@@ -106,18 +117,35 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
         raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
                            f"({stored.name}); resume without --campaign")
     check_journal(run_dir, stored)
-    return stored
+    ca = recorded_ca(run_dir)
+    if ca is None:  # a folder from before CA records: only the built-in BC-MPC or external
+        ca = args.ca or BCMPC
+        say(f"{run_dir} has no record of its CA system; taking --ca {ca}")
+    elif args.ca is not None and args.ca != ca:
+        raise SessionError(f"{run_dir} holds runs of CA system {ca!r}, not {args.ca!r}; a "
+                           "run folder cannot mix CA systems: resume without --ca, or start "
+                           "a new folder")
+    if args.backend == "direct" and ca == EXTERNAL:
+        raise SessionError(f"{run_dir} tests an external CA node; resume it with --backend dds")
+    return stored, ca
 
 
-def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[Path, Path]:
-    """The run folder and the campaign file inside it (the one every node reads).
+def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
+                    ca: str) -> tuple[Path, Path]:
+    """The run folder, with the record of its CA system, and the campaign file
+    inside it (the one every node reads).
 
-    A new folder appears complete or not at all: the campaign copy is
-    written under a temporary name and renamed, and a folder whose copy
-    cannot be written is removed again.
+    A new folder appears complete or not at all: the CA record and the
+    campaign copy are written under temporary names and renamed, and a
+    folder whose files cannot be written is removed again.
     """
     if args.resume is not None:
         run_dir = args.resume.resolve()
+        try:
+            record_ca(run_dir, ca)
+        except OSError as error:
+            raise SessionError(f"cannot write {run_dir / CA_RECORD}: "
+                               f"{error.strerror or error}") from None
         return run_dir, run_dir / CAMPAIGN_COPY
     source = (args.campaign or ROOT / "campaigns" / "default.yaml").resolve()
     stamp = time.strftime("%Y%m%d-%H%M%S")
@@ -133,6 +161,7 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[P
                            f"{error.strerror or error}") from None
     copy = run_dir / CAMPAIGN_COPY
     try:
+        record_ca(run_dir, ca)
         shutil.copyfile(source, copy.with_name(CAMPAIGN_COPY + ".partial"))
         os.replace(copy.with_name(CAMPAIGN_COPY + ".partial"), copy)
     except OSError as error:
@@ -151,14 +180,14 @@ def main(argv: list[str]) -> int:
     lease = None
     run_dir = None
     try:
-        config = check_inputs(args)
+        config, ca = check_inputs(args)
         if args.backend == "dds":
             lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
-        run_dir, campaign_file = prepare_run_dir(args, config)
+        run_dir, campaign_file = prepare_run_dir(args, config, ca)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
-            f"{args.backend} backend) in {run_dir}")
-        options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
+            f"{args.backend} backend, CA {ca}) in {run_dir}")
+        options = Options(run_dir=run_dir, resume=args.resume is not None, ca=ca,
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts)
         started = time.monotonic()
@@ -169,7 +198,7 @@ def main(argv: list[str]) -> int:
                         lease).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, CampaignFailed,
-            DomainAllocationError) as error:
+            DomainAllocationError, CAChoiceError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return 2 if not isinstance(error, CampaignFailed) else 1
     except OSError as error:  # e.g. the direct backend's journal on a full disk
@@ -195,7 +224,7 @@ def main(argv: list[str]) -> int:
             lease.close()
     from test_manager.analysis.report import print_verdicts, write_report
     try:
-        report = write_report(run_dir, backend=args.backend, wall_time_s=wall)
+        report = write_report(run_dir, backend=args.backend, ca=ca, wall_time_s=wall)
     except OSError as error:
         print(f"run_campaign: the campaign is complete and journaled, but its report cannot "
               f"be written to {run_dir}: {error.strerror or error}; free space, then write it "

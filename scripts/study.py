@@ -22,6 +22,11 @@ it is kept).
 ``--quick`` studies every ``--stride``-th grid value per axis (default 2;
 Case 2 becomes 31 x 21 points) with 5 seeds, writes no figures, and writes
 the tables to ``--output`` instead of docs/.
+
+``--ca bcmpc:VARIANT`` studies the ground truths of a flawed variant
+(``<case>-<variant>.npz``, docs/flaws.md) instead; it needs ``--output``
+(docs/RESULTS.md's generated block is the built-in BC-MPC's) and writes
+figures only into ``--figures``.
 """
 from __future__ import annotations
 
@@ -43,6 +48,8 @@ from test_manager.orchestration.bench import (complete_parameters, load_bench_ca
                                      requirement_specs)
 from test_manager.search.verifier import Verdict  # noqa: E402
 from test_manager.analysis.replay import resimulate  # noqa: E402
+from test_manager.orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant  # noqa: E402
+from bcmpc_ca.core.variants import UNFLAWED  # noqa: E402
 
 ROOT = autosim_env.ROOT
 DEFAULT_CAMPAIGN = ROOT / "campaigns" / "paper_case_study.yaml"
@@ -72,7 +79,7 @@ def _relative(path: Path) -> str:
 
 
 def write_figures(studies: list[study.CaseStudy], truths: dict[str, gt.GroundTruth],
-                  config, out: Path) -> list[Path]:
+                  config, out: Path, ca: str) -> list[Path]:
     """GP posterior, validation and time-lapse figures; returns the files written."""
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -107,7 +114,7 @@ def write_figures(studies: list[study.CaseStudy], truths: dict[str, gt.GroundTru
                 data, _ = resimulate(case.scenario, parameters, requirements,
                                      sample_period=config.sim.sample_period,
                                      ca_period=config.sim.ca_period, run_id=f"replay_{name}",
-                                     case=case.name)
+                                     case=case.name, ca=ca)
                 what = ("GP counterexample" if pair.headline.counterexample is not None
                         else "lowest robustness on the ground truth (no counterexample)")
                 falsified = ((pair.truth.requirement,)
@@ -125,7 +132,8 @@ def provenance(truths: dict[str, gt.GroundTruth], paths: dict[str, Path]) -> str
     for name, truth in truths.items():
         code = truth.metadata.get("code", {})
         info = truth.metadata.get("info", {})
-        lines.append(f"- `{_relative(paths[name])}`: {truth.case.n_points} points "
+        lines.append(f"- `{_relative(paths[name])}`: CA {gt.truth_ca(truth)}, "
+                     f"{truth.case.n_points} points "
                      f"({' × '.join(str(n) for n in truth.case.shape)}), "
                      f"{int((~truth.valid).sum())} invalid; commit `{code.get('commit', '?')[:12]}`"
                      f"{' (dirty tree)' if code.get('dirty') else ''}, cores "
@@ -137,11 +145,11 @@ def provenance(truths: dict[str, gt.GroundTruth], paths: dict[str, Path]) -> str
     return "\n".join(lines)
 
 
-def zoom_summary(folder: Path, names: list[str]) -> str:
-    """One Markdown line per requirement of every ``<case>_zoom.npz`` in ``folder``."""
+def zoom_summary(folder: Path, names: list[str], ca: str) -> str:
+    """One Markdown line per requirement of every ``<case>_zoom.npz`` of CA ``ca`` in ``folder``."""
     lines = []
     for name in names:
-        path = folder / f"{name}_zoom.npz"
+        path = folder / gt.file_name(f"{name}_zoom", ca)
         if not path.is_file():
             continue
         truth = gt.load(path)
@@ -186,22 +194,32 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--stride", type=int, default=2, help="--quick: keep every n-th grid value")
     parser.add_argument("--output", type=Path, help="write the tables here (required with --quick)")
     parser.add_argument("--figures", type=Path, help=f"figure folder (full mode: {_relative(FIGURES)})")
+    parser.add_argument("--ca", default=BCMPC, metavar="CA",
+                        help="whose ground truths: bcmpc (default) or bcmpc:VARIANT")
     args = parser.parse_args(argv)
     started = time.monotonic()
     try:
         if args.quick and args.output is None:
             raise StudyScriptError("--quick needs --output PATH (it never writes docs/RESULTS.md)")
+        flawed = bcmpc_variant(args.ca) != UNFLAWED
+        if flawed and args.output is None:
+            raise StudyScriptError("--ca with a variant needs --output PATH (the generated block "
+                                   "of docs/RESULTS.md is the built-in BC-MPC's)")
         seeds = args.seeds if args.seeds is not None else (QUICK_SEEDS if args.quick else 20)
         if seeds < 1 or args.stride < 1:
             raise StudyScriptError(f"--seeds and --stride must be >= 1, got {seeds}, {args.stride}")
         config = load_bench_campaign(args.campaign)
         names = args.cases or [case.name for case in config.cases]
-        paths = {name: args.ground_truth / f"{name}.npz" for name in names}
+        paths = {name: args.ground_truth / gt.file_name(name, args.ca) for name in names}
         missing = [str(p) for p in paths.values() if not p.is_file()]
         if missing:
             raise StudyScriptError(f"no ground truth {', '.join(missing)}; make it with "
-                                   f"python3 scripts/ground_truth.py CASE")
+                                   f"python3 scripts/ground_truth.py CASE --ca {args.ca}")
         truths = {name: gt.load(path) for name, path in paths.items()}
+        for name, truth in truths.items():
+            if gt.truth_ca(truth) != args.ca:
+                raise StudyScriptError(f"{paths[name]} is the ground truth of CA "
+                                       f"{gt.truth_ca(truth)}, not of {args.ca}")
         if args.quick:
             truths = {name: truth.subgrid([args.stride] * len(truth.case.parameters))
                       for name, truth in truths.items()}
@@ -225,23 +243,25 @@ def main(argv: list[str] | None = None) -> int:
                 what_if.append(study.study_case(derived, [name], settings))
         tables = study.render(studies, {n: t.case for n, t in truths.items()}, settings, what_if)
         command = ("python3 scripts/study.py" + (" --quick" if args.quick else "")
-                   + (f" --seeds {args.seeds}" if args.seeds is not None else ""))
-        zoom = zoom_summary(args.ground_truth, names)
+                   + (f" --seeds {args.seeds}" if args.seeds is not None else "")
+                   + (f" --ca {args.ca}" if flawed else ""))
+        zoom = zoom_summary(args.ground_truth, names, args.ca)
         block = (f"Generated by `{command}` from:\n\n{provenance(truths, paths)}\n\n{tables}"
                  + (f"\n### Dense grids around the lowest safety robustness\n\n{zoom}\n"
                     if zoom else ""))
         print(block)
-        figure_dir = args.figures if args.figures is not None else (None if args.quick else FIGURES)
+        figure_dir = args.figures if args.figures is not None else (
+            None if args.quick or flawed else FIGURES)
         if figure_dir is not None:
-            for path in write_figures(studies, truths, config, figure_dir):
+            for path in write_figures(studies, truths, config, figure_dir, args.ca):
                 print(f"figure -> {_relative(path)}", file=sys.stderr)
         if args.output is not None:
             args.output.parent.mkdir(parents=True, exist_ok=True)
             args.output.write_text(block, encoding="utf-8")
-        if not args.quick:
+        if not args.quick and not flawed:
             update_results(block, RESULTS)
             print(f"tables -> {_relative(RESULTS)}", file=sys.stderr)
-    except (StudyScriptError, gt.GroundTruthError, study.StudyError) as error:
+    except (StudyScriptError, gt.GroundTruthError, study.StudyError, CAChoiceError) as error:
         print(f"study: {error}", file=sys.stderr)
         return 2
     print(f"study: done in {time.monotonic() - started:.1f} s", file=sys.stderr)

@@ -140,7 +140,7 @@ def test_monitor_that_loses_a_sample_makes_the_run_invalid(ros_domain, tmp_path,
     supervisor = Supervisor(env, run_dir / "logs", cwd=ROOT)
     try:
         supervisor.start("test_manager", "test_manager.manager_node", {
-            "campaign": str(campaign), "run_dir": str(run_dir), "resume": False})
+            "campaign": str(campaign), "run_dir": str(run_dir), "resume": False, "ca": "bcmpc"})
         supervisor.nodes["stl_monitor"] = NodeProcess(
             "stl_monitor", [sys.executable, str(PEERS / "lossy_monitor.py"), "1", "40",
                             *ros_args({"requirements": json.dumps(requirement_specs(config))})],
@@ -195,7 +195,7 @@ JOURNAL_FAILURE = textwrap.dedent("""
     from autosim_msgs.msg import RunEvent, RunVerdict
     campaign, run_dir = sys.argv[1], sys.argv[2]
     rclpy.init(args=["--ros-args", "-p", f"campaign:={campaign}", "-p",
-                     f"run_dir:={run_dir}", "-p", "record:=false"])
+                     f"run_dir:={run_dir}", "-p", "record:=false", "-p", "ca:=bcmpc"])
     from test_manager.manager_node import ManagerNode, RunInProgress
     node = ManagerNode()
     run = node.session.next_run()

@@ -9,21 +9,30 @@ it, so the answer never depends on delivery order. A planner
 failure is logged and answered with the planner's safe fallback (hold
 course, reduce speed), flagged ``fallback = true``: a silent node would be
 a CA timeout.
+
+Parameter ``variant`` (string, default ``""``: the real planner) selects a
+flawed variant of ``bcmpc_ca.core.variants``; an unknown one stops the node
+with exit status 2 and the list of known variants.
 """
 from __future__ import annotations
+
+import sys
 
 import rclpy
 from autosim_contract import ROUTE, SETPOINT, TOPIC_QOS, TRAFFIC, spin_until_shutdown
 from autosim_msgs.msg import CourseSpeedSetpoint, Route, TrafficState
 from rclpy.node import Node
 
-from bcmpc_ca.core.planner import BCMPCPlanner
+from bcmpc_ca.core.variants import UNFLAWED, VARIANTS, UnknownVariantError, make_planner
 
 
 class CANode(Node):
     def __init__(self) -> None:
         super().__init__("bcmpc_ca")
-        self.planner = BCMPCPlanner()
+        variant = self.declare_parameter("variant", UNFLAWED).value
+        self.planner = make_planner(variant)
+        if variant != UNFLAWED:
+            self.get_logger().info(f"flawed variant {variant!r}: {VARIANTS[variant].flaw}")
         self.route: Route | None = None
         self.waiting: TrafficState | None = None  # request that arrived before its route
         self.setpoint_pub = self.create_publisher(CourseSpeedSetpoint, SETPOINT,
@@ -63,7 +72,12 @@ class CANode(Node):
 
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
-    node = CANode()
+    try:
+        node = CANode()
+    except UnknownVariantError as error:
+        print(f"bcmpc_ca: {error}", file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(2)
     spin_until_shutdown(node)
 
 

@@ -17,8 +17,10 @@ not journaled either: the node ends with ``STORAGE_ERROR_EXIT``. After
 hung: the node ends with ``CA_STALLED_EXIT``, for the orchestrator to
 restart the graph (exit codes: ``test_manager.orchestration.supervisor``).
 
-Parameters: ``campaign`` (path of the campaign YAML), ``run_dir``,
-``resume`` (replay the run folder's journal first), ``record`` (write MCAP).
+Parameters: ``campaign`` (path of the campaign YAML), ``run_dir``, ``ca``
+(the CA system under test, e.g. ``bcmpc:late_reaction``, recorded in every
+run's MCAP metadata; ``test_manager.orchestration.ca``), ``resume`` (replay
+the run folder's journal first), ``record`` (write MCAP).
 """
 from __future__ import annotations
 
@@ -45,6 +47,7 @@ from test_manager.runs.recorder import (McapRunRecorder, OfferedQos, RecorderErr
                                         ament_share_dirs, ros2msg_schema)
 from test_manager.runs.session import (CampaignSession, PlannedRun, SessionError,
                                        set_aside_interrupted)
+from test_manager.orchestration.ca import check_ca
 from test_manager.orchestration.supervisor import CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT
 
 RECORDED = {CLOCK: Clock, TRAFFIC: TrafficState, ROUTE: Route, SETPOINT: CourseSpeedSetpoint,
@@ -95,8 +98,10 @@ class ManagerNode(Node):
         campaign_path = p("campaign", "").value
         self.run_dir = p("run_dir", "").value
         self.record = p("record", True).value
-        if not campaign_path or not self.run_dir:
-            raise SessionError("parameters 'campaign' and 'run_dir' are required")
+        self.ca = p("ca", "").value
+        if not campaign_path or not self.run_dir or not self.ca:
+            raise SessionError("parameters 'campaign', 'run_dir' and 'ca' are required")
+        check_ca(self.ca)
         self.config = load_bench_campaign(campaign_path)
         self.session = CampaignSession(self.config, self.run_dir, complete_parameters,
                                        resume=p("resume", False).value)
@@ -179,7 +184,7 @@ class ManagerNode(Node):
         recorder = McapRunRecorder(run.mcap_path, metadata={
             "autosim.run": {"run_id": run.run_id, "case": run.case, "scenario": run.scenario,
                             "campaign": self.config.name, "run_key": run.ask.run_key,
-                            "attempt": str(run.ask.attempt)},
+                            "attempt": str(run.ask.attempt), "ca": self.ca},
             "autosim.parameters": {k: repr(float(v))
                                    for k, v in run.scenario_parameters.items()},
             "autosim.requirements": {"spec": json.dumps(requirement_specs(self.config))}})

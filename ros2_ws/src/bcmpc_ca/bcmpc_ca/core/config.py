@@ -130,10 +130,27 @@ class BCMPCConfig:
     fallback_speed_factor: float = 0.5
     """The safe fallback holds course and commands this fraction of the current speed."""
 
+    # --- perception: which obstacles the planner sees, and how it predicts them --------
+    # The defaults see every obstacle and predict it correctly; other values model
+    # a degraded sensor suite or tracker (the flawed variants of ``variants.py``).
+    detection_range: float = math.inf
+    """Obstacles farther than this from the own ship are not seen [m] (inf: all are)."""
+    max_tracked_speed: float = math.inf
+    """Obstacles faster than this are not seen [m/s]: the tracker's velocity gate (inf: none)."""
+    blind_sector_deg: tuple[float, ...] = ()
+    """(from, to): relative bearings from the own ship's course [deg], clockwise from
+    ``from`` to ``to``, in which obstacles are not seen; () for none."""
+    obstacle_prediction: str = "constant_velocity"
+    """"constant_velocity", or "stationary": obstacles' speed is ignored (predicted at rest)."""
+    head_on_passing_side: str = "port"
+    """Rule 14: the side to pass a head-on obstacle on, "port" (port to port, as COLREG
+    requires) or "starboard"; with "starboard" the Rule-14 penalties are mirrored."""
+
     def __post_init__(self) -> None:
         self._check_numbers()
         self._check_tree()
         self._check_distances()
+        self._check_perception()
 
     # --- validation ------------------------------------------------------------------
     def _check_numbers(self) -> None:
@@ -144,16 +161,17 @@ class BCMPCConfig:
             "proximity_distance", "collision_discount_time", "colreg_conflict_distance",
             "colreg_conflict_time", "colreg_relevance_distance", "keep_clear_distance",
             "stand_on_release_distance", "stand_on_release_time",
-            "cross_track_scale", "contact_cost",
+            "cross_track_scale", "contact_cost", "detection_range", "max_tracked_speed",
         }
         for spec in fields(self):
-            if spec.name in _BRANCH_SETS:
+            if spec.name in _NOT_NUMBERS:
                 continue
             value = getattr(self, spec.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise BCMPCConfigError(f"{spec.name} must be a real number, got {value!r}")
-            if not math.isfinite(value):
-                raise BCMPCConfigError(f"{spec.name} must be finite, got {value!r}")
+            if not math.isfinite(value) and not (spec.name in _MAY_BE_INFINITE and value > 0):
+                allowed = " or inf" if spec.name in _MAY_BE_INFINITE else ""
+                raise BCMPCConfigError(f"{spec.name} must be finite{allowed}, got {value!r}")
             if spec.name in strictly_positive and value <= 0.0:
                 raise BCMPCConfigError(f"{spec.name} must be > 0, got {value!r}")
             if value < 0.0:
@@ -188,6 +206,21 @@ class BCMPCConfig:
                     f"{name} must be > safety_distance={self.safety_distance}, "
                     f"got {getattr(self, name)!r}")
 
+    def _check_perception(self) -> None:
+        sector = self.blind_sector_deg
+        if not isinstance(sector, tuple) or len(sector) not in (0, 2) or any(
+                isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+                or not -180.0 <= v <= 180.0 for v in sector):
+            raise BCMPCConfigError(f"blind_sector_deg must be () or a tuple (from, to) of "
+                                   f"bearings in [-180, 180] deg, got {sector!r}")
+        if sector and (sector[1] - sector[0]) % 360.0 == 0.0:
+            raise BCMPCConfigError(f"blind_sector_deg must span more than 0 and less than "
+                                   f"360 deg, got {sector!r}")
+        for name, allowed in _CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise BCMPCConfigError(f"{name} must be one of {', '.join(map(repr, allowed))}, "
+                                       f"got {getattr(self, name)!r}")
+
     # --- derived values in SI / radians ---------------------------------------------
     @property
     def yaw_rate_max(self) -> float:
@@ -217,6 +250,10 @@ class BCMPCConfig:
 
 
 _BRANCH_SETS = ("root_speed_factors", "level1_course_changes_deg", "level2_course_changes_deg")
+_CHOICES = {"obstacle_prediction": ("constant_velocity", "stationary"),
+            "head_on_passing_side": ("port", "starboard")}
+_NOT_NUMBERS = (*_BRANCH_SETS, "blind_sector_deg", *_CHOICES)
+_MAY_BE_INFINITE = ("detection_range", "max_tracked_speed")
 
 
 def _check_branch_set(name: str, values: tuple[float, ...], low: float, high: float,

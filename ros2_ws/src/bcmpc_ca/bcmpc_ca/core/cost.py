@@ -102,6 +102,10 @@ def colreg_cost(tree: TrajectoryTree, ranges: np.ndarray, obstacles: ObstacleArr
         return cost
     offset = tree.course_offset
     port_turn = config.port_turn_weight * np.maximum(-offset, 0.0) / (0.5 * np.pi)
+    # head_on_passing_side "starboard" mirrors Rule 14 (a sign error, e.g. a frame's handedness).
+    mirrored = config.head_on_passing_side == "starboard"
+    head_on_turn = config.port_turn_weight * np.maximum(offset, 0.0) / (0.5 * np.pi) \
+        if mirrored else port_turn
     substantial = np.radians(config.substantial_course_change_deg)
     small_turn = config.rule8_weight * ((offset != 0.0) & (np.abs(offset) < substantial))
     soon = tree.time <= config.stand_on_release_time
@@ -131,7 +135,7 @@ def colreg_cost(tree: TrajectoryTree, ranges: np.ndarray, obstacles: ObstacleArr
             cost += small_turn
         if situation is Situation.OVERTAKING:   # Rule 13: keep clear, either side
             continue
-        cost += port_turn
+        cost += head_on_turn if situation is Situation.HEAD_ON else port_turn
         k = at_cpa[i]
         own_n, own_e = tree.north[rows, k], tree.east[rows, k]
         rel_n, rel_e = obs_north[i, k] - own_n, obs_east[i, k] - own_e
@@ -139,7 +143,8 @@ def colreg_cost(tree: TrajectoryTree, ranges: np.ndarray, obstacles: ObstacleArr
         if situation is Situation.HEAD_ON:
             starboard = (tree.heading_north[rows, k] * rel_e
                          - tree.heading_east[rows, k] * rel_n) > 0.0
-            cost += config.head_on_wrong_side_weight * (starboard & relevant)
+            wrong_side = ~starboard if mirrored else starboard
+            cost += config.head_on_wrong_side_weight * (wrong_side & relevant)
         else:
             course_i = obstacles.course[i]
             ahead = -(np.cos(course_i) * rel_n + np.sin(course_i) * rel_e) > 0.0

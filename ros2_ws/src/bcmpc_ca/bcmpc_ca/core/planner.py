@@ -94,6 +94,7 @@ from .config import BCMPCConfig
 from .cost import (CostBreakdown, PreviousChoice, collision_cost, colreg_cost, obstacle_ranges,
                    path_cost, transition_cost)
 from .guidance import LOSGuidance, Route, wrap_angle
+from .perception import perceive
 from .tree import TrajectoryTree, build_tree
 
 VESSEL_ATTRIBUTES = ("north", "east", "course", "speed", "yaw_rate", "length", "beam")
@@ -181,7 +182,10 @@ class BCMPCPlanner:
         los = self._guidance.update(own.north, own.east, route)
         tree = build_tree(own.north, own.east, own.course, own.speed, own.yaw_rate,
                           los.course, cruise, cfg)
-        obs = _obstacle_arrays(obstacle_list)
+        obs = perceive(own.north, own.east, own.course, _obstacle_arrays(obstacle_list), cfg)
+        if obs.size < len(obstacle_list):
+            notes.append(f"{len(obstacle_list) - obs.size} of {len(obstacle_list)} obstacles "
+                         "not seen")
         ranges = obstacle_ranges(tree, obs)
         contact_distance = 0.5 * (own.length + obs.length) + cfg.contact_margin
         risk, contact = collision_cost(ranges, tree.time, contact_distance, cfg)

@@ -24,8 +24,12 @@ File format (``numpy.savez_compressed``, no pickles):
   (names, in row order), ``sim`` (sample_period, ca_period [s]),
   ``fixed_parameters`` (every scenario parameter that is not swept, defaults
   included, in the scenario's units), ``campaign`` (name, fingerprint),
-  ``code`` (commit, dirty, source_digest: :func:`source_digest`) and
-  free-form ``info`` (workers, wall_seconds).
+  ``code`` (commit, dirty, source_digest: :func:`source_digest`), ``ca``
+  (the CA system under test, e.g. ``bcmpc:late_reaction``; see
+  :func:`truth_ca`) and free-form ``info`` (workers, wall_seconds).
+
+A case's file is ``<case>.npz`` for the built-in BC-MPC and
+``<case>-<variant>.npz`` for a flawed variant (:func:`file_name`).
 
 :func:`save` writes atomically (a temporary file, fsync, ``os.replace``),
 so a crash never leaves a half-written file under the final name.
@@ -44,6 +48,7 @@ import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
+from ..orchestration.ca import BCMPC, bcmpc_variant
 from ..search.case import CaseDefinition, ParameterRange
 
 #: Sources whose code decides a ground truth's values: the cores of the
@@ -75,6 +80,18 @@ def case_from_dict(data: Mapping[str, Any]) -> CaseDefinition:
     except (KeyError, TypeError) as error:
         raise GroundTruthError(f"stored case definition is malformed ({error!r}); it needs "
                                f"name, scenario, parameters, fixed and requirements") from error
+
+
+def file_name(case: str, ca: str, suffix: str = ".npz") -> str:
+    """The ground-truth file name of ``case`` for CA system ``ca`` (built-in only)."""
+    variant = bcmpc_variant(ca)
+    return f"{case}{'-' + variant if variant else ''}{suffix}"
+
+
+def truth_ca(truth: "GroundTruth") -> str:
+    """The CA system a ground truth was computed with. Files without a record
+    predate the flawed variants, when the built-in BC-MPC was the only choice."""
+    return str(truth.metadata.get("ca", BCMPC))
 
 
 def source_digest(src_root: str | Path) -> str:

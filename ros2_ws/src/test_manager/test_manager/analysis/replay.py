@@ -37,6 +37,7 @@ from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from stl_monitor.core.scoring import RunScorer
 from vessel_sim.core import make_scenario
 
+from ..orchestration.ca import BCMPC
 from ..orchestration.direct import simulate
 from ..runs.mcap_log import McapLogError, RunLog, open_run
 
@@ -357,15 +358,16 @@ def _compare_verdict(log: RunLog, verdict: Any, names: tuple[str, ...],
 
 def resimulate(scenario: str, parameters: Mapping[str, float],
                requirements: Sequence[Requirement], *, sample_period: float,
-               ca_period: float, run_id: str, case: str = "") -> tuple[TimeLapse, bool]:
-    """The time-lapse of a run simulated again with the direct backend.
+               ca_period: float, run_id: str, case: str = "",
+               ca: str = BCMPC) -> tuple[TimeLapse, bool]:
+    """The time-lapse of a run simulated again with the direct backend and CA system ``ca``.
 
     ``parameters`` are every scenario parameter (units of the scenario);
     the periods [s] must be the campaign's. Also returns whether the run is
     valid (the direct backend's rule).
     """
     result = simulate(scenario, parameters, requirements, sample_period=sample_period,
-                      ca_period=ca_period, run_id=run_id)
+                      ca_period=ca_period, run_id=run_id, ca=ca)
     trace = result.trace
     route = make_scenario(scenario, parameters).route
     names = tuple(r.name for r in requirements)

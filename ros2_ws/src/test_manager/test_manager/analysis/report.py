@@ -23,7 +23,7 @@ never leaves a half-written ``summary.json`` that looks valid.
 ``summary.json`` (version :data:`SUMMARY_VERSION`; numbers that do not
 exist, e.g. a min LCB before the first observation, are ``null``)::
 
-    {"summary": 1, "campaign", "fingerprint", "mode", "backend", "done",
+    {"summary": 1, "campaign", "fingerprint", "mode", "backend", "ca", "done",
      "journal_partial_line", "requirements": [names],
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
@@ -56,6 +56,7 @@ from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
 from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca, describe
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition
 from ..runs.journal import JournalContents, RunRecord, read_journal, replay
@@ -124,12 +125,14 @@ class _Run:
     journal: JournalContents
     search: CampaignSearch
     sources: dict[tuple[str, str, PointKey], RunRecord]
+    ca: str
+    """The CA system under test (``orchestration.ca``)."""
 
     def case(self, name: str) -> CaseDefinition:
         return next(c for c in self.config.cases if c.name == name)
 
 
-def _load(run_dir: Path) -> _Run:
+def _load(run_dir: Path, ca: str) -> _Run:
     campaign_file = run_dir / CAMPAIGN_FILE
     journal_file = run_dir / CampaignSession.JOURNAL
     for path, what in ((campaign_file, "campaign file"), (journal_file, "journal")):
@@ -144,7 +147,7 @@ def _load(run_dir: Path) -> _Run:
                           f"{config.fingerprint()})")
     tracker = _ProvenanceTracker(config.build_search(), journal.records)
     replay(tracker, journal.records)
-    return _Run(run_dir, config, journal, tracker.search, tracker.sources)
+    return _Run(run_dir, config, journal, tracker.search, tracker.sources, ca)
 
 
 def _number(value: float | None) -> float | None:
@@ -152,9 +155,13 @@ def _number(value: float | None) -> float | None:
     return None if value is None or math.isnan(value) else float(value)
 
 
-def _check_arguments(backend: object, wall_time_s: object) -> None:
+def _check_arguments(backend: object, ca: object, wall_time_s: object) -> None:
     if backend not in BACKENDS:
         raise ReportError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    try:
+        check_ca(ca)
+    except CAChoiceError as error:
+        raise ReportError(str(error)) from None
     if wall_time_s is not None and (isinstance(wall_time_s, bool)
                                     or not isinstance(wall_time_s, (int, float))
                                     or not math.isfinite(wall_time_s) or wall_time_s < 0):
@@ -241,7 +248,9 @@ def format_point(point: Mapping[str, float], case: CaseDefinition) -> str:
 def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement]
                 ) -> tuple[TimeLapse, dict[str, Any]]:
     """The counterexample run's time-lapse data: from its MCAP file if readable,
-    else re-simulated; and how it was obtained."""
+    else re-simulated with the run folder's CA system (the built-in BC-MPC for
+    an external one, which cannot run here); and how it was obtained."""
+    ca = run.ca
     note = "the run has no MCAP file (the direct backend records none)"
     if record.mcap:
         path = run.run_dir / record.mcap
@@ -257,21 +266,25 @@ def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement
             note = f"its MCAP file {record.mcap} is missing"
     case = run.case(record.case)
     sim = run.config.sim
+    stand_in = BCMPC if ca == EXTERNAL else ca
     data, valid = resimulate(case.scenario,
                              complete_parameters(case.scenario,
                                                  case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
-                             ca_period=sim.ca_period, run_id=record.run_id, case=case.name)
+                             ca_period=sim.ca_period, run_id=record.run_id, case=case.name,
+                             ca=stand_in)
     differing = sorted(name for name, value in record.robustness.items()
                        if data.final.get(name) != value)
     if differing:
         outcome = ("it does NOT reproduce the journaled robustness of " + ", ".join(differing)
-                   + " (was another CA system under test?)")
+                   + (" (the CA system under test was your own)" if ca == EXTERNAL else ""))
     else:
         outcome = "it reproduces the journaled robustness exactly"
+    system = ("the built-in BC-MPC in place of the external CA system" if ca == EXTERNAL
+              else f"CA system {ca}")
     return data, {"source": "resimulated",
                   "note": f"{note}, so the run was simulated again with the direct backend "
-                          f"and the built-in BC-MPC; {outcome}",
+                          f"and {system}; {outcome}",
                   "reproduces_journal": valid and not differing}
 
 
@@ -409,6 +422,7 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
     return {
         "summary": SUMMARY_VERSION, "campaign": run.config.name,
         "fingerprint": run.config.fingerprint(), "mode": run.config.mode, "backend": backend,
+        "ca": run.ca,
         "done": run.search.done, "journal_partial_line": run.journal.partial_line is not None,
         "requirements": [spec.name for spec in run.config.requirements],
         "entries": entries,
@@ -419,18 +433,21 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
         "totals": _totals(records, wall_time_s), "figures": writer.written}
 
 
-def write_report(run_dir: Path, *, backend: str, wall_time_s: float | None = None,
+def write_report(run_dir: Path, *, backend: str, ca: str = BCMPC,
+                 wall_time_s: float | None = None,
                  reference: Mapping[str, Any] | None = None) -> Path:
     """Write figures, ``summary.json`` and ``report.md`` into ``run_dir``; returns
     the path of ``report.md``.
 
-    ``backend`` is how the campaign ran (``dds`` or ``direct``);
+    ``backend`` is how the campaign ran (``dds`` or ``direct``); ``ca`` the
+    CA system under test (``orchestration.ca``; counterexamples without an
+    MCAP file are re-simulated with it);
     ``wall_time_s`` its total wall-clock time [s] if measured; ``reference``
     optional ground truth per requirement on the case grid (see
     :func:`_references`).
     """
-    _check_arguments(backend, wall_time_s)
-    run = _load(Path(run_dir))
+    _check_arguments(backend, ca, wall_time_s)
+    run = _load(Path(run_dir), ca)
     summary = _summarize(run, backend, wall_time_s, reference)
     text = json.dumps(summary, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
     _write_atomic(run.run_dir / SUMMARY_FILE, text.encode("utf-8"))
@@ -491,6 +508,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     lines = [f"# Campaign report: `{summary['campaign']}`", "",
              *_markdown_table(["", ""], [
                  ["fingerprint", f"`{summary['fingerprint']}`"],
+                 ["CA system under test", describe(summary["ca"])],
                  ["mode", summary["mode"]], ["backend", summary["backend"]],
                  ["state", state],
                  ["runs", f"{totals['runs']} ({totals['valid']} valid, "

@@ -11,11 +11,13 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from bcmpc_ca.core.planner import BCMPCPlanner
+from bcmpc_ca.core.variants import make_planner
 from stl_monitor.core.requirements import Requirement
 from stl_monitor.core.scoring import RunScorer
 from vessel_sim.core import EndReason, SimConfig, SimEnv, Trace, make_scenario
 from vessel_sim.core.setpoint import Setpoint
+
+from .ca import BCMPC, bcmpc_variant
 
 # The end reasons whose trace is a valid observation (the monitor node's rule).
 VALID_ENDS = (EndReason.COMPLETED, EndReason.COLLISION)
@@ -35,15 +37,15 @@ class DirectResult:
 
 def simulate(scenario: str, parameters: Mapping[str, float],
              requirements: Sequence[Requirement], *, sample_period: float = 0.5,
-             ca_period: float = 1.0, run_id: str = "direct") -> DirectResult:
-    """Simulate one run with the built-in BC-MPC and score it.
+             ca_period: float = 1.0, run_id: str = "direct", ca: str = BCMPC) -> DirectResult:
+    """Simulate one run with the built-in BC-MPC (or variant ``ca``, see ``ca.py``) and score it.
 
     ``parameters`` must give every scenario parameter (see
     ``bench.complete_parameters``), in the scenario's units.
     """
+    planner = make_planner(bcmpc_variant(ca))
     world = make_scenario(scenario, parameters)
     env = SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period))
-    planner = BCMPCPlanner()
     route = world.route
     scorer = RunScorer(requirements, route.waypoints_north, route.waypoints_east)
     observations = [env.reset(world, run_id)]

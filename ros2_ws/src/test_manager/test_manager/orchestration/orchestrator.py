@@ -1,7 +1,8 @@
 """Run a campaign: the DDS node graph as supervised processes, or the direct backend.
 
-DDS backend: the test manager, the STL monitor, the CA node (unless the
-user brings their own, ``ca="external"``) and the simulator each run as
+DDS backend: the test manager, the STL monitor, the CA node (the built-in
+BC-MPC or one of its flawed variants, ``ca="bcmpc:<variant>"``, unless the
+user brings their own, ``ca="external"``; see ``ca.py``) and the simulator each run as
 their own OS process, in a ROS domain of their own with localhost-only
 discovery. The orchestrator listens to ``test_manager/status`` for progress
 and watches the processes:
@@ -21,7 +22,7 @@ and watches the processes:
   how to resume.
 
 Direct backend: the same ``CampaignSession`` drives ``direct.simulate``
-in-process, without DDS and without MCAP files.
+in-process (with the same CA choice), without DDS and without MCAP files.
 """
 from __future__ import annotations
 
@@ -34,6 +35,7 @@ from pathlib import Path
 
 from .bench import complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
+from .ca import BCMPC, EXTERNAL, bcmpc_variant
 from .direct import simulate
 from .isolation import DomainLease
 from ..runs.session import CampaignSession, Progress
@@ -62,7 +64,8 @@ def _raise_interrupted(_signum: int, _frame: object) -> None:
 class Options:
     run_dir: Path
     resume: bool
-    ca: str = "bcmpc"
+    ca: str = BCMPC
+    """The CA system under test (``ca.py``)."""
     ca_wait_timeout: float = 300.0
     stall_timeout: float = 180.0
     max_restarts: int = 2
@@ -89,7 +92,8 @@ def run_direct(config: CampaignConfig, options: Options,
             started = time.monotonic()
             result = simulate(run.scenario, run.scenario_parameters, requirements,
                               sample_period=config.sim.sample_period,
-                              ca_period=config.sim.ca_period, run_id=run.run_id)
+                              ca_period=config.sim.ca_period, run_id=run.run_id,
+                              ca=options.ca)
             session.complete(run.run_id, valid=result.valid, robustness=result.robustness,
                              reason=result.reason, end_reason=result.end_reason.name.lower(),
                              samples=result.samples,
@@ -204,13 +208,14 @@ class DDSCampaign:
         sim = self.config.sim
         supervisor.start("test_manager", "test_manager.manager_node", {
             "campaign": str(self.campaign_file), "run_dir": str(self.options.run_dir),
-            "resume": resume})
+            "resume": resume, "ca": self.options.ca})
         supervisor.start("stl_monitor", "stl_monitor.monitor_node", {
             "requirements": json.dumps(requirement_specs(self.config))})
-        if self.options.ca == "bcmpc":
-            supervisor.start("bcmpc_ca", "bcmpc_ca.ca_node")
-        else:
+        if self.options.ca == EXTERNAL:
             self._wait_for_external_ca(supervisor, listener)
+        else:
+            supervisor.start("bcmpc_ca", "bcmpc_ca.ca_node",
+                             {"variant": bcmpc_variant(self.options.ca)})
         supervisor.start("vessel_sim", "vessel_sim.sim_node", {
             "sample_period": sim.sample_period, "ca_period": sim.ca_period,
             "ca_timeout": sim.ca_timeout})
