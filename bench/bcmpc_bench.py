@@ -9,8 +9,11 @@ reused between calls) with obstacles on collision courses around the own
 ship, i.e. every obstacle is in an encounter and every cost term is active.
 Prints the median and 95th-percentile wall time per decision and the number
 of trajectories evaluated, against the targets (<= 5 ms median for one
-obstacle, <= 15 ms for three). Timing uses time.perf_counter here only; the
-planner itself never reads a clock.
+obstacle, <= 15 ms for three). Then the same for each flawed variant
+(``bcmpc_ca.core.variants``, docs/flaws.md) with three obstacles, against
+the unflawed planner: a flaw that shortens the horizon or hides obstacles
+also changes the cost of a decision. Timing uses time.perf_counter here
+only; the planner itself never reads a clock.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from bcmpc_ca.core.planner import BCMPCPlanner  # noqa: E402
+from bcmpc_ca.core.variants import UNFLAWED, VARIANTS, make_planner  # noqa: E402
 
 TARGET_MEDIAN_MS = {1: 5.0, 3: 15.0}
 ROUTE = ([-1000.0, 20000.0], [0.0, 0.0])
@@ -51,9 +54,9 @@ def _obstacles(count: int) -> list[SimpleNamespace]:
     return out
 
 
-def time_decisions(count: int, calls: int) -> tuple[np.ndarray, int]:
-    """Wall time per decision [s] over ``calls`` calls, and the tree size."""
-    planner = BCMPCPlanner()
+def time_decisions(count: int, calls: int, variant: str = UNFLAWED) -> tuple[np.ndarray, int]:
+    """Wall time per decision [s] of ``variant`` over ``calls`` calls, and the tree size."""
+    planner = make_planner(variant)
     obstacles = _obstacles(count)
     samples = np.empty(calls)
     for k in range(calls):
@@ -77,6 +80,15 @@ def main() -> None:
         target = TARGET_MEDIAN_MS.get(count)
         target_text = f"{target:10.1f} {median / target:13.2f}" if target else f"{'-':>10} {'-':>13}"
         print(f"{count:9d} {n_traj:12d} {median:10.2f} {p95:8.2f} {target_text}")
+    print(f"\n{'variant (3 obstacles)':>22} {'trajectories':>12} {'median ms':>10} "
+          f"{'p95 ms':>8} {'/ unflawed':>10}")
+    unflawed = None
+    for variant in (UNFLAWED, *VARIANTS):
+        samples, n_traj = time_decisions(3, args.calls, variant)
+        median, p95 = 1e3 * np.median(samples), 1e3 * np.percentile(samples, 95)
+        unflawed = unflawed or median
+        print(f"{variant or 'unflawed':>22} {n_traj:12d} {median:10.2f} {p95:8.2f} "
+              f"{median / unflawed:10.2f}")
 
 
 if __name__ == "__main__":

@@ -12,12 +12,16 @@ import signal
 import subprocess
 import sys
 import pytest
+from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
 from campaign_util import (E2E_CAMPAIGN, ROOT, campaign_args, domain_of, journal, node_pids,
                            run_dir_of)
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
+# A flawed variant whose three e2e runs all differ from the unflawed BC-MPC's,
+# one of them a collision.
+FLAWED = "bcmpc:stationary_targets"
 
 
 def _run(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
@@ -26,12 +30,26 @@ def _run(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     return result
 
 
-@pytest.fixture(scope="module")
-def dds_campaign(tmp_path_factory):
-    out = tmp_path_factory.mktemp("dds")
-    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(out))
+def _campaign(out, *extra: str) -> tuple:
+    """The e2e campaign run with ``extra`` options: its run folder and output."""
+    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(out), *extra)
     assert result.returncode == 0, result.stdout + result.stderr
     return run_dir_of(result.stdout), result.stdout
+
+
+def _runs(run_dir) -> list[tuple]:
+    """What must be bit-identical between backends: point, robustness, samples per run."""
+    return [(r["parameters"], r["robustness"], r["samples"]) for r in journal(run_dir)]
+
+
+@pytest.fixture(scope="module")
+def dds_campaign(tmp_path_factory):
+    return _campaign(tmp_path_factory.mktemp("dds"))
+
+
+@pytest.fixture(scope="module")
+def flawed_dds_campaign(tmp_path_factory):
+    return _campaign(tmp_path_factory.mktemp("dds_flawed"), "--ca", FLAWED)
 
 
 def test_campaign_reaches_verdicts_and_journals_every_run(dds_campaign):
@@ -86,12 +104,36 @@ def test_summary_and_figures_match_the_journal(dds_campaign):
 
 def test_direct_backend_gives_identical_robustness(dds_campaign, tmp_path):
     run_dir, _ = dds_campaign
-    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(tmp_path), "--backend", "direct")
-    assert result.returncode == 0, result.stdout + result.stderr
-    direct = journal(run_dir_of(result.stdout))
-    dds = journal(run_dir)
-    assert [(r["parameters"], r["robustness"], r["samples"]) for r in direct] == \
-           [(r["parameters"], r["robustness"], r["samples"]) for r in dds]
+    direct, _ = _campaign(tmp_path, "--backend", "direct")
+    assert _runs(direct) == _runs(run_dir)
+
+
+def test_flawed_variant_over_dds_equals_the_direct_backend(flawed_dds_campaign, dds_campaign,
+                                                          tmp_path):
+    run_dir, output = flawed_dds_campaign
+    assert f"CA {FLAWED})" in output
+    direct, _ = _campaign(tmp_path, "--backend", "direct", "--ca", FLAWED)
+    assert _runs(direct) == _runs(run_dir)
+    # Without MCAP files the report re-simulates its counterexamples with the variant.
+    notes = [e["counterexample"]["time_lapse"]["note"] for e in
+             json.loads((direct / "summary.json").read_text())["entries"] if e["counterexample"]]
+    assert notes and all(f"CA system {FLAWED}; it reproduces the journaled robustness exactly"
+                         in note for note in notes)
+    # The CA node really ran the variant: no run has the unflawed planner's robustness.
+    unflawed = {json.dumps(point): value for point, value, _ in _runs(dds_campaign[0])}
+    assert all(unflawed.get(json.dumps(point)) != value for point, value, _ in _runs(run_dir))
+
+
+def test_flawed_variant_is_recorded_where_a_reader_looks(flawed_dds_campaign):
+    run_dir, _ = flawed_dds_campaign
+    assert json.loads((run_dir / "ca.json").read_text()) == {"ca": FLAWED}
+    assert json.loads((run_dir / "summary.json").read_text())["ca"] == FLAWED
+    assert f"| CA system under test | {FLAWED}: the built-in BC-MPC with a known flaw" in \
+        (run_dir / "report.md").read_text()
+    for record in journal(run_dir):
+        with (run_dir / record["mcap"]).open("rb") as stream:
+            metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+        assert metadata["autosim.run"]["ca"] == FLAWED, record["mcap"]
 
 
 def test_external_ca_node(spawn, tmp_path):

@@ -361,6 +361,52 @@ def test_ground_truth_script_computes_resumes_and_refuses_other_code(tmp_path, c
     np.testing.assert_array_equal(gt.load(final).robustness, truth.robustness)
 
 
+def test_ground_truth_and_study_keep_ca_systems_apart(tmp_path, capsys):
+    campaign = tmp_path / "tiny.yaml"
+    campaign.write_text(TINY_CAMPAIGN)
+    out = tmp_path / "gt"
+    script = _script("ground_truth")
+    base = ["case1", "--campaign", str(campaign), "--out", str(out), "--workers", "1"]
+    for ca, message in (("bcmpc:nope", "unknown CA system 'bcmpc:nope'; known: bcmpc, "),
+                        ("external", "the external CA system runs as the user's own node")):
+        assert script.main([*base, "--ca", ca]) == 2
+        assert message in capsys.readouterr().err
+    assert not out.exists()
+
+    late = [*base, "--ca", "bcmpc:late_reaction"]
+    assert script.main(late) == 0
+    final = out / "case1-late_reaction.npz"
+    truth = gt.load(final)
+    assert truth.metadata["ca"] == gt.truth_ca(truth) == "bcmpc:late_reaction"
+    assert truth.values("safety")[1] < 0  # head-on, seen only inside 150 m: too late
+    assert sorted(p.name for p in out.iterdir()) == [final.name]
+
+    # A partial file of another CA system is not continued (nor is a complete one taken).
+    partial = dataclasses.replace(truth, done=truth.done.copy(),
+                                  metadata={**truth.metadata, "ca": "bcmpc:blind_sector"})
+    partial.done[1:] = False
+    gt.save(partial, out / "case1-late_reaction.partial.npz")
+    final.unlink()
+    assert script.main(late) == 2
+    assert "different ca" in capsys.readouterr().err
+    (out / "case1-late_reaction.partial.npz").unlink()
+    gt.save(dataclasses.replace(truth, metadata=partial.metadata), final)
+    assert script.main(late) == 2
+    assert "is the ground truth of CA bcmpc:blind_sector, not of bcmpc:late_reaction" in \
+        capsys.readouterr().err
+
+    study_args = ["--campaign", str(campaign), "--ground-truth", str(out), "--quick",
+                  "--stride", "1", "--seeds", "1", "--n-lhs", "1", "--ca", "bcmpc:late_reaction"]
+    assert _script("study").main([*study_args, "--output", str(tmp_path / "s.md")]) == 2
+    assert "is the ground truth of CA bcmpc:blind_sector, not of bcmpc:late_reaction" in \
+        capsys.readouterr().err
+    gt.save(truth, final)
+    assert _script("study").main([*study_args, "--output", str(tmp_path / "s.md")]) == 0
+    assert f"`{final}`: CA bcmpc:late_reaction, 3 points" in (tmp_path / "s.md").read_text()
+    assert _script("study").main([a for a in study_args if a != "--quick"]) == 2
+    assert "--ca with a variant needs --output" in capsys.readouterr().err
+
+
 def test_ground_truth_script_rejects_an_unknown_case(tmp_path, capsys):
     campaign = tmp_path / "tiny.yaml"
     campaign.write_text(TINY_CAMPAIGN)

@@ -21,6 +21,7 @@ import run_campaign
 from campaign_util import run_dir_of
 from rel_util import OTHER_CAMPAIGN, REL_CAMPAIGN, REPLAY, assert_refused, run_script
 from rel_util import run_campaign as cli
+from bcmpc_ca.core.variants import VARIANTS
 from test_manager.orchestration.isolation import allocate_domain
 
 BASE = REL_CAMPAIGN.read_text()
@@ -135,7 +136,7 @@ def test_very_long_valid_formula_is_accepted(tmp_path):
     """Length alone is no error: 5000 conjuncts parse and validate (linear time)."""
     campaign = tmp_path / "campaign.yaml"
     campaign.write_text(user_formula(LONG_FORMULA))
-    config = run_campaign.check_inputs(run_campaign.parse_args(["--campaign", str(campaign)]))
+    config, _ = run_campaign.check_inputs(run_campaign.parse_args(["--campaign", str(campaign)]))
     assert config.requirement("wide_berth").formula == LONG_FORMULA
 
 
@@ -203,6 +204,39 @@ def test_resume_with_a_different_campaign_file_is_refused(finished_run, tmp_path
     assert code == 2
     assert f"run_campaign: {OTHER_CAMPAIGN} is not the campaign of {run_dir} (rel)" in error
     assert snapshot(run_dir) == before
+
+
+def test_unknown_ca_system_is_refused_listing_the_known_ones(tmp_path, capsys):
+    for backend in ("dds", "direct"):
+        code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
+                                              str(tmp_path / "o"), "--backend", backend,
+                                              "--ca", "bcmpc:late"], capsys)
+        assert code == 2
+        assert error == ("run_campaign: unknown CA system 'bcmpc:late'; known: bcmpc, "
+                         + ", ".join(f"bcmpc:{name}" for name in VARIANTS) + ", external\n")
+    assert not (tmp_path / "o").exists()
+
+
+def test_resume_with_another_ca_system_is_refused(finished_run, tmp_path, capsys):
+    run_dir = copy_of(finished_run, tmp_path)
+    before = snapshot(run_dir)
+    code, error = run_main(run_campaign, ["--resume", str(run_dir), "--backend", "direct",
+                                          "--ca", "bcmpc:late_reaction"], capsys)
+    assert code == 2
+    assert error == (f"run_campaign: {run_dir} holds runs of CA system 'bcmpc', not "
+                     "'bcmpc:late_reaction'; a run folder cannot mix CA systems: resume "
+                     "without --ca, or start a new folder\n")
+    # Without --ca a resume takes the folder's CA system, whatever it is.
+    (run_dir / "ca.json").write_text('{"ca": "bcmpc:late_reaction"}\n')
+    _, ca = run_campaign.check_inputs(run_campaign.parse_args(["--resume", str(run_dir)]))
+    assert ca == "bcmpc:late_reaction"
+    (run_dir / "ca.json").write_text('{"ca": "bcmpc:nope"}\n')
+    code, error = run_main(run_campaign, ["--resume", str(run_dir), "--backend", "direct"],
+                           capsys)
+    assert code == 2
+    assert error.startswith(f"run_campaign: {run_dir / 'ca.json'}: unknown CA system "
+                            "'bcmpc:nope'; known: bcmpc, ")
+    assert snapshot(run_dir) == {**before, "ca.json": b'{"ca": "bcmpc:nope"}\n'}
 
 
 def test_resume_with_a_corrupt_journal_is_refused(finished_run, tmp_path, capsys):

@@ -44,3 +44,10 @@ def test_ca_node_answers_every_request_at_its_stamp_like_the_core(spawn):
         decision = planner.plan(_V(sample["ownship"]), [_V(o) for o in sample["obstacles"]],
                                 route["north"], route["east"], route["speed"])
         assert (reply["course"], reply["speed"]) == (decision.course, decision.speed)
+
+
+def test_ca_node_refuses_an_unknown_variant(spawn):
+    node = spawn("bcmpc_ca", "-m", "bcmpc_ca.ca_node", "--ros-args", "-p", "variant:=late")
+    assert node.wait(timeout=60) == 2, node.output()
+    assert "bcmpc_ca: unknown BC-MPC variant 'late'; known variants: late_reaction, " in \
+        node.output()

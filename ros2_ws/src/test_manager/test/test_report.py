@@ -398,6 +398,9 @@ def test_a_bare_requirement_name_is_ambiguous_with_two_cases(direct_run):
 def test_bad_arguments_and_folders_are_refused(direct_run, tmp_path):
     with pytest.raises(ReportError, match="backend must be one of dds, direct, got 'ros'"):
         write_report(direct_run, backend="ros")
+    assert summary_of(direct_run)["ca"] == "bcmpc"  # the default: the built-in BC-MPC
+    with pytest.raises(ReportError, match="unknown CA system 'bcmpc:late'; known: bcmpc, "):
+        write_report(direct_run, backend="direct", ca="bcmpc:late")
     with pytest.raises(ReportError, match="wall_time_s must be None or a finite number"):
         write_report(direct_run, backend="dds", wall_time_s=-1.0)
     with pytest.raises(ReportError, match="its campaign file campaign.yaml is missing"):

@@ -52,7 +52,7 @@ def describe(ca: str) -> str:
     variant = bcmpc_variant(ca)
     if variant == UNFLAWED:
         return "bcmpc: the built-in BC-MPC"
-    return f"{ca}: the built-in BC-MPC with a known flaw ({VARIANTS[variant].flaw})"
+    return f"{ca}: the built-in BC-MPC with a known flaw: {VARIANTS[variant].flaw}"
 
 
 def record_ca(run_dir: Path, ca: str) -> None:
