@@ -77,7 +77,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
 def _run_description(result: RescoreResult) -> str:
     lapse = result.time_lapse
     where = ", ".join(part for part in (f"case {lapse.case}" if lapse.case else "",
-                                        f"scenario {lapse.scenario}" if lapse.scenario else "")
+                                        f"scenario {lapse.scenario}" if lapse.scenario else "",
+                                        f"CA {result.ca}" if result.ca else "")
                       if part)
     return (f"run {result.run_id}" + (f" ({where})" if where else "")
             + f": {lapse.samples} samples re-scored")

@@ -2,7 +2,8 @@
 
 Every campaign here runs in a ROS domain that run_campaign.py locks for
 itself, with localhost-only discovery, and is checked with independent
-readers (rosbags for the MCAP files, plain JSON for the journal).
+readers (rosbags for the MCAP files' messages, the mcap library for their
+metadata records, plain JSON for the journal).
 """
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ import sys
 import pytest
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
+
+from test_manager.analysis.replay import rescore
 
 from campaign_util import (E2E_CAMPAIGN, ROOT, campaign_args, domain_of, journal, node_pids,
                            run_dir_of)
@@ -134,6 +137,8 @@ def test_flawed_variant_is_recorded_where_a_reader_looks(flawed_dds_campaign):
         with (run_dir / record["mcap"]).open("rb") as stream:
             metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
         assert metadata["autosim.run"]["ca"] == FLAWED, record["mcap"]
+    replayed = rescore(run_dir / record["mcap"])
+    assert replayed.ca == FLAWED and replayed.reproduced
 
 
 def test_external_ca_node(spawn, tmp_path):

@@ -152,6 +152,8 @@ class RescoreResult:
     online_mismatches: int
     problems: tuple[str, ...]
     time_lapse: TimeLapse
+    ca: str = ""
+    """The CA system under test as recorded (``autosim.run`` key ``ca``; "" if not recorded)."""
 
     @property
     def reproduced(self) -> bool:
@@ -291,7 +293,7 @@ def rescore(path: str | Path) -> RescoreResult:
                          recording_status=log.recording_status, recorded_samples=samples,
                          checks=checks, online_compared=compared,
                          online_mismatches=mismatches, problems=problems,
-                         time_lapse=time_lapse)
+                         time_lapse=time_lapse, ca=run.get("ca", ""))
 
 
 def _compare_stream(streamed: Mapping[int, Any], online: np.ndarray,
