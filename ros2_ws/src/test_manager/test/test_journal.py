@@ -8,7 +8,8 @@ import pytest
 from test_manager.runs import journal as journal_module
 from test_manager.search.campaign import parse_campaign
 from test_manager.runs.journal import (Journal, JournalError, JournalMismatchError, JournalWarning,
-                                       RunRecord, read_journal, replay)
+                                       ProposalMismatchWarning, RunRecord, read_journal)
+from test_manager.runs.schedule import replay
 
 
 def campaign_data(mode="separate", seed=1):
@@ -49,9 +50,13 @@ def record_for(ask, robustness, number):
                      mcap=f"runs/run-{number:04d}.mcap", timings={"simulation": 1.25})
 
 
-def drive(search, journal, simulate, stop_after=None):
-    """The manager loop: ask, simulate, journal, tell. Returns False if 'killed'."""
-    while (ask := search.ask()) is not None:
+def drive(search, journal, simulate, stop_after=None, force=None):
+    """The manager loop: ask (or take the ask a replay left outstanding), simulate,
+    journal, tell. Returns False if 'killed'. ``force`` {record number: point}
+    asks those points instead of the proposals, as another machine might."""
+    force = force or {}
+    while (ask := search.pending[0] if search.pending
+           else search.ask(force.get(len(journal.records) + 1))) is not None:
         if stop_after is not None and len(journal.records) == stop_after:
             return False
         robustness = simulate(ask)
@@ -97,7 +102,7 @@ def test_kill_and_resume_finishes_like_an_uninterrupted_run(tmp_path, mode, kill
     with resumed:
         assert len(resumed.records) == kill_after
         search = config.build_search()
-        assert replay(search, resumed.records) == kill_after
+        assert len(replay(search, resumed.records)) == kill_after
         assert drive(search, resumed, simulate)
 
     contents = read_journal(path)
@@ -121,16 +126,42 @@ def test_another_campaigns_journal_is_refused(tmp_path):
     assert theirs.fingerprint() in message and ours.fingerprint() in message
 
 
-def test_replay_refuses_records_the_search_would_not_ask(tmp_path):
+def test_replay_tells_a_differing_point_with_a_warning_but_refuses_an_inconsistent_journal(
+        tmp_path):
     config = parse_campaign(campaign_data())
-    _, records = uninterrupted(tmp_path, config)
-    other_seed = parse_campaign(campaign_data(seed=2))  # same shape, another search path
-    with pytest.raises(JournalMismatchError, match=r"record 1 .* does not belong to this campaign"):
-        replay(other_seed.build_search(), records)
-    tampered = list(records)
-    tampered[5] = RunRecord(**{**tampered[5].__dict__, "parameters": {"theta": 0.0}})
-    with pytest.raises(JournalMismatchError, match=r"record 6 \(run 'run-0006'\)"):
-        replay(config.build_search(), tampered)
+    reference, records = uninterrupted(tmp_path, config)
+    observed = {r.parameters["theta"] for r in records}
+    unseen = float(next(t for t in range(-160, 161, 2) if t not in observed))
+
+    def at(position, **fields):
+        changed = list(records)
+        changed[position - 1] = RunRecord(**{**records[position - 1].__dict__, **fields})
+        return changed
+
+    # A journal whose 6th run is another point than this machine proposes (as
+    # another BLAS may pick from a near tie), and that goes on from there.
+    with Journal.open(tmp_path / "other.jsonl", config.fingerprint(), campaign=config.name) as other:
+        elsewhere = config.build_search()
+        assert drive(elsewhere, other, Simulator(config), force={6: {"theta": unseen}})
+        constructed = other.records
+    assert constructed[5].parameters == {"theta": unseen} != records[5].parameters
+    with pytest.warns(ProposalMismatchWarning) as caught:
+        search = config.build_search()
+        replayed = replay(search, constructed)
+    assert len(caught) == 1  # after the journaled run, the search proposes as journaled again
+    message = str(caught[0].message)
+    assert "journal record 6 (run 'run-0006')" in message and f"'theta': {unseen}" in message
+    assert f"{dict(records[5].parameters)}" in message  # names the proposal too
+    assert [slot.ask.point for _, slot in replayed] == [r.parameters for r in constructed]
+    assert summary(search) == summary(elsewhere)
+    # A point off the grid, or observed twice, is an inconsistent journal.
+    with pytest.raises(JournalMismatchError, match=r"record 6 .*not on the grid"):
+        replay(config.build_search(), at(6, parameters={"theta": 0.5}))
+    told = next(r for r in records[:5] if r.status == "valid")
+    with pytest.raises(JournalMismatchError, match=r"record 6 .*already observed"):
+        replay(config.build_search(), at(6, parameters=dict(told.parameters)))
+    with pytest.raises(JournalMismatchError, match=r"record 6 .*run 'case1/mission'"):
+        replay(config.build_search(), at(6, run_key="case1/mission"))
     with pytest.raises(JournalMismatchError, match="after the campaign finished"):
         replay(config.build_search(), list(records) + [records[-1]])
 

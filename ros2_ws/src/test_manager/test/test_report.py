@@ -23,7 +23,8 @@ from stl_monitor.core.requirements import requirements_from_spec
 from test_manager.analysis import report as report_module
 from test_manager.orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
 from test_manager.orchestration.direct import simulate
-from test_manager.runs.journal import read_journal, replay
+from test_manager.runs.journal import read_journal
+from test_manager.runs.schedule import replay
 from test_manager.runs.session import CampaignSession, PlannedRun
 from test_manager.search.validation import cross_validation_errors, normalized_errors
 from test_manager.search.verifier import CampaignSearch, Verdict

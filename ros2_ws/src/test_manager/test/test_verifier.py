@@ -134,13 +134,19 @@ def test_identical_seeds_give_identical_sequences_and_states():
     assert other.seeds != Verifier(CASE2, "safety", budget=40, seed=7, n_seed=6).seeds
 
 
-def test_ask_twice_returns_the_pending_point():
+def test_each_ask_is_another_pending_point_and_propose_only_peeks():
     verifier = Verifier(CASE1, "safety", budget=20, seed=0, n_seed=2)
+    peek = verifier.propose()
+    assert verifier.propose() == peek and verifier.pending == ()
     first = verifier.ask()
-    assert verifier.ask() == first
-    verifier.tell(first, 0.5)
+    assert first == dict(peek.point) and verifier.pending == (first,)
     second = verifier.ask()
-    assert second != first and verifier.ask() == second
+    assert second != first and verifier.pending == (first, second)
+    assert second == verifier.seeds[1]  # seeds first, in order, pending or not
+    verifier.tell(second, 0.5)  # told out of ask order
+    assert verifier.pending == (first,)
+    with pytest.raises(VerifierError, match="pending"):
+        verifier.ask(first)
 
 
 def test_latin_hypercube_uses_every_slot_once_per_dimension():
@@ -164,8 +170,9 @@ def test_lhs_seeds_are_the_snapped_lhs_samples(seed):
     assert [tuple(p.values()) for p in verifier.seeds] == [tuple(s) for s in seeds]
     asked = []
     for _ in range(n_seed):
-        asked.append(tuple(verifier.ask().values()))
-        verifier.tell(verifier.ask(), 0.5)
+        point = verifier.ask()
+        asked.append(tuple(point.values()))
+        verifier.tell(point, 0.5)
     assert asked == [tuple(s) for s in seeds]  # seeds are asked first, in order
 
 
@@ -332,7 +339,7 @@ def test_tell_must_answer_the_outstanding_ask():
         campaign.tell(other, simulate(ask))
     with pytest.raises(VerifierError, match=r"\['colreg'\] is missing"):
         campaign.tell(ask.point, {"safety": 1.0, "mission": 1.0})
-    assert campaign.ask() == ask  # the refused tells changed nothing
+    assert campaign.pending == (ask,)  # the refused tells changed nothing
     # A campaign requirement this case does not test is scored but ignored.
     campaign.tell(ask.point, {**simulate(ask), "comfort": -1.0})
     assert "comfort" not in campaign.states and campaign.simulations == 1

@@ -36,7 +36,7 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
      "invalid_runs": [{"run_id", "case", "parameters", "reason", "end_reason", "mcap"}],
-     "totals": {"runs", "valid", "invalid", "wall_time_s", "mean_run_wall_s",
+     "totals": {"runs", "valid", "invalid", "cancelled", "wall_time_s", "mean_run_wall_s",
                 "mean_timings_s": {name: seconds}},
      "figures": [every figure written]}
 """
@@ -58,12 +58,13 @@ from . import figures
 from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition
-from ..runs.journal import JournalContents, RunRecord, read_journal, replay
+from ..runs.journal import STATUSES, JournalContents, RunRecord, read_journal
+from ..runs.schedule import replay
 from ..runs.mcap_log import McapLogError
 from ..runs.session import CampaignSession
 from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
-from ..search.verifier import Ask, CampaignSearch, VerifierState
+from ..search.verifier import CampaignSearch, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
@@ -85,34 +86,6 @@ class ReportError(ValueError):
 
 def _key(point: Mapping[str, float]) -> PointKey:
     return tuple(sorted((name, float(value)) for name, value in point.items()))
-
-
-class _ProvenanceTracker:
-    """The search, as :func:`journal.replay` drives it, noting which journaled run
-    each verifier observation came from (``sources[(case, requirement, point)]``)."""
-
-    def __init__(self, search: CampaignSearch, records: Sequence[RunRecord]) -> None:
-        self.search = search
-        self.records = records
-        self.sources: dict[tuple[str, str, PointKey], RunRecord] = {}
-        self._ask: Ask | None = None
-        self._position = 0
-
-    def ask(self) -> Ask | None:
-        self._ask = self.search.ask()
-        return self._ask
-
-    def tell(self, point: Mapping[str, float], robustness: Mapping[str, float]) -> None:
-        record = self.records[self._position]
-        self._position += 1
-        self.search.tell(point, robustness)
-        assert self._ask is not None  # replay always asks before it tells
-        for requirement in self._ask.requirements:
-            self.sources[(self._ask.case, requirement, _key(point))] = record
-
-    def tell_invalid(self, point: Mapping[str, float], reason: str) -> None:
-        self._position += 1
-        self.search.tell_invalid(point, reason)
 
 
 @dataclass(frozen=True)
@@ -142,9 +115,11 @@ def _load(run_dir: Path) -> _Run:
         raise ReportError(f"{journal_file} belongs to campaign {journal.campaign!r} "
                           f"({journal.fingerprint}), not to {campaign_file} ({config.name!r}, "
                           f"{config.fingerprint()})")
-    tracker = _ProvenanceTracker(config.build_search(), journal.records)
-    replay(tracker, journal.records)
-    return _Run(run_dir, config, journal, tracker.search, tracker.sources)
+    search = config.build_search()
+    sources = {(slot.ask.case, requirement, _key(slot.ask.point)): record
+               for record, slot in replay(search, journal.records, workers=journal.workers)
+               if record.status == "valid" for requirement in slot.ask.requirements}
+    return _Run(run_dir, config, journal, search, sources)
 
 
 def _number(value: float | None) -> float | None:
@@ -387,8 +362,9 @@ def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str
         for name, seconds in record.timings.items():
             timings.setdefault(name, []).append(seconds)
     means = {name: float(np.mean(values)) for name, values in sorted(timings.items())}
-    valid = sum(1 for r in records if r.status == "valid")
-    return {"runs": len(records), "valid": valid, "invalid": len(records) - valid,
+    count = {status: sum(1 for r in records if r.status == status) for status in STATUSES}
+    return {"runs": len(records), "valid": count["valid"], "invalid": count["invalid"],
+            "cancelled": count["cancelled"],
             "wall_time_s": _number(wall_time_s), "mean_run_wall_s": means.get("wall"),
             "mean_timings_s": means}
 
@@ -494,7 +470,9 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                  ["mode", summary["mode"]], ["backend", summary["backend"]],
                  ["state", state],
                  ["runs", f"{totals['runs']} ({totals['valid']} valid, "
-                          f"{totals['invalid']} invalid)"],
+                          f"{totals['invalid']} invalid"
+                          + (f", {totals['cancelled']} cancelled" if totals["cancelled"] else "")
+                          + ")"],
                  ["wall time", f"{_seconds(totals['wall_time_s'])} in total, "
                                f"{_seconds(totals['mean_run_wall_s'])} per run on average"]]),
              ""]

@@ -1,9 +1,12 @@
 """Campaign journal: an append-only JSON Lines record of finished runs.
 
 Line 1 is a header ``{"journal": 1, "campaign": <name>, "fingerprint": <hash>}``
-(:meth:`CampaignConfig.fingerprint`); every further line is one finished
-run (:class:`RunRecord`). Each line is written whole, then flushed and
-``os.fsync``-ed, so after a crash at most the last line is cut short.
+(:meth:`CampaignConfig.fingerprint`), with ``"workers": N`` added when the
+campaign runs N > 1 simulations at once (the order of its runs depends on
+N: ``test_manager.runs.schedule``); every further line is one run
+(:class:`RunRecord`), in ask order: finished (valid or invalid) or
+cancelled. Each line is written whole, then flushed and ``os.fsync``-ed, so
+after a crash at most the last line is cut short.
 
 :meth:`Journal.open` resumes a journal: a header with another fingerprint is
 refused (:class:`JournalMismatchError` naming both campaigns); an
@@ -11,11 +14,10 @@ unterminated last line (a run cut off mid-write) is reported as a
 :class:`JournalWarning` and truncated away before anything is appended, so
 appends never glue onto it. That run was never finished, so it is simply
 run again. Any other unreadable line is corruption (:class:`JournalError`).
+A journal written with another number of workers is refused too.
 
-:func:`replay` feeds the records back into fresh verifiers. The search is
-deterministic, so each record must be exactly the run ``ask()`` returns at
-that step; if not, the journal belongs to another campaign or code version
-and replay stops with a :class:`JournalMismatchError`.
+``test_manager.runs.schedule.replay`` feeds the records back into a fresh
+search on resume.
 """
 from __future__ import annotations
 
@@ -27,12 +29,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Protocol
-
-from ..search.verifier import Ask
+from typing import Any
 
 JOURNAL_VERSION = 1
-STATUSES = ("valid", "invalid")
+#: valid and invalid runs are told to the search; a cancelled one (its
+#: search was decided while it was outstanding) never is.
+STATUSES = ("valid", "invalid", "cancelled")
+_HEADER_KEYS = {"journal", "campaign", "fingerprint"}
 
 
 class JournalError(ValueError):
@@ -45,6 +48,12 @@ class JournalMismatchError(JournalError):
 
 class JournalWarning(UserWarning):
     """A recoverable journal problem, e.g. a half-written last line was dropped."""
+
+
+class ProposalMismatchWarning(JournalWarning):
+    """On resume, the search proposes another point than the journaled run
+    (floating-point differences of another BLAS or CPU); the journaled run is
+    told as it was. The message names both points."""
 
 
 def _finite_mapping(value: object, where: str) -> dict[str, float]:
@@ -65,8 +74,8 @@ class RunRecord:
 
     ``parameters`` are the swept parameters of the asked point (units as in
     the case); ``robustness`` is per requirement [-] (may be empty for an
-    invalid run); ``status`` is valid | invalid with ``reason`` required
-    for invalid; ``end_reason`` is the simulator's end reason (e.g.
+    invalid run, is empty for a cancelled one); ``status`` is valid |
+    invalid | cancelled with ``reason`` required for invalid and cancelled; ``end_reason`` is the simulator's end reason (e.g.
     completed, collision); ``samples`` the scored trace length; ``mcap`` the
     run's MCAP path; ``timings`` named durations in wall-clock seconds.
     """
@@ -93,8 +102,10 @@ class RunRecord:
         if self.status not in STATUSES:
             raise JournalError(f"{where}: status must be one of {', '.join(STATUSES)}, "
                                f"got {self.status!r}")
-        if self.status == "invalid" and not self.reason:
-            raise JournalError(f"{where}: an invalid run needs a reason")
+        if self.status in ("invalid", "cancelled") and not self.reason:
+            raise JournalError(f"{where}: an {self.status} run needs a reason")
+        if self.status == "cancelled" and self.robustness:
+            raise JournalError(f"{where}: a cancelled run has no robustness values")
         if self.status == "valid" and not self.robustness:
             raise JournalError(f"{where}: a valid run needs robustness values")
         if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 0:
@@ -138,6 +149,7 @@ class JournalContents:
     records: tuple[RunRecord, ...]
     partial_line: str | None
     valid_bytes: int
+    workers: int = 1
 
 
 def read_journal(path: str | Path) -> JournalContents:
@@ -153,12 +165,17 @@ def read_journal(path: str | Path) -> JournalContents:
     if not lines:
         raise JournalError(f"{path}: has no complete header line")
     header = _parse_line(lines[0], path, 1)
-    if not isinstance(header, dict) or set(header) != {"journal", "campaign", "fingerprint"}:
+    if not isinstance(header, dict) or set(header) - {"workers"} != _HEADER_KEYS:
         raise JournalError(f"{path}:1: is not a journal header "
-                           f'{{"journal", "campaign", "fingerprint"}}, got {lines[0][:200]!r}')
+                           f'{{"journal", "campaign", "fingerprint"[, "workers"]}}, got '
+                           f"{lines[0][:200]!r}")
     if header["journal"] != JOURNAL_VERSION:
         raise JournalError(f"{path}:1: journal version {header['journal']!r} is not supported "
                            f"(this code reads version {JOURNAL_VERSION})")
+    workers = header.get("workers", 1)
+    if "workers" in header and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 2):
+        raise JournalError(f"{path}:1: workers must be an integer >= 2 when given, got {workers!r}")
     records = []
     seen: set[str] = set()
     for number, line in enumerate(lines[1:], start=2):
@@ -168,7 +185,7 @@ def read_journal(path: str | Path) -> JournalContents:
         seen.add(record.run_id)
         records.append(record)
     return JournalContents(str(header["campaign"]), str(header["fingerprint"]), tuple(records),
-                           partial, end)
+                           partial, end, workers)
 
 
 def _parse_line(line: str, path: Path, number: int) -> Any:
@@ -195,20 +212,22 @@ class Journal:
     """
 
     def __init__(self, path: Path, campaign: str, fingerprint: str,
-                 records: Sequence[RunRecord]) -> None:
+                 records: Sequence[RunRecord], workers: int = 1) -> None:
         self.path = path
         self.campaign = campaign
         self.fingerprint = fingerprint
+        self.workers = workers
         self._records = list(records)
         self._run_ids = {r.run_id for r in records}
         self._file = path.open("a", encoding="utf-8")
 
     @classmethod
-    def open(cls, path: str | Path, fingerprint: str, *, campaign: str) -> "Journal":
+    def open(cls, path: str | Path, fingerprint: str, *, campaign: str,
+             workers: int = 1) -> "Journal":
         """Open ``path`` for appending, creating it with a header if absent or empty.
 
-        An existing journal must carry ``fingerprint``; its records are in
-        :attr:`records`, ready for :func:`replay`.
+        An existing journal must carry ``fingerprint`` and ``workers``; its
+        records are in :attr:`records`, ready for replay.
         """
         path = Path(path)
         if path.exists() and path.stat().st_size > 0:
@@ -226,15 +245,23 @@ class Journal:
                         f"{path} belongs to campaign {contents.campaign!r} "
                         f"(fingerprint {contents.fingerprint}), not to campaign {campaign!r} "
                         f"(fingerprint {fingerprint}); use another journal path")
+                if contents.workers != workers:
+                    raise JournalMismatchError(
+                        f"{path} was written with {contents.workers} worker(s), not {workers}; "
+                        f"the order of its runs depends on that number, so resume it with "
+                        f"{contents.workers} worker(s)")
                 if contents.partial_line is not None:
                     warnings.warn(JournalWarning(
                         f"{path}: dropped a half-written last line (a run cut off mid-write; "
                         f"it will be run again): {contents.partial_line[:200]!r}"), stacklevel=2)
                     os.truncate(path, contents.valid_bytes)
-                return cls(path, contents.campaign, fingerprint, contents.records)
-        header = json.dumps({"journal": JOURNAL_VERSION, "campaign": campaign,
-                             "fingerprint": fingerprint}, separators=(",", ":"))
-        journal = cls(path, campaign, fingerprint, ())
+                return cls(path, contents.campaign, fingerprint, contents.records, workers)
+        header_fields: dict[str, object] = {"journal": JOURNAL_VERSION, "campaign": campaign,
+                                            "fingerprint": fingerprint}
+        if workers != 1:  # one worker: the header of every journal before workers existed
+            header_fields["workers"] = workers
+        header = json.dumps(header_fields, separators=(",", ":"))
+        journal = cls(path, campaign, fingerprint, (), workers)
         journal._write_line(header)
         _fsync_directory(path)
         return journal
@@ -268,37 +295,3 @@ class Journal:
 
     def __exit__(self, *exc_info: object) -> None:
         self.close()
-
-
-class _Searchable(Protocol):
-    def ask(self) -> Ask | None: ...
-    def tell(self, point: Mapping[str, float], robustness: Mapping[str, float]) -> None: ...
-    def tell_invalid(self, point: Mapping[str, float], reason: str) -> None: ...
-
-
-def replay(search: _Searchable, records: Sequence[RunRecord]) -> int:
-    """Feed finished runs back into a fresh search (a
-    :class:`~test_manager.search.verifier.CampaignSearch` or
-    :class:`~test_manager.search.verifier.CampaignVerifier`); returns their number.
-
-    Valid records are told with their robustness, invalid ones as invalid.
-    """
-    for position, record in enumerate(records, start=1):
-        ask = search.ask()
-        if ask is None:
-            raise JournalMismatchError(
-                f"journal record {position} (run {record.run_id!r}) comes after the campaign "
-                f"finished; the journal does not belong to this campaign/code version")
-        expected = (ask.case, ask.run_key, dict(ask.point))
-        found = (record.case, record.run_key, dict(record.parameters))
-        if found != expected:
-            raise JournalMismatchError(
-                f"journal record {position} (run {record.run_id!r}) is case {found[0]!r}, "
-                f"run {found[1]!r} at {found[2]}, but the search asks case {expected[0]!r}, "
-                f"run {expected[1]!r} at {expected[2]}; the journal does not belong to this "
-                f"campaign/code version")
-        if record.status == "valid":
-            search.tell(ask.point, record.robustness)
-        else:
-            search.tell_invalid(ask.point, record.reason)
-    return len(records)

@@ -1,47 +1,83 @@
-"""A campaign in progress: the search, its journal, and the run that is out.
+"""A campaign in progress: the search, its journal, and the runs that are out.
 
 ``CampaignSession`` is the test manager's bookkeeping, shared by the DDS
 manager node and the in-process direct backend, so both run a campaign by
-the very same rules:
+the very same rules. It serves ``workers`` (N) simulations at once, and for
+a given N and seed the asked points, the verdicts and the journal are the
+same on every run whatever the timing (the schedule of
+:mod:`test_manager.runs.schedule`: ask k is computed once exactly the
+results of asks 1 … k − N have been told, in ask order). N = 1 is the
+sequential loop, with the journals of before N existed.
 
-- ``next_run()`` asks the search (Algorithm 1 per case and requirement) for
-  the next point and turns it into a ``PlannedRun``: a run id, every
-  scenario parameter (the case's, completed with the scenario's declared
-  defaults) and the path of its MCAP file. Until that run is completed it
-  is returned again (a retried request gets the same run).
-- ``complete()`` journals the finished run (flushed and fsync-ed) and only
-  then tells the search, so a crash can lose at most the run in flight.
-  An INVALID run is journaled as such and never reaches a GP; the search
-  retries it once and then excludes the point.
+API for a manager of N workers (the DDS manager node, the Ray-backed
+direct backend):
+
+- ``next_run(worker)`` hands ``worker`` (any name, e.g. a ``worker_id`` or a
+  namespace) a ``PlannedRun``: a run id, every scenario parameter (the
+  case's, completed with the scenario's declared defaults) and the path of
+  its MCAP file. A worker that already holds a run gets the same run again
+  (a lost or retried request). Otherwise it gets the first asked run that no
+  worker holds, or None when there is none now: then ``done`` says whether
+  the campaign is finished (DONE) or the worker should ask again later
+  (WAIT, e.g. while the first outstanding run is still simulating and no
+  further ask is allowed yet). With the default worker ``""`` and N = 1 this
+  is the single run of a sequential campaign.
+- ``complete(run_id, ...)`` reports a finished run. Its record is journaled
+  (flushed and fsync-ed) and only then told to the search, in ask order: a
+  result that arrives early is held until every earlier run is journaled,
+  so a crash loses at most the runs not yet journaled, and the journal is
+  in ask order. An INVALID run is journaled as such and never reaches a
+  GP; the search asks it once more and then excludes the point. Returns the
+  run's record (journaled now or when its turn comes), or None for a
+  cancelled run.
+- ``release(worker)`` frees a worker that died or is gone: its run goes
+  back to the front of the queue for the next worker that asks.
+- A run becomes *cancelled* when its search (its case, or its requirement
+  in separate mode) is decided while it is outstanding: ``is_cancelled``
+  turns True, it is journaled at once with status ``cancelled`` and no
+  robustness (whether or not its simulation had finished, so that the
+  journal does not depend on the timing), its worker is free at once (its
+  next ``next_run`` gives it a new run; stop simulating the old one if you
+  can) and a result reported for it later is dropped.
+- ``outstanding`` lists the asked runs not yet journaled, ``holders`` which
+  worker holds which run.
 - A session opened on a run folder that has a journal replays it first
-  (``resume``), so no finished run is repeated.
+  (``resume``) through the same schedule, so no finished run is repeated;
+  the journal must have been written with the same N.
 
-Run ids are ``<case>-<n>``, n counting journaled runs from 1; a run that
-was in flight when a campaign was interrupted is issued again under the
-same id, and the MCAP file of the interrupted attempt is kept, renamed
-``<run_id>.aborted-<k>.mcap``.
+Run ids are ``<case>-<k>``, k the position of the run in ask order, which is
+also its line in the journal (from 1); a run that was outstanding when a
+campaign was interrupted is asked again under the same id, and the MCAP file
+of the interrupted attempt is kept, renamed ``<run_id>.aborted-<j>.mcap``.
 """
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..search.campaign import CampaignConfig
-from .journal import Journal, JournalMismatchError, RunRecord, read_journal, replay
+from ..search.case import check_int
 from ..search.verifier import Ask, Verdict, VerifierState
+from .journal import Journal, JournalMismatchError, JournalWarning, RunRecord, read_journal
+from .schedule import AskSchedule, Outcome, Slot
 
 ScenarioCompleter = Callable[[str, Mapping[str, float]], dict[str, float]]
 
 
 class SessionError(RuntimeError):
-    """The run folder cannot hold this campaign (e.g. it already has a journal)."""
+    """The run folder cannot hold this campaign (e.g. it already has a journal),
+    or a run was reported that is not outstanding."""
 
 
 @dataclass(frozen=True)
 class PlannedRun:
-    """One run handed to a simulator: what to simulate and where to record it."""
+    """One run handed to a simulator: what to simulate and where to record it.
+
+    ``issued_at`` is the monotonic time [s] it was handed to its worker.
+    """
 
     run_id: str
     ask: Ask
@@ -70,14 +106,16 @@ class Progress:
 
 
 class CampaignSession:
-    """The campaign's search, journal and outstanding run (see module docstring)."""
+    """The campaign's search, journal and outstanding runs (see module docstring)."""
 
     JOURNAL = "journal.jsonl"
 
     def __init__(self, config: CampaignConfig, run_dir: Path,
-                 complete_parameters: ScenarioCompleter, *, resume: bool) -> None:
+                 complete_parameters: ScenarioCompleter, *, resume: bool,
+                 workers: int = 1) -> None:
         self.config = config
         self.run_dir = Path(run_dir)
+        self.workers = check_int(workers, "workers", minimum=1)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.complete_parameters = complete_parameters
         self.search = config.build_search()
@@ -85,40 +123,58 @@ class CampaignSession:
         if path.exists() and path.stat().st_size > 0 and not resume:
             raise SessionError(f"{path} exists: this run folder already holds a campaign; "
                                "resume it (--resume) or choose a new folder")
-        self.journal = Journal.open(path, config.fingerprint(), campaign=config.name)
-        self.replayed = replay(self.search, self.journal.records)
-        self.outstanding: PlannedRun | None = None
+        self.journal = Journal.open(path, config.fingerprint(), campaign=config.name,
+                                    workers=self.workers)
+        self.schedule = AskSchedule(self.search, self.workers)
+        self.replayed = len(self.schedule.replay(self.journal.records))
+        self._runs: dict[int, PlannedRun] = {}  # outstanding runs by ask position
+        self._results: dict[int, RunRecord] = {}  # finished, waiting for their turn
+        self._holders: dict[str, int] = {}  # worker -> ask position of its run
+        self._cancelled: set[str] = set()
+        self._plan()
 
     @property
     def done(self) -> bool:
-        return self.outstanding is None and self.search.done
+        """True when every case and requirement has a verdict and every run is journaled."""
+        return self.schedule.done
 
-    def next_run(self) -> PlannedRun | None:
-        """The run to simulate next (the outstanding one again until it is
-        completed), or None when every case and requirement has a verdict."""
-        if self.outstanding is not None:
-            return self.outstanding
-        ask = self.search.ask()
-        if ask is None:
-            return None
-        run_id = f"{ask.case}-{len(self.journal.records) + 1:04d}"
-        mcap_path = self.run_dir / "runs" / ask.case / f"{run_id}.mcap"
-        set_aside_interrupted(mcap_path)
-        self.outstanding = PlannedRun(
-            run_id=run_id, ask=ask,
-            scenario_parameters=self.complete_parameters(ask.scenario, ask.parameters),
-            mcap_path=mcap_path, issued_at=time.monotonic())
-        return self.outstanding
+    @property
+    def outstanding(self) -> tuple[PlannedRun, ...]:
+        """The asked runs not yet journaled, in ask order."""
+        return tuple(self._runs.values())
+
+    @property
+    def holders(self) -> dict[str, str]:
+        """worker -> run id of the run it holds."""
+        return {worker: self._runs[position].run_id for worker, position in self._holders.items()}
+
+    def next_run(self, worker: str = "") -> PlannedRun | None:
+        """The run ``worker`` is to simulate: the one it holds, else the first
+        asked run nobody holds; None when there is none now (see :attr:`done`)."""
+        if worker in self._holders:
+            return self._runs[self._holders[worker]]
+        held = set(self._holders.values())
+        for position, run in self._runs.items():
+            if position not in held and position not in self._results:
+                run = replace(run, issued_at=time.monotonic())
+                self._runs[position] = run
+                self._holders[worker] = position
+                return run
+        return None
 
     def complete(self, run_id: str, *, valid: bool, robustness: Mapping[str, float],
                  reason: str = "", end_reason: str = "", samples: int = 0,
                  mcap: Path | None = None, timings: Mapping[str, float] | None = None
-                 ) -> RunRecord:
-        """Journal the outstanding run ``run_id`` and feed it to the search."""
-        run = self.outstanding
-        if run is None or run.run_id != run_id:
-            raise SessionError(f"run {run_id!r} is not the outstanding run "
-                               f"({run.run_id if run else 'none'})")
+                 ) -> RunRecord | None:
+        """Report the finished run ``run_id``; it is journaled and fed to the
+        search in its turn (module docstring). None if it was cancelled."""
+        if run_id in self._cancelled:
+            return None
+        position = next((p for p, run in self._runs.items() if run.run_id == run_id), None)
+        if position is None or position in self._results:
+            raise SessionError(f"run {run_id!r} is not an outstanding run "
+                               f"({', '.join(r.run_id for r in self._runs.values()) or 'none'})")
+        run = self._runs[position]
         wall = {"wall": time.monotonic() - run.issued_at, **(timings or {})}
         record = RunRecord(
             run_id=run_id, case=run.case, run_key=run.ask.run_key,
@@ -127,13 +183,24 @@ class CampaignSession:
             status="valid" if valid else "invalid", reason=reason,
             end_reason=end_reason, samples=samples,
             mcap=str(mcap.relative_to(self.run_dir)) if mcap else "", timings=wall)
-        self.journal.append(record)
-        if valid:
-            self.search.tell(run.ask.point, robustness)
-        else:
-            self.search.tell_invalid(run.ask.point, reason)
-        self.outstanding = None
+        self._results[position] = record
+        self.schedule.report(position, Outcome(valid, record.robustness, reason))
+        self._holders = {w: p for w, p in self._holders.items() if p != position}
+        while (slot := self.schedule.next_ready()) is not None:
+            self.journal.append(self._record_of(slot))
+            self._results.pop(slot.position, None)
+            self.schedule.resolve()
+            self._plan()
         return record
+
+    def release(self, worker: str) -> PlannedRun | None:
+        """``worker`` is gone: its run (returned, if any) is handed to the next worker."""
+        position = self._holders.pop(worker, None)
+        return None if position is None else self._runs[position]
+
+    def is_cancelled(self, run_id: str) -> bool:
+        """True for a run whose search was decided while it was outstanding."""
+        return run_id in self._cancelled
 
     def progress(self) -> list[Progress]:
         """Per (case, requirement): simulations so far, min LCB and verdict."""
@@ -148,20 +215,70 @@ class CampaignSession:
     def invalid_runs(self) -> int:
         return sum(1 for r in self.journal.records if r.status == "invalid")
 
+    @property
+    def valid_runs(self) -> int:
+        return sum(1 for r in self.journal.records if r.status == "valid")
+
     def close(self) -> None:
         self.journal.close()
 
+    def _record_of(self, slot: Slot) -> RunRecord:
+        run = self._runs[slot.position]
+        if not slot.cancelled:
+            return self._results[slot.position]
+        decider = self.schedule.slot(slot.cancelled_by)
+        return RunRecord(
+            run_id=run.run_id, case=run.case, run_key=run.ask.run_key,
+            parameters=dict(run.ask.point), robustness={}, status="cancelled",
+            reason=f"run {self._run_id(decider)} decided its search ({run.ask.run_key}) "
+                   "before this run's turn; it is not told")
 
-def check_journal(run_dir: Path, config: CampaignConfig) -> None:
-    """Raise unless the journal in ``run_dir`` (if any) is ``config``'s.
+    def _plan(self) -> None:
+        """Plan every new outstanding ask; drop the resolved ones."""
+        outstanding = {slot.position: slot for slot in self.schedule.outstanding}
+        for position in [p for p in self._runs if p not in outstanding]:
+            run = self._runs.pop(position)
+            if self.schedule.slot(position).cancelled:
+                self._cancelled.add(run.run_id)
+            self._holders = {w: p for w, p in self._holders.items() if p != position}
+        for position, slot in outstanding.items():
+            if position in self._runs:
+                continue
+            run_id = self._run_id(slot)
+            mcap_path = self.run_dir / "runs" / slot.ask.case / f"{run_id}.mcap"
+            set_aside_interrupted(mcap_path)
+            self._runs[position] = PlannedRun(
+                run_id=run_id, ask=slot.ask,
+                scenario_parameters=self.complete_parameters(slot.ask.scenario,
+                                                             slot.ask.parameters),
+                mcap_path=mcap_path, issued_at=time.monotonic())
 
-    Read-only, so a resume can be refused before anything starts. A journal
-    cut off while its header was written counts as none (``Journal.open``
-    starts it afresh).
+    @staticmethod
+    def _run_id(slot: Slot) -> str:
+        return f"{slot.ask.case}-{slot.position:04d}"
+
+
+@dataclass(frozen=True)
+class JournalCheck:
+    """What :func:`check_journal` found: the journal's number of workers (1 when
+    there is no journal yet) and the warnings of its replay, as text."""
+
+    workers: int
+    warnings: tuple[str, ...]
+
+
+def check_journal(run_dir: Path, config: CampaignConfig) -> JournalCheck:
+    """Raise unless the journal in ``run_dir`` (if any) is ``config``'s and replays.
+
+    Read-only, so a resume can be refused before anything starts: another
+    campaign's journal, a corrupt line or a journal the search cannot replay
+    (:class:`~test_manager.runs.schedule.AskSchedule`) raise a
+    :class:`~test_manager.runs.journal.JournalError`. A journal cut off while
+    its header was written counts as none (``Journal.open`` starts it afresh).
     """
     path = Path(run_dir) / CampaignSession.JOURNAL
     if not path.is_file() or b"\n" not in path.read_bytes():
-        return
+        return JournalCheck(1, ())
     contents = read_journal(path)
     if contents.fingerprint != config.fingerprint():
         raise JournalMismatchError(
@@ -169,6 +286,19 @@ def check_journal(run_dir: Path, config: CampaignConfig) -> None:
             f"{contents.fingerprint}), not of the campaign in this run folder, "
             f"{config.name!r} (fingerprint {config.fingerprint()}); a journal cannot be "
             "resumed under another campaign")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", JournalWarning)
+        AskSchedule(config.build_search(), contents.workers).replay(contents.records)
+    found = []
+    if contents.partial_line is not None:
+        found.append(f"{path}: its last line was cut off mid-write; it is dropped and that run "
+                     f"simulated again: {contents.partial_line[:200]!r}")
+    for warning in caught:
+        if issubclass(warning.category, JournalWarning):
+            found.append(str(warning.message))
+        else:
+            warnings.warn(warning.message, warning.category, stacklevel=2)
+    return JournalCheck(contents.workers, tuple(found))
 
 
 def set_aside_interrupted(path: Path) -> None:
@@ -181,5 +311,5 @@ def set_aside_interrupted(path: Path) -> None:
     path.rename(target)
 
 
-__all__ = ["CampaignSession", "PlannedRun", "Progress", "SessionError", "check_journal",
-           "set_aside_interrupted"]
+__all__ = ["CampaignSession", "JournalCheck", "PlannedRun", "Progress", "SessionError",
+           "check_journal", "set_aside_interrupted"]

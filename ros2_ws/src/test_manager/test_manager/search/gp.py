@@ -38,8 +38,10 @@ candidate grid P, updated per observation with a block Cholesky update, so a
 new observation costs O(n_obs·n_grid) instead of a full refit and predict
 (``bench/gp_bench.py``, 300 observations on the 2501-point Case-2 grid:
 about 1 ms per ask+tell against 40-90 ms for a scikit-learn refit + predict,
-and 0.7 s for the latter with multi-threaded BLAS on a busy machine). Tests
-hold the two to each other and to a direct numpy eq. 19.
+and 0.7 s for the latter with multi-threaded BLAS on a busy machine). It also
+conditions the std on pending points (asked, not yet observed) for the
+asynchronous search with several workers. Tests hold the two to each other
+and to a direct numpy eq. 19.
 """
 from __future__ import annotations
 
@@ -253,6 +255,18 @@ class GridPosterior:
     :meth:`extend` appends observations with a block Cholesky update and
     adds their rows of V, so the cost per new observation is
     O(n_obs·n_grid + n_obs²). Memory is one float64 row of V per observation.
+
+    Pending points (asked, not yet observed; GP-BUCB): :meth:`set_pending`
+    appends their rows to the same factor after the observations' rows. The
+    variance does not depend on the values, so :attr:`pending_std`, the std
+    conditioned on the observations *and* the pending points, is exact
+    without them, and :attr:`mean` and :attr:`std` stay those of the
+    observations alone. When the oldest pending points are then observed
+    (the usual, first-asked-first-told order), :meth:`extend` only promotes
+    their rows, which already are the rows an observation would add, and
+    computes their part of z: a rank-k update costs O(n_obs·n_grid) per
+    pending point once, and O(n_grid) per observation after. Any other
+    order rebuilds the pending rows.
     """
 
     def __init__(self, kernel: Kernel, sigma_n: float, grid: np.ndarray,
@@ -265,9 +279,10 @@ class GridPosterior:
         if grid.ndim != 2 or grid.shape[0] == 0 or not np.all(np.isfinite(grid)):
             raise GPError(f"grid must be a finite (n, k) array with n >= 1, got shape {grid.shape}")
         self.grid = grid
-        self._n = 0
-        # Buffers are allocated for `capacity` observations up front (zeroed
-        # pages cost nothing until touched) and double when exceeded.
+        self._n = 0  # observations: rows [0, n) of the buffers
+        self._k = 0  # pending points: rows [n, n + k)
+        # Buffers are allocated for `capacity` rows up front (zeroed pages
+        # cost nothing until touched) and double when exceeded.
         capacity = max(1, int(capacity))
         self._L = np.zeros((capacity, capacity))
         self._V = np.zeros((capacity, grid.shape[0]))
@@ -282,69 +297,134 @@ class GridPosterior:
         return self._n
 
     @property
+    def n_pending(self) -> int:
+        """Number of pending points conditioned on (for :attr:`pending_std` only)."""
+        return self._k
+
+    @property
     def mean(self) -> np.ndarray:
-        """Posterior mean on the grid [-] (a copy)."""
+        """Posterior mean on the grid, from the observations only [-] (a copy)."""
         return self._mean.copy()
 
     @property
     def latent_var(self) -> np.ndarray:
-        """Latent posterior variance on the grid (eq. 19), clipped at 0 (a copy)."""
+        """Latent posterior variance on the grid (eq. 19) given the observations,
+        clipped at 0 (a copy)."""
         return np.maximum(self._latent_var, 0.0)
 
     @property
     def std(self) -> np.ndarray:
-        """Posterior std on the grid per :attr:`variance` [-]."""
+        """Posterior std on the grid given the observations, per :attr:`variance` [-]."""
         return _std(self._latent_var, self.sigma_n, self.variance)
 
+    @property
+    def pending_std(self) -> np.ndarray:
+        """Posterior std on the grid given the observations and the pending points [-]."""
+        rows = self._V[self._n:self._n + self._k]
+        return _std(self._latent_var - np.einsum("ij,ij->j", rows, rows), self.sigma_n,
+                    self.variance)
+
+    @property
+    def pending(self) -> np.ndarray:
+        """The pending points (k, n_dims), in the order they were set (a copy)."""
+        return self._X[self._n:self._n + self._k].copy()
+
+    def set_pending(self, points: np.ndarray) -> None:
+        """Condition :attr:`pending_std` on exactly ``points`` (k, n_dims), in this order.
+
+        Rows of a common prefix with the current pending points are kept.
+        """
+        X = _as_points(points, self.grid.shape[1], "points")
+        n, k = self._n, self._k
+        keep = 0
+        while keep < min(k, X.shape[0]) and np.array_equal(self._X[n + keep], X[keep]):
+            keep += 1
+        self._k = keep
+        if X.shape[0] > keep:
+            self._reserve(n + X.shape[0])
+            with _single_thread_blas():
+                self._factor_rows(X[keep:], n + keep)
+            self._k = X.shape[0]
+
     def extend(self, points: np.ndarray, robustness: np.ndarray) -> None:
-        """Condition additionally on observations ``points`` (m, k), ``robustness`` (m,)."""
+        """Condition additionally on observations ``points`` (m, k), ``robustness`` (m,).
+
+        Pending points among ``points`` stop being pending; the others stay.
+        """
         X_new = _as_points(points, self.grid.shape[1], "points")
         y_new = _as_values(robustness, X_new.shape[0], "robustness")
-        m, n = X_new.shape[0], self._n
+        m, n, k = X_new.shape[0], self._n, self._k
         if m == 0:
             return
+        pending = self._X[n:n + k]
+        if m <= k and np.array_equal(pending[:m], X_new):
+            with _single_thread_blas():
+                self._observe_rows(self._L[n:n + m, :n] if n else None,
+                                   self._L[n:n + m, n:n + m], self._V[n:n + m], y_new)
+            self._k = k - m
+            return
+        still_pending = np.array([x for x in pending
+                                  if not any(np.array_equal(x, new) for new in X_new)])
+        self._k = 0
         self._reserve(n + m)
         with _single_thread_blas():
-            K_new = self.kernel(X_new) + self.sigma_n**2 * np.eye(m)
-            K_new_grid = self.kernel(X_new, self.grid)
-            y_rest = y_new
-            if n:
-                L11 = self._L[:n, :n]
-                L21 = solve_triangular(L11, self.kernel(self._X[:n], X_new), lower=True,
-                                       check_finite=False).T
-                K_new = K_new - L21 @ L21.T
-                K_new_grid = K_new_grid - L21 @ self._V[:n]
-                y_rest = y_new - L21 @ self._z[:n]
-                self._L[n:n + m, :n] = L21
-            try:
-                L22 = cholesky(K_new, lower=True, check_finite=False)
-            except LinAlgError as error:
-                raise GPError(f"the covariance of observations at {X_new.tolist()} is not "
-                              f"positive definite; sigma_n = {self.sigma_n} is too small") from error
-            V2 = solve_triangular(L22, K_new_grid, lower=True, check_finite=False)
-            z2 = solve_triangular(L22, y_rest, lower=True, check_finite=False)
-            self._mean += z2 @ V2
-            self._latent_var -= np.einsum("ij,ij->j", V2, V2)
+            self._observe_rows(*self._factor_rows(X_new, n), y_new)
+        if still_pending.size:
+            self.set_pending(still_pending)
+
+    def _factor_rows(self, X_new: np.ndarray, n: int
+                     ) -> tuple[np.ndarray | None, np.ndarray, np.ndarray]:
+        """Write the rows of L, V and X for points ``X_new`` after the first ``n``
+        rows (a block Cholesky update); returns their blocks L21 (None if n = 0)
+        and L22 of L, and their rows V2 of V."""
+        m = X_new.shape[0]
+        K_new = self.kernel(X_new) + self.sigma_n**2 * np.eye(m)
+        K_new_grid = self.kernel(X_new, self.grid)
+        L21 = None
+        if n:
+            L11 = self._L[:n, :n]
+            L21 = solve_triangular(L11, self.kernel(self._X[:n], X_new), lower=True,
+                                   check_finite=False).T
+            K_new = K_new - L21 @ L21.T
+            K_new_grid = K_new_grid - L21 @ self._V[:n]
+            self._L[n:n + m, :n] = L21
+        try:
+            L22 = cholesky(K_new, lower=True, check_finite=False)
+        except LinAlgError as error:
+            raise GPError(f"the covariance of observations at {X_new.tolist()} is not "
+                          f"positive definite; sigma_n = {self.sigma_n} is too small") from error
+        V2 = solve_triangular(L22, K_new_grid, lower=True, check_finite=False)
         self._L[n:n + m, n:n + m] = L22
         self._V[n:n + m] = V2
-        self._z[n:n + m] = z2
         self._X[n:n + m] = X_new
+        return L21, L22, V2
+
+    def _observe_rows(self, L21: np.ndarray | None, L22: np.ndarray, V2: np.ndarray,
+                      y_new: np.ndarray) -> None:
+        """Turn the factored rows (blocks L21, L22, V2) after the observations into
+        observations valued ``y_new``."""
+        n, m = self._n, y_new.shape[0]
+        y_rest = y_new if L21 is None else y_new - L21 @ self._z[:n]
+        z2 = solve_triangular(L22, y_rest, lower=True, check_finite=False)
+        self._mean += z2 @ V2
+        self._latent_var -= np.einsum("ij,ij->j", V2, V2)
+        self._z[n:n + m] = z2
         self._n = n + m
 
     def _reserve(self, size: int) -> None:
-        """Grow the buffers (doubling) to hold ``size`` observations."""
+        """Grow the buffers (doubling) to hold ``size`` rows (the pending ones kept)."""
         capacity = self._z.size
         if size <= capacity:
             return
         while capacity < size:
             capacity *= 2
-        n = self._n
+        rows = self._n + self._k
         L = np.zeros((capacity, capacity))
-        L[:n, :n] = self._L[:n, :n]
+        L[:rows, :rows] = self._L[:rows, :rows]
         V = np.zeros((capacity, self.grid.shape[0]))
-        V[:n] = self._V[:n]
+        V[:rows] = self._V[:rows]
         z = np.zeros(capacity)
-        z[:n] = self._z[:n]
+        z[:rows] = self._z[:rows]
         X = np.zeros((capacity, self.grid.shape[1]))
-        X[:n] = self._X[:n]
+        X[:rows] = self._X[:rows]
         self._L, self._V, self._z, self._X = L, V, z, X

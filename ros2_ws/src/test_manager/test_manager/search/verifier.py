@@ -10,7 +10,18 @@ requirement, without knowing anything about simulators or ROS:
    length-scale units, ties to the lowest flat index), so there are always
    ``n_seed`` distinct seeds.
 2. Then ``next = argmin`` over the grid points **not yet observed (nor
-   excluded)** of mean − κ·std (eq. 21); ties go to the lowest flat index.
+   excluded, nor pending)** of mean − κ·std (eq. 21); ties go to the lowest
+   flat index.
+
+Asynchronous acquisition (several simulations at once): :meth:`Verifier.ask`
+may be called again while earlier asks are *pending* (asked, not yet told).
+The mean of eq. 21 is that of the completed observations only; the std is
+conditioned on the completed observations **and** the pending points. The
+posterior variance does not depend on the observed values, so this is exact
+(GP-BUCB, Desautels et al. 2014; with fixed hyperparameters the same as the
+kriging believer): the next point goes where even the running simulations
+will leave the GP unsure. With no point pending it is eq. 21 unchanged.
+Pending seeds are skipped in favour of the next seed.
 
 After every observation the verdict is updated, in this order:
 
@@ -18,15 +29,29 @@ After every observation the verdict is updated, in this order:
   counterexample is that point. A robustness of exactly 0 does not falsify
   (the paper's test is ρ < 0), and it can never verify either.
 - VERIFIED when the seeds are done and min over the whole grid P of
-  mean − n_conf·std > 0 (eq. 20). Excluded points stay in that minimum: the
-  claim covers all of P. Deviation from Algorithm 1: the check also runs
-  after the last simulation of the budget, whose evidence Algorithm 1 drops.
+  mean − n_conf·std > 0 (eq. 20), with the mean and std of the completed
+  observations only, never the pending-conditioned std (it is over-confident
+  for a claim: the pending runs have not happened). Excluded points stay in
+  that minimum: the claim covers all of P. Deviation from Algorithm 1: the
+  check also runs after the last simulation of the budget, whose evidence
+  Algorithm 1 drops.
 - INCONCLUSIVE when ``budget`` observations are used, or when every grid
   point is observed or excluded.
 
 A verdict, once reached, is final: the verifier accepts no more
-observations. The std is latent or of a new observation per ``variance``
-(see :mod:`test_manager.search.gp`). The budget counts valid observations.
+observations, and its pending points are cancelled (their runs are of no
+use to it any more). The std is latent or of a new observation per
+``variance`` (see :mod:`test_manager.search.gp`).
+
+The budget counts *asked* runs: ``ask()`` asks nothing more (returns None)
+while the valid observations plus the pending points fill it, and it
+ends INCONCLUSIVE once ``budget`` valid observations are told. So with N
+simulations at once no simulation is ever started that the budget cannot
+use, a pending run that turns out invalid gives its place back (invalid runs
+never count, as before), and an INCONCLUSIVE verdict rests on exactly
+``budget`` observations whatever N, so verdict tables compare across N.
+(Counting completed runs instead would let up to N − 1 runs start past the
+budget and be thrown away.)
 
 :class:`CampaignVerifier` holds one :class:`Verifier` per requirement of a
 case, where one simulation scores every requirement, in one of two modes:
@@ -39,15 +64,28 @@ case, where one simulation scores every requirement, in one of two modes:
   requirements, in units of the prior std; seeds come first, and ties go
   to the requirement listed first. The budget counts the case's
   simulations, and the case is done when every requirement is decided.
+  With pending runs the rule is the same, each requirement's std being
+  conditioned on the pending runs, which are pending for every undecided
+  requirement (each will be told their result). A requirement decided
+  while a run is pending is not told that run (it is frozen); the run still
+  feeds the others.
 - ``separate``: the paper's protocol. Requirements are tested one at a
   time, in order, each with its own simulations and budget; other
-  requirements' runs are not used.
+  requirements' runs are not used. With pending runs, the asks all go to
+  the first undecided requirement (pending-aware on its own GP); the next
+  requirement is asked for only once it is decided, and its pending runs
+  are then cancelled. So requirements never overlap, as in the paper, at
+  the price of idle workers while a requirement waits for its last runs.
 
 A run that cannot be simulated validly is told with
-:meth:`CampaignVerifier.tell_invalid`. It is asked once more; if it is
-invalid twice, the grid point is excluded for the requirements it was
-meant for. :class:`CampaignSearch` runs the cases of a campaign in order.
-Everything is deterministic for a given seed.
+:meth:`CampaignVerifier.tell_invalid`. It is asked once more, as the very
+next ask (its point stays pending meanwhile); if it is invalid twice, the
+grid point is excluded for the requirements it was meant for.
+:class:`CampaignSearch` runs the cases of a campaign in order: a case is
+asked for only once the one before it is done (and its pending runs
+cancelled). Everything is deterministic for a given seed and sequence of
+asks and tells; ``test_manager.runs.schedule`` fixes that sequence for N
+workers.
 """
 from __future__ import annotations
 
@@ -243,7 +281,9 @@ class Verifier:
         self._excluded = np.zeros(case.n_points, dtype=bool)
         self._observations: list[Observation] = []
         self._exclusions: list[Exclusion] = []
-        self._pending: Proposal | None = None
+        self._pending: list[int] = []  # asked, not yet told, in ask order
+        self._proposal: Proposal | None = None
+        self._proposed = False  # _proposal is up to date
         self._verdict = Verdict.RUNNING
         self._detail = "seeding"
         self._decided_at: int | None = None
@@ -264,43 +304,70 @@ class Verifier:
         """The LHS seed points, in the order they are asked."""
         return tuple(self.case.point(int(i)) for i in self._seeds)
 
-    def propose(self) -> Proposal:
-        """The next point to simulate and its normalised acquisition value.
+    @property
+    def pending(self) -> tuple[dict[str, float], ...]:
+        """The points asked and not yet told, in ask order."""
+        return tuple(self.case.point(i) for i in self._pending)
 
-        Calling it again without :meth:`tell` or :meth:`exclude` returns the
-        same proposal.
+    def propose(self) -> Proposal | None:
+        """The point :meth:`ask` would ask now and its normalised acquisition
+        value, without asking it; None when nothing can be asked until a
+        pending point is told (every grid point not observed or excluded is
+        pending, or the observations and pending points fill the budget).
+
+        Calling it again without another call in between returns the same
+        proposal.
         """
         self._require_running("propose")
-        if self._pending is None:
-            self._pending = self._next_proposal()
-        return self._pending
+        if not self._proposed:
+            self._proposal = self._next_proposal()
+            self._proposed = True
+        return self._proposal
 
-    def ask(self) -> dict[str, float]:
-        """The next point to simulate, {parameter name: value} in its units."""
-        return dict(self.propose().point)
+    def ask(self, point: Mapping[str, float] | None = None) -> dict[str, float] | None:
+        """Ask the next point to simulate: {parameter name: value} in its units.
+
+        The point is pending until it is told. Each call asks another point
+        (the std conditioned on the pending ones); None when nothing can be
+        asked now (see :meth:`propose`). ``point`` asks that grid point
+        instead of the proposal (e.g. a journaled run on resume); it must be
+        neither observed, excluded nor pending, and fit in the budget.
+        """
+        self._require_running("ask")
+        if point is None:
+            proposal = self.propose()
+            if proposal is None:
+                return None
+            index = proposal.index
+        else:
+            index = self._index(point)
+            self._check_askable(index)
+        self._pending.append(index)
+        self._proposed = False
+        return self.case.point(index)
 
     def tell(self, point: Mapping[str, float], robustness: float) -> None:
-        """Record the robustness [-] observed at the grid point ``point``."""
+        """Record the robustness [-] observed at the grid point ``point``
+        (pending or not: a point need not have been asked)."""
         self._require_running("tell")
         index = self._index(point)
         if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
                 or not np.isfinite(robustness):
             raise VerifierError(f"robustness of {self.requirement!r} at {dict(point)} must be a "
                                 f"finite number, got {robustness!r}")
-        if self._observed[index]:
-            raise VerifierError(f"{self.case.point(index)} was already observed for "
-                                f"{self.requirement!r}; a point is never observed twice")
-        if self._excluded[index]:
-            raise VerifierError(f"{self.case.point(index)} was excluded for {self.requirement!r}")
+        self._check_unused(index)
         observation = Observation(index, MappingProxyType(self.case.point(index)), float(robustness))
         self._observations.append(observation)
         self._observed[index] = True
-        self._pending = None
+        if index in self._pending:
+            self._pending.remove(index)
+        self._proposed = False
         self._update_posterior(observation)
         self._update_verdict(observation)
 
     def exclude(self, point: Mapping[str, float], reason: str) -> None:
-        """Remove a grid point that cannot be simulated validly; it is never asked again."""
+        """Remove a grid point that cannot be simulated validly (pending or not);
+        it is never asked again."""
         self._require_running("exclude")
         index = self._index(point)
         if self._observed[index] or self._excluded[index]:
@@ -309,7 +376,9 @@ class Verifier:
                                 f"for {self.requirement!r}; it cannot be excluded")
         self._excluded[index] = True
         self._exclusions.append(Exclusion(index, MappingProxyType(self.case.point(index)), reason))
-        self._pending = None
+        if index in self._pending:
+            self._pending.remove(index)
+        self._proposed = False
         if not self._available().any():
             self._decide(Verdict.INCONCLUSIVE, "every grid point is observed or excluded")
 
@@ -347,19 +416,47 @@ class Verifier:
         except CampaignError as error:
             raise VerifierError(str(error)) from error
 
+    def _check_unused(self, index: int) -> None:
+        if self._observed[index]:
+            raise VerifierError(f"{self.case.point(index)} was already observed for "
+                                f"{self.requirement!r}; a point is never observed twice")
+        if self._excluded[index]:
+            raise VerifierError(f"{self.case.point(index)} was excluded for {self.requirement!r}")
+
+    def _check_askable(self, index: int) -> None:
+        self._check_unused(index)
+        if index in self._pending:
+            raise VerifierError(f"{self.case.point(index)} is pending for {self.requirement!r}; "
+                                "it cannot be asked again before it is told")
+        if self.n_obs + len(self._pending) >= self.budget:
+            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
+                                f"is filled by {self.n_obs} observations and "
+                                f"{len(self._pending)} pending runs")
+
     def _available(self) -> np.ndarray:
+        """Grid points neither observed nor excluded (pending ones included)."""
         return ~(self._observed | self._excluded)
 
     def _seeding(self) -> bool:
         return bool(self._available()[self._seeds].any())
 
-    def _next_proposal(self) -> Proposal:
-        available = self._available()
+    def _next_proposal(self) -> Proposal | None:
+        if self.n_obs + len(self._pending) >= self.budget:
+            return None
+        askable = self._available()
+        askable[self._pending] = False
         for index in self._seeds:
-            if available[index]:
+            if askable[index]:
                 return Proposal(int(index), MappingProxyType(self.case.point(int(index))), -np.inf)
-        acquisition = self._posterior.mean - self.settings.kappa * self._posterior.std
-        acquisition[~available] = np.inf
+        if not askable.any():
+            return None
+        if self._pending:
+            self._posterior.set_pending(self.case.grid[self._pending])
+            std = self._posterior.pending_std
+        else:
+            std = self._posterior.std
+        acquisition = self._posterior.mean - self.settings.kappa * std
+        acquisition[~askable] = np.inf
         index = int(np.argmin(acquisition))
         return Proposal(index, MappingProxyType(self.case.point(index)),
                         float(acquisition[index] / self.settings.sigma))
@@ -402,7 +499,8 @@ class Verifier:
         self._verdict = verdict
         self._detail = detail
         self._decided_at = self.n_obs
-        self._pending = None
+        self._pending.clear()  # cancelled: a decided verifier takes no more observations
+        self._proposed = False
 
 
 @dataclass(frozen=True)
@@ -429,7 +527,8 @@ class CampaignVerifier:
     """The verifiers of one case, fed by simulations that score all requirements.
 
     ``requirements`` defaults to the case's; ``budget`` counts simulations
-    per case (shared) or per case × requirement (separate).
+    per case (shared) or per case × requirement (separate). Several asks may
+    be pending at once (see the module docstring).
     """
 
     #: Attempts at a grid point before it is excluded as invalid.
@@ -443,8 +542,9 @@ class CampaignVerifier:
         self._verifiers = {requirement: Verifier(case, requirement, budget=budget, seed=seed,
                                                  **asdict(self.settings))
                            for requirement in case.requirements}
-        self._pending: Ask | None = None
-        self._pending_index = -1
+        self._pending: dict[int, Ask] = {}  # outstanding asks by grid index, in ask order
+        # Invalid runs to ask again, in order; their points stay pending in the verifiers.
+        self._retries: list[Ask] = []
         self._invalid_attempts: dict[tuple[str, int], int] = {}
         self._simulations = 0
         self._invalid_runs = 0
@@ -459,6 +559,11 @@ class CampaignVerifier:
     def done(self) -> bool:
         """True when every requirement has a verdict."""
         return all(v.verdict is not Verdict.RUNNING for v in self._verifiers.values())
+
+    @property
+    def pending(self) -> tuple[Ask, ...]:
+        """The asks not yet told, in ask order (a decided search cancels its own)."""
+        return tuple(self._pending.values())
 
     @property
     def simulations(self) -> int:
@@ -478,87 +583,143 @@ class CampaignVerifier:
     @property
     def contradictions(self) -> tuple[tuple[str, Observation], ...]:
         """Robustness < 0 seen for an already VERIFIED requirement in a later
-        run of another requirement (its verdict stays final, the finding is kept)."""
+        run (its verdict stays final, the finding is kept)."""
         return tuple(self._contradictions)
 
-    def ask(self) -> Ask | None:
-        """The next run, or None when the case is done. Repeats until told."""
-        if self._pending is not None:
-            return self._pending
+    def propose(self) -> Ask | None:
+        """The run :meth:`ask` would ask now, without asking it; None when the
+        case is done or nothing can be asked until a pending run is told."""
         running = [v for v in self._verifiers.values() if v.verdict is Verdict.RUNNING]
         if not running:
             return None
+        if self._retries:
+            retry = self._retries[0]
+            return self._make_ask(self.case.index_of(retry.point), retry.run_key,
+                                  tuple(r for r in retry.requirements
+                                        if self._verifiers[r].verdict is Verdict.RUNNING))
         if self.mode == "separate":
-            chosen, serving = running[0].propose(), [running[0]]
+            proposal, serving = running[0].propose(), [running[0]]
             run_key = f"{self.case.name}/{running[0].requirement}"
         else:
             proposals = [v.propose() for v in running]
-            chosen = min(proposals, key=lambda p: p.acquisition)  # first of ties wins
+            if any(p is None for p in proposals):
+                return None
+            proposal = min(proposals, key=lambda p: p.acquisition)  # first of ties wins
             serving, run_key = running, self.case.name
-        point = dict(chosen.point)
-        self._pending_index = chosen.index
-        self._pending = Ask(
-            case=self.case.name, scenario=self.case.scenario, run_key=run_key,
-            point=MappingProxyType(point),
-            parameters=MappingProxyType(self.case.scenario_parameters(point)),
-            requirements=tuple(v.requirement for v in serving),
-            attempt=self._invalid_attempts.get((run_key, chosen.index), 0) + 1)
-        return self._pending
+        if proposal is None:
+            return None
+        return self._make_ask(proposal.index, run_key, tuple(v.requirement for v in serving))
+
+    def ask(self, point: Mapping[str, float] | None = None) -> Ask | None:
+        """Ask the next run: it is pending until told. Each call asks another
+        run; None when the case is done or nothing can be asked now.
+
+        ``point`` asks that grid point instead of the proposal, for the same
+        requirements (e.g. a journaled run on resume); a due retry of an
+        invalid run cannot be replaced.
+        """
+        ask = self.propose()
+        if ask is None:
+            if point is not None:
+                raise VerifierError(f"case {self.case.name!r} asks nothing now; {dict(point)} "
+                                    f"cannot be asked")
+            return None
+        if self._retries:
+            if point is not None and self._index(point) != self._index(ask.point):
+                raise VerifierError(f"the retry of the invalid run at {dict(ask.point)} is due in "
+                                    f"case {self.case.name!r}; {dict(point)} cannot be asked")
+            self._retries.pop(0)  # its point is still pending in the verifiers
+        else:
+            if point is not None:
+                ask = self._make_ask(self._index(point), ask.run_key, ask.requirements)
+            index = self._index(ask.point)
+            for requirement in ask.requirements:
+                self._verifiers[requirement]._check_askable(index)
+            for requirement in ask.requirements:
+                self._verifiers[requirement].ask(ask.point)
+        self._pending[self._index(ask.point)] = ask
+        return ask
 
     def tell(self, point: Mapping[str, float], robustness: Mapping[str, float]) -> None:
-        """Record a valid run at the asked ``point``: robustness per requirement [-].
+        """Record a valid run at the pending ``point``: robustness per requirement [-].
 
         Every requirement the run was asked for must be present; others of
         the case may be (they are kept only to report contradictions), and
         requirements the case does not test are ignored: one simulation is
-        scored against every requirement of the campaign.
+        scored against every requirement of the campaign. Requirements
+        decided since the ask are not told.
         """
-        ask = self._take_pending(point)
+        index, ask = self._take_pending(point)
         robustness = {r: v for r, v in robustness.items() if r in self._verifiers}
         missing = [r for r in ask.requirements if r not in robustness]
         if missing:
             raise VerifierError(f"robustness for {missing} is missing from the run at {dict(point)}")
+        del self._pending[index]
         self._simulations += 1
+        told = []
         for requirement in ask.requirements:
-            self._verifiers[requirement].tell(point, robustness[requirement])
-        self._note_contradictions(ask, robustness)
-        self._pending = None
+            if self._verifiers[requirement].verdict is Verdict.RUNNING:
+                self._verifiers[requirement].tell(point, robustness[requirement])
+                told.append(requirement)
+        self._note_contradictions(index, ask, robustness, told)
+        self._drop_obsolete()
 
     def tell_invalid(self, point: Mapping[str, float], reason: str) -> None:
-        """Record that the run at the asked ``point`` could not be simulated validly.
+        """Record that the run at the pending ``point`` could not be simulated validly.
 
-        The point is asked again; after :attr:`MAX_ATTEMPTS` invalid runs it
-        is excluded for the requirements the run was meant for.
+        The point is asked again next; after :attr:`MAX_ATTEMPTS` invalid runs
+        it is excluded for the requirements the run was meant for.
         """
-        ask = self._take_pending(point)
-        key = (ask.run_key, self._pending_index)
+        index, ask = self._take_pending(point)
+        del self._pending[index]
+        key = (ask.run_key, index)
         self._invalid_attempts[key] = self._invalid_attempts.get(key, 0) + 1
         self._invalid_runs += 1
+        running = [r for r in ask.requirements if self._verifiers[r].verdict is Verdict.RUNNING]
         if self._invalid_attempts[key] >= self.MAX_ATTEMPTS:
-            for requirement in ask.requirements:
+            for requirement in running:
                 self._verifiers[requirement].exclude(
                     point, f"invalid {self._invalid_attempts[key]} times; last: {reason}")
-        self._pending = None
+        elif running:
+            self._retries.append(ask)
+        self._drop_obsolete()
 
-    def _take_pending(self, point: Mapping[str, float]) -> Ask:
-        if self._pending is None:
-            raise VerifierError(f"no run of case {self.case.name!r} is outstanding; "
-                                f"ask() before telling {dict(point)}")
+    def _index(self, point: Mapping[str, float]) -> int:
         try:
-            index = self.case.index_of(point)
+            return self.case.index_of(point)
         except CampaignError as error:
             raise VerifierError(str(error)) from error
-        if index != self._pending_index:
-            raise VerifierError(f"told {dict(point)} but the outstanding run of case "
-                                f"{self.case.name!r} is {dict(self._pending.point)}")
-        return self._pending
 
-    def _note_contradictions(self, ask: Ask, robustness: Mapping[str, float]) -> None:
+    def _make_ask(self, index: int, run_key: str, requirements: tuple[str, ...]) -> Ask:
+        point = self.case.point(index)
+        return Ask(case=self.case.name, scenario=self.case.scenario, run_key=run_key,
+                   point=MappingProxyType(point),
+                   parameters=MappingProxyType(self.case.scenario_parameters(point)),
+                   requirements=requirements,
+                   attempt=self._invalid_attempts.get((run_key, index), 0) + 1)
+
+    def _take_pending(self, point: Mapping[str, float]) -> tuple[int, Ask]:
+        if not self._pending:
+            raise VerifierError(f"no run of case {self.case.name!r} is outstanding; "
+                                f"ask() before telling {dict(point)}")
+        index = self._index(point)
+        if index not in self._pending:
+            raise VerifierError(f"told {dict(point)} but the outstanding runs of case "
+                                f"{self.case.name!r} are at "
+                                f"{[dict(a.point) for a in self._pending.values()]}")
+        return index, self._pending[index]
+
+    def _drop_obsolete(self) -> None:
+        """Cancel pending asks and retries that serve no undecided requirement."""
+        running = {r for r, v in self._verifiers.items() if v.verdict is Verdict.RUNNING}
+        self._pending = {i: a for i, a in self._pending.items() if running & set(a.requirements)}
+        self._retries = [a for a in self._retries if running & set(a.requirements)]
+
+    def _note_contradictions(self, index: int, ask: Ask, robustness: Mapping[str, float],
+                             told: Sequence[str]) -> None:
         for requirement, value in robustness.items():
-            verifier = self._verifiers[requirement]
-            if requirement not in ask.requirements and verifier.verdict is Verdict.VERIFIED \
-                    and value < 0:
-                index = self.case.index_of(ask.point)
+            if requirement not in told and value < 0 \
+                    and self._verifiers[requirement].verdict is Verdict.VERIFIED:
                 self._contradictions.append(
                     (requirement, Observation(index, ask.point, float(value))))
 
@@ -578,29 +739,47 @@ class CampaignSearch:
         return all(c.done for c in self.cases)
 
     @property
+    def pending(self) -> tuple[Ask, ...]:
+        """The asks not yet told, in ask order."""
+        return tuple(ask for case in self.cases for ask in case.pending)
+
+    @property
     def states(self) -> dict[tuple[str, str], VerifierState]:
         """State per (case, requirement), in campaign order."""
         return {(c.case.name, requirement): state
                 for c in self.cases for requirement, state in c.states.items()}
 
-    def ask(self) -> Ask | None:
-        """The next run of the first unfinished case, or None when all are done."""
-        for case in self.cases:
-            ask = case.ask()
-            if ask is not None:
-                return ask
-        return None
+    def propose(self) -> Ask | None:
+        """The run :meth:`ask` would ask now, without asking it."""
+        current = self._current()
+        return None if current is None else current.propose()
+
+    def ask(self, point: Mapping[str, float] | None = None) -> Ask | None:
+        """Ask the next run of the first unfinished case (``point`` instead of its
+        proposal, see :meth:`CampaignVerifier.ask`); None when all cases are done
+        or nothing can be asked until a pending run is told (see :attr:`done`)."""
+        current = self._current()
+        if current is None:
+            if point is not None:
+                raise VerifierError(f"the campaign is done; {dict(point)} cannot be asked")
+            return None
+        return current.ask(point)
 
     def tell(self, point: Mapping[str, float], robustness: Mapping[str, float]) -> None:
-        """Record a valid run of the outstanding ask (see :meth:`CampaignVerifier.tell`)."""
-        self._current().tell(point, robustness)
+        """Record a valid run of a pending ask (see :meth:`CampaignVerifier.tell`)."""
+        self._require_current().tell(point, robustness)
 
     def tell_invalid(self, point: Mapping[str, float], reason: str) -> None:
-        """Record an invalid run of the outstanding ask."""
-        self._current().tell_invalid(point, reason)
+        """Record an invalid run of a pending ask."""
+        self._require_current().tell_invalid(point, reason)
 
-    def _current(self) -> CampaignVerifier:
-        for case in self.cases:
-            if not case.done:
-                return case
-        raise VerifierError("the campaign is done; there is no outstanding run")
+    def _current(self) -> CampaignVerifier | None:
+        # Only the first unfinished case has pending asks: a case is asked for
+        # once the one before it is done, and a done case cancels its own.
+        return next((case for case in self.cases if not case.done), None)
+
+    def _require_current(self) -> CampaignVerifier:
+        current = self._current()
+        if current is None:
+            raise VerifierError("the campaign is done; there is no outstanding run")
+        return current
