@@ -13,7 +13,12 @@ Ctrl-C stops the campaign cleanly; ``--resume RUN_DIR`` continues it
 without repeating a finished run. ``--ca external`` tests your own CA node
 (see docs/interface.md): the bench prints the ROS domain to use and waits
 for it. ``--backend direct`` runs the same campaign in-process, without DDS
-and without MCAP files, for speed.
+and without MCAP files, for speed; with ``--workers N`` it runs N
+simulations at once on Ray (a local Ray by default, an existing cluster
+with ``--ray-address``). For a given N and seed, the asked points, the
+verdicts and the journal are the same on every run, whatever the timing
+(N = 2 may ask other points than N = 1). ``--resume`` uses the N of the
+journal.
 
 Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
@@ -76,9 +81,22 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "to meet a CA node in another container")
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="simulations at once (default 1; with --resume, the journal's); "
+                             "N > 1 needs --backend direct, which runs them on Ray")
+    parser.add_argument("--ray-address", default=None, metavar="ADDR",
+                        help="with --backend direct: join the Ray cluster at ADDR (e.g. "
+                             "HOST:6379) instead of starting a local Ray")
     args = parser.parse_args(argv)
     if args.backend == "direct" and args.ca == "external":
         parser.error("--ca external needs --backend dds")
+    if args.workers is not None and args.workers < 1:
+        parser.error("--workers must be >= 1")
+    if args.backend == "dds" and (args.workers or 1) > 1:
+        parser.error("--workers N > 1 needs --backend direct (worker graphs over DDS are "
+                     "not there yet)")
+    if args.ray_address is not None and args.backend != "direct":
+        parser.error("--ray-address needs --backend direct")
     for name in ("ca_wait_timeout", "stall_timeout"):
         if not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
@@ -87,15 +105,18 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-def check_inputs(args: argparse.Namespace) -> CampaignConfig:
-    """The campaign, once every input of the run is known to be acceptable.
+def check_inputs(args: argparse.Namespace) -> tuple[CampaignConfig, int, tuple[str, ...]]:
+    """The campaign, the number of workers and the warnings of the journal's
+    replay, once every input of the run is known to be acceptable.
 
     Nothing is created before this passes, so a refused input leaves no
     output behind. For ``--resume``, the run folder's own campaign copy is
-    the campaign, and the folder's journal must be that campaign's.
+    the campaign, and the folder's journal must be that campaign's, replay
+    without error and have been written with the same number of workers.
     """
     if args.resume is None:
-        return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
+        return (load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml")),
+                args.workers or 1, ())
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
     if not copy.is_file():
@@ -105,8 +126,12 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
             != stored.fingerprint():
         raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
                            f"({stored.name}); resume without --campaign")
-    check_journal(run_dir, stored)
-    return stored
+    check = check_journal(run_dir, stored)
+    if args.workers is not None and args.workers != check.workers:
+        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
+                           f"worker(s), not --workers {args.workers}; the order of its runs "
+                           f"depends on that number, so resume without --workers")
+    return stored, check.workers, check.warnings
 
 
 def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[Path, Path]:
@@ -151,19 +176,25 @@ def main(argv: list[str]) -> int:
     lease = None
     run_dir = None
     try:
-        config = check_inputs(args)
+        config, workers, journal_warnings = check_inputs(args)
+        if args.backend == "dds" and workers > 1:
+            raise SessionError(f"the journal of {args.resume} was written with {workers} "
+                               "workers; resume it with --backend direct")
         if args.backend == "dds":
             lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
         run_dir, campaign_file = prepare_run_dir(args, config)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
             f"{args.backend} backend) in {run_dir}")
+        for warning in journal_warnings:
+            say(f"warning: {warning}")
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
-                          stall_timeout=args.stall_timeout, max_restarts=args.max_restarts)
+                          stall_timeout=args.stall_timeout, max_restarts=args.max_restarts,
+                          workers=workers, ray_address=args.ray_address)
         started = time.monotonic()
         if args.backend == "direct":
-            run_direct(config, options, say)
+            run_direct(config, options, say, autosim_env.runtime_env())
         else:
             DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), say,
                         lease).run()

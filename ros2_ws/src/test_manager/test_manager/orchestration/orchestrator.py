@@ -21,21 +21,31 @@ and watches the processes:
   how to resume.
 
 Direct backend: the same ``CampaignSession`` drives ``direct.simulate``
-in-process, without DDS and without MCAP files.
+without DDS and without MCAP files: in this process with one worker, or
+``workers`` at once on Ray (``test_manager.orchestration.pool``; a local Ray
+by default, an existing cluster with ``ray_address``), deterministic for a
+given number of workers (``test_manager.runs.schedule``). On Ctrl-C or
+SIGTERM it waits for the runs in flight that finished runs wait for (their
+results are journaled in ask order), so that every finished run is
+journaled; a second Ctrl-C abandons them.
 """
 from __future__ import annotations
 
 import json
 import signal
 import time
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from vessel_sim.core import EndReason
+
 from .bench import complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
-from .direct import simulate
 from .isolation import DomainLease
+from .pool import Job, JobResult, PoolError, SimSettings, SimulationPool, open_pool
+from ..runs.journal import JournalWarning
 from ..runs.session import CampaignSession, Progress
 from ..search.verifier import Verdict
 from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT, Exit,
@@ -66,6 +76,8 @@ class Options:
     ca_wait_timeout: float = 300.0
     stall_timeout: float = 180.0
     max_restarts: int = 2
+    workers: int = 1
+    ray_address: str | None = None
 
 
 def format_progress(entries: list[Progress]) -> str:
@@ -73,33 +85,115 @@ def format_progress(entries: list[Progress]) -> str:
                       f"min LCB {e.min_lcb:+.3f}, {e.verdict.name}" for e in entries)
 
 
-def run_direct(config: CampaignConfig, options: Options,
-               say: Callable[[str], None]) -> None:
-    """The campaign through the in-process direct backend."""
-    from stl_monitor.core.requirements import requirements_from_spec
-
-    requirements = requirements_from_spec(requirement_specs(config))
-    session = CampaignSession(config, options.run_dir, complete_parameters,
-                              resume=options.resume)
+def run_direct(config: CampaignConfig, options: Options, say: Callable[[str], None],
+               env: Mapping[str, str] | None = None) -> None:
+    """The campaign through the direct backend with ``options.workers`` workers
+    (module docstring); ``env``: the bench's environment, for Ray workers on a
+    cluster. Warnings of the journal's replay are left to the caller, which
+    reports them when it checks the run folder (``session.check_journal``)."""
+    settings = SimSettings(tuple(requirement_specs(config)), config.sim.sample_period,
+                           config.sim.ca_period)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", JournalWarning)
+        session = CampaignSession(config, options.run_dir, complete_parameters,
+                                  resume=options.resume, workers=options.workers)
     previous = signal.signal(signal.SIGTERM, _raise_interrupted)
+    runner = None
     try:
         if session.replayed:
             say(f"resumed: replayed {session.replayed} journaled runs")
-        while (run := session.next_run()) is not None:
-            started = time.monotonic()
-            result = simulate(run.scenario, run.scenario_parameters, requirements,
-                              sample_period=config.sim.sample_period,
-                              ca_period=config.sim.ca_period, run_id=run.run_id)
-            session.complete(run.run_id, valid=result.valid, robustness=result.robustness,
-                             reason=result.reason, end_reason=result.end_reason.name.lower(),
-                             samples=result.samples,
-                             timings={"simulate": time.monotonic() - started})
-            say(f"{run.run_id}: {format_progress(session.progress())}")
-    except KeyboardInterrupt:
+        pool = open_pool(settings, options.workers, address=options.ray_address, env=env)
+        runner = _DirectRunner(session, pool, say)
+        if options.workers > 1 or options.ray_address:
+            say(f"{options.workers} workers on "
+                + (f"the Ray cluster at {options.ray_address}" if options.ray_address
+                   else "a local Ray"))
+        runner.run()
+    except (KeyboardInterrupt, Interrupted):
+        if runner is not None:
+            runner.drain()
         raise Interrupted() from None
+    except PoolError as error:
+        raise CampaignFailed(f"{error}\nevery finished run is journaled; continue with "
+                             f"--resume {options.run_dir}") from None
     finally:
         signal.signal(signal.SIGTERM, previous)
+        if runner is not None:
+            runner.pool.close()
         session.close()
+
+
+class _DirectRunner:
+    """Hands the session's runs to the pool's workers and its results back."""
+
+    def __init__(self, session: CampaignSession, pool: SimulationPool,
+                 say: Callable[[str], None]) -> None:
+        self.session = session
+        self.pool = pool
+        self.say = say
+        self.workers = [f"w{k}" for k in range(pool.workers)]
+        self.busy: dict[str, str] = {}  # run id -> worker simulating it
+
+    def run(self) -> None:
+        while True:
+            for worker in self.workers:
+                if worker in self.busy.values():
+                    continue
+                run = self.session.next_run(worker)
+                if run is None:
+                    break
+                self.pool.submit(run.run_id, Job(run.scenario, dict(run.scenario_parameters),
+                                                 run.run_id))
+                self.busy[run.run_id] = worker
+            if not self.busy:
+                if self.session.done:
+                    return
+                raise CampaignFailed("no run to simulate, but the campaign is not done "
+                                     "(a bug in the schedule); every finished run is journaled")
+            for run_id, result in self.pool.wait(timeout=1.0):
+                self._complete(run_id, result)
+            for run_id in [r for r in self.busy if self.session.is_cancelled(r)]:
+                self.pool.cancel(run_id)  # its search is decided: the run is of no use
+                del self.busy[run_id]
+
+    def drain(self) -> None:
+        """After an interrupt: finish the runs in flight that finished runs wait for,
+        so that those are journaled too; cancel the rest."""
+        blocking = self._blocking()
+        if blocking:
+            self.say(f"interrupted: finishing {len(blocking)} run(s) in flight that "
+                     f"{len(self.session.held)} finished run(s) wait for, to journal them in "
+                     "ask order (Ctrl-C again to abandon them)")
+        try:
+            while blocking:
+                for run_id in [r for r in self.busy if r not in blocking]:
+                    self.pool.cancel(run_id)
+                    del self.busy[run_id]
+                for run_id, result in self.pool.wait(timeout=1.0):
+                    self._complete(run_id, result)
+                blocking = self._blocking()
+        except PoolError as error:
+            self.say(f"interrupted: {error}; the runs after it are not journaled")
+
+    def _blocking(self) -> list[str]:
+        """Runs in flight that come before a finished run waiting for its turn."""
+        held = set(self.session.held)
+        if not held:
+            return []
+        runs = [run.run_id for run in self.session.outstanding]
+        last = max(runs.index(run_id) for run_id in held)
+        return [run_id for run_id in runs[:last] if run_id not in held and run_id in self.busy]
+
+    def _complete(self, run_id: str, result: JobResult) -> None:
+        self.busy.pop(run_id, None)
+        journaled = len(self.session.journal.records)
+        self.session.complete(
+            run_id, valid=result.valid, robustness=result.robustness, reason=result.reason,
+            end_reason=EndReason(result.end_reason).name.lower(), samples=result.samples,
+            timings={"simulate": result.seconds})
+        for record in self.session.journal.records[journaled:]:  # in ask order, when told
+            self.say(f"{record.run_id}: " + ("cancelled" if record.status == "cancelled"
+                                              else format_progress(self.session.progress())))
 
 
 class StatusListener:

@@ -144,6 +144,11 @@ class CampaignSession:
         return tuple(self._runs.values())
 
     @property
+    def held(self) -> tuple[str, ...]:
+        """Run ids of finished runs waiting for an earlier run to be journaled, in ask order."""
+        return tuple(self._runs[position].run_id for position in sorted(self._results))
+
+    @property
     def holders(self) -> dict[str, str]:
         """worker -> run id of the run it holds."""
         return {worker: self._runs[position].run_id for worker, position in self._holders.items()}
