@@ -6,9 +6,12 @@
 
 CASE is a case of the campaign (default ``campaigns/paper_case_study.yaml``).
 Every grid point is simulated with the direct backend (in-process
-simulator + built-in BC-MPC + monitor, deterministic) in a process pool
-and scored against every requirement of the campaign. A progress line
-(points done / total, rate, ETA) goes to stderr.
+simulator + built-in BC-MPC + monitor, deterministic) and scored against
+every requirement of the campaign: with ``--workers N`` > 1 on N Ray
+workers (a local Ray by default, an existing cluster with
+``--ray-address ADDR``; ``test_manager.orchestration.pool``), with one
+worker in this process. A progress line (points done / total, rate, ETA)
+goes to stderr. Ctrl-C saves the points done so far to the partial file.
 
 The result is ``<out>/<case>.npz`` (format: ``test_manager.analysis.ground_truth``),
 written atomically and only when every point is done. Progress is
@@ -32,12 +35,11 @@ from __future__ import annotations
 
 import os
 
-# One BLAS thread per worker: the pool already uses every core.
+# One BLAS thread per worker: the workers already use every core.
 for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
 
 import argparse  # noqa: E402
-import multiprocessing  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -50,13 +52,12 @@ import autosim_env  # noqa: E402
 autosim_env.ensure_environment()
 
 import numpy as np  # noqa: E402
-from stl_monitor.core.requirements import requirements_from_spec  # noqa: E402
 from test_manager.analysis import ground_truth as gt  # noqa: E402
 from test_manager.orchestration.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
                                      requirement_specs)
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CaseDefinition, ParameterRange  # noqa: E402
-from test_manager.orchestration.direct import simulate  # noqa: E402
+from test_manager.orchestration.pool import Job, PoolError, SimSettings, open_pool  # noqa: E402
 from test_manager.analysis.figures import png_bytes  # noqa: E402
 
 ROOT = autosim_env.ROOT
@@ -73,23 +74,8 @@ class GroundTruthScriptError(Exception):
     """A bad argument or a partial file that cannot be continued; printed without traceback."""
 
 
-# --- worker side -----------------------------------------------------------------------
-
-_WORKER: dict[str, object] = {}
-
-
-def _init_worker(scenario: str, specs: list[object], sample_period: float,
-                 ca_period: float) -> None:
-    _WORKER.update(scenario=scenario, requirements=requirements_from_spec(specs),
-                   sample_period=sample_period, ca_period=ca_period)
-
-
-def _run_point(job: tuple[int, dict[str, float]]) -> tuple[int, dict[str, float], bool, int, int]:
-    index, parameters = job
-    result = simulate(_WORKER["scenario"], parameters, _WORKER["requirements"],
-                      sample_period=_WORKER["sample_period"], ca_period=_WORKER["ca_period"],
-                      run_id=f"ground_truth_{index}")
-    return index, dict(result.robustness), result.valid, int(result.end_reason), result.samples
+class GroundTruthInterrupted(Exception):
+    """Ctrl-C: the points done are saved; the message says where."""
 
 
 # --- main side -------------------------------------------------------------------------
@@ -166,7 +152,7 @@ def _format_seconds(seconds: float) -> str:
 
 
 def compute(case: CaseDefinition, config: CampaignConfig, out: Path, workers: int,
-            checkpoint: int, fresh: bool) -> Path:
+            checkpoint: int, fresh: bool, ray_address: str | None = None) -> Path:
     """Simulate every missing grid point of ``case``; return the final file's path."""
     final, partial = out / f"{case.name}.npz", out / f"{case.name}.partial.npz"
     specs = requirement_specs(config)
@@ -183,34 +169,56 @@ def compute(case: CaseDefinition, config: CampaignConfig, out: Path, workers: in
     total, already = case.n_points, case.n_points - pending.size
     print(f"ground truth {case.name}: {total} points, {already} already done, {pending.size} to "
           f"simulate with {workers} worker(s) -> {final}", file=sys.stderr, flush=True)
-    jobs = [(int(i), complete_parameters(case.scenario, case.scenario_parameters(case.point(int(i)))))
-            for i in pending]
-    started = time.monotonic()
+    jobs = [(str(int(i)), Job(case.scenario, complete_parameters(
+        case.scenario, case.scenario_parameters(case.point(int(i)))), f"ground_truth_{int(i)}"))
+        for i in pending]
+    settings = SimSettings(tuple(specs), config.sim.sample_period, config.sim.ca_period)
+    pool = open_pool(settings, workers, address=ray_address, env=autosim_env.runtime_env())
+    started = time.monotonic()  # Ray's start-up is not computation
     spent = float(truth.metadata["info"].get("wall_seconds", 0.0))
     last_line, since_checkpoint, finished = 0.0, 0, 0
     terminal = sys.stderr.isatty()
-    context = multiprocessing.get_context("fork")
-    with context.Pool(workers, initializer=_init_worker,
-                      initargs=(case.scenario, specs, config.sim.sample_period,
-                                config.sim.ca_period)) as pool:
-        for index, robustness, valid, end_reason, samples in pool.imap_unordered(_run_point, jobs):
-            truth.record(index, robustness, valid, end_reason, samples)
-            finished += 1
-            since_checkpoint += 1
-            now = time.monotonic()
-            if since_checkpoint >= checkpoint and finished < len(jobs):
-                truth.metadata["info"] = {"workers": workers,
-                                          "wall_seconds": spent + now - started}
-                gt.save(truth, partial)
-                since_checkpoint = 0
-            if terminal or now - last_line >= PROGRESS_PERIOD or finished == len(jobs):
-                rate = finished / max(now - started, 1e-9)
-                eta = (len(jobs) - finished) / rate if rate > 0 else float("inf")
-                line = (f"{case.name}: {already + finished}/{total} points, {rate:.2f} points/s, "
-                        f"elapsed {_format_seconds(now - started)}, ETA {_format_seconds(eta)}")
-                print(("\r" + line) if terminal else line, end="" if terminal else "\n",
-                      file=sys.stderr, flush=True)
-                last_line = now
+    queue = iter(jobs)
+    in_flight = 0
+    try:
+        # A bounded window of jobs in flight: every worker busy, little left to cancel.
+        for _, (key, job) in zip(range(2 * workers), queue):
+            pool.submit(key, job)
+            in_flight += 1
+        while in_flight:
+            for key, result in pool.wait(timeout=1.0):
+                in_flight -= 1
+                truth.record(int(key), result.robustness, result.valid, result.end_reason,
+                             result.samples)
+                finished += 1
+                since_checkpoint += 1
+                following = next(queue, None)
+                if following is not None:
+                    pool.submit(*following)
+                    in_flight += 1
+                now = time.monotonic()
+                if since_checkpoint >= checkpoint and finished < len(jobs):
+                    truth.metadata["info"] = {"workers": workers,
+                                              "wall_seconds": spent + now - started}
+                    gt.save(truth, partial)
+                    since_checkpoint = 0
+                if terminal or now - last_line >= PROGRESS_PERIOD or finished == len(jobs):
+                    rate = finished / max(now - started, 1e-9)
+                    eta = (len(jobs) - finished) / rate if rate > 0 else float("inf")
+                    line = (f"{case.name}: {already + finished}/{total} points, "
+                            f"{rate:.2f} points/s, elapsed {_format_seconds(now - started)}, "
+                            f"ETA {_format_seconds(eta)}")
+                    print(("\r" + line) if terminal else line, end="" if terminal else "\n",
+                          file=sys.stderr, flush=True)
+                    last_line = now
+    except KeyboardInterrupt:
+        truth.metadata["info"] = {"workers": workers,
+                                  "wall_seconds": spent + time.monotonic() - started}
+        gt.save(truth, partial)
+        raise GroundTruthInterrupted(f"interrupted: {already + finished} of {total} points are "
+                                     f"saved in {partial}; rerun the same command to continue")
+    finally:
+        pool.close()
     if terminal:
         print(file=sys.stderr)
     truth.metadata["info"] = {"workers": workers,
@@ -244,7 +252,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("case", help="case name in the campaign, e.g. case1 or case2")
     parser.add_argument("--campaign", type=Path, default=DEFAULT_CAMPAIGN)
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder of the .npz files")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                        help="simulations at once (default: the cores); > 1 runs them on Ray")
+    parser.add_argument("--ray-address", default=None, metavar="ADDR",
+                        help="join the Ray cluster at ADDR instead of starting a local Ray")
     parser.add_argument("--checkpoint", type=int, default=10,
                         help="points between checkpoints of the partial file")
     parser.add_argument("--zoom", action="store_true",
@@ -277,12 +288,16 @@ def main(argv: list[str] | None = None) -> int:
             print(f"ground truth {case.name}: {final} is complete already "
                   f"(--fresh recomputes it)", file=sys.stderr)
         else:
-            final = compute(case, config, args.out, args.workers, args.checkpoint, args.fresh)
+            final = compute(case, config, args.out, args.workers, args.checkpoint, args.fresh,
+                            args.ray_address)
         if args.plot:
             plot(final)
-    except (GroundTruthScriptError, gt.GroundTruthError) as error:
+    except (GroundTruthScriptError, gt.GroundTruthError, PoolError) as error:
         print(f"ground_truth: {error}", file=sys.stderr)
         return 2
+    except GroundTruthInterrupted as interrupted:
+        print(f"\nground_truth: {interrupted}", file=sys.stderr)
+        return 130
     return 0
 
 

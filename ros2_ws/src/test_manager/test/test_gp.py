@@ -64,6 +64,46 @@ def test_incremental_grid_posterior_equals_eq19_and_sklearn(seed):
         np.testing.assert_allclose(posterior.std, sk_std, rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_pending_points_condition_only_the_pending_std_exactly(seed):
+    X, y, P = random_data(seed, n_obs=30)
+    observed, pending = slice(0, 22), slice(22, 30)
+    posterior = GridPosterior(matern52_kernel(SIGMA, SCALES), SIGMA_N, P, capacity=4)
+    posterior.extend(X[observed], y[observed])
+    posterior.set_pending(X[pending])
+    assert posterior.n_obs == 22 and posterior.n_pending == 8
+    mean, var = eq19(X[observed], y[observed], P)
+    # Mean and std stay those of the observations alone (the Verified check uses them) ...
+    np.testing.assert_allclose(posterior.mean, mean, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(posterior.std, np.sqrt(np.maximum(var, 0)), rtol=0, atol=1e-9)
+    # ... and the pending std is that of observations at the pending points, whatever
+    # their values (GP-BUCB; the kriging believer's fake values change nothing here).
+    for fake in (np.zeros(8), np.full(8, 0.7)):
+        _, believed = eq19(X[:30], np.concatenate([y[observed], fake]), P)
+        np.testing.assert_allclose(posterior.pending_std, np.sqrt(np.maximum(believed, 0)),
+                                   rtol=0, atol=1e-9)
+
+
+def test_observing_pending_points_in_any_order_equals_a_fresh_posterior():
+    X, y, P = random_data(4, n_obs=30)
+    posterior = GridPosterior(matern52_kernel(SIGMA, SCALES), SIGMA_N, P, capacity=4)
+    posterior.extend(X[:20], y[:20])
+    posterior.set_pending(X[20:28])
+    posterior.extend(X[20:22], y[20:22])  # the oldest pending first: their rows are promoted
+    assert posterior.n_pending == 6
+    np.testing.assert_array_equal(posterior.pending, X[22:28])
+    posterior.extend(X[25:26], y[25:26])  # out of order: the pending rows are rebuilt
+    np.testing.assert_array_equal(posterior.pending, X[[22, 23, 24, 26, 27]])
+    posterior.set_pending(X[[22, 23, 29]])  # keeps the common prefix, replaces the rest
+    order = [*range(22), 25]
+    mean, var = eq19(X[order], y[order], P)
+    _, believed = eq19(X[[*order, 22, 23, 29]], np.zeros(26), P)
+    np.testing.assert_allclose(posterior.mean, mean, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(posterior.latent_var, np.maximum(var, 0), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(posterior.pending_std, np.sqrt(np.maximum(believed, 0)),
+                               rtol=0, atol=1e-9)
+
+
 def test_grid_posterior_grows_past_its_capacity():
     X, y, P = random_data(3, n_obs=40)
     posterior = GridPosterior(matern52_kernel(SIGMA, SCALES), SIGMA_N, P, capacity=3)

@@ -382,3 +382,115 @@ def test_fixed_parameters_are_part_of_the_asked_run():
     ask = CampaignVerifier(case, budget=10, seed=0, settings=GPSettings(n_seed=2)).ask()
     assert list(ask.parameters) == ["theta", "obstacle_speed"] and ask.parameters["obstacle_speed"] == 10.0
     assert ask.scenario == "case2_headon_maneuver"
+
+
+# --- asynchronous acquisition: asks pending while others are asked ---------------------
+
+def surface(point):
+    return 0.05 + 0.01 * math.sin(point["theta"] / 9.0) + 0.002 * point["obstacle_speed"]
+
+
+def test_a_pending_ask_is_the_argmin_of_the_completed_mean_and_the_pending_conditioned_std():
+    verifier = Verifier(CASE2, "safety", budget=50, seed=1, n_seed=3)
+    for _ in range(10):
+        point = verifier.ask()
+        verifier.tell(point, surface(point))
+    first, second = verifier.ask(), verifier.ask()
+    assert verifier.pending == (first, second)
+    # Independently, with scikit-learn: the mean of the 10 runs, the std of the 10
+    # runs and the pending one (any value: the variance does not depend on it).
+    X, y = verifier.observed()
+    mean, _ = GaussianProcess(CASE2.length_scales).fit(X, y).posterior(CASE2.grid)
+    pending = CASE2.grid[[CASE2.index_of(first)]]
+    _, std = GaussianProcess(CASE2.length_scales).fit(np.vstack([X, pending]),
+                                                      np.append(y, 0.3)).posterior(CASE2.grid)
+    acquisition = mean - 2.0 * std
+    acquisition[[CASE2.index_of(dict(zip(CASE2.names, x))) for x in X]] = np.inf
+    acquisition[CASE2.index_of(first)] = np.inf
+    assert acquisition[CASE2.index_of(second)] <= np.min(acquisition) + 1e-9
+    # The verdict's bound never uses the pending-conditioned std.
+    twin = Verifier(CASE2, "safety", budget=50, seed=1, n_seed=3)
+    for x, value in zip(X, y):
+        twin.tell(dict(zip(CASE2.names, x)), value)
+    assert np.array_equal(verifier.state.std, twin.state.std)
+    assert verifier.state.min_lcb == twin.state.min_lcb
+
+
+def test_verified_with_three_asks_pending_at_a_time():
+    verifier = Verifier(CASE1, "safety", budget=300, seed=0)
+    pending = []
+    while verifier.verdict is Verdict.RUNNING:
+        while len(pending) < 3 and (point := verifier.ask()) is not None:
+            pending.append(point)
+        point = pending.pop(0)
+        verifier.tell(point, smooth(point["theta"]))
+    state = verifier.state
+    assert state.verdict is Verdict.VERIFIED and state.min_lcb > 0
+    assert verifier.pending == ()  # cancelled by the verdict
+    assert len({o.point["theta"] for o in state.observations}) == state.n_obs
+
+
+def test_the_budget_counts_asked_runs():
+    verifier = Verifier(CASE1, "safety", budget=4, seed=0)
+    asked = [verifier.ask() for _ in range(4)]
+    assert verifier.ask() is None and verifier.propose() is None  # nothing past the budget
+    verifier.tell(asked[0], hard(asked[0]["theta"]))
+    assert verifier.ask() is None  # 1 observation + 3 pending fill it still
+    with pytest.raises(VerifierError, match="budget of 4 .* filled"):
+        verifier.ask({"theta": 3.0})
+    for point in asked[1:]:
+        verifier.tell(point, hard(point["theta"]))
+    assert verifier.verdict is Verdict.INCONCLUSIVE and "budget of 4" in verifier.state.detail
+
+
+def test_falsified_cancels_the_pending_asks():
+    verifier = Verifier(CASE1, "safety", budget=300, seed=0)
+    first, second, third = (verifier.ask() for _ in range(3))
+    verifier.tell(second, -0.2)
+    assert verifier.verdict is Verdict.FALSIFIED and verifier.pending == ()
+    with pytest.raises(VerifierError, match="decided"):
+        verifier.tell(first, 0.5)
+
+
+def test_shared_mode_asks_pending_runs_for_every_undecided_requirement():
+    campaign = CampaignVerifier(CASE1, mode="shared", budget=300, seed=0)
+    first, second = campaign.ask(), campaign.ask()
+    assert first.point != second.point and campaign.pending == (first, second)
+    assert second.requirements == REQUIREMENTS
+    for verifier in campaign.verifiers.values():
+        assert verifier.pending == (dict(first.point), dict(second.point))
+    # colreg falls with the first run; the second still feeds only the other two.
+    campaign.tell(first.point, {"safety": 0.9, "mission": 0.8, "colreg": -0.1})
+    campaign.tell(second.point, {"safety": 0.9, "mission": 0.8, "colreg": -0.3})
+    states = campaign.states
+    assert states["colreg"].verdict is Verdict.FALSIFIED and states["colreg"].n_obs == 1
+    assert states["safety"].n_obs == states["mission"].n_obs == campaign.simulations == 2
+    assert campaign.ask().requirements == ("safety", "mission")
+
+
+def test_separate_mode_asks_for_one_requirement_until_it_is_decided():
+    campaign = CampaignVerifier(CASE1, mode="separate", budget=300, seed=0)
+    first, second, third = (campaign.ask() for _ in range(3))
+    assert {a.run_key for a in (first, second, third)} == {"case1/safety"}
+    campaign.tell(second.point, {"safety": -0.1, "mission": 0.5, "colreg": 0.5})
+    assert campaign.pending == ()  # safety is decided: its other asks are cancelled
+    following = campaign.ask()
+    assert following.run_key == "case1/mission" and following.requirements == ("mission",)
+    assert following.point == first.point  # the same LHS seed, asked anew for mission
+    with pytest.raises(VerifierError, match="outstanding runs"):
+        campaign.tell(third.point, simulate(third))  # cancelled: never told
+
+
+def test_an_invalid_run_is_asked_again_next_while_others_are_pending():
+    campaign = CampaignVerifier(CASE1, mode="shared", budget=300, seed=0)
+    first, second = campaign.ask(), campaign.ask()
+    campaign.tell_invalid(first.point, "CA timeout")
+    other = {"theta": first.point["theta"] + 1.0}
+    with pytest.raises(VerifierError, match="retry of the invalid run"):
+        campaign.ask(other)  # a due retry cannot be replaced (e.g. by a journaled point)
+    retry = campaign.ask()
+    assert retry.point == first.point and retry.attempt == 2
+    campaign.tell(second.point, simulate(second))
+    campaign.tell_invalid(retry.point, "CA timeout")
+    for state in campaign.states.values():
+        assert [e.point for e in state.excluded] == [first.point]
