@@ -3,8 +3,10 @@
 Prints the median wall time of one ask+tell at 10, 100 and 300 observations
 for both variance modes (target <= 50 ms at 300), for a shared-mode case
 with three requirements (three GPs per tell, plus the state snapshot the
-manager publishes after every run), and, for scale, one refit +
-predict of scikit-learn's GaussianProcessRegressor at 300 observations.
+manager publishes after every run), with 4 and 16 asks pending (N workers:
+each step asks one more point and tells the oldest pending one, the std
+conditioned on the pending ones), and, for scale, one refit + predict of
+scikit-learn's GaussianProcessRegressor at 300 observations.
 
     python3 bench/gp_bench.py
 """
@@ -57,21 +59,27 @@ def at_checkpoints(times: list[float]) -> dict[int, float]:
             for n in CHECKPOINTS}
 
 
-def bench_verifier(variance: str) -> dict[int, float]:
-    verifier = Verifier(CASE2, "safety", budget=400, seed=1, n_seed=1, variance=variance)
+def bench_verifier(variance: str, pending: int = 0) -> dict[int, float]:
+    verifier = Verifier(CASE2, "safety", budget=400 + pending, seed=1, n_seed=1,
+                        variance=variance)
+    asked = [verifier.ask() for _ in range(pending)]
 
     def step() -> None:
-        point = verifier.ask()
+        asked.append(verifier.ask())
+        point = asked.pop(0)  # the oldest pending run finishes first
         verifier.tell(point, robustness(point))
 
     return at_checkpoints(time_steps(step, max(CHECKPOINTS) + WINDOW))
 
 
-def bench_shared() -> dict[int, float]:
-    campaign = CampaignVerifier(CASE2, mode="shared", budget=400, seed=1, settings=GPSettings())
+def bench_shared(pending: int = 0) -> dict[int, float]:
+    campaign = CampaignVerifier(CASE2, mode="shared", budget=400 + pending, seed=1,
+                                settings=GPSettings())
+    asked = [campaign.ask() for _ in range(pending)]
 
     def step() -> None:
-        ask = campaign.ask()
+        asked.append(campaign.ask())
+        ask = asked.pop(0)
         campaign.tell(ask.point, {r: robustness(ask.point, 0.01 * i) for i, r in enumerate(REQUIREMENTS)})
         campaign.states  # the manager publishes CampaignStatus after every run
 
@@ -94,7 +102,10 @@ def main() -> None:
     print(f"ask+tell on the {CASE2.n_points}-point Case-2 grid, median of {WINDOW} steps [ms]")
     print(f"{'configuration':34s}" + "".join(f"{n:>9d} obs" for n in CHECKPOINTS))
     rows = {f"Verifier variance={v}": bench_verifier(v) for v in ("latent", "observation")}
+    for pending in (4, 16):
+        rows[f"Verifier latent, {pending} pending"] = bench_verifier("latent", pending)
     rows["shared, 3 GPs, + states"] = bench_shared()
+    rows["shared, 3 GPs, + states, 16 pend."] = bench_shared(16)
     for name, result in rows.items():
         print(f"{name:34s}" + "".join(f"{result[n]:13.2f}" for n in CHECKPOINTS))
     sklearn_ms = bench_sklearn_refit()
