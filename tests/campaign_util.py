@@ -1,9 +1,12 @@
 """Helpers for tests that run whole campaigns with scripts/run_campaign.py."""
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
+import sys
 from pathlib import Path
+from types import ModuleType
 
 ROOT = Path(__file__).resolve().parent.parent
 RUN_CAMPAIGN = str(ROOT / "scripts" / "run_campaign.py")
@@ -46,3 +49,12 @@ def node_pids(module: str, domain: int) -> list[int]:
 def campaign_args(*extra: str) -> list[str]:
     return [RUN_CAMPAIGN, *extra]
 
+
+
+def load_script(name: str) -> ModuleType:
+    """A script of scripts/ imported as a module (its main() runs in this process)."""
+    spec = importlib.util.spec_from_file_location(f"{name}_script", ROOT / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # picklable by module name
+    spec.loader.exec_module(module)
+    return module

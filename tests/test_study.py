@@ -9,7 +9,6 @@ smooth positive curve and ``mission`` has one narrow dip below zero at
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import json
 import math
 import subprocess
@@ -18,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from campaign_util import load_script
 from test_manager.analysis import ground_truth as gt
 from test_manager.analysis import study
 from test_manager.search.case import CaseDefinition, ParameterRange
@@ -257,15 +257,6 @@ def _run(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
                           timeout=timeout)
 
 
-def _script(name: str):
-    """A script of scripts/ imported as a module (its main() runs in this process)."""
-    spec = importlib.util.spec_from_file_location(f"{name}_script", ROOT / "scripts" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # the pool pickles its worker function by module name
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_study_script_quick_on_a_synthetic_truth(tmp_path):
     gt.save(_dip_truth(), tmp_path / "case1.npz")
     gt.save(_surface_truth(), tmp_path / "case2.npz")
@@ -296,7 +287,7 @@ def test_study_script_quick_on_the_committed_ground_truth(tmp_path):
 
 
 def test_study_script_refuses_quick_without_output(capsys):
-    assert _script("study").main(["--quick"]) == 2
+    assert load_script("study").main(["--quick"]) == 2
     assert "--quick needs --output" in capsys.readouterr().err
 
 
@@ -334,7 +325,7 @@ def test_ground_truth_script_computes_resumes_and_refuses_other_code(tmp_path, c
     assert "theta" not in truth.metadata["fixed_parameters"]
 
     # A partial file with one point done (and a marker value there) is continued.
-    script = _script("ground_truth")
+    script = load_script("ground_truth")
     in_process = [str(a) for a in args[1:]]
     partial = dataclasses.replace(truth, robustness=truth.robustness.copy(),
                                   done=truth.done.copy(), valid=truth.valid.copy(),
@@ -364,7 +355,7 @@ def test_ground_truth_script_computes_resumes_and_refuses_other_code(tmp_path, c
 def test_ground_truth_script_rejects_an_unknown_case(tmp_path, capsys):
     campaign = tmp_path / "tiny.yaml"
     campaign.write_text(TINY_CAMPAIGN)
-    code = _script("ground_truth").main(["case9", "--campaign", str(campaign),
+    code = load_script("ground_truth").main(["case9", "--campaign", str(campaign),
                                          "--out", str(tmp_path)])
     assert code == 2 and "has no case 'case9'; its cases: case1" in capsys.readouterr().err
 

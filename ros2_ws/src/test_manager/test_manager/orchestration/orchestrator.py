@@ -153,12 +153,12 @@ class _DirectRunner:
             for run_id, result in self.pool.wait(timeout=1.0):
                 self._complete(run_id, result)
             for run_id in [r for r in self.busy if self.session.is_cancelled(r)]:
-                self.pool.cancel(run_id)  # its search is decided: the run is of no use
+                self.pool.abandon(run_id)  # its search is decided: the run is of no use
                 del self.busy[run_id]
 
     def drain(self) -> None:
         """After an interrupt: finish the runs in flight that finished runs wait for,
-        so that those are journaled too; cancel the rest."""
+        so that those are journaled too; abandon the rest."""
         blocking = self._blocking()
         if blocking:
             self.say(f"interrupted: finishing {len(blocking)} run(s) in flight that "
@@ -167,7 +167,7 @@ class _DirectRunner:
         try:
             while blocking:
                 for run_id in [r for r in self.busy if r not in blocking]:
-                    self.pool.cancel(run_id)
+                    self.pool.abandon(run_id)
                     del self.busy[run_id]
                 for run_id, result in self.pool.wait(timeout=1.0):
                     self._complete(run_id, result)

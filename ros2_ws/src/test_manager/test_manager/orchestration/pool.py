@@ -14,7 +14,11 @@ finish:
   Retries are explicit: a task whose worker process dies (killed, out of
   memory) is run again up to :data:`RAY_MAX_RETRIES` times, while an
   exception inside the simulation is not retried (it is deterministic, so
-  it would only repeat) and is raised as :class:`PoolError`.
+  it would only repeat) and is raised as :class:`PoolError`. An abandoned
+  job (e.g. a cancelled run) is left to finish in its worker and its result
+  dropped: ``ray.cancel`` races with a task that is just finishing and then
+  aborts the driver (Ray 2.58: "Tried to complete task that was not
+  pending", seen here on Ctrl-C), and a run is short enough to let it end.
 
 Workers need the bench's environment (``PYTHONPATH`` and the other paths
 of ``scripts/autosim_env.runtime_env()``, ``AUTOSIM_*``, BLAS settings). A
@@ -143,7 +147,7 @@ class SimulationPool(Protocol):
 
     def submit(self, key: str, job: Job) -> None: ...
     def wait(self, timeout: float) -> list[tuple[str, JobResult]]: ...
-    def cancel(self, key: str) -> None: ...
+    def abandon(self, key: str) -> None: ...
     def close(self) -> None: ...
 
 
@@ -166,7 +170,7 @@ class InlinePool:
         key = next(iter(self._jobs))
         return [(key, run_job(self.settings, self._jobs.pop(key)))]
 
-    def cancel(self, key: str) -> None:
+    def abandon(self, key: str) -> None:
         self._jobs.pop(key, None)
 
     def close(self) -> None:
@@ -182,27 +186,13 @@ class RayPool:
 
     def __init__(self, settings: SimSettings, workers: int, *, address: str | None = None,
                  env: Mapping[str, str] | None = None) -> None:
-        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no reports to the internet
         import ray
 
         self._ray = ray
         self.workers = workers
         self._owner = not ray.is_initialized()
         if self._owner:
-            options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
-                                       "logging_level": "WARNING"}
-            if address is None:
-                # A local Ray inherits this process's environment; passing it as
-                # runtime_env too would start every worker afresh (+4 s here).
-                options.update(num_cpus=workers, object_store_memory=RAY_OBJECT_STORE)
-            else:
-                options.update(address=address,
-                               runtime_env={"env_vars": worker_env(env or os.environ)})
-            try:
-                ray.init(**options)
-            except (ConnectionError, ValueError, RuntimeError) as error:
-                where = f"the Ray cluster at {address}" if address else "a local Ray"
-                raise PoolError(f"cannot start or join {where}: {error}") from None
+            init_ray(workers, address=address, env=env)
         self._remote = ray.remote(num_cpus=1, max_retries=RAY_MAX_RETRIES,
                                   retry_exceptions=False)(run_job)
         self._settings = ray.put(settings)
@@ -229,20 +219,38 @@ class RayPool:
                                 f"{error}") from None
         return finished
 
-    def cancel(self, key: str) -> None:
-        """Stop the job ``key`` if it is still running; its result is never returned."""
-        for ref, owner in list(self._refs.items()):
-            if owner == key:
-                del self._refs[ref]
-                self._ray.cancel(ref, force=False)
+    def abandon(self, key: str) -> None:
+        """Never return the result of job ``key`` (it may still run to its end)."""
+        self._refs = {ref: owner for ref, owner in self._refs.items() if owner != key}
 
     def close(self) -> None:
-        """Cancel what is left; shut Ray down if this pool started it."""
-        for ref in self._refs:
-            self._ray.cancel(ref, force=False)
+        """Abandon what is left; shut Ray down if this pool started it (that ends
+        the jobs still running; a joined cluster ends them with this driver)."""
         self._refs.clear()
         if self._owner and self._ray.is_initialized():
             self._ray.shutdown()
+
+
+def init_ray(workers: int, *, address: str | None = None,
+             env: Mapping[str, str] | None = None) -> None:
+    """Start a local Ray of ``workers`` CPUs, or join the cluster at ``address``
+    (module docstring); ``env`` is the bench's environment (default: this process's)."""
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no reports to the internet
+    import ray
+
+    options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
+                               "logging_level": "WARNING"}
+    if address is None:
+        # A local Ray inherits this process's environment; passing it as
+        # runtime_env too would start every worker afresh (+4 s here).
+        options.update(num_cpus=workers, object_store_memory=RAY_OBJECT_STORE)
+    else:
+        options.update(address=address, runtime_env={"env_vars": worker_env(env or os.environ)})
+    try:
+        ray.init(**options)
+    except (ConnectionError, ValueError, RuntimeError) as error:
+        where = f"the Ray cluster at {address}" if address else "a local Ray"
+        raise PoolError(f"cannot start or join {where}: {error}") from None
 
 
 def open_pool(settings: SimSettings, workers: int, *, address: str | None = None,
