@@ -19,9 +19,9 @@ import pytest
 
 from campaign_util import ROOT, RUN_CAMPAIGN, journal, load_script, run_dir_of
 from test_manager.analysis import ground_truth as gt
+from test_manager.orchestration.bench import load_bench_campaign
+from test_manager.runs.journal import Journal
 from test_manager.orchestration.pool import INJECT_DELAY, PoolError, init_ray, injected_delay
-
-pytestmark = pytest.mark.slow
 
 WORKERS_CAMPAIGN = ROOT / "tests" / "data" / "workers.yaml"
 TINY_GROUND_TRUTH = """\
@@ -76,6 +76,7 @@ def test_injected_delays_are_seeded_per_run():
         injected_delay("case1-0001", "0.3")
 
 
+@pytest.mark.slow
 def test_ground_truth_on_two_ray_workers_equals_one_worker(tmp_path, ray_address, capsys):
     script = load_script("ground_truth")
     campaign_file = tmp_path / "tiny.yaml"
@@ -94,6 +95,7 @@ def test_ground_truth_on_two_ray_workers_equals_one_worker(tmp_path, ray_address
     assert two.case == one.case
 
 
+@pytest.mark.slow
 def test_two_workers_give_one_journal_under_random_delays_and_ctrl_c_resumes_it(
         tmp_path, spawn, ray_address):
     common = ("--campaign", str(WORKERS_CAMPAIGN), "--backend", "direct", "--workers", "2",
@@ -125,3 +127,28 @@ def test_two_workers_give_one_journal_under_random_delays_and_ctrl_c_resumes_it(
     assert "warning" not in resumed.stdout
     assert without_timings(journal(run_dir)) == without_timings(expected)
     assert summary_verdicts(run_dir) == summary_verdicts(reference)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--workers", "2"], "--workers N > 1 needs --backend direct"),
+    (["--workers", "0", "--backend", "direct"], "--workers must be >= 1"),
+    (["--ray-address", "127.0.0.1:6379"], "--ray-address needs --backend direct"),
+])
+def test_worker_options_are_checked(args, message, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        load_script("run_campaign").parse_args(args)
+    assert exit_.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_a_journal_of_two_workers_resumes_only_with_two(tmp_path, capsys):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "campaign.yaml").write_bytes(WORKERS_CAMPAIGN.read_bytes())
+    config = load_bench_campaign(WORKERS_CAMPAIGN)
+    Journal.open(run_dir / "journal.jsonl", config.fingerprint(), campaign=config.name,
+                 workers=2).close()
+    script = load_script("run_campaign")
+    assert script.main(["--resume", str(run_dir), "--backend", "direct", "--workers", "1"]) == 2
+    assert "written with 2 worker(s), not --workers 1" in capsys.readouterr().err
+    assert script.main(["--resume", str(run_dir)]) == 2
+    assert "resume it with --backend direct" in capsys.readouterr().err

@@ -140,7 +140,8 @@ def test_replay_tells_a_differing_point_with_a_warning_but_refuses_an_inconsiste
 
     # A journal whose 6th run is another point than this machine proposes (as
     # another BLAS may pick from a near tie), and that goes on from there.
-    with Journal.open(tmp_path / "other.jsonl", config.fingerprint(), campaign=config.name) as other:
+    other_path = tmp_path / "other.jsonl"
+    with Journal.open(other_path, config.fingerprint(), campaign=config.name) as other:
         elsewhere = config.build_search()
         assert drive(elsewhere, other, Simulator(config), force={6: {"theta": unseen}})
         constructed = other.records

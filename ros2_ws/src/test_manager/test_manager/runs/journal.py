@@ -70,14 +70,15 @@ def _finite_mapping(value: object, where: str) -> dict[str, float]:
 
 @dataclass(frozen=True)
 class RunRecord:
-    """One finished run.
+    """One finished (or cancelled) run.
 
     ``parameters`` are the swept parameters of the asked point (units as in
     the case); ``robustness`` is per requirement [-] (may be empty for an
     invalid run, is empty for a cancelled one); ``status`` is valid |
-    invalid | cancelled with ``reason`` required for invalid and cancelled; ``end_reason`` is the simulator's end reason (e.g.
-    completed, collision); ``samples`` the scored trace length; ``mcap`` the
-    run's MCAP path; ``timings`` named durations in wall-clock seconds.
+    invalid | cancelled with ``reason`` required for invalid and cancelled;
+    ``end_reason`` is the simulator's end reason (e.g. completed,
+    collision); ``samples`` the scored trace length; ``mcap`` the run's MCAP
+    path; ``timings`` named durations in wall-clock seconds.
     """
 
     run_id: str
