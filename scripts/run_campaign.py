@@ -105,18 +105,20 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-def check_inputs(args: argparse.Namespace) -> tuple[CampaignConfig, int, tuple[str, ...]]:
-    """The campaign, the number of workers and the warnings of the journal's
-    replay, once every input of the run is known to be acceptable.
+def check_inputs(args: argparse.Namespace) -> CampaignConfig:
+    """The campaign, once every input of the run is known to be acceptable.
 
     Nothing is created before this passes, so a refused input leaves no
     output behind. For ``--resume``, the run folder's own campaign copy is
     the campaign, and the folder's journal must be that campaign's, replay
-    without error and have been written with the same number of workers.
+    without error and have been written with ``--workers`` workers. Fills in
+    ``args.workers`` (default 1, on resume the journal's) and
+    ``args.journal_warnings`` (the replay's warnings, to be shown).
     """
+    args.journal_warnings = ()
     if args.resume is None:
-        return (load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml")),
-                args.workers or 1, ())
+        args.workers = args.workers or 1
+        return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
     if not copy.is_file():
@@ -131,7 +133,11 @@ def check_inputs(args: argparse.Namespace) -> tuple[CampaignConfig, int, tuple[s
         raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
                            f"worker(s), not --workers {args.workers}; the order of its runs "
                            f"depends on that number, so resume without --workers")
-    return stored, check.workers, check.warnings
+    if args.backend == "dds" and check.workers > 1:
+        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
+                           "workers; resume it with --backend direct")
+    args.workers, args.journal_warnings = check.workers, check.warnings
+    return stored
 
 
 def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[Path, Path]:
@@ -176,22 +182,19 @@ def main(argv: list[str]) -> int:
     lease = None
     run_dir = None
     try:
-        config, workers, journal_warnings = check_inputs(args)
-        if args.backend == "dds" and workers > 1:
-            raise SessionError(f"the journal of {args.resume} was written with {workers} "
-                               "workers; resume it with --backend direct")
+        config = check_inputs(args)
         if args.backend == "dds":
             lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
         run_dir, campaign_file = prepare_run_dir(args, config)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
             f"{args.backend} backend) in {run_dir}")
-        for warning in journal_warnings:
+        for warning in args.journal_warnings:
             say(f"warning: {warning}")
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts,
-                          workers=workers, ray_address=args.ray_address)
+                          workers=args.workers, ray_address=args.ray_address)
         started = time.monotonic()
         if args.backend == "direct":
             run_direct(config, options, say, autosim_env.runtime_env())

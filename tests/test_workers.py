@@ -109,15 +109,20 @@ def test_two_workers_give_one_journal_under_random_delays_and_ctrl_c_resumes_it(
 
     # The same campaign with other delays, interrupted with Ctrl-C, then resumed
     # with others again: every journaled run is as in the first, in the same order.
+    # With these delays run 4 (0.2 s) finishes about 1.8 s before run 3 (2.0 s),
+    # and waits for it: Ctrl-C then, and the bench finishes run 3 to journal both.
+    assert [round(injected_delay(f"case1-{k:04d}", "2.0:4"), 2) for k in (3, 4)] == [1.98, 0.17]
     bench = spawn("run_campaign", RUN_CAMPAIGN, *common, "--out", str(tmp_path / "b"),
-                  env={INJECT_DELAY: "0.3:2"})
-    bench.wait_for(r"case1-0003: ", timeout=180)
+                  env={INJECT_DELAY: "2.0:4"})
+    bench.wait_for(r"case1-0004: finished; it is journaled after", timeout=180)
     bench.popen.send_signal(signal.SIGINT)
     assert bench.wait(timeout=120) == 130, bench.output()
+    assert "interrupted: finishing 1 run(s) in flight that 1 finished run(s)" in bench.output()
     assert "--resume" in bench.output()
     run_dir = run_dir_of(bench.output())
     interrupted = journal(run_dir)
-    assert 3 <= len(interrupted) < len(expected)
+    assert [r["run_id"] for r in interrupted][-2:] == ["case1-0003", "case1-0004"]
+    assert len(interrupted) < len(expected)
     assert without_timings(interrupted) == without_timings(expected[:len(interrupted)])
 
     resumed = campaign("--resume", str(run_dir), "--backend", "direct", "--ray-address",

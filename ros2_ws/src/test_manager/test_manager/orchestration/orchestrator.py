@@ -191,6 +191,8 @@ class _DirectRunner:
             run_id, valid=result.valid, robustness=result.robustness, reason=result.reason,
             end_reason=EndReason(result.end_reason).name.lower(), samples=result.samples,
             timings={"simulate": result.seconds})
+        if run_id in self.session.held:
+            self.say(f"{run_id}: finished; it is journaled after the runs asked before it")
         for record in self.session.journal.records[journaled:]:  # in ask order, when told
             self.say(f"{record.run_id}: " + ("cancelled" if record.status == "cancelled"
                                               else format_progress(self.session.progress())))

@@ -7,7 +7,8 @@ are complete examples)::
     mode: shared               # shared | separate            (default shared)
     seed: 1                    # integer >= 0, seeds the LHS  (default 0)
     budget: 300                # required; integer >= 1: max valid simulations
-                               #   per case (shared) or per case x requirement (separate)
+                               #   per case (shared) or per case x requirement (separate);
+                               #   with N workers, runs asked count (see verifier.py)
     gp:                        # Algorithm 1 hyperparameters (defaults: paper Table 4)
       n_seed: 1                #   integer >= 1 LHS seed points
       n_conf: 3                #   > 0, std of the verification bound (eq. 20)

@@ -1,0 +1,99 @@
+"""N simulations at once on the direct backend: Ray's start-up, throughput, simulations to verdict.
+
+Prints the time to import Ray, to start a local Ray of N CPUs and to run
+its first N trivial tasks; then runs a campaign (default:
+``campaigns/default.yaml``) through the direct backend with each number of
+workers and prints its wall time (Ray's start included), simulations per
+minute, and per case and requirement the verdict and the simulations it
+took. The machine's load average is printed before and after: on a machine
+that other work keeps busy, N workers cannot run N times as fast.
+
+    python3 bench/workers_bench.py [--campaign FILE] [--workers 1,2]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+import autosim_env  # noqa: E402
+
+autosim_env.ensure_environment()
+
+from test_manager.orchestration.bench import complete_parameters, load_bench_campaign  # noqa: E402
+from test_manager.orchestration.orchestrator import Options, run_direct  # noqa: E402
+from test_manager.orchestration.pool import init_ray  # noqa: E402
+from test_manager.runs.journal import read_journal  # noqa: E402
+from test_manager.runs.session import CampaignSession  # noqa: E402
+
+
+def load() -> str:
+    return " ".join(f"{value:.2f}" for value in os.getloadavg())
+
+
+def ray_start(workers: int) -> dict[str, float]:
+    started = time.monotonic()
+    import ray
+    imported = time.monotonic()
+    init_ray(workers)
+    initialised = time.monotonic()
+    ray.get([ray.remote(lambda: None).remote() for _ in range(workers)])
+    first_tasks = time.monotonic()
+    ray.shutdown()
+    return {"import": imported - started, "init": initialised - imported,
+            "first tasks": first_tasks - initialised, "shutdown": time.monotonic() - first_tasks}
+
+
+def campaign(path: Path, workers: int) -> dict[str, object]:
+    config = load_bench_campaign(path)
+    with tempfile.TemporaryDirectory() as folder:
+        run_dir = Path(folder)
+        started = time.monotonic()
+        run_direct(config, Options(run_dir=run_dir, resume=False, workers=workers),
+                   lambda line: None, autosim_env.runtime_env())
+        wall = time.monotonic() - started
+        records = read_journal(run_dir / "journal.jsonl").records
+        # The verdicts, replayed from the journal.
+        session = CampaignSession(config, run_dir, complete_parameters, resume=True,
+                                  workers=workers)
+        states = session.states
+        session.close()
+    simulated = sum(r.status != "cancelled" for r in records)
+    return {"wall_s": wall, "simulations": simulated,
+            "per_minute": 60.0 * simulated / wall,
+            "verdicts": {f"{case}/{requirement}": [s.verdict.name, s.decided_at]
+                         for (case, requirement), s in states.items()}}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--campaign", type=Path,
+                        default=autosim_env.ROOT / "campaigns" / "default.yaml")
+    parser.add_argument("--workers", default="1,2", help="comma-separated, e.g. 1,2,4")
+    args = parser.parse_args()
+    counts = [int(n) for n in args.workers.split(",")]
+    print(f"load average before: {load()} ({os.cpu_count()} cores)")
+    for name, seconds in ray_start(max(counts)).items():
+        print(f"ray {name:12s} {seconds:6.2f} s")
+    results = {}
+    for workers in counts:
+        results[workers] = result = campaign(args.campaign, workers)
+        print(f"workers {workers}: {result['simulations']} simulations in "
+              f"{result['wall_s']:.1f} s = {result['per_minute']:.1f} per minute; "
+              f"verdicts {json.dumps(result['verdicts'])} (load {load()})")
+    base = results[counts[0]]
+    for workers in counts[1:]:
+        result = results[workers]
+        print(f"workers {workers} vs {counts[0]}: {result['per_minute'] / base['per_minute']:.2f} x "
+              f"the throughput, {result['simulations'] / base['simulations']:.2f} x the "
+              f"simulations, {base['wall_s'] / result['wall_s']:.2f} x as fast to the verdicts")
+    print(f"load average after: {load()}")
+
+
+if __name__ == "__main__":
+    main()
