@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -178,6 +179,10 @@ def say(line: str) -> None:
 
 
 def main(argv: list[str]) -> int:
+    # Ctrl-C (SIGINT) must stop the campaign cleanly even when this process was
+    # started with SIGINT ignored (Python then keeps it ignored; seen when the
+    # test suite's process had come to ignore it): every finished run journaled.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     args = parse_args(argv)
     lease = None
     run_dir = None
