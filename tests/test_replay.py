@@ -22,6 +22,7 @@ import pytest
 from autosim_contract import (CLOCK, FRAME_ID, ODOMETRY, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS,
                               TRAFFIC, VERDICT)
 from autosim_msgs.msg import Robustness, Route, RunEvent, RunVerdict, TrafficState
+from autosim_time import seconds, stamp_nanoseconds, to_nanoseconds
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from stl_monitor.core.requirements import requirements_from_spec
@@ -70,10 +71,6 @@ cases:
 """
 
 
-def _ns(t: float) -> int:
-    return round(t * 1e9)
-
-
 def record_run(path: Path, *, run_id: str = "radial-0001", case: str = "radial",
                scenario: str = SCENARIO, parameters: Mapping[str, float] = PARAMETERS,
                spec: Sequence[object] = SPEC, verdict_robustness: Mapping[str, float] = {},
@@ -105,7 +102,7 @@ def record_run(path: Path, *, run_id: str = "radial-0001", case: str = "radial",
     def write(topic: str, msg: object, t: float) -> None:
         if topic in skip:
             return
-        log_ns[0] = max(log_ns[0] + 1, _ns(t))  # strictly increasing, on sim time
+        log_ns[0] = max(log_ns[0] + 1, to_nanoseconds(t))  # strictly increasing, on sim time
         recorder.write(f"/{topic}", serialize_message(msg), log_ns[0], log_ns[0])
 
     route_msg = Route(run_id=run_id, waypoints_north=list(route.waypoints_north),
@@ -119,10 +116,10 @@ def record_run(path: Path, *, run_id: str = "radial-0001", case: str = "radial",
     scorer = RunScorer(requirements, route.waypoints_north, route.waypoints_east)
     names = [r.name for r in requirements]
     trace = result.trace
-    for k, t in enumerate(trace.t.tolist()):
+    for k, (t_ns, t) in enumerate(zip(trace.t_ns.tolist(), trace.t.tolist())):
         vessels = [VesselState(h.id, *row, h.length, h.beam) for h, row in
                    zip(hulls, [trace.ownship[k].tolist(), *trace.obstacles[k].tolist()])]
-        stamp = to_time(t)
+        stamp = to_time(t_ns)
         write(CLOCK, Clock(clock=stamp), t)
         traffic = TrafficState(run_id=run_id, sample_index=k, ownship=vessel_msg(vessels[0]),
                                obstacles=[vessel_msg(v) for v in vessels[1:]],
@@ -131,8 +128,8 @@ def record_run(path: Path, *, run_id: str = "radial-0001", case: str = "radial",
         traffic.header.frame_id = FRAME_ID
         write(TRAFFIC, traffic, t)
         write(ODOMETRY, odometry_enu(vessels[0], stamp), t)
-        online = scorer.update(stamp.sec + stamp.nanosec / 1e9, traffic.ownship,
-                               traffic.obstacles)
+        online = scorer.update(seconds(stamp_nanoseconds(stamp.sec, stamp.nanosec)),
+                               traffic.ownship, traffic.obstacles)
         streamed = Robustness(run_id=run_id, sample_index=k, requirement_names=names,
                               robustness=[online[n].value for n in names],
                               lower=[online[n].lower for n in names],

@@ -1,12 +1,15 @@
 """Play a recorded trace to a monitor over DDS and print what it answers (node tests).
 
-    python trace_player.py TRACE_JSON [--skip K]
+    python trace_player.py TRACE_JSON [--skip K] [--orphans N]
 
 TRACE_JSON: {"run_id", "route": {"north", "east", "speed"}, "end_reason",
-"samples": [{"t", "ownship": {...}, "obstacles": [{...}]}]} (VesselState
-fields). Publishes the route, START, every sample (leaving out sample K with
---skip) and END announcing all samples; prints every Robustness and the
-RunVerdict as JSON lines; exits 0 after the verdict, 3 on timeout.
+"samples": [{"t_ns", "ownship": {...}, "obstacles": [{...}]}]} (time in
+integer nanoseconds, VesselState fields). Publishes the route, START, every
+sample (leaving out sample K with --skip) and END announcing all samples;
+prints every Robustness and the RunVerdict as JSON lines; exits 0 after the
+verdict, 3 on timeout. With --orphans N it first publishes the first two
+samples of N runs ``orphan-1`` ... ``orphan-N`` that never start (no route,
+no START, no END), as a simulator whose START messages were lost would.
 """
 from __future__ import annotations
 
@@ -18,19 +21,21 @@ import time
 import rclpy
 from autosim_contract import ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS, TRAFFIC, VERDICT
 from autosim_msgs.msg import Robustness, Route, RunEvent, RunVerdict, TrafficState, VesselState
+from autosim_time import stamp_fields
 from builtin_interfaces.msg import Time
 from rclpy.executors import SingleThreadedExecutor
 
 
-def stamp(t: float) -> Time:
-    ns = round(t * 1e9)
-    return Time(sec=ns // 10**9, nanosec=ns % 10**9)
+def stamp(t_ns: int) -> Time:
+    sec, nanosec = stamp_fields(t_ns)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("trace")
     parser.add_argument("--skip", type=int, default=-1)
+    parser.add_argument("--orphans", type=int, default=0)
     args = parser.parse_args()
     trace = json.load(open(args.trace))
     rclpy.init()
@@ -68,24 +73,32 @@ def main() -> None:
 
     spin_until(lambda: traffic.get_subscription_count() > 0 and events.get_subscription_count() > 0
                and node.count_publishers(VERDICT) > 0, "the monitor")
+    samples = trace["samples"]
+
+    def sample_msg(run_id: str, index: int) -> TrafficState:
+        sample = samples[index]
+        msg = TrafficState(run_id=run_id, sample_index=index,
+                           ownship=VesselState(**sample["ownship"]),
+                           obstacles=[VesselState(**o) for o in sample["obstacles"]])
+        msg.header.stamp = stamp(sample["t_ns"])
+        return msg
+
+    for orphan in range(1, args.orphans + 1):
+        for index in range(2):
+            traffic.publish(sample_msg(f"orphan-{orphan}", index))
     run_id = trace["run_id"]
     route = trace["route"]
     route_pub.publish(Route(run_id=run_id, waypoints_north=route["north"],
                             waypoints_east=route["east"], cruise_speed=route["speed"]))
     events.publish(RunEvent(event=RunEvent.START, run_id=run_id))
-    samples = trace["samples"]
-    for index, sample in enumerate(samples):
+    for index in range(len(samples)):
         if index == args.skip:
             continue
-        msg = TrafficState(run_id=run_id, sample_index=index,
-                           ownship=VesselState(**sample["ownship"]),
-                           obstacles=[VesselState(**o) for o in sample["obstacles"]])
-        msg.header.stamp = stamp(sample["t"])
-        traffic.publish(msg)
+        traffic.publish(sample_msg(run_id, index))
         executor.spin_once(timeout_sec=0)
     end = RunEvent(event=RunEvent.END, run_id=run_id, end_reason=trace["end_reason"],
                    sample_count=len(samples))
-    end.header.stamp = stamp(samples[-1]["t"])
+    end.header.stamp = stamp(samples[-1]["t_ns"])
     events.publish(end)
     spin_until(lambda: bool(verdicts), "the verdict")
     linger = time.monotonic() + 0.5

@@ -20,8 +20,13 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   DEPENDENCIES std_msgs builtin_interfaces
 )
 
-# Topic names and QoS of the node graph, importable as `autosim_contract`.
+# Topic names and QoS of the node graph, importable as `autosim_contract`;
+# the rules every node applies alike (pure Python, for the cores too): the
+# time base, `autosim_time`, and what a valid route is, `autosim_route`.
 ament_python_install_module(autosim_contract.py)
+# ament_python_install_module() refuses a second module in the same folder,
+# so the other two are installed beside the first one directly.
+install(FILES autosim_time.py autosim_route.py DESTINATION "${PYTHON_INSTALL_DIR}")
 
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()

@@ -11,7 +11,10 @@ missing or out of order, when fewer samples than announced arrive within
 fault (CA timeout, invalid setpoint, simulator fault, abort). Messages of a
 run that arrive before its START or route (different topics carry no common
 order) are held back until both are there, so scoring never depends on
-delivery order.
+delivery order. Memory stays bounded: of the finished runs, and of the runs
+that never started (their START or route was lost), only the newest
+``KEPT_RUNS`` are kept; an older run that never started is dropped with a
+warning naming it (or, if its END arrived, judged INVALID at once).
 
 Parameter ``requirements``: a JSON list whose items are built-in
 requirement names or ``{"name", "formula", "normalization", "per_obstacle"}``
@@ -27,6 +30,7 @@ import rclpy
 from autosim_contract import (FRAME_ID, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS, TRAFFIC,
                               VERDICT, spin_until_shutdown)
 from autosim_msgs.msg import Robustness, Route, RunEvent, RunVerdict, TrafficState
+from autosim_time import seconds, stamp_nanoseconds
 from rclpy.node import Node
 
 from stl_monitor.core.requirements import requirements_from_spec
@@ -34,6 +38,8 @@ from stl_monitor.core.scoring import RunScorer
 
 # End reasons whose trace is a complete, valid observation of the CA system.
 VALID_ENDS = (RunEvent.REASON_COMPLETED, RunEvent.REASON_COLLISION)
+# Finished runs, and runs that never started, kept per kind (the newest ones).
+KEPT_RUNS = 4
 
 
 @dataclass
@@ -72,11 +78,25 @@ class MonitorNode(Node):
 
     def run(self, run_id: str) -> RunState:
         if run_id not in self.runs:
-            # Keep memory bounded: finished runs older than the newest few go.
-            for old in [k for k, r in self.runs.items() if r.done][:-4]:
-                del self.runs[old]
             self.runs[run_id] = RunState(run_id)
+            self.forget_old_runs()
         return self.runs[run_id]
+
+    def forget_old_runs(self) -> None:
+        """Keep the newest ``KEPT_RUNS`` finished runs and runs that never started."""
+        for old in [k for k, r in self.runs.items() if r.done][:-KEPT_RUNS]:
+            del self.runs[old]
+        for old in [r for r in self.runs.values() if not r.done and r.scorer is None][:-KEPT_RUNS]:
+            missing = " and ".join(name for name, part in (("START", old.start),
+                                                           ("route", old.route)) if part is None)
+            if old.end is not None:
+                old.scored = 0
+                self.finish(old, f"{missing} of the run never arrived")
+                continue
+            self.get_logger().warning(
+                f"run {old.run_id}: dropped its {len(old.held)} held samples; its {missing} "
+                f"never arrived, and {KEPT_RUNS} newer runs wait to start")
+            del self.runs[old.run_id]
 
     # --- callbacks --------------------------------------------------------------
 
@@ -126,7 +146,7 @@ class MonitorNode(Node):
         state.scored += 1
         if state.problem:
             return  # an incomplete trace has no meaningful robustness
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec / 1e9  # exact on the sample grid
+        t = seconds(stamp_nanoseconds(msg.header.stamp.sec, msg.header.stamp.nanosec))
         results = state.scorer.update(t, msg.ownship, msg.obstacles)
         out = Robustness(run_id=msg.run_id, sample_index=msg.sample_index,
                          requirement_names=self.names)
@@ -157,6 +177,7 @@ class MonitorNode(Node):
             verdict.status = RunVerdict.STATUS_VALID
             verdict.robustness = [float(final[n]) for n in self.names]
         state.done = True
+        state.held.clear()
         self.verdict_pub.publish(verdict)
         self.get_logger().info(
             f"run {state.run_id}: {'VALID' if not verdict.reason else 'INVALID'} "

@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 import pytest
+from autosim_time import seconds
 
 from stl_monitor.core.requirements import BUILTIN_REQUIREMENTS
 from stl_monitor.core.scoring import RunScorer
@@ -36,7 +37,7 @@ def trace_file(tmp_path_factory):
     trace = {"run_id": "monitored", "end_reason": int(obs[-1].end_reason),
              "route": {"north": route.waypoints_north.tolist(),
                        "east": route.waypoints_east.tolist(), "speed": route.cruise_speed},
-             "samples": [{"t": o.t, "ownship": _vessel(o.ownship),
+             "samples": [{"t_ns": o.t_ns, "ownship": _vessel(o.ownship),
                           "obstacles": [_vessel(v) for v in o.obstacles]} for o in obs]}
     path = tmp_path_factory.mktemp("trace") / "trace.json"
     path.write_text(json.dumps(trace))
@@ -53,7 +54,7 @@ def _offline(trace):
             self.__dict__.update(d)
     streamed = []
     for s in trace["samples"]:
-        results = scorer.update(s["t"], V(s["ownship"]), [V(o) for o in s["obstacles"]])
+        results = scorer.update(seconds(s["t_ns"]), V(s["ownship"]), [V(o) for o in s["obstacles"]])
         streamed.append([results[n].value for n in NAMES])
     return streamed, [scorer.finish()[n] for n in NAMES]
 
@@ -92,3 +93,19 @@ def test_a_lost_sample_makes_the_verdict_invalid(spawn, trace_file):
     verdict = _records(player, "verdict")[0]
     assert verdict["status"] == 1  # RunVerdict.STATUS_INVALID
     assert "sample 18 arrived where sample 17 was expected" in verdict["reason"]
+
+
+def test_runs_that_never_start_are_dropped_with_a_warning(spawn, trace_file):
+    path, trace = trace_file
+    monitor = spawn("stl_monitor", "-m", "stl_monitor.monitor_node")
+    player = spawn("player", str(PEERS / "trace_player.py"), str(path), "--orphans", "6")
+    assert player.wait(timeout=120) == 0, player.output()
+    # Of six runs waiting to start, all but the newest four are dropped (orphan-3
+    # too if the real run was still waiting when orphan-6 arrived: no common order).
+    log = monitor.output()
+    for orphan in (1, 2):
+        assert (f"run orphan-{orphan}: dropped its 2 held samples; its START and route "
+                "never arrived") in log, log
+    assert "run orphan-5:" not in log and "run orphan-6:" not in log
+    verdict = _records(player, "verdict")[0]
+    assert verdict["status"] == 0 and verdict["robustness"] == _offline(trace)[1]

@@ -8,7 +8,7 @@ import pytest
 
 from vessel_sim.core import (SCENARIOS, ConstantVelocity, EndReason, LockStepError, Obstacle,
                              ParamsError, Route, Scenario, ScenarioError, Setpoint, SimConfig,
-                             SimEnv, VesselParams, VesselState, make_scenario)
+                             SimEnv, VesselParams, VesselState, hulls_in_contact, make_scenario)
 
 RUN_EVENT_MSG = Path(__file__).resolve().parents[2] / "autosim_msgs" / "msg" / "RunEvent.msg"
 HULL = VesselParams()
@@ -45,7 +45,10 @@ def test_samples_are_on_the_grid_and_every_second_one_requests_a_setpoint():
         previous = observations[-1]
         observations.append(env.step(hold_course(previous) if previous.setpoint_requested else None))
     assert [o.sample_index for o in observations] == list(range(len(observations)))
-    assert all(o.t == o.sample_index * 0.5 for o in observations)
+    assert all(o.t_ns == o.sample_index * 500_000_000 and o.t == o.sample_index * 0.5
+               for o in observations[:-1])
+    # The collision ends the run at the contact instant, inside the last sample period.
+    assert observations[-2].t < observations[-1].t < observations[-2].t + 0.5
     assert [o.setpoint_requested for o in observations[:5]] == [True, False, True, False, True]
     final = observations[-1]
     assert final.end_reason is EndReason.COLLISION and not final.setpoint_requested
@@ -132,16 +135,32 @@ def test_driver_abort_ends_at_the_current_sample(reason):
     assert final.sample_index == current.sample_index == 1 and not final.setpoint_requested
 
 
-def test_contact_is_checked_at_every_integration_step():
+def test_a_collision_ends_at_the_first_contact_with_the_hulls_touching():
     # A 30 m/s obstacle crosses the bow of a stopped own ship. At the sample
-    # times (east -7.5 m, +7.5 m) the hulls are clear (contact needs |east| <= 5.58 m);
-    # at the integration steps in between (east -4.5, -1.5, ...) they overlap.
+    # times (east -7.5 m, +7.5 m) the hulls are clear (contact needs |east| <= 5.58 m,
+    # half the length plus half the beam); the integration steps in between
+    # would overlap. The run ends where the hulls first touch: east = -5.58 m,
+    # t = (37.5 - 5.58) / 30 s, found to 1 ns.
     crossing = vessel("obstacle_0", 0.0, -37.5, math.pi / 2, 30.0)
-    trace = SimEnv().run(scenario_with([Obstacle(crossing, ConstantVelocity())]), hold_course, "r")
-    assert trace.end_reason is EndReason.COLLISION
-    assert trace.sample_count == 4 and trace.t[-1] == 1.5
-    assert abs(trace.obstacles[-1, 0, 1]) > 5.58 and abs(trace.obstacles[-2, 0, 1]) > 5.58
-    assert "t = 1.1 s" in trace.detail  # east = -37.5 + 30 * 1.1 = -4.5 m
+    env = SimEnv()
+    observations = [env.reset(scenario_with([Obstacle(crossing, ConstantVelocity())]), "r")]
+    while not observations[-1].done:
+        observations.append(env.step(hold_course(observations[-1])
+                                     if observations[-1].setpoint_requested else None))
+    final = observations[-1]
+    touching = 0.5 * (8.45 + 2.71)
+    assert final.end_reason is EndReason.COLLISION and final.sample_index == 3
+    assert [o.t_ns for o in observations[:-1]] == [0, 500_000_000, 1_000_000_000]
+    assert isinstance(final.t_ns, int) and final.t == final.t_ns / 1e9
+    assert final.t == pytest.approx((37.5 - touching) / 30.0, abs=2e-9)
+    obstacle = final.obstacles[0]
+    assert obstacle.east == pytest.approx(-touching, abs=30.0 * 1e-9 + 1e-12)
+    # Touching, not overlapping: in contact now, clear 1 ns (3e-8 m of travel) earlier.
+    assert hulls_in_contact(final.ownship, obstacle)
+    earlier = VesselState("obstacle_0", 0.0, obstacle.east - 30.0 * 1e-9, math.pi / 2, 30.0,
+                          0.0, 8.45, 2.71)
+    assert not hulls_in_contact(final.ownship, earlier)
+    assert f"t = {final.t:.3f} s" in final.detail
 
 
 def test_initial_contact_ends_the_run_at_reset():
@@ -193,14 +212,17 @@ def test_same_scenario_and_setpoints_give_bit_identical_traces():
     ({"dt": 0.7}, "dt"),
     ({"dt": 0.0}, "dt"),
     ({"sample_period": 0.55}, "sample_period"),
+    ({"sample_period": 0.25}, "sample_period"),
+    ({"sample_period": 4e-10, "ca_period": 4e-10, "dt": 1e-9}, "sample_period"),
     ({"ca_period": 0.75}, "ca_period"),
     ({"ca_period": 0.25}, "ca_period"),
     ({"max_setpoint_speed": 10.0}, "max_setpoint_speed"),
     ({"vessel": "telemetron"}, "vessel"),
 ])
 def test_bad_configuration_is_rejected_by_name(kwargs, item):
-    with pytest.raises(ParamsError, match=item):
+    with pytest.raises(ParamsError, match=item) as refused:
         SimConfig(**kwargs)
+    assert refused.value.field == item
 
 
 def test_custom_periods_change_substeps_and_decision_rate():

@@ -75,10 +75,10 @@ def test_case1_without_avoidance_ends_in_collision_at_the_contact_sample(theta, 
     trace = SimEnv().run(case1(theta=theta), hold_course, "run")
     assert trace.end_reason is EndReason.COLLISION
     assert "obstacle_0" in trace.detail
-    # The run ends at the sample whose integration steps contain the contact.
-    assert trace.t[-1] - 0.5 < contact_time <= trace.t[-1]
-    contact_step = math.ceil(contact_time / DT - 1e-9) * DT
-    assert f"t = {contact_step:.1f} s" in trace.detail
+    # The run ends at the first contact (to 1 ns), not at the end of its sample.
+    assert trace.t[-1] == pytest.approx(contact_time, abs=1e-6)
+    assert trace.t[-2] < contact_time and trace.t[-2] % 0.5 == 0.0
+    assert f"t = {contact_time:.3f} s" in trace.detail
 
 
 @pytest.mark.parametrize("theta", [-160.0, -120.0, -45.0, 0.0, 60.0, 100.0, 160.0])

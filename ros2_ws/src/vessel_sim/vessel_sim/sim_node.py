@@ -28,6 +28,7 @@ from autosim_contract import (CLOCK, FRAME_ID, NEXT_RUN, ODOMETRY, ROUTE, RUN_EV
 from autosim_msgs.msg import CourseSpeedSetpoint, Route, RunEvent, TrafficState
 from autosim_msgs.msg import VesselState as VesselStateMsg
 from autosim_msgs.srv import NextRun
+from autosim_time import stamp_fields
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
@@ -47,10 +48,10 @@ class ShutdownRequested(Exception):
     """SIGINT or SIGTERM arrived; the run in progress is ended with ABORTED."""
 
 
-def to_time(t: float) -> Time:
-    """Simulation time [s] → builtin_interfaces/Time (exact for the sample grid)."""
-    nanoseconds = round(t * 1e9)
-    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+def to_time(t_ns: int) -> Time:
+    """Simulation time [ns] (``Observation.t_ns``) → builtin_interfaces/Time, exactly."""
+    sec, nanosec = stamp_fields(t_ns)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def vessel_msg(state: VesselState) -> VesselStateMsg:
@@ -162,7 +163,7 @@ class SimNode(Node):
                        scenario=self.run.scenario,
                        parameter_names=list(self.run.parameter_names),
                        parameter_values=list(self.run.parameter_values))
-        msg.header.stamp = to_time(obs.t)
+        msg.header.stamp = to_time(obs.t_ns)
         msg.header.frame_id = FRAME_ID
         if event == RunEvent.END:
             msg.end_reason = int(obs.end_reason)
@@ -171,7 +172,7 @@ class SimNode(Node):
         self.event_pub.publish(msg)
 
     def publish_sample(self, obs: Observation) -> Time:
-        stamp = to_time(obs.t)
+        stamp = to_time(obs.t_ns)
         self.clock_pub.publish(Clock(clock=stamp))
         msg = TrafficState(run_id=obs.run_id, sample_index=obs.sample_index,
                            ownship=vessel_msg(obs.ownship),
@@ -264,7 +265,7 @@ class SimNode(Node):
     def fault_without_scenario(self) -> None:
         """A run whose scenario could not be built still starts and ends, so the
         monitor and manager see it and record it as invalid."""
-        obs = Observation(run_id=self.run.run_id, t=0.0, sample_index=-1, ownship=None,
+        obs = Observation(run_id=self.run.run_id, t_ns=0, t=0.0, sample_index=-1, ownship=None,
                           obstacles=(), setpoint_requested=False, done=True,
                           end_reason=EndReason.FAULT,
                           detail="scenario could not be built; see the vessel_sim log")

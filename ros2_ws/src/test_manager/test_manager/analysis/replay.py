@@ -33,6 +33,7 @@ from types import MappingProxyType
 from typing import Any, NamedTuple
 
 import numpy as np
+from autosim_time import seconds, stamp_nanoseconds
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from stl_monitor.core.scoring import RunScorer
 from vessel_sim.core import make_scenario
@@ -161,7 +162,7 @@ class RescoreResult:
 
 def _stamp_seconds(stamp: Any) -> float:
     """builtin_interfaces/Time -> seconds, exactly as the monitor node converts it."""
-    return stamp.sec + stamp.nanosec / 1e9
+    return seconds(stamp_nanoseconds(stamp.sec, stamp.nanosec))
 
 
 def _row(vessel: Any) -> tuple[float, float, float, float, float]:

@@ -6,9 +6,11 @@
         obs = env.step(ca(obs) if obs.setpoint_requested else None)
 
 Time: one ``step`` advances one sample period (default 0.5 s) in
-``substeps`` fixed integration steps of ``dt`` (default 0.1 s). Sample k is
-at t = k * sample_period exactly (computed, never accumulated). The last
-sample is the last one with t <= duration.
+``substeps`` fixed integration steps of ``dt`` (default 0.1 s). Times are
+integer nanoseconds (``autosim_time``): sample k is at
+``t_ns = k * sample_period_ns`` exactly, and ``t = seconds(t_ns)``, the one
+conversion the DDS nodes use too, so both backends score the same floats.
+The last sample is the last one with t <= duration.
 
 Lock-step: every ``ca_period`` (default 1.0 s, i.e. every 2nd sample,
 starting with sample 0) the observation has ``setpoint_requested = True``
@@ -17,11 +19,16 @@ and the next ``step`` must carry the setpoint answering it; otherwise
 decisions (initially the own ship's initial course and speed). Driving it
 otherwise raises LockStepError.
 
-Ends: COMPLETED at the last sample; COLLISION when the hulls of the own
-ship and an obstacle touch at any integration step (``contact.py``): that
-sample's remaining integration steps still run, so samples stay on the
-uniform time grid, and the run ends at that sample. INVALID_SETPOINT when a
-requested setpoint fails ``validate_setpoint``: the run ends without
+Ends: COMPLETED at the last sample. COLLISION when the hulls of the own
+ship and an obstacle touch (``contact.py``, checked after every integration
+step): the run ends at the first contact, not at the end of the sample.
+The contact instant inside the integration step is found by bisection to
+:data:`CONTACT_TOLERANCE_NS` (1 ns, the resolution of the time stamps),
+advancing own ship and obstacles from the step's start by the same partial
+step, and the final observation is that contact state at that instant: the
+hulls touch (they overlap by at most the closing speed times 1 ns, e.g.
+40 nm at 40 m/s), and its time lies off the sample grid. INVALID_SETPOINT
+when a requested setpoint fails ``validate_setpoint``: the run ends without
 advancing, and the final observation repeats the current sample.
 CA_TIMEOUT, FAULT and ABORTED come from the driver (the node) via
 ``abort``, also without advancing. In every case the run's sample count is
@@ -35,11 +42,11 @@ the same setpoints give bit-identical observations.
 from __future__ import annotations
 
 import enum
-import math
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
+from autosim_time import seconds, to_nanoseconds
 
 from .checks import is_finite_real
 from .contact import hulls_in_contact
@@ -50,8 +57,8 @@ from .scenario import Scenario
 from .setpoint import Setpoint, SupportsCourseSpeed, validate_setpoint
 from .state import STATE_FIELDS, VesselState
 
-# Relative tolerance for "is an integer multiple of" checks on periods.
-_PERIOD_TOLERANCE = 1e-9
+#: Width [ns] of the bracket within which the first hull contact is located.
+CONTACT_TOLERANCE_NS = 1
 
 
 class EndReason(enum.IntEnum):
@@ -69,11 +76,12 @@ class EndReason(enum.IntEnum):
 _DRIVER_REASONS = (EndReason.CA_TIMEOUT, EndReason.FAULT, EndReason.ABORTED)
 
 
-def _ratio(numerator: float, denominator: float, what: str) -> int:
-    ratio = numerator / denominator
-    count = round(ratio)
-    if count < 1 or abs(ratio - count) > _PERIOD_TOLERANCE * count:
-        raise ParamsError(f"{what} (ratio {ratio!r}) is not allowed: it must be a positive integer")
+def _ratio(numerator_ns: int, denominator_ns: int, what: str, field: str) -> int:
+    """``numerator_ns / denominator_ns`` if it is a whole number >= 1, else ParamsError."""
+    count, remainder = divmod(numerator_ns, denominator_ns)
+    if count < 1 or remainder:
+        raise ParamsError(f"{what} (ratio {numerator_ns / denominator_ns!r}) is not allowed: it "
+                          "must be a positive integer", field=field)
     return count
 
 
@@ -86,6 +94,9 @@ class SimConfig:
     sample_period: time between observations [s], an integer multiple of dt.
     ca_period: time between CA decisions [s], an integer multiple of
         sample_period; sample 0 is always a decision sample.
+        The three periods are taken to whole nanoseconds (``dt_ns``,
+        ``sample_period_ns``, ``ca_period_ns``), and the multiples must be
+        exact in nanoseconds.
     max_setpoint_speed: largest valid setpoint speed [m/s], >= the vessel's
         max_speed. Demands between the two saturate at max_speed in the
         autopilot; above this they end the run as INVALID_SETPOINT. The
@@ -100,35 +111,54 @@ class SimConfig:
     max_setpoint_speed: float = 36.0
     substeps: int = field(init=False)
     samples_per_decision: int = field(init=False)
+    dt_ns: int = field(init=False)
+    sample_period_ns: int = field(init=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.vessel, VesselParams):
-            raise ParamsError(f"SimConfig.vessel = {self.vessel!r} is not allowed: it must be VesselParams")
+            raise ParamsError(f"SimConfig.vessel = {self.vessel!r} is not allowed: it must be "
+                              "VesselParams", field="vessel")
+        periods_ns = {}
         for name in ("dt", "sample_period", "ca_period", "max_setpoint_speed"):
             value = getattr(self, name)
             if not is_finite_real(value) or value <= 0:
-                raise ParamsError(f"SimConfig.{name} = {value!r} is not allowed: it must be finite and > 0")
+                raise ParamsError(f"SimConfig.{name} = {value!r} is not allowed: it must be "
+                                  "finite and > 0", field=name)
+            if name != "max_setpoint_speed":
+                periods_ns[name] = to_nanoseconds(value)
+                if periods_ns[name] < 1:
+                    raise ParamsError(f"SimConfig.{name} = {value!r} s is not allowed: it must "
+                                      "be at least 1 ns", field=name)
         slowest = min(self.vessel.speed_time_constant, self.vessel.yaw_time_constant)
         if self.dt >= slowest:
             raise ParamsError(
                 f"SimConfig.dt = {self.dt!r} s is not allowed: it must be < {slowest:g} s, the "
-                "smaller vessel time constant, for the explicit update to stay monotone")
+                "smaller vessel time constant, for the explicit update to stay monotone",
+                field="dt")
         if self.max_setpoint_speed < self.vessel.max_speed:
             raise ParamsError(
                 f"SimConfig.max_setpoint_speed = {self.max_setpoint_speed!r} m/s is not allowed: "
-                f"it must be >= the vessel's max_speed {self.vessel.max_speed:g} m/s")
+                f"it must be >= the vessel's max_speed {self.vessel.max_speed:g} m/s",
+                field="max_setpoint_speed")
+        object.__setattr__(self, "dt_ns", periods_ns["dt"])
+        object.__setattr__(self, "sample_period_ns", periods_ns["sample_period"])
         object.__setattr__(self, "substeps", _ratio(
-            self.sample_period, self.dt, f"SimConfig.sample_period / dt = {self.sample_period} / {self.dt}"))
+            periods_ns["sample_period"], periods_ns["dt"],
+            f"SimConfig.sample_period / dt = {self.sample_period} / {self.dt}", "sample_period"))
         object.__setattr__(self, "samples_per_decision", _ratio(
-            self.ca_period, self.sample_period,
-            f"SimConfig.ca_period / sample_period = {self.ca_period} / {self.sample_period}"))
+            periods_ns["ca_period"], periods_ns["sample_period"],
+            f"SimConfig.ca_period / sample_period = {self.ca_period} / {self.sample_period}",
+            "ca_period"))
 
 
 @dataclass(frozen=True, slots=True)
 class Observation:
     """One sample of the simulated world (what ``sim/traffic`` carries).
 
-    t: simulation time [s]. sample_index: 0-based, consecutive.
+    t_ns: simulation time [ns], an integer (on the sample grid except for
+    the final sample of a collision, which is at the contact instant).
+    t: the same time in seconds, ``autosim_time.seconds(t_ns)``.
+    sample_index: 0-based, consecutive.
     ownship, obstacles: vessel states at t (obstacles in fixed order).
     setpoint_requested: the next ``step`` must carry a setpoint answering this
     sample. done: the run has ended; end_reason and detail say why
@@ -136,6 +166,7 @@ class Observation:
     """
 
     run_id: str
+    t_ns: int
     t: float
     sample_index: int
     ownship: VesselState
@@ -150,7 +181,8 @@ class Observation:
 class Trace:
     """A whole run as numpy arrays; N samples, K obstacles.
 
-    t: (N,) sample times [s]. ownship: (N, 5) and obstacles: (N, K, 5) with
+    t_ns: (N,) sample times [ns] (int64), t: (N,) the same in seconds
+    (``autosim_time.seconds``). ownship: (N, 5) and obstacles: (N, K, 5) with
     columns ``STATE_FIELDS`` = north [m], east [m], course [rad], speed [m/s],
     yaw_rate [rad/s]. setpoint_requested: (N,) bool. obstacle_ids: (K,).
     sample_count = N. end_reason, detail: as in the final Observation.
@@ -159,6 +191,7 @@ class Trace:
     run_id: str
     scenario: str
     parameters: Mapping[str, float]
+    t_ns: np.ndarray
     t: np.ndarray
     ownship: np.ndarray
     obstacles: np.ndarray
@@ -186,6 +219,7 @@ class Trace:
             run_id=last.run_id,
             scenario=scenario.name,
             parameters=scenario.parameters,
+            t_ns=np.array([o.t_ns for o in observations], dtype=np.int64),
             t=np.array([o.t for o in observations]),
             ownship=np.array([o.ownship.row() for o in observations]),
             obstacles=np.array([[v.row() for v in o.obstacles] for o in observations],
@@ -235,8 +269,7 @@ class SimEnv:
         self._memories = tuple(o.behaviour.initial_memory() for o in scenario.obstacles)
         self._setpoint = Setpoint(own.course, own.speed)
         self._sample = 0
-        self._last_sample = math.floor(scenario.duration / self.config.sample_period
-                                       * (1.0 + _PERIOD_TOLERANCE))
+        self._last_sample = to_nanoseconds(scenario.duration) // self.config.sample_period_ns
         hit = _first_contact(own, self._obstacles)
         if hit is not None:
             return self._set(EndReason.COLLISION, f"hull contact between {own.id} and {hit} at t = 0 s")
@@ -293,47 +326,79 @@ class SimEnv:
 
     def _advance(self) -> Observation:
         config = self.config
-        own = self._ownship
-        obstacles = self._obstacles
-        memories = self._memories
-        behaviours = [o.behaviour for o in self._scenario.obstacles]
-        first_step = self._sample * config.substeps
-        contact = ""
-        for substep in range(first_step, first_step + config.substeps):
-            t = substep * config.dt
-            moved = [behaviour.step(state, memory, own, t, config.dt)
-                     for behaviour, state, memory in zip(behaviours, obstacles, memories)]
-            own = step_ownship(own, self._setpoint, config.vessel, config.dt)
-            obstacles = tuple(state for state, _ in moved)
-            memories = tuple(memory for _, memory in moved)
-            if not contact:
-                hit = _first_contact(own, obstacles)
-                if hit is not None:
-                    contact = (f"hull contact between {own.id} and {hit} "
-                               f"at t = {(substep + 1) * config.dt:.1f} s")
+        own, obstacles, memories = self._ownship, self._obstacles, self._memories
+        sample_start_ns = self._sample * config.sample_period_ns
+        for substep in range(config.substeps):
+            step_ns = sample_start_ns + substep * config.dt_ns
+            new_own, new_obstacles, new_memories = self._integrate(
+                own, obstacles, memories, step_ns, config.dt_ns)
+            if _first_contact(new_own, new_obstacles) is not None:
+                contact_ns, new_own, new_obstacles = self._first_contact_in_step(
+                    own, obstacles, memories, step_ns)
+                self._ownship, self._obstacles = new_own, new_obstacles
+                self._sample += 1
+                return self._set(EndReason.COLLISION,
+                                 f"hull contact between {new_own.id} and "
+                                 f"{_first_contact(new_own, new_obstacles)} at t = "
+                                 f"{seconds(contact_ns):.3f} s", contact_ns)
+            own, obstacles, memories = new_own, new_obstacles, new_memories
         self._ownship, self._obstacles, self._memories = own, obstacles, memories
         self._sample += 1
-        if contact:
-            return self._set(EndReason.COLLISION, contact)
         if self._sample >= self._last_sample:
             return self._set(EndReason.COMPLETED, self._completed_detail())
         return self._set(EndReason.NONE, "")
 
+    def _integrate(self, own: VesselState, obstacles: tuple[VesselState, ...],
+                   memories: tuple[object, ...], start_ns: int, step_ns: int
+                   ) -> tuple[VesselState, tuple[VesselState, ...], tuple[object, ...]]:
+        """Own ship and obstacles advanced together from ``start_ns`` by ``step_ns`` [ns]."""
+        t, dt = seconds(start_ns), seconds(step_ns)
+        moved = [obstacle.behaviour.step(state, memory, own, t, dt)
+                 for obstacle, state, memory in zip(self._scenario.obstacles, obstacles, memories)]
+        own = step_ownship(own, self._setpoint, self.config.vessel, dt)
+        return own, tuple(state for state, _ in moved), tuple(memory for _, memory in moved)
+
+    def _first_contact_in_step(self, own: VesselState, obstacles: tuple[VesselState, ...],
+                               memories: tuple[object, ...], start_ns: int
+                               ) -> tuple[int, VesselState, tuple[VesselState, ...]]:
+        """The first contact instant [ns] in the integration step from ``start_ns``, whose
+        start is clear and whose end is in contact, and the states at that instant.
+
+        Bisection on the partial step: the hulls are clear ``clear`` ns into
+        the step and touch ``touching`` ns into it, until the two are
+        ``CONTACT_TOLERANCE_NS`` apart.
+        """
+        clear, touching = 0, self.config.dt_ns
+        while touching - clear > CONTACT_TOLERANCE_NS:
+            middle = (clear + touching) // 2
+            middle_own, middle_obstacles, _ = self._integrate(own, obstacles, memories,
+                                                              start_ns, middle)
+            if _first_contact(middle_own, middle_obstacles) is None:
+                clear = middle
+            else:
+                touching = middle
+        contact_own, contact_obstacles, _ = self._integrate(own, obstacles, memories,
+                                                            start_ns, touching)
+        return start_ns + touching, contact_own, contact_obstacles
+
     def _completed_detail(self) -> str:
         return f"reached the scenario duration {self._scenario.duration:g} s"
 
-    def _set(self, reason: EndReason, detail: str) -> Observation:
+    def _set(self, reason: EndReason, detail: str, t_ns: int | None = None) -> Observation:
+        """The observation of the current sample, at ``t_ns`` [ns] (default: on the grid)."""
         done = reason is not EndReason.NONE
         requested = not done and self._sample % self.config.samples_per_decision == 0
+        if t_ns is None:
+            t_ns = self._sample * self.config.sample_period_ns
         self._observation = Observation(
-            self._run_id, self._sample * self.config.sample_period, self._sample,
+            self._run_id, t_ns, seconds(t_ns), self._sample,
             self._ownship, self._obstacles, requested, done, reason, detail)
         return self._observation
 
     def _finish(self, reason: EndReason, detail: str) -> Observation:
         previous = self.observation
         self._observation = Observation(
-            previous.run_id, previous.t, previous.sample_index, previous.ownship,
+            previous.run_id, previous.t_ns, previous.t, previous.sample_index, previous.ownship,
             previous.obstacles, False, True, reason, detail)
         return self._observation
 

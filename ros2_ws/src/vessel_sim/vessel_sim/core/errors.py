@@ -11,7 +11,15 @@ class VesselSimError(Exception):
 
 
 class ParamsError(VesselSimError, ValueError):
-    """A vessel parameter or simulator configuration value is not allowed."""
+    """A vessel parameter or simulator configuration value is not allowed.
+
+    ``field`` names the offending setting (e.g. ``"sample_period"``) where
+    one does, so that a caller can point at the key its user wrote.
+    """
+
+    def __init__(self, message: str, field: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
 
 
 class BehaviourError(VesselSimError, ValueError):
