@@ -94,6 +94,24 @@ def test_direct_backend_gives_identical_robustness(dds_campaign, tmp_path):
            [(r["parameters"], r["robustness"], r["samples"]) for r in dds]
 
 
+def test_a_requirement_looking_beyond_the_runs_is_refused_before_any_node_starts(tmp_path):
+    # Case 1's runs last 300 s; "eventually[400, 500]" would have an empty window in
+    # every run (robustness -inf). Refused at load: one line, exit 2, nothing started.
+    campaign = tmp_path / "late.yaml"
+    campaign.write_text(E2E_CAMPAIGN.read_text()
+                        .replace('name: wide_berth\n    formula: "always (d >= 1000)"',
+                                 'name: late\n    formula: "eventually[400, 500] (d >= 50)"')
+                        .replace("    fixed: {duration: 150}\n", ""))
+    out = tmp_path / "out"
+    result = _run("--campaign", str(campaign), "--out", str(out), timeout=120)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert result.stderr.splitlines() == [
+        "run_campaign: cases[0]: requirement 'late' looks 500 s ahead (its temporal horizon), "
+        "but case 'case1' runs only 300 s, so a window would be empty in every run; shorten "
+        "the requirement's windows or give the case a longer duration"]
+    assert result.stdout == "" and not out.exists()
+
+
 def test_external_ca_node(spawn, tmp_path):
     bench = spawn("run_campaign", *campaign_args("--campaign", str(E2E_CAMPAIGN), "--out",
                                                  str(tmp_path), "--ca", "external",

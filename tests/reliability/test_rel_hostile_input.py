@@ -65,8 +65,18 @@ BAD_CAMPAIGNS = {
         ["cases[0].parameters: a search of 1000 observations on 320,001 grid points needs "
          "~2,580,808,040 bytes; the limit is 2,147,483,648"]),
     "sample periods": (edited("sim: {ca_timeout: 3.0}", "sim: {ca_timeout: 3.0, ca_period: 0.7}"),
-                       ["sim.ca_period: must be a whole multiple of sample_period (0.5 s), "
-                        "got 0.7 s"]),
+                       ["sim.ca_period: SimConfig.ca_period / sample_period = 0.7 / 0.5 (ratio "
+                        "1.4) is not allowed: it must be a positive integer"]),
+    # The simulator's own rule (its SimConfig), not a copy: 0.25 s is no whole number
+    # of its 0.1 s integration steps.
+    "sample period off the integration step": (
+        edited("sim: {ca_timeout: 3.0}", "sim: {ca_timeout: 3.0, sample_period: 0.25}"),
+        ["sim.sample_period: SimConfig.sample_period / dt = 0.25 / 0.1 (ratio 2.5) is not "
+         "allowed: it must be a positive integer"]),
+    "requirement looking beyond the runs": (
+        user_formula("eventually[100, 200] (d >= 50)"),
+        ["cases[0]: requirement 'wide_berth' looks 200 s ahead (its temporal horizon), but "
+         "case 'case1' runs only 150 s"]),
     "duplicate key": (edited("budget: 3", "budget: 3\nbudget: 4"),
                       ["duplicate key 'budget' at line"]),
     "not YAML": ("campaign: [unclosed\n  : : :\n", ["is not valid YAML"]),

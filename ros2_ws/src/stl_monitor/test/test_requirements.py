@@ -6,7 +6,8 @@ import pickle
 import numpy as np
 import pytest
 
-from stl_monitor.core.formula import NormalizationError, SignalError, UnknownSignalError
+from stl_monitor.core.formula import (NormalizationError, SignalError, UnknownSignalError,
+                                      temporal_horizon)
 from stl_monitor.core.offline import rho0
 from stl_monitor.core.parser import STLSyntaxError, parse
 from stl_monitor.core.requirements import (
@@ -246,3 +247,17 @@ def test_spec_of_unknown_builtin_and_positional_form():
     with pytest.raises(UnknownRequirementError, match="'safe'"):
         requirements_from_spec(["safe"])
     assert requirement_from_spec("mission", None, {}, False) is MISSION
+
+
+@pytest.mark.parametrize("text, horizon", [
+    ("always not (d <= 50)", 0.0),  # "always" = to the end of the run, any run has one
+    ("eventually[400, 500] (d >= 50)", 500.0),
+    ("eventually[400, inf] (d >= 50)", 400.0),  # the window must at least begin
+    ("always (eventually[0, 5] (d >= 50))", 5.0),
+    ("(d >= 1) until[2, inf] (always[1, 3] (d >= 2))", 5.0),
+    ("(always[0, 10] (d >= 1)) and (eventually[20, 30] (d >= 2) or next (d >= 3))", 30.0),
+    ("next (eventually[1, 2] (d >= 1))", 2.0),  # next is one sample, no seconds
+])
+def test_temporal_horizon_is_how_far_ahead_the_value_at_zero_looks(text, horizon):
+    assert temporal_horizon(parse(text)) == horizon
+    assert temporal_horizon(parse(COLREG.text)) == 0.0

@@ -136,7 +136,8 @@ BAD = {
     "bad variance": (lambda c: c["gp"].update(variance="predictive"), "gp.variance: must be one of latent, observation"),
     "negative kappa": (lambda c: c["gp"].update(kappa=-1), "gp.kappa: must be >= 0, got -1"),
     "n_seed over budget": (lambda c: c.update(budget=3) or c["gp"].update(n_seed=5), "gp.n_seed: must be <= budget (3)"),
-    "ca period": (lambda c: c["sim"].update(ca_period=0.75), "sim.ca_period: must be a whole multiple"),
+    "string period": (lambda c: c["sim"].update(ca_period="1 s"), "sim.ca_period: must be a number"),
+    "zero timeout": (lambda c: c["sim"].update(ca_timeout=0), "sim.ca_timeout: must be > 0"),
     "duplicate case": (lambda c: c["cases"][1].update(name="case1"), "cases: case 'case1' is defined twice"),
     "duplicate requirement": (lambda c: c.update(requirements=["safety", "safety"]),
                               "requirements: requirement 'safety' is defined twice"),
@@ -200,6 +201,21 @@ def test_validator_exceptions_become_campaign_errors_with_the_path():
     config["requirements"].append("comfort")
     with pytest.raises(CampaignError, match=r"requirements\[2\]: LookupError: no built-in requirement 'comfort'"):
         parse_campaign(config, requirement_validator=requirement_validator)
+
+
+def test_the_sim_block_is_judged_by_the_sim_validator_under_its_key():
+    seen = []
+
+    def sim_validator(settings):
+        seen.append((settings.sample_period, settings.ca_period))
+        raise CampaignError("ca_period", "the simulator cannot run this")
+
+    config = base()
+    config["sim"].update(sample_period=0.25, ca_period=0.75)
+    assert parse_campaign(config).sim.ca_period == 0.75  # no rule of its own
+    with pytest.raises(CampaignError, match=r"^sim\.ca_period: the simulator cannot run this$"):
+        parse_campaign(config, sim_validator=sim_validator)
+    assert seen == [(0.25, 0.75)]
 
 
 def test_user_requirement_is_parsed():

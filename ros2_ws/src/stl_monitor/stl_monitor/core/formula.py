@@ -434,6 +434,27 @@ def real_signals_of(formula: Formula) -> set[str]:
     return {name for node in walk(formula) if isinstance(node, Predicate) for name in node.signals}
 
 
+def temporal_horizon(formula: Formula) -> float:
+    """The latest time [s] after t = 0 that the formula's value at t = 0 looks at.
+
+    An operator with interval ``[lo, hi]`` looks ``hi`` seconds beyond the
+    time its operands look at; an unbounded one, ``[lo, inf]``, means "to
+    the end of the trace", which every trace has, so it counts as reaching
+    ``lo``. ``next`` looks one sample ahead, not a number of seconds, and
+    counts as 0. A trace shorter than the horizon leaves some window empty
+    at t = 0: e.g. ``eventually[400, 500] p`` has horizon 500 s and, on a
+    300 s trace, an empty window (robustness -inf).
+    """
+    ahead: dict[Formula, float] = {}
+    for node in reversed(list(walk(formula))):  # children before parents
+        below = max((ahead[child] for child in node.children()), default=0.0)
+        interval = getattr(node, "interval", None)
+        if interval is not None:
+            below += interval.hi if interval.bounded else interval.lo
+        ahead[node] = below
+    return ahead[formula]
+
+
 def is_propositional(formula: Formula) -> bool:
     """True when the formula contains no temporal operator."""
     return not any(isinstance(node, TEMPORAL) for node in walk(formula))

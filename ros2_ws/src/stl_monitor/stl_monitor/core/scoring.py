@@ -13,6 +13,16 @@ run without obstacles (see :mod:`requirements`).
 signals, offline robustness) and gives exactly the floats of the stream:
 the signals are bit-identical by construction, the FSM is the same code,
 and the online monitor's final value equals the offline rho0.
+
+Every robustness either gives, final and online (value, lower, upper), is
+clipped into [-1, 1] by :func:`clip_robustness`, the one place that does
+it. Normalised predicates already lie there; what the clip changes is the
+value of an empty window, which the STL semantics make infinite: an
+``eventually`` over a window with no sample in it (a run that ended early,
+e.g. in a collision, before the window began) is the maximum over an empty
+set, -inf, and becomes -1, the bottom of the normalised scale: the run did
+not show the required event. An ``always`` over an empty window (+inf)
+becomes +1, like ``VACUOUS_ROBUSTNESS``; so do the constants true/false.
 """
 
 from __future__ import annotations
@@ -44,6 +54,15 @@ _VESSEL_FIELDS = ("north", "east", "course", "speed")
 
 class ScoringError(ValueError):
     """A run was fed inconsistently (time order, obstacle count, after finish, empty)."""
+
+
+def clip_robustness(value: float) -> float:
+    """A requirement's robustness [-] clipped into [-1, 1] (see the module docstring)."""
+    return min(max(value, -1.0), 1.0)
+
+
+def _clipped(result: OnlineResult) -> OnlineResult:
+    return OnlineResult(*(clip_robustness(v) for v in result))
 
 
 def _min_result(results: Sequence[OnlineResult]) -> OnlineResult:
@@ -106,9 +125,9 @@ class RunScorer:
 
         ``ownship`` and each obstacle have ``north, east, course, speed``
         (a VesselState message or any such object). Returns, per
-        requirement name, the robustness so far and its interval. A
-        rejected sample (ScoringError, SignalInputError) leaves the scorer
-        unchanged.
+        requirement name, the robustness so far and its interval, each in
+        [-1, 1]. A rejected sample (ScoringError, SignalInputError) leaves
+        the scorer unchanged.
         """
         if self._finished:
             raise ScoringError("update() after finish(): the run has been scored")
@@ -138,13 +157,14 @@ class RunScorer:
         results: dict[str, OnlineResult] = {}
         for requirement, monitors in zip(self.requirements, self._monitors):
             if not requirement.per_obstacle:
-                results[requirement.name] = monitors[0].update(t, own_values)
+                result = monitors[0].update(t, own_values)
             elif monitors:
-                results[requirement.name] = _min_result(
+                result = _min_result(
                     [monitor.update(t, values) for monitor, values in zip(monitors, obstacle_values)]
                 )
             else:
-                results[requirement.name] = _VACUOUS
+                result = _VACUOUS
+            results[requirement.name] = _clipped(result)
         return results
 
     def finish(self) -> dict[str, float]:
@@ -153,7 +173,8 @@ class RunScorer:
             raise ScoringError("finish() without samples: a run needs at least one sample to be scored")
         self._finished = True
         return {
-            requirement.name: min((m.finish() for m in monitors), default=VACUOUS_ROBUSTNESS)
+            requirement.name: clip_robustness(
+                min((m.finish() for m in monitors), default=VACUOUS_ROBUSTNESS))
             for requirement, monitors in zip(self.requirements, self._monitors)
         }
 
@@ -223,7 +244,8 @@ def score_trace(
     obstacle_arrays: Sequence[Mapping[str, ArrayLike]],
     route: PlannedRoute,
 ) -> dict[str, float]:
-    """Final robustness per requirement of a whole trace; equals :class:`RunScorer` exactly.
+    """Final robustness per requirement of a whole trace, each in [-1, 1]; equals
+    :class:`RunScorer` exactly.
 
     ``times`` [s] strictly increasing, one per sample; vessel arrays as for
     :func:`trace_signals`.
@@ -239,11 +261,12 @@ def score_trace(
     scores = {}
     for requirement in checked:
         if requirement.per_obstacle:
-            scores[requirement.name] = min(
+            score = min(
                 (rho0(requirement.formula, times, {**values, **own_values}, requirement.normalization)
                  for values in signals.obstacles),
                 default=VACUOUS_ROBUSTNESS,
             )
         else:
-            scores[requirement.name] = rho0(requirement.formula, times, own_values, requirement.normalization)
+            score = rho0(requirement.formula, times, own_values, requirement.normalization)
+        scores[requirement.name] = clip_robustness(score)
     return scores

@@ -3,24 +3,30 @@
 ``campaign.py`` validates a campaign's structure without knowing the
 simulator or the monitor. Here the two are plugged in: a case's scenario
 must be registered in ``vessel_sim.core.SCENARIOS`` with every swept and
-fixed parameter declared and inside its range, and every requirement must
-be a built-in of ``stl_monitor`` or a user formula that parses over the
-monitor's signals. Errors name the key path of the campaign file.
+fixed parameter declared and inside its range; every requirement must be a
+built-in of ``stl_monitor`` or a user formula that parses over the
+monitor's signals; the ``sim`` block must make the engine's own
+``SimConfig``; and no case may test a requirement whose temporal horizon
+(``stl_monitor.core.formula.temporal_horizon``) is longer than the case's
+runs, whose windows would then be empty. Errors name the key path of the
+campaign file.
 """
 from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
 
-from stl_monitor.core.requirements import requirement_from_spec
-from vessel_sim.core import SCENARIOS, ScenarioError
+from stl_monitor.core.formula import temporal_horizon
+from stl_monitor.core.requirements import Requirement, requirement_from_spec
+from vessel_sim.core import SCENARIOS, ParamsError, Scenario, ScenarioError, SimConfig
 
-from ..search.campaign import CampaignConfig, RequirementSpec, load_campaign
+from ..search.campaign import CampaignConfig, RequirementSpec, SimSettings, load_campaign
 from ..search.case import CampaignError, CaseDefinition
 
 
-def check_scenario(case: CaseDefinition) -> None:
-    """Raise ScenarioError unless the case's scenario and parameters exist and fit."""
+def _corner_scenarios(case: CaseDefinition) -> list[Scenario]:
+    """The case's scenarios at the low and the high corner of its grid; raises
+    ScenarioError unless the scenario and parameters exist and fit."""
     spec = SCENARIOS.get(case.scenario)
     if spec is None:
         raise ScenarioError(f"unknown scenario {case.scenario!r}; known scenarios: "
@@ -29,6 +35,7 @@ def check_scenario(case: CaseDefinition) -> None:
         if parameter.name in case.fixed:
             raise ScenarioError(f"parameter {parameter.name!r} is both swept and fixed")
     declared = {p.name: p for p in spec.parameters}
+    scenarios = []
     for corner in ("low", "high"):
         swept = {p.name: getattr(p, corner) for p in case.parameters}
         values = spec.with_defaults({**case.fixed, **swept})  # unknown names raise
@@ -39,23 +46,60 @@ def check_scenario(case: CaseDefinition) -> None:
                     f"parameter {parameter.name!r} sweeps [{parameter.low:g}, "
                     f"{parameter.high:g}] but scenario {case.scenario!r} allows "
                     f"{allowed.allowed()}")
-        spec.make(values)  # range checks and the scenario's own consistency rules
+        scenarios.append(spec.make(values))  # range checks and the scenario's own rules
+    return scenarios
+
+
+def check_scenario(case: CaseDefinition) -> None:
+    """Raise ScenarioError unless the case's scenario and parameters exist and fit."""
+    _corner_scenarios(case)
+
+
+def _requirement(spec: RequirementSpec) -> Requirement:
+    return requirement_from_spec(spec.name, spec.formula, dict(spec.normalization),
+                                 spec.per_obstacle)
 
 
 def check_requirement(spec: RequirementSpec) -> None:
     """Raise unless the requirement is a built-in or a valid user formula."""
-    requirement_from_spec(spec.name, spec.formula, dict(spec.normalization), spec.per_obstacle)
+    _requirement(spec)
+
+
+def check_sim(settings: SimSettings) -> None:
+    """Raise CampaignError (path: the offending key) unless the engine accepts the timing."""
+    try:
+        SimConfig(sample_period=settings.sample_period, ca_period=settings.ca_period)
+    except ParamsError as error:
+        raise CampaignError(error.field or "", str(error)) from None
+
+
+def check_horizons(config: CampaignConfig) -> None:
+    """Raise CampaignError for a case whose runs are shorter than the temporal
+    horizon of a requirement it tests (the shorter corner of the grid counts)."""
+    for index, case in enumerate(config.cases):
+        shortest = min(_corner_scenarios(case), key=lambda scenario: scenario.duration)
+        for name in case.requirements:
+            horizon = temporal_horizon(_requirement(config.requirement(name)).formula)
+            if horizon > shortest.duration:
+                raise CampaignError(
+                    f"cases[{index}]",
+                    f"requirement {name!r} looks {horizon:g} s ahead (its temporal horizon), "
+                    f"but case {case.name!r} runs only {shortest.duration:g} s, so a window "
+                    "would be empty in every run; shorten the requirement's windows or give "
+                    "the case a longer duration")
 
 
 def load_bench_campaign(path: str | Path) -> CampaignConfig:
     """Load and fully validate a campaign file for this bench."""
     try:
-        return load_campaign(path, scenario_validator=check_scenario,
-                             requirement_validator=check_requirement)
+        config = load_campaign(path, scenario_validator=check_scenario,
+                               requirement_validator=check_requirement, sim_validator=check_sim)
     except RecursionError:
         # PyYAML's parser and constructor recurse once per nesting level.
         raise CampaignError(str(path), "is nested too deeply to be a campaign (YAML "
                                        "nesting beyond Python's recursion limit)") from None
+    check_horizons(config)
+    return config
 
 
 def complete_parameters(scenario: str, parameters: Mapping[str, float]) -> dict[str, float]:

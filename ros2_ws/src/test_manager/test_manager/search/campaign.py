@@ -24,9 +24,10 @@ are complete examples)::
         per_obstacle: true     #     per obstacle, min over obstacles (default: as the
                                #     formula implies, decided by the monitor)
     sim:                       # simulator timing, seconds (defaults shown)
-      sample_period: 0.5       #   > 0
+      sample_period: 0.5       #   > 0, a whole multiple of the 0.1 s integration step
       ca_period: 1.0           #   > 0, a whole multiple of sample_period
       ca_timeout: 10.0         #   > 0, wall-clock wait for a CA setpoint
+                               #   (the periods' rules are the simulator's: sim_validator)
     cases:                     # required, non-empty; run in this order; names unique
       - name: case1            #   required
         scenario: case1_radial #   required
@@ -45,9 +46,10 @@ unknown keys, missing keys, wrong types (bool is not a number; integers
 must be integers), NaN/inf, impossible values, empty lists or mappings,
 duplicate names and duplicate YAML keys (PyYAML would silently keep the
 last; the loader is a ``yaml.SafeLoader`` that refuses them), and grids
-too large for memory. Scenario and requirement checks come from callables
-passed in, so this module knows neither the simulator nor the monitor;
-their exceptions are re-raised as CampaignError with the key path.
+too large for memory. Scenario, requirement and simulator-timing checks
+come from callables passed in, so this module knows neither the simulator
+nor the monitor; their exceptions are re-raised as CampaignError with the
+key path.
 
 :meth:`CampaignConfig.fingerprint` hashes the normalised configuration
 (defaults filled in, numbers as floats or ints by field), so formatting,
@@ -91,20 +93,25 @@ RequirementValidator = Callable[[RequirementSpec], None]
 
 @dataclass(frozen=True)
 class SimSettings:
-    """Simulator timing [s]: trace sample period, CA decision period, CA reply timeout."""
+    """Simulator timing [s]: trace sample period, CA decision period, CA reply timeout.
+
+    Here the values are only read as numbers (and the timeout, which only the
+    simulator node uses, checked > 0); whether the simulator can run with
+    the periods is its own rule, applied by the ``sim_validator``.
+    """
 
     sample_period: float = 0.5
     ca_period: float = 1.0
     ca_timeout: float = 10.0
 
     def __post_init__(self) -> None:
-        for name in ("sample_period", "ca_period", "ca_timeout"):
-            object.__setattr__(self, name, check_number(getattr(self, name), name,
-                                                        minimum=0.0, strict=True))
-        ratio = self.ca_period / self.sample_period
-        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-            raise CampaignError("ca_period", f"must be a whole multiple of sample_period "
-                                             f"({self.sample_period:g} s), got {self.ca_period:g} s")
+        for name in ("sample_period", "ca_period"):
+            object.__setattr__(self, name, check_number(getattr(self, name), name))
+        object.__setattr__(self, "ca_timeout", check_number(self.ca_timeout, "ca_timeout",
+                                                            minimum=0.0, strict=True))
+
+
+SimValidator = Callable[[SimSettings], None]
 
 
 @dataclass(frozen=True)
@@ -175,7 +182,8 @@ _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _c
 
 
 def load_campaign(path: str | Path, *, scenario_validator: ScenarioValidator | None = None,
-                  requirement_validator: RequirementValidator | None = None) -> CampaignConfig:
+                  requirement_validator: RequirementValidator | None = None,
+                  sim_validator: SimValidator | None = None) -> CampaignConfig:
     """Read and validate a YAML campaign file (see the module docstring)."""
     path = Path(path)
     try:
@@ -189,11 +197,13 @@ def load_campaign(path: str | Path, *, scenario_validator: ScenarioValidator | N
     except CampaignError as error:
         raise error.within(str(path)) from None
     return parse_campaign(data, scenario_validator=scenario_validator,
-                          requirement_validator=requirement_validator)
+                          requirement_validator=requirement_validator,
+                          sim_validator=sim_validator)
 
 
 def parse_campaign(data: object, *, scenario_validator: ScenarioValidator | None = None,
-                   requirement_validator: RequirementValidator | None = None) -> CampaignConfig:
+                   requirement_validator: RequirementValidator | None = None,
+                   sim_validator: SimValidator | None = None) -> CampaignConfig:
     """Validate an already loaded campaign mapping (see the module docstring)."""
     top = _mapping(data, "", required=("campaign", "budget", "requirements", "cases"),
                    optional=("mode", "seed", "gp", "sim"))
@@ -203,6 +213,8 @@ def parse_campaign(data: object, *, scenario_validator: ScenarioValidator | None
     budget = check_int(top["budget"], "budget", minimum=1)
     gp = _settings(GPSettings, top.get("gp", {}), "gp")
     sim = _settings(SimSettings, top.get("sim", {}), "sim")
+    if sim_validator is not None:
+        _call_validator(sim_validator, sim, "sim")
     requirements = _requirements(top["requirements"], requirement_validator)
     names = tuple(r.name for r in requirements)
     cases_data = _list(top["cases"], "cases")
