@@ -17,6 +17,8 @@ from rosbags.highlevel import AnyReader
 from campaign_util import (E2E_CAMPAIGN, ROOT, campaign_args, domain_of, journal, node_pids,
                            run_dir_of)
 
+FINE_CAMPAIGN = ROOT / "tests" / "data" / "e2e_fine.yaml"
+
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
 
@@ -90,6 +92,20 @@ def test_direct_backend_gives_identical_robustness(dds_campaign, tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     direct = journal(run_dir_of(result.stdout))
     dds = journal(run_dir)
+    assert [(r["parameters"], r["robustness"], r["samples"]) for r in direct] == \
+           [(r["parameters"], r["robustness"], r["samples"]) for r in dds]
+
+
+def test_direct_backend_gives_identical_robustness_at_a_tenth_of_a_second(tmp_path):
+    journals = []
+    for backend in ("dds", "direct"):
+        result = _run("--campaign", str(FINE_CAMPAIGN), "--out", str(tmp_path / backend),
+                      "--backend", backend)
+        assert result.returncode == 0, result.stdout + result.stderr
+        journals.append(journal(run_dir_of(result.stdout)))
+    dds, direct = journals
+    assert len(dds) == 2 and all(r["status"] == "valid" for r in dds)
+    assert all(r["samples"] == 401 for r in dds)  # 40 s at 0.1 s
     assert [(r["parameters"], r["robustness"], r["samples"]) for r in direct] == \
            [(r["parameters"], r["robustness"], r["samples"]) for r in dds]
 

@@ -14,6 +14,9 @@ that run (1-based) and, for ``mute``, every later one of the run:
 - ``absurd_speed`` speed = 1e6 m/s
 - ``wrong_stamp``  the stamp is 1 ns off (the simulator waits for the right one)
 - ``mute``         no reply at all (the process stays alive)
+- ``fallback``     the planner "fails": the reply is the planner's own safe
+                   fallback (hold course, reduce speed), flagged ``fallback = true``
+                   as the built-in node flags a real planner failure
 
 A retried run has a new run_id, hence a new ordinal, and is answered
 properly unless FAULTS_JSON names it too. Prints one JSON line per spoiled
@@ -46,6 +49,7 @@ def main() -> None:
     from autosim_contract import spin_until_shutdown
     
     from bcmpc_ca.ca_node import CANode
+    from bcmpc_ca.core.planner import safe_fallback
 
     class FaultyCANode(CANode):
         def __init__(self) -> None:
@@ -54,6 +58,11 @@ def main() -> None:
             self.requests: dict[str, int] = {}
             self.replies = self.setpoint_pub
             self.setpoint_pub = self  # CANode.answer publishes through us
+            self.request = None
+
+        def answer(self, msg) -> None:
+            self.request = msg  # the TrafficState the reply being published answers
+            super().answer(msg)
 
         def publish(self, reply) -> None:
             run_id = reply.run_id
@@ -74,6 +83,10 @@ def main() -> None:
                 reply.speed = math.inf
             elif kind == "absurd_speed":
                 reply.speed = 1e6
+            elif kind == "fallback":
+                decision = safe_fallback(self.request.ownship, "scripted planner failure")
+                reply.course, reply.speed = decision.course, decision.speed
+                reply.fallback, reply.detail = True, decision.detail
             elif kind == "wrong_stamp":
                 reply.header.stamp.nanosec = (reply.header.stamp.nanosec + 1) % 1_000_000_000
             self.replies.publish(reply)

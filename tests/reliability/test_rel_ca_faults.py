@@ -12,8 +12,10 @@ attempt, its retry is clean (two invalid attempts would exclude the point).
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
+from mcap.reader import make_reader
 
 from campaign_util import RUN_CAMPAIGN, domain_of, journal
 from rel_util import PEERS, REL_CAMPAIGN, assert_same_verdicts, run_dir_announced
@@ -21,8 +23,9 @@ from rel_util import PEERS, REL_CAMPAIGN, assert_same_verdicts, run_dir_announce
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
 
-def run_with_faulty_ca(spawn, tmp_path, faults: dict[int, dict], *peer_options: str):
-    bench = spawn("run_campaign", RUN_CAMPAIGN, "--campaign", str(REL_CAMPAIGN), "--out",
+def run_with_faulty_ca(spawn, tmp_path, faults: dict[int, dict], *peer_options: str,
+                       campaign: Path = REL_CAMPAIGN):
+    bench = spawn("run_campaign", RUN_CAMPAIGN, "--campaign", str(campaign), "--out",
                   str(tmp_path / "out"), "--ca", "external", "--ca-wait-timeout", "120")
     bench.wait_for("waiting for your CA node", timeout=120)
     peer = spawn("faulty_ca", str(PEERS / "faulty_ca.py"), json.dumps(faults), *peer_options,
@@ -72,3 +75,30 @@ def test_wrong_stamp_and_silence_time_out_only_their_runs(spawn, tmp_path, refer
     # One timed-out run is the CA system's fault on that run, not a stalled node.
     assert "stopped answering" not in output and "restarting" not in output
     assert_same_verdicts(run_dir, reference)
+
+
+def test_fallback_decisions_are_counted_journaled_and_reported(spawn, tmp_path):
+    # Two short runs; in the first, the CA node's planner "fails" once and the node
+    # answers with its safe fallback, flagged. The run is scored like any other.
+    campaign = tmp_path / "fallback.yaml"
+    campaign.write_text(REL_CAMPAIGN.read_text().replace("budget: 3", "budget: 2")
+                        .replace("fixed: {duration: 150}",
+                                 "fixed: {duration: 40, time_to_collision: 30}"))
+    run_dir, output, peer = run_with_faulty_ca(
+        spawn, tmp_path, {1: {"kind": "fallback", "request": 3}}, campaign=campaign)
+    assert peer.count('"fault": "fallback"') == 1, peer
+    records = journal(run_dir)
+    assert [(r["status"], r["fallbacks"]) for r in records] == [("valid", 1), ("valid", 0)]
+    with open(run_dir / records[0]["mcap"], "rb") as stream:  # the official MCAP reader
+        metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+    assert metadata["autosim.verdict"]["fallbacks"] == "1"
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert [(r["run_id"], r["fallbacks"]) for r in summary["fallback_runs"]] == \
+        [("case1-0001", 1)]
+    # No run keeps 1000 m from the obstacle: the first one falsifies wide_berth.
+    entry = next(e for e in summary["entries"] if e["requirement"] == "wide_berth")
+    assert entry["counterexample"]["run_id"] == "case1-0001"
+    assert entry["counterexample"]["fallbacks"] == 1
+    report = (run_dir / "report.md").read_text()
+    assert "**From a run with CA fallbacks**: in 1 decision(s)" in report
+    assert "| case1-0001 | case1 |" in report.split("## Runs with CA fallbacks")[1]

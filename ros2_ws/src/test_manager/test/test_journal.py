@@ -1,5 +1,6 @@
 """Journal: durable appends, kill-and-resume to the same verdicts, refusal
 of another campaign's journal, replay checks."""
+import dataclasses
 import json
 import math
 
@@ -184,6 +185,8 @@ def test_record_round_trips_exactly(tmp_path):
     ({"robustness": {}}, "a valid run needs robustness"),
     ({"robustness": {"safety": float("nan")}}, "robustness.safety must be a finite number"),
     ({"samples": -1}, "samples must be an integer >= 0"),
+    ({"fallbacks": -1}, "fallbacks must be an integer >= 0"),
+    ({"fallbacks": True}, "fallbacks must be an integer >= 0"),
     ({"run_id": ""}, "run_id must not be empty"),
 ])
 def test_bad_records_are_refused(fields, message):
@@ -191,6 +194,21 @@ def test_bad_records_are_refused(fields, message):
                 robustness={"safety": 0.5}, status="valid")
     with pytest.raises(JournalError, match=message):
         RunRecord(**{**good, **fields})
+
+
+def test_fallbacks_round_trip_and_a_journal_without_them_reads_as_none(tmp_path):
+    config = parse_campaign(campaign_data())
+    path = tmp_path / "j.jsonl"
+    ask = config.build_search().ask()
+    record = dataclasses.replace(record_for(ask, {"safety": 0.5}, 1), fallbacks=3)
+    with Journal.open(path, config.fingerprint(), campaign=config.name) as journal:
+        journal.append(record)
+    assert read_journal(path).records[0].fallbacks == 3
+    # A line written before the field existed.
+    header, line = path.read_text().splitlines()
+    old = {k: v for k, v in json.loads(line).items() if k != "fallbacks"}
+    path.write_text(f"{header}\n{json.dumps(old)}\n")
+    assert read_journal(path).records[0] == dataclasses.replace(record, fallbacks=0)
 
 
 def test_corrupt_middle_line_is_an_error_not_a_silent_skip(tmp_path):

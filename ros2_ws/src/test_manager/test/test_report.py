@@ -27,7 +27,7 @@ from test_manager.runs.journal import read_journal, replay
 from test_manager.runs.session import CampaignSession, PlannedRun
 from test_manager.search.validation import cross_validation_errors, normalized_errors
 from test_manager.search.verifier import CampaignSearch, Verdict
-from test_manager.analysis.report import ReportError, print_verdicts, write_report
+from test_manager.analysis.report import ReportError, format_point, print_verdicts, write_report
 
 # Two cases (1 and 2 parameters), two paper requirements and one user
 # requirement that close encounters violate, so there are counterexamples.
@@ -256,6 +256,47 @@ def test_report_md_tables_links_and_invalid_runs(direct_run):
     assert "Grid points excluded after repeated invalid runs:" in text
     assert "Nothing to replay: the run has no MCAP file" in text
     assert "python3 scripts/replay.py" not in text  # no MCAP files to replay
+
+
+def test_runs_with_ca_fallbacks_are_listed_and_their_counterexample_is_marked(tmp_path):
+    def with_fallbacks(planned: PlannedRun) -> dict[str, object]:
+        outcome = function_simulator(planned)
+        number = int(planned.run_id[-4:])
+        if number == 2:  # the planner failed 3 times; its fallback violates safety
+            outcome = {**outcome, "robustness": {"safety": -0.2, "mission": 0.5}, "fallbacks": 3}
+        elif number == 3:
+            outcome = {**outcome, "fallbacks": 1}
+        return outcome
+
+    run_dir = make_run_folder(tmp_path / "run", FUNCTION_CAMPAIGN, with_fallbacks, max_runs=4)
+    write_report(run_dir, backend="direct")
+    summary = summary_of(run_dir)
+    records = read_journal(run_dir / "journal.jsonl").records
+    assert [r.fallbacks for r in records] == [0, 3, 1, 0]
+    assert [(r["run_id"], r["fallbacks"], r["status"]) for r in summary["fallback_runs"]] == \
+        [("radial-0002", 3, "valid"), ("radial-0003", 1, "valid")]
+    safety = next(e for e in summary["entries"] if e["requirement"] == "safety")
+    assert safety["verdict"] == "FALSIFIED"
+    assert (safety["counterexample"]["run_id"], safety["counterexample"]["fallbacks"]) == \
+        ("radial-0002", 3)
+    text = (run_dir / "report.md").read_text(encoding="utf-8")
+    listed = text.split("## Runs with CA fallbacks")[1].split("## Timings")[0]
+    point = format_point(records[1].parameters, load_bench_campaign(
+        run_dir / "campaign.yaml").cases[0])
+    assert f"| radial-0002 | radial | {point} | 3 | valid |" in listed
+    assert "| radial-0003 | radial |" in listed and "radial-0001" not in listed
+    assert "**From a run with CA fallbacks**: in 3 decision(s)" in text
+    assert "(run radial-0002, CA fallback)" in text  # the verdict table says so too
+    # A report without fallbacks says so.
+    assert "## Runs with CA fallbacks\n\nNone." in \
+        (make_report_of_function_run(tmp_path) / "report.md").read_text(encoding="utf-8")
+
+
+def make_report_of_function_run(tmp_path: Path) -> Path:
+    run_dir = make_run_folder(tmp_path / "plain", FUNCTION_CAMPAIGN, function_simulator,
+                              max_runs=2)
+    write_report(run_dir, backend="direct")
+    return run_dir
 
 
 def test_print_verdicts_prints_one_aligned_line_per_entry(direct_run):

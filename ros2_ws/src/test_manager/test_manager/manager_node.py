@@ -6,8 +6,11 @@ and requirement has a verdict. Each run is recorded from raw subscriptions
 (CDR as received) to ``<run_dir>/runs/<case>/<run_id>.mcap``; the file is
 finished once the monitor's verdict and every announced sample are in, and
 only then is the run journaled and fed to the GPs
-(``test_manager.runs.session``). ``test_manager/status`` is published,
-latched, after every run.
+(``test_manager.runs.session``). The CA system's decisions flagged
+``fallback = true`` (its planner failed) are counted per run from the
+recorded ``ca/setpoint`` messages, into the journal and the file's
+``autosim.verdict`` metadata; such a run is scored like any other.
+``test_manager/status`` is published, latched, after every run.
 
 On SIGINT/SIGTERM the run in progress is not journaled (it will be run
 again on ``--resume``) and its file is finished with status ``aborted``.
@@ -83,6 +86,7 @@ class RunInProgress:
         self.verdict: RunVerdict | None = None
         self.verdict_wall = 0.0
         self.recorded: dict[str, int] = {}
+        self.fallback_stamps: set[tuple[int, int]] = set()  # decisions, not repeated replies
 
     def recording_complete(self) -> bool:
         return self.end is not None and self.recorded.get(TRAFFIC, 0) >= self.end.sample_count
@@ -111,7 +115,8 @@ class ManagerNode(Node):
         # One raw reader per topic; the manager's own inputs are decoded from the
         # same bytes after they are recorded, so a run's file always holds its
         # verdict, and no second reader per topic costs executor time.
-        handlers = {RUN_EVENT: self.on_event, VERDICT: self.on_verdict}
+        handlers = {RUN_EVENT: self.on_event, VERDICT: self.on_verdict,
+                    SETPOINT: self.on_setpoint}
         self.readers = {topic: self.create_subscription(
             msg_type, topic, self._raw_callback(topic, msg_type, handlers.get(topic)),
             TOPIC_QOS[topic], raw=True) for topic, msg_type in RECORDED.items()}
@@ -216,6 +221,11 @@ class ManagerNode(Node):
         else:
             current.end = msg
 
+    def on_setpoint(self, msg: CourseSpeedSetpoint) -> None:
+        current = self.current
+        if current is not None and msg.run_id == current.run.run_id and msg.fallback:
+            current.fallback_stamps.add((msg.header.stamp.sec, msg.header.stamp.nanosec))
+
     def on_verdict(self, msg: RunVerdict) -> None:
         current = self.current
         if current is None or msg.run_id != current.run.run_id:
@@ -245,6 +255,7 @@ class ManagerNode(Node):
         valid = verdict.status == RunVerdict.STATUS_VALID
         robustness = dict(zip(verdict.requirement_names, verdict.robustness))
         end_reason = END_REASONS.get(current.end.end_reason, "") if current.end else ""
+        fallbacks = len(current.fallback_stamps)
         mcap = None
         if current.recorder is not None:
             detail = "" if complete else "recording incomplete: " + str(current.recorded)
@@ -252,6 +263,7 @@ class ManagerNode(Node):
                 current.recorder.add_metadata("autosim.verdict", {
                     "status": "valid" if valid else "invalid", "reason": verdict.reason,
                     "samples": str(verdict.samples), "end_reason": end_reason,
+                    "fallbacks": str(fallbacks),
                     **{f"robustness.{k}": repr(v) for k, v in robustness.items()}})
                 mcap = current.recorder.finish(status="completed", detail=detail)
             except RecorderError as error:
@@ -263,14 +275,15 @@ class ManagerNode(Node):
         try:
             record = self.session.complete(
                 run.run_id, valid=valid, robustness=robustness, reason=verdict.reason,
-                end_reason=end_reason, samples=verdict.samples, mcap=mcap)
+                end_reason=end_reason, samples=verdict.samples, mcap=mcap, fallbacks=fallbacks)
         except OSError as error:  # the journal cannot be written (a cut line is dropped on resume)
             self.stop_on_storage_error(run, error)
             return
         self.current = None
         self.get_logger().info(
             f"run {run.run_id} {record.status}"
-            + (f" ({record.reason})" if record.reason else "") + ": "
+            + (f" ({record.reason})" if record.reason else "")
+            + (f" with {fallbacks} CA fallback decision(s)" if fallbacks else "") + ": "
             + ", ".join(f"{k}={v:.4f}" for k, v in robustness.items())
             + f" [{record.timings['wall']:.2f} s]")
         self.publish_status()

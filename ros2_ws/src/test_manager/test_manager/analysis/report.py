@@ -28,17 +28,23 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
-                  "counterexample": {"point", "robustness", "run_id", "mcap",
-                                     "mcap_exists", "time_lapse"} | null,
+                  "counterexample": {"point", "robustness", "run_id", "fallbacks",
+                                     "mcap", "mcap_exists", "time_lapse"} | null,
                   "excluded": [{"point", "reason"}],
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
      "invalid_runs": [{"run_id", "case", "parameters", "reason", "end_reason", "mcap"}],
+     "fallback_runs": [{"run_id", "case", "parameters", "fallbacks", "status", "mcap"}],
      "totals": {"runs", "valid", "invalid", "wall_time_s", "mean_run_wall_s",
                 "mean_timings_s": {name: seconds}},
      "figures": [every figure written]}
+
+``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
+planner failed and the CA system answered with its own fallback): such runs
+are scored like any other, since the fallback is the system under test's
+behaviour, but they are listed, and a counterexample from one says so.
 """
 from __future__ import annotations
 
@@ -319,7 +325,7 @@ def _counterexample(run: _Run, state: VerifierState,
     figure, info = time_lapses[record.run_id]
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
-            "mcap": record.mcap or None,
+            "fallbacks": record.fallbacks, "mcap": record.mcap or None,
             "mcap_exists": bool(record.mcap) and (run.run_dir / record.mcap).is_file(),
             "time_lapse": {"figure": figure, **info}}
 
@@ -416,6 +422,9 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
                           "reason": r.reason, "end_reason": r.end_reason,
                           "mcap": r.mcap or None}
                          for r in records if r.status == "invalid"],
+        "fallback_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
+                           "fallbacks": r.fallbacks, "status": r.status, "mcap": r.mcap or None}
+                          for r in records if r.fallbacks],
         "totals": _totals(records, wall_time_s), "figures": writer.written}
 
 
@@ -461,7 +470,8 @@ def _verdict_rows(summary: Mapping[str, Any], config: CampaignConfig) -> list[li
             "—" if lowest is None else
             f"{lowest['robustness']:+.3f} at {format_point(lowest['point'], case)}",
             "—" if counterexample is None else
-            f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']})"])
+            f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']}"
+            + (", CA fallback" if counterexample["fallbacks"] else "") + ")"])
     return rows
 
 
@@ -513,6 +523,11 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                          f"`{ce['run_id']}` at {format_point(ce['point'], case)}, "
                          f"ρ = {ce['robustness']:+.4f}; time-lapse "
                          f"[{ce['time_lapse']['figure']}]({ce['time_lapse']['figure']}).")
+            if ce["fallbacks"]:
+                lines.append(f"  **From a run with CA fallbacks**: in {ce['fallbacks']} "
+                             "decision(s) the planner failed and the CA system answered with "
+                             "its fallback; the counterexample shows that fallback, not the "
+                             "planner.")
             if ce["mcap_exists"]:
                 lines += [f"  MCAP file: [{ce['mcap']}]({ce['mcap']}). Re-score it, plot it or "
                           "publish it again over DDS:",
@@ -556,6 +571,15 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
         lines += [f"- {e['case']} / {e['requirement']}: "
                   f"{format_point(x['point'], cases[e['case']])} ({x['reason']})"
                   for e, x in excluded]
+    lines += ["", "## Runs with CA fallbacks", ""]
+    if summary["fallback_runs"]:
+        lines += ["Decisions flagged `fallback = true`: the CA system's planner failed and it "
+                  "answered with its fallback. These runs are scored like any other.", ""]
+        lines += _markdown_table(["run", "case", "parameters", "fallback decisions", "status"], [
+            [r["run_id"], r["case"], format_point(r["parameters"], cases[r["case"]]),
+             str(r["fallbacks"]), r["status"]] for r in summary["fallback_runs"]])
+    else:
+        lines.append("None.")
     lines += ["", "## Timings", ""]
     if totals["mean_timings_s"]:
         lines += _markdown_table(["timing", "mean per run"], [

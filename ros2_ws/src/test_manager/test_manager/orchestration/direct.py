@@ -23,7 +23,8 @@ VALID_ENDS = (EndReason.COMPLETED, EndReason.COLLISION)
 
 @dataclass(frozen=True)
 class DirectResult:
-    """One run's outcome: robustness per requirement [-], validity, end and trace."""
+    """One run's outcome: robustness per requirement [-], validity, end and trace;
+    ``fallbacks`` counts the planner's fallback decisions (``Decision.fallback``)."""
 
     robustness: Mapping[str, float]
     valid: bool
@@ -31,19 +32,23 @@ class DirectResult:
     end_reason: EndReason
     samples: int
     trace: Trace
+    fallbacks: int
 
 
 def simulate(scenario: str, parameters: Mapping[str, float],
              requirements: Sequence[Requirement], *, sample_period: float = 0.5,
-             ca_period: float = 1.0, run_id: str = "direct") -> DirectResult:
-    """Simulate one run with the built-in BC-MPC and score it.
+             ca_period: float = 1.0, run_id: str = "direct",
+             planner: BCMPCPlanner | None = None) -> DirectResult:
+    """Simulate one run with the built-in BC-MPC (a fresh ``BCMPCPlanner()``
+    unless ``planner``, one that has not planned yet, is given) and score it.
 
     ``parameters`` must give every scenario parameter (see
     ``bench.complete_parameters``), in the scenario's units.
     """
     world = make_scenario(scenario, parameters)
     env = SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period))
-    planner = BCMPCPlanner()
+    planner = BCMPCPlanner() if planner is None else planner
+    fallbacks = 0
     route = world.route
     scorer = RunScorer(requirements, route.waypoints_north, route.waypoints_east)
     observations = [env.reset(world, run_id)]
@@ -56,6 +61,7 @@ def simulate(scenario: str, parameters: Mapping[str, float],
                                                 route.waypoints_north, route.waypoints_east,
                                                 route.cruise_speed)
             setpoint = Setpoint(decision.course, decision.speed)
+            fallbacks += int(decision.fallback)
         new = env.step(setpoint)
         if new.sample_index == obs.sample_index:
             observations[-1] = new  # ended without advancing (invalid setpoint)
@@ -68,4 +74,4 @@ def simulate(scenario: str, parameters: Mapping[str, float],
         robustness=scorer.finish(), valid=valid,
         reason="" if valid else f"run ended with reason {int(final.end_reason)}: {final.detail}",
         end_reason=final.end_reason, samples=final.sample_index + 1,
-        trace=Trace.from_observations(world, observations))
+        trace=Trace.from_observations(world, observations), fallbacks=fallbacks)

@@ -92,7 +92,7 @@ def run_direct(config: CampaignConfig, options: Options,
                               ca_period=config.sim.ca_period, run_id=run.run_id)
             session.complete(run.run_id, valid=result.valid, robustness=result.robustness,
                              reason=result.reason, end_reason=result.end_reason.name.lower(),
-                             samples=result.samples,
+                             samples=result.samples, fallbacks=result.fallbacks,
                              timings={"simulate": time.monotonic() - started})
             say(f"{run.run_id}: {format_progress(session.progress())}")
     except KeyboardInterrupt:

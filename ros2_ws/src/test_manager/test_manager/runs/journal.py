@@ -68,7 +68,10 @@ class RunRecord:
     invalid run); ``status`` is valid | invalid with ``reason`` required
     for invalid; ``end_reason`` is the simulator's end reason (e.g.
     completed, collision); ``samples`` the scored trace length; ``mcap`` the
-    run's MCAP path; ``timings`` named durations in wall-clock seconds.
+    run's MCAP path; ``timings`` named durations in wall-clock seconds;
+    ``fallbacks`` the number of the CA system's decisions flagged
+    ``fallback = true`` (its planner failed; the run is scored all the same).
+    A journal written before the field existed reads as 0.
     """
 
     run_id: str
@@ -82,6 +85,7 @@ class RunRecord:
     samples: int = 0
     mcap: str = ""
     timings: Mapping[str, float] = field(default_factory=dict)
+    fallbacks: int = 0
 
     def __post_init__(self) -> None:
         where = f"run {self.run_id!r}"
@@ -97,8 +101,10 @@ class RunRecord:
             raise JournalError(f"{where}: an invalid run needs a reason")
         if self.status == "valid" and not self.robustness:
             raise JournalError(f"{where}: a valid run needs robustness values")
-        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 0:
-            raise JournalError(f"{where}: samples must be an integer >= 0, got {self.samples!r}")
+        for name in ("samples", "fallbacks"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise JournalError(f"{where}: {name} must be an integer >= 0, got {value!r}")
         for name in ("parameters", "robustness", "timings"):
             value = MappingProxyType(_finite_mapping(getattr(self, name), f"{where}: {name}"))
             object.__setattr__(self, name, value)
@@ -108,7 +114,8 @@ class RunRecord:
         data = {"run_id": self.run_id, "case": self.case, "run_key": self.run_key,
                 "parameters": dict(self.parameters), "robustness": dict(self.robustness),
                 "status": self.status, "reason": self.reason, "end_reason": self.end_reason,
-                "samples": self.samples, "mcap": self.mcap, "timings": dict(self.timings)}
+                "samples": self.samples, "mcap": self.mcap, "timings": dict(self.timings),
+                "fallbacks": self.fallbacks}
         return json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
 
     @classmethod

@@ -112,9 +112,10 @@ class CampaignSession:
 
     def complete(self, run_id: str, *, valid: bool, robustness: Mapping[str, float],
                  reason: str = "", end_reason: str = "", samples: int = 0,
-                 mcap: Path | None = None, timings: Mapping[str, float] | None = None
-                 ) -> RunRecord:
-        """Journal the outstanding run ``run_id`` and feed it to the search."""
+                 mcap: Path | None = None, timings: Mapping[str, float] | None = None,
+                 fallbacks: int = 0) -> RunRecord:
+        """Journal the outstanding run ``run_id`` and feed it to the search
+        (``fallbacks``: the CA system's fallback decisions in the run)."""
         run = self.outstanding
         if run is None or run.run_id != run_id:
             raise SessionError(f"run {run_id!r} is not the outstanding run "
@@ -126,7 +127,8 @@ class CampaignSession:
             robustness=dict(robustness) if valid else {},
             status="valid" if valid else "invalid", reason=reason,
             end_reason=end_reason, samples=samples,
-            mcap=str(mcap.relative_to(self.run_dir)) if mcap else "", timings=wall)
+            mcap=str(mcap.relative_to(self.run_dir)) if mcap else "", timings=wall,
+            fallbacks=fallbacks)
         self.journal.append(record)
         if valid:
             self.search.tell(run.ask.point, robustness)

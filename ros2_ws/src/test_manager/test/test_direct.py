@@ -1,0 +1,36 @@
+"""The direct backend counts the CA planner's fallback decisions, as the DDS manager does."""
+from __future__ import annotations
+
+from bcmpc_ca.core.planner import BCMPCPlanner
+from stl_monitor.core.requirements import requirements_from_spec
+
+from test_manager.orchestration.bench import complete_parameters
+from test_manager.orchestration.direct import simulate
+
+
+class FailingPlanner(BCMPCPlanner):
+    """The built-in planner, failing (raising) at its 3rd and 5th decisions."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.calls = 0
+
+    def plan(self, *args, **kwargs):
+        self.calls += 1
+        if self.calls in (3, 5):
+            raise RuntimeError("injected planner failure")
+        return super().plan(*args, **kwargs)
+
+
+def test_fallback_decisions_are_counted_and_the_run_is_still_scored():
+    parameters = complete_parameters("case1_radial", {"theta": 40.0, "duration": 40.0,
+                                                      "time_to_collision": 30.0})
+    requirements = requirements_from_spec(["safety"])
+    planner = FailingPlanner()
+    failing = simulate("case1_radial", parameters, requirements, planner=planner)
+    plain = simulate("case1_radial", parameters, requirements)
+    assert planner.calls == 40  # one decision per second, the last sample asks none
+    assert (failing.fallbacks, plain.fallbacks) == (2, 0)
+    assert failing.valid and set(failing.robustness) == {"safety"}
+    # The fallback (hold course, slow down) is the behaviour scored.
+    assert failing.robustness != plain.robustness
