@@ -139,6 +139,8 @@ def test_finish_is_idempotent_and_update_after_finish_fails():
         "always (eventually[0, 0.5] (always[0, 2] x > 0))",
         "always ((eventually[0, 1] x > 0) until[0, 2] (always[0, 0.5] y > 0))",
         "eventually[0, 30] (next (always[0.2, 1] (x > 0 release[0, 0.3] (next y > 0))))",
+        # windows narrower than some gaps between samples: empty now and then
+        "always ((x > 0 until[0.2, 0.35] y > 0) or (y > 1 release[0.12, 0.14] x > 0))",
     ],
 )
 def test_finish_equals_offline_on_long_jittered_traces(text):
@@ -153,6 +155,18 @@ def test_finish_equals_offline_on_long_jittered_traces(text):
         result = monitor.update(t, {"x": xv, "y": yv})
         assert result.lower <= expected <= result.upper
     assert monitor.finish() == expected
+
+
+def test_until_with_every_window_empty_keeps_memory_bounded():
+    # Samples 1 s apart, windows [0.3, 0.4] s after each: never a sample in them.
+    monitor = OnlineMonitor(parse("always (x > 0 until[0.3, 0.4] y > 0)"), NU)
+    (until,) = [node for node in monitor._nodes if type(node).__name__ == "_UntilStream"]
+    for k in range(5000):
+        monitor.update(float(k), {"x": 0.5, "y": 0.5})
+        held = len(until.before_input) + len(until.window_left) + len(until.window_right) \
+            + len(until.before_min) + len(until.maps.front) + len(until.maps.back)
+        assert held <= 4, (k, held)
+    assert monitor.finish() == -math.inf  # until over an empty window (scoring clips it)
 
 
 # -- errors ------------------------------------------------------------------------

@@ -396,29 +396,39 @@ class _UntilStream:
                 base = self.window_base
                 if base + len(self.window_left) < end or base + len(self.window_right) < end:
                     return  # operand values in the window are not final yet
-                k = self.before_base
-                while k < start:
-                    v = self.before_input.popleft()
-                    if k >= i:
-                        while before_min and before_min[-1][1] >= v:
-                            before_min.pop()
-                        before_min.append((k, v))
-                    k += 1
-                self.before_base = k
-                while before_min and before_min[0][0] < i:
-                    before_min.popleft()
-                while base < end:
-                    v1, v2 = self.window_left.popleft(), self.window_right.popleft()
-                    if base >= start:
-                        maps.push(base, v2, v1)
-                    base += 1
-                self.window_base = base
-                maps.evict_before(start)
-                value = min(before_min[0][1] if before_min else INF, maps.value())
-            else:
-                value = -INF  # empty window
+            # Also for an empty window: values no later sample needs are dropped, so
+            # the queues stay bounded when every window is empty.
+            self._fold(i, start, end)
+            value = min(before_min[0][1] if before_min else INF, maps.value()) \
+                if start < end else -INF  # max over an empty window
             self.out.append(sign * value)
             self.next = i + 1
+
+    def _fold(self, i: int, start: int, end: int) -> None:
+        """Fold the arrived operand values of sample ``i``: phi1 before the window
+        (indices < ``start``) into the running min from ``i`` on, and the window
+        [``start``, ``end``) into the clamp maps. Values that have not arrived yet
+        are folded for a later sample (windows and ``start`` only move forward)."""
+        before_min, maps = self.before_min, self.maps
+        k = self.before_base
+        while k < start and self.before_input:
+            v = self.before_input.popleft()
+            if k >= i:
+                while before_min and before_min[-1][1] >= v:
+                    before_min.pop()
+                before_min.append((k, v))
+            k += 1
+        self.before_base = k
+        while before_min and before_min[0][0] < i:
+            before_min.popleft()
+        base = self.window_base
+        while base < end and self.window_left and self.window_right:
+            v1, v2 = self.window_left.popleft(), self.window_right.popleft()
+            if base >= start:
+                maps.push(base, v2, v1)
+            base += 1
+        self.window_base = base
+        maps.evict_before(start)
 
 
 # -- head nodes: only the value at sample 0, with bounds --------------------
