@@ -37,6 +37,7 @@ autosim_env.ensure_environment()
 
 from stl_monitor.core.requirements import requirements_from_spec  # noqa: E402
 from test_manager.analysis import figures  # noqa: E402
+from stl_monitor.core.requirements import D_MIN, TABLE2_NORMALIZATION  # noqa: E402
 from test_manager.analysis import ground_truth as gt  # noqa: E402
 from test_manager.analysis import study  # noqa: E402
 from test_manager.orchestration.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
@@ -56,7 +57,6 @@ TIME_LAPSES = (("case2", "safety"), ("case1", "mission"), ("case2", "colreg"))
 # What-if: stricter safety distances on the Case-2 ground truth, margins in robustness
 # units (safety: 100 m each), so 60, 70 and 80 m instead of 50 m.
 WHAT_IF = ("case2", "safety", (0.1, 0.2, 0.3))
-SAFETY_DISTANCE, SAFETY_NU = 50.0, 100.0  # [m], Table 2
 QUICK_SEEDS = 5
 
 
@@ -220,7 +220,8 @@ def main(argv: list[str] | None = None) -> int:
         case_name, requirement, margins = WHAT_IF
         if case_name in truths:
             for margin in margins:
-                name = f"{requirement}_{SAFETY_DISTANCE + SAFETY_NU * margin:g}m"
+                # The monitor's d_min and nu of d (Table 2): margin * nu more metres.
+                name = f"{requirement}_{D_MIN + TABLE2_NORMALIZATION['d'] * margin:g}m"
                 derived = study.stricter(truths[case_name], requirement, margin, name)
                 what_if.append(study.study_case(derived, [name], settings))
         tables = study.render(studies, {n: t.case for n, t in truths.items()}, settings, what_if)

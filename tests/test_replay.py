@@ -188,6 +188,11 @@ def test_rescoring_reproduces_the_recorded_verdict_exactly(recorded):
     # Online robustness is monotone for always-formulas and ends at the final value.
     assert np.all(np.diff(lapse.robustness, axis=0) <= 0)
     assert list(lapse.robustness[-1]) == [run.robustness[n] for n in lapse.requirements]
+    # The band of possible final values is open while the run goes on (an always can
+    # still fall to -1) and closes on the final value once it has ended.
+    assert np.all(lapse.lower[:-1] == -1.0) and np.all(lapse.upper[:-1] == lapse.robustness[:-1])
+    for values in (lapse.lower[-1], lapse.upper[-1]):
+        assert list(values) == [run.robustness[n] for n in lapse.requirements]
 
 
 def test_resimulated_time_lapse_equals_the_recorded_one(recorded):

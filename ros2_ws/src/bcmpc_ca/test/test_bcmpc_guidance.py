@@ -50,7 +50,7 @@ def test_waypoint_switch_by_acceptance_radius_and_by_passing():
     ([0.0], [0.0], "at least 2 waypoints"),
     ([0.0, 1.0], [0.0], "same length"),
     ([0.0, math.nan], [0.0, 1.0], "waypoint 1 is not finite"),
-    ([0.0, 0.0, 5.0], [0.0, 0.0, 5.0], "segment 0 .* zero length"),
+    ([0.0, 0.0, 5.0], [0.0, 0.0, 5.0], "segment 0 .* shorter than 1e-06 m"),
 ])
 def test_bad_routes_raise(north, east, message):
     with pytest.raises(RouteError, match=message):

@@ -248,8 +248,8 @@ def test_cross_track_offline_equals_stream_random(case):
     ("north", "east", "radius", "match"),
     [
         ([0.0], [0.0], 50.0, "at least 2 waypoints"),
-        ([0.0, 1.0], [0.0], 50.0, "equal length"),
-        ([0.0, 100.0, 100.0], [0.0, 0.0, 0.0], 50.0, "waypoints 1 and 2 coincide"),
+        ([0.0, 1.0], [0.0], 50.0, "same length"),
+        ([0.0, 100.0, 100.0], [0.0, 0.0, 0.0], 50.0, r"segment 1 \(waypoints 1 and 2\) is shorter"),
         ([0.0, math.nan], [0.0, 0.0], 50.0, "finite"),
         ([0.0, 100.0], [0.0, 0.0], -1.0, "acceptance_radius"),
     ],

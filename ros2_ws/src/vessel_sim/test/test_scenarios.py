@@ -200,7 +200,7 @@ def _own(**changes):
     (lambda: Scenario("s", {}, _own(), (), ROUTE, math.inf), "duration"),
     (lambda: Scenario("s", {}, _own(id=""), (), ROUTE, 10.0), "ownship.id"),
     (lambda: Scenario("s", {}, _own(speed=True), (), ROUTE, 10.0), "ownship.speed"),
-    (lambda: Route((0.0,), (0.0,), 5.0), "length >= 2"),
+    (lambda: Route((0.0,), (0.0,), 5.0), "at least 2 waypoints"),
     (lambda: Route((0.0, 1.0), (0.0, math.nan), 5.0), "finite"),
     (lambda: Route((0.0, 1.0), (0.0, 0.0), -5.0), "cruise_speed"),
 ])

@@ -57,13 +57,20 @@ class BCMPCConfig:
     los_lookahead: float = 200.0
     """Line-of-sight lookahead distance along the active route segment [m]."""
     waypoint_acceptance_radius: float = 50.0
-    """A waypoint counts as reached inside this radius [m]."""
+    """A waypoint counts as reached inside this radius [m]. The CA system's own
+    setting: it equals the radius with which the monitor measures the
+    cross-track error (``stl_monitor.core.signals.DEFAULT_ACCEPTANCE_RADIUS``),
+    but the system under test must not depend on the monitor, so the two are
+    set apart on purpose; change one, and the other stays."""
 
     # --- collision cost -----------------------------------------------------------
     contact_margin: float = 10.0
     """Added to the half-length sum of both hulls to give the contact distance [m]."""
     safety_distance: float = 50.0
-    """Separation the planner must keep, the paper's d_min [m]."""
+    """Separation the planner must keep [m]. The paper's d_min, which the safety
+    requirement checks (``stl_monitor.core.requirements.D_MIN``); this is the
+    CA system's own copy, independent of the monitor by design: a verification
+    engineer may tighten the requirement without retuning the system under test."""
     proximity_distance: float = 150.0
     """Range below which proximity starts to cost [m]; larger than safety_distance."""
     proximity_weight: float = 2.0

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from autosim_route import check_route
 
 from .config import BCMPCConfigError
 
@@ -29,7 +30,7 @@ class RouteError(ValueError):
 
 @dataclass(frozen=True, eq=False)
 class Route:
-    """A validated route: at least two waypoints, no zero-length segment.
+    """A validated route: at least two waypoints, no (near) zero-length segment.
 
     ``north`` and ``east`` are read-only float arrays of waypoint positions [m].
     """
@@ -39,23 +40,10 @@ class Route:
 
     @classmethod
     def from_waypoints(cls, north: Sequence[float], east: Sequence[float]) -> "Route":
-        """Validate and copy waypoint coordinates [m] (any float sequences)."""
-        n = np.array(north, dtype=float).ravel()
-        e = np.array(east, dtype=float).ravel()
-        if n.shape != e.shape:
-            raise RouteError(
-                f"route_north and route_east must have the same length, got {n.size} and {e.size}")
-        if n.size < 2:
-            raise RouteError(f"route must have at least 2 waypoints, got {n.size}")
-        bad = np.flatnonzero(~(np.isfinite(n) & np.isfinite(e)))
-        if bad.size:
-            raise RouteError(f"route waypoint {int(bad[0])} is not finite: "
-                             f"({n[bad[0]]}, {e[bad[0]]})")
-        lengths = np.hypot(np.diff(n), np.diff(e))
-        short = np.flatnonzero(lengths <= 1e-6)
-        if short.size:
-            raise RouteError(f"route segment {int(short[0])} (waypoints {int(short[0])} and "
-                             f"{int(short[0]) + 1}) has zero length; repeated waypoints are not allowed")
+        """Validate (``autosim_route.check_route``, the rule of the Route message,
+        which the simulator and the monitor apply too) and copy waypoint
+        coordinates [m]."""
+        n, e = check_route(north, east, RouteError)
         n.setflags(write=False)
         e.setflags(write=False)
         return cls(n, e)

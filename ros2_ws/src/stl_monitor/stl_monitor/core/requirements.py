@@ -53,7 +53,9 @@ from .formula import (
 )
 from .parser import parse
 
-# Table 2 of Torben et al.
+# Table 2 of Torben et al. D_MIN is the safety distance's one home on the
+# monitor's side; the CA system under test keeps its own
+# (bcmpc_ca.core.config.BCMPCConfig.safety_distance), independent of the monitor.
 T_CPA_TURN = 15.0  # [s]
 D_CPA_MIN = 50.0  # [m]
 D_MIN = 50.0  # [m]

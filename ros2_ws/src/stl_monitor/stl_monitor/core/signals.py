@@ -48,13 +48,17 @@ from functools import partial
 from typing import Any, NamedTuple
 
 import numpy as np
+from autosim_route import check_route
 from numpy.typing import ArrayLike
 
 CPA_PASSED_SENTINEL = 1e12
 """d_cpa [m] and t_cpa [s] when the CPA is in the past (reference value)."""
 
 DEFAULT_ACCEPTANCE_RADIUS = 50.0
-"""Waypoint acceptance radius [m] of the cross-track error's route tracking."""
+"""Waypoint acceptance radius [m] of the cross-track error's route tracking: its
+one home in the monitor. The CA system under test has its own
+(``bcmpc_ca.core.config.BCMPCConfig.waypoint_acceptance_radius``), independent of
+the monitor on purpose."""
 
 RAD_TO_DEG = 180.0 / math.pi
 
@@ -67,7 +71,8 @@ class SignalInputError(ValueError):
 
 
 class RouteError(ValueError):
-    """A planned route is malformed (too few, non-finite or repeated waypoints)."""
+    """A planned route is malformed (``autosim_route.check_route``: too few, non-finite
+    or repeated waypoints), or its acceptance radius is."""
 
 
 # --- backends ---------------------------------------------------------------
@@ -320,17 +325,8 @@ class PlannedRoute:
     def __init__(
         self, north: ArrayLike, east: ArrayLike, acceptance_radius: float = DEFAULT_ACCEPTANCE_RADIUS
     ) -> None:
-        north_arr = np.asarray(north, dtype=np.float64)
-        east_arr = np.asarray(east, dtype=np.float64)
-        if north_arr.ndim != 1 or east_arr.shape != north_arr.shape:
-            raise RouteError(
-                f"waypoints must be two 1-D sequences of equal length, got shapes "
-                f"{north_arr.shape} (north) and {east_arr.shape} (east)"
-            )
-        if north_arr.size < 2:
-            raise RouteError(f"a route needs at least 2 waypoints, got {north_arr.size}")
-        if not (np.all(np.isfinite(north_arr)) and np.all(np.isfinite(east_arr))):
-            raise RouteError("waypoint coordinates must be finite")
+        # The Route message's one rule, which the simulator and the CA system apply too.
+        north_arr, east_arr = check_route(north, east, RouteError)
         radius = float(acceptance_radius)
         if not (math.isfinite(radius) and radius >= 0.0):
             raise RouteError(f"acceptance_radius must be finite and >= 0 m, got {acceptance_radius}")
@@ -340,8 +336,6 @@ class PlannedRoute:
         for k in range(len(self._n) - 1):
             dn = self._n[k + 1] - self._n[k]
             de = self._e[k + 1] - self._e[k]
-            if dn == 0.0 and de == 0.0:
-                raise RouteError(f"waypoints {k} and {k + 1} coincide; segments must have non-zero length")
             alpha = math.atan2(de, dn)
             sin.append(math.sin(alpha))
             cos.append(math.cos(alpha))

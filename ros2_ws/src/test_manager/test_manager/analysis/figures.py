@@ -173,8 +173,9 @@ def time_lapse(data: TimeLapse, *, title: str, falsified: tuple[str, ...] = ()) 
     on y, equal aspect, the planned route dashed; markers at every
     :func:`marker_spacing` seconds are labelled with the time and joined by
     a thin line between own ship and each obstacle. Right: the online
-    robustness of each requirement against time [s], its interval shaded,
-    titled in red where the run violates it; ``falsified`` names the
+    robustness of each requirement against time [s], its interval ("possible
+    final values") shaded until it closes on the final value at the run's
+    end, titled in red where the run violates it; ``falsified`` names the
     requirements whose counterexample this run is.
     """
     n_requirements = len(data.requirements)
@@ -230,9 +231,9 @@ def time_lapse(data: TimeLapse, *, title: str, falsified: tuple[str, ...] = ()) 
     for r, name in enumerate(data.requirements):
         ax = figure.add_subplot(grid[r, 1], sharex=first)
         first = first or ax
-        ax.fill_between(data.t, np.clip(data.lower[:, r], -1.0, 1.0),
-                        np.clip(data.upper[:, r], -1.0, 1.0), color="tab:green", alpha=0.15,
-                        linewidth=0, label="possible final values")
+        # At the last sample the run has ended: the interval is the final value.
+        ax.fill_between(data.t, data.lower[:, r], data.upper[:, r], color="tab:green",
+                        alpha=0.15, linewidth=0, label="possible final values")
         ax.plot(data.t, data.robustness[:, r], color="tab:green", linewidth=1.5,
                 label="robustness so far")
         ax.axhline(0.0, color="black", linewidth=0.8, linestyle="--")

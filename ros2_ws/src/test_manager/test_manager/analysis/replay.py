@@ -81,9 +81,10 @@ class TimeLapse:
     rate [rad/s] per sample (NED); ``route_north``/``route_east`` the
     planned route's waypoints [m]. ``robustness``, ``lower`` and ``upper``
     (N, R) are the online robustness after each sample and its interval
-    per requirement, in the order of ``requirements`` [-]; ``final`` the
-    run's final robustness per requirement [-]. ``source`` is ``mcap`` or
-    ``resimulated``.
+    per requirement, in the order of ``requirements`` [-], except at the
+    last sample: there the run has ended, its final value is known, and all
+    three are ``final``, the run's final robustness per requirement [-].
+    ``source`` is ``mcap`` or ``resimulated``.
     """
 
     run_id: str
@@ -186,6 +187,15 @@ def _score(requirements: Sequence[Requirement], route_north: Sequence[float],
         np.array(times, dtype=float), final
 
 
+def _after_the_end(online: np.ndarray, names: Sequence[str],
+                   final: Mapping[str, float]) -> np.ndarray:
+    """``online`` (N, R, 3) with the last sample's value and interval the final
+    robustness: once the run has ended, nothing is left open."""
+    ended = online.copy()
+    ended[-1] = [[final[name]] * 3 for name in names]
+    return ended
+
+
 def _requirements(log: RunLog) -> list[Requirement]:
     record = log.metadata.get(REQUIREMENTS_METADATA)
     if record is None or "spec" not in record:
@@ -271,6 +281,7 @@ def rescore(path: str | Path) -> RescoreResult:
                           f"scored: {error}") from None
     names = tuple(r.name for r in requirements)
     compared, mismatches = _compare_stream(streamed.get(run_id, {}), online, names)
+    ended = _after_the_end(online, names, final)
     verdict = next((msg for msg in verdicts if msg.run_id == run_id), None)
     status, reason, samples, checks, problems = _compare_verdict(log, verdict, names, final,
                                                                  len(traffic))
@@ -285,7 +296,7 @@ def rescore(path: str | Path) -> RescoreResult:
         obstacle_ids=tuple(o.id for o in traffic[0].obstacles),
         route_north=np.array(route.waypoints_north, dtype=float),
         route_east=np.array(route.waypoints_east, dtype=float), requirements=names,
-        robustness=online[:, :, 0], lower=online[:, :, 1], upper=online[:, :, 2],
+        robustness=ended[:, :, 0], lower=ended[:, :, 1], upper=ended[:, :, 2],
         final=MappingProxyType(dict(final)))
     return RescoreResult(path=log.path, run_id=run_id, status=status, reason=reason,
                          recording_status=log.recording_status, recorded_samples=samples,
@@ -374,6 +385,7 @@ def resimulate(scenario: str, parameters: Mapping[str, float],
         requirements, route.waypoints_north, route.waypoints_east,
         ((float(t), _Vessel(*own), [_Vessel(*o) for o in obstacles])
          for t, own, obstacles in zip(trace.t, trace.ownship.tolist(), trace.obstacles.tolist())))
+    ended = _after_the_end(online, names, final)
     time_lapse = TimeLapse(
         run_id=run_id, case=case, scenario=scenario,
         parameters=MappingProxyType({k: float(v) for k, v in parameters.items()}),
@@ -381,7 +393,7 @@ def resimulate(scenario: str, parameters: Mapping[str, float],
         obstacles=trace.obstacles.copy(), obstacle_ids=tuple(trace.obstacle_ids),
         route_north=np.array(route.waypoints_north, dtype=float),
         route_east=np.array(route.waypoints_east, dtype=float), requirements=names,
-        robustness=online[:, :, 0], lower=online[:, :, 1], upper=online[:, :, 2],
+        robustness=ended[:, :, 0], lower=ended[:, :, 1], upper=ended[:, :, 2],
         final=MappingProxyType(dict(final)))
     return time_lapse, result.valid
 

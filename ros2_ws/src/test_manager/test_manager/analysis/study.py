@@ -129,7 +129,8 @@ def stricter(truth: GroundTruth, requirement: str, margin: float, name: str) -> 
     □(s ≥ c + margin·ν): exact wherever the original robustness is below 1
     (not saturated), a lower bound where it is saturated; the sign, and so
     every verdict of a brute-force search, is exact everywhere. For
-    ``safety`` (c = 50 m, ν = 100 m) a margin of 0.1 is a 60 m safety distance.
+    ``safety`` (c = ``D_MIN`` = 50 m, ν = 100 m, both from
+    ``stl_monitor.core.requirements``) a margin of 0.1 is a 60 m safety distance.
     """
     if not np.isfinite(margin) or margin <= 0:
         raise StudyError(f"margin must be a finite number > 0, got {margin!r}")

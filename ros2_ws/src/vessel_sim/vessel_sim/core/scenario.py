@@ -10,20 +10,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
+from autosim_route import check_route
 
 from .checks import is_finite_real
 from .errors import ScenarioError
 from .obstacles import ObstacleBehaviour
 from .state import VesselState
-
-
-def _readonly(values: Sequence[float]) -> np.ndarray:
-    array = np.array(values, dtype=float)
-    array.setflags(write=False)
-    return array
 
 
 def check_vessel_state(state: VesselState, where: str) -> None:
@@ -54,7 +49,8 @@ class Route:
     """The own ship's planned piecewise-linear path; duck-types ``autosim_msgs/Route``.
 
     waypoints_north, waypoints_east: waypoint positions [m], NED, in order
-    (read-only float arrays, at least two points). cruise_speed: nominal
+    (read-only float arrays), a valid route by ``autosim_route.check_route``,
+    the rule the CA system and the monitor apply too. cruise_speed: nominal
     speed along the route [m/s].
     """
 
@@ -63,14 +59,9 @@ class Route:
     cruise_speed: float
 
     def __post_init__(self) -> None:
-        north = _readonly(self.waypoints_north)
-        east = _readonly(self.waypoints_east)
-        if north.ndim != 1 or north.shape != east.shape or north.size < 2:
-            raise ScenarioError(
-                f"route has waypoints_north of shape {north.shape} and waypoints_east of shape "
-                f"{east.shape}; both must be 1-D with the same length >= 2")
-        if not (np.all(np.isfinite(north)) and np.all(np.isfinite(east))):
-            raise ScenarioError("route waypoints must all be finite")
+        north, east = check_route(self.waypoints_north, self.waypoints_east, ScenarioError)
+        north.setflags(write=False)
+        east.setflags(write=False)
         if not (is_finite_real(self.cruise_speed) and self.cruise_speed >= 0.0):
             raise ScenarioError(
                 f"route.cruise_speed = {self.cruise_speed!r} m/s is not allowed: "
