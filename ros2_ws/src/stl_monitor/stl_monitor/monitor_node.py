@@ -87,15 +87,12 @@ class MonitorNode(Node):
         for old in [k for k, r in self.runs.items() if r.done][:-KEPT_RUNS]:
             del self.runs[old]
         for old in [r for r in self.runs.values() if not r.done and r.scorer is None][:-KEPT_RUNS]:
-            missing = " and ".join(name for name, part in (("START", old.start),
-                                                           ("route", old.route)) if part is None)
             if old.end is not None:
-                old.scored = 0
-                self.finish(old, f"{missing} of the run never arrived")
+                self.finish_unstarted(old)
                 continue
             self.get_logger().warning(
-                f"run {old.run_id}: dropped its {len(old.held)} held samples; its {missing} "
-                f"never arrived, and {KEPT_RUNS} newer runs wait to start")
+                f"run {old.run_id}: dropped its {len(old.held)} held samples: {_missing(old)} "
+                f"of the run never arrived, and {KEPT_RUNS} newer runs wait to start")
             del self.runs[old.run_id]
 
     # --- callbacks --------------------------------------------------------------
@@ -184,6 +181,11 @@ class MonitorNode(Node):
             + (verdict.reason or ", ".join(f"{n}={v:.4f}" for n, v in
                                            zip(self.names, verdict.robustness))))
 
+    def finish_unstarted(self, state: RunState) -> None:
+        """INVALID: the run ended, but its START or route never arrived."""
+        state.scored = 0
+        self.finish(state, f"{_missing(state)} of the run never arrived")
+
     def check_overdue(self) -> None:
         """END seen but samples missing for too long: the trace is incomplete."""
         now = time.monotonic()
@@ -191,12 +193,16 @@ class MonitorNode(Node):
             if state.done or state.end is None or now - state.end_wall < self.verdict_timeout:
                 continue
             if state.start is None or state.route is None:
-                missing = "START" if state.start is None else "the route"
-                state.scored = 0
-                self.finish(state, f"{missing} of the run never arrived")
+                self.finish_unstarted(state)
             else:
                 self.finish(state, f"received {state.scored} of {state.end.sample_count} "
                                    f"samples within {self.verdict_timeout:g} s of END")
+
+
+def _missing(state: RunState) -> str:
+    """What of a run's start is missing: START, the route, or both."""
+    return " and ".join(name for name, part in (("START", state.start),
+                                                ("the route", state.route)) if part is None)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from autosim_route import MIN_SEGMENT_LENGTH
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -224,8 +225,9 @@ def route_and_trace(draw):
     coordinate = st.floats(-2000.0, 2000.0, allow_nan=False)
     waypoints_n = [draw(coordinate) for _ in range(count)]
     waypoints_e = [draw(coordinate) for _ in range(count)]
-    for k in range(1, count):
-        if waypoints_n[k] == waypoints_n[k - 1] and waypoints_e[k] == waypoints_e[k - 1]:
+    for k in range(1, count):  # a valid route (autosim_route) repeats no waypoint
+        if math.hypot(waypoints_n[k] - waypoints_n[k - 1],
+                      waypoints_e[k] - waypoints_e[k - 1]) < MIN_SEGMENT_LENGTH:
             waypoints_e[k] += 10.0
     samples = draw(st.integers(1, 60))
     north = [draw(coordinate) for _ in range(samples)]

@@ -94,9 +94,9 @@ class SimConfig:
     sample_period: time between observations [s], an integer multiple of dt.
     ca_period: time between CA decisions [s], an integer multiple of
         sample_period; sample 0 is always a decision sample.
-        The three periods are taken to whole nanoseconds (``dt_ns``,
-        ``sample_period_ns``, ``ca_period_ns``), and the multiples must be
-        exact in nanoseconds.
+        The three periods are taken to whole nanoseconds (the time base,
+        ``autosim_time``; ``dt_ns`` and ``sample_period_ns`` are kept), and
+        the multiples must be exact in nanoseconds.
     max_setpoint_speed: largest valid setpoint speed [m/s], >= the vessel's
         max_speed. Demands between the two saturate at max_speed in the
         autopilot; above this they end the run as INVALID_SETPOINT. The
