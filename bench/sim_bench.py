@@ -22,7 +22,7 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from vessel_sim.core import (SCENARIOS, CourseChange, Obstacle, RangeBelow,  # noqa: E402
+from vessel_sim.core import (SCENARIOS, ManoeuvreChange, Obstacle, RangeBelow,  # noqa: E402
                              Route, Scenario, ScriptedManoeuvre, Setpoint, SimEnv,
                              VesselParams, VesselState, make_scenario)
 
@@ -46,7 +46,7 @@ def ring_scenario(obstacle_count: int) -> Scenario:
         state = VesselState(f"obstacle_{index}", 3000.0 * math.cos(bearing),
                             3000.0 * math.sin(bearing),
                             math.remainder(bearing + math.pi / 2, 2 * math.pi), 8.0, 0.0, 8.45, 2.71)
-        behaviour = ScriptedManoeuvre((CourseChange(0.5, RangeBelow(10.0)),), math.radians(3.0))
+        behaviour = ScriptedManoeuvre((ManoeuvreChange(RangeBelow(10.0), 0.5),), math.radians(3.0))
         obstacles.append(Obstacle(state, behaviour))
     route = Route((0.0, 100000.0), (0.0, 0.0), 10.0)
     return Scenario("ring", {}, ownship, tuple(obstacles), route, duration=STEPS * 0.5 + 10.0)

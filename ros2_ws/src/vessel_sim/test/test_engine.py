@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vessel_sim.core import (SCENARIOS, ConstantVelocity, EndReason, LockStepError, Obstacle,
+from vessel_sim.core import (SCENARIOS, ConstantVelocity, EarlyStop, EndReason, LockStepError,
+                             Obstacle,
                              ParamsError, Route, Scenario, ScenarioError, Setpoint, SimConfig,
                              SimEnv, VesselParams, VesselState, make_scenario)
 
@@ -190,17 +191,63 @@ def test_same_scenario_and_setpoints_give_bit_identical_traces():
 
 
 @pytest.mark.parametrize("kwargs, item", [
-    ({"dt": 0.7}, "dt"),
     ({"dt": 0.0}, "dt"),
     ({"sample_period": 0.55}, "sample_period"),
     ({"ca_period": 0.75}, "ca_period"),
     ({"ca_period": 0.25}, "ca_period"),
-    ({"max_setpoint_speed": 10.0}, "max_setpoint_speed"),
-    ({"vessel": "telemetron"}, "vessel"),
+    ({"max_setpoint_speed": math.nan}, "max_setpoint_speed"),
 ])
 def test_bad_configuration_is_rejected_by_name(kwargs, item):
     with pytest.raises(ParamsError, match=item):
         SimConfig(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, item", [
+    ({"dt": 0.7, "sample_period": 0.7, "ca_period": 0.7}, "dt = 0.7 s .* < 0.7 s"),
+    ({"max_setpoint_speed": 10.0}, "max_setpoint_speed = 10.0 m/s .* max_speed 18"),
+])
+def test_configuration_that_cannot_simulate_the_scenarios_vessel_is_rejected_at_reset(
+        kwargs, item):
+    env = SimEnv(SimConfig(**kwargs))
+    with pytest.raises(ParamsError, match=item):
+        env.reset(case("case1_radial"), "r")
+
+
+def test_the_engine_simulates_the_scenarios_own_vessel():
+    # A slower speed response and a lower top speed: the same 18 m/s demand
+    # accelerates the own ship less and saturates at the scenario's max_speed.
+    sluggish = VesselParams(max_speed=12.0, speed_time_constant=8.0)
+    own = VesselState("ownship", 0.0, 0.0, 0.0, 5.0, 0.0, HULL.length, HULL.beam)
+    route = Route((0.0, 1000.0), (0.0, 0.0), 5.0)
+    default = Scenario("s", {}, own, (), route, 60.0)
+    custom = Scenario("s", {}, own, (), route, 60.0, vessel=sluggish)
+    full_ahead = lambda observation: Setpoint(0.0, 18.0)  # noqa: E731
+    fast, slow = SimEnv().run(default, full_ahead, "r"), SimEnv().run(custom, full_ahead, "r")
+    assert fast.ownship[-1, 3] == pytest.approx(18.0, abs=1e-3)
+    assert slow.ownship[-1, 3] == pytest.approx(12.0, abs=1e-2)
+    assert slow.ownship[10, 3] < fast.ownship[10, 3]
+    # The setpoint limit follows the vessel too: twice its max_speed.
+    assert SimEnv().run(custom, lambda o: Setpoint(0.0, 24.5), "r").end_reason \
+        is EndReason.INVALID_SETPOINT
+    assert SimEnv().run(default, lambda o: Setpoint(0.0, 24.5), "r").end_reason \
+        is EndReason.COMPLETED
+
+
+def test_early_stop_ends_the_run_completed_once_every_obstacle_is_past_and_far():
+    # Head-on at 10 + 10 m/s from 1000 m: CPA (a near miss 20 m abeam) at t = 50 s;
+    # the range is 290.7 m at t = 64.5 s and 300.7 m at 65 s.
+    passing = vessel("obstacle_0", 1000.0, 20.0, math.pi, 10.0)
+    own = VesselState("ownship", 0.0, 0.0, 0.0, 10.0, 0.0, HULL.length, HULL.beam)
+    scenario = Scenario("s", {}, own, (Obstacle(passing, ConstantVelocity()),),
+                        Route((0.0, 5000.0), (0.0, 0.0), 10.0), 300.0,
+                        early_stop=EarlyStop(300.0))
+    trace = SimEnv().run(scenario, hold_course, "r")
+    assert trace.end_reason is EndReason.COMPLETED
+    assert trace.t[-1] == 65.0
+    assert "early stop at t = 65 s" in trace.detail and "300 m" in trace.detail
+    plain = SimEnv().run(Scenario("s", {}, own, scenario.obstacles, scenario.route, 300.0),
+                         hold_course, "r")
+    assert plain.t[-1] == 300.0 and np.array_equal(plain.ownship[:131], trace.ownship)
 
 
 def test_custom_periods_change_substeps_and_decision_rate():
@@ -215,12 +262,13 @@ def test_custom_periods_change_substeps_and_decision_rate():
     assert observations[-1].t == pytest.approx(1.2, abs=1e-12)
 
 
-def test_reset_rejects_an_ownship_the_vessel_model_cannot_be():
-    fast = Scenario("custom", {}, VesselState("ownship", 0.0, 0.0, 0.0, 20.0, 0.0, 8.45, 2.71),
-                    (), Route((0.0, 1.0), (0.0, 0.0), 20.0), 10.0)
+def test_a_scenario_refuses_an_ownship_its_vessel_cannot_be():
     with pytest.raises(ScenarioError, match="speed"):
-        SimEnv().reset(fast, "r")
-    big = Scenario("custom", {}, VesselState("ownship", 0.0, 0.0, 0.0, 5.0, 0.0, 20.0, 5.0),
-                   (), Route((0.0, 1.0), (0.0, 0.0), 5.0), 10.0)
+        Scenario("custom", {}, VesselState("ownship", 0.0, 0.0, 0.0, 20.0, 0.0, 8.45, 2.71),
+                 (), Route((0.0, 1.0), (0.0, 0.0), 20.0), 10.0)
     with pytest.raises(ScenarioError, match="hull"):
-        SimEnv().reset(big, "r")
+        Scenario("custom", {}, VesselState("ownship", 0.0, 0.0, 0.0, 5.0, 0.0, 20.0, 5.0),
+                 (), Route((0.0, 1.0), (0.0, 0.0), 5.0), 10.0)
+    with pytest.raises(ScenarioError, match="yaw_rate"):
+        Scenario("custom", {}, VesselState("ownship", 0.0, 0.0, 0.0, 5.0, 1.0, 8.45, 2.71),
+                 (), Route((0.0, 1.0), (0.0, 0.0), 5.0), 10.0)

@@ -1,12 +1,12 @@
-"""Test-case geometry (Case 1, Case 2) and scenario parameter validation."""
+"""The paper's cases (library files case1_radial, case2_headon_maneuver): geometry and
+parameter validation."""
 import math
 
 import pytest
 
 from vessel_sim.core import (SCENARIOS, ConstantVelocity, EndReason, Obstacle, Route, Scenario,
                              ScenarioError, Setpoint, VesselState,
-                             SimEnv, VesselParams, case1_collision_point, make_scenario,
-                             step_ownship, wrap_angle)
+                             SimEnv, VesselParams, make_scenario, step_ownship, wrap_angle)
 
 DT = 0.1
 CASE1 = SCENARIOS["case1_radial"]
@@ -46,8 +46,8 @@ def test_case1_vessels_meet_at_the_collision_point_at_the_collision_time(
         theta, own_speed, obstacle_speed, ttc):
     scenario = case1(theta=theta, own_speed=own_speed, obstacle_speed=obstacle_speed,
                      time_to_collision=ttc)
-    point_north, point_east, time = case1_collision_point(scenario.parameters)
-    assert (point_north, point_east, time) == (own_speed * ttc, 0.0, ttc)
+    # The collision point: the own ship's position after ttc on course 000.
+    point_north, point_east = own_speed * ttc, 0.0
     obstacle = scenario.obstacles[0]
     assert isinstance(obstacle.behaviour, ConstantVelocity)
     # Obstacle course = 180 deg + theta (theta = approach direction relative to own course).
@@ -107,7 +107,8 @@ def test_case1_route_runs_north_beyond_reach():
 
 
 def test_case1_duration_must_cover_the_encounter():
-    with pytest.raises(ScenarioError, match="duration.*time_to_collision"):
+    with pytest.raises(ScenarioError, match=r"case1_radial.yaml:\d+: targets\[0\]\.initial\.time: "
+                       r"'time_to_collision' = 120 s is not allowed: .* \(duration 100 s\)"):
         case1(duration=100.0, time_to_collision=120.0)
 
 

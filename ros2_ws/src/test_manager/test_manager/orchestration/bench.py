@@ -6,9 +6,14 @@ must be registered in ``vessel_sim.core.SCENARIOS`` with every swept and
 fixed parameter declared and inside its range, and every requirement must
 be a built-in of ``stl_monitor`` or a user formula that parses over the
 monitor's signals. Errors name the key path of the campaign file.
+
+The scenario is built at every corner of the swept box (2^k corners for k
+swept parameters, at most ``MAX_CORNER_PARAMETERS`` of them), so its own
+checks (start geometry, consistency rules) run before any simulation.
 """
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -17,6 +22,9 @@ from vessel_sim.core import SCENARIOS, ScenarioError
 
 from ..search.campaign import CampaignConfig, RequirementSpec, load_campaign
 from ..search.case import CampaignError, CaseDefinition
+
+#: Most swept parameters whose 2^k box corners are all built before a campaign.
+MAX_CORNER_PARAMETERS = 10
 
 
 def check_scenario(case: CaseDefinition) -> None:
@@ -29,17 +37,29 @@ def check_scenario(case: CaseDefinition) -> None:
         if parameter.name in case.fixed:
             raise ScenarioError(f"parameter {parameter.name!r} is both swept and fixed")
     declared = {p.name: p for p in spec.parameters}
-    for corner in ("low", "high"):
-        swept = {p.name: getattr(p, corner) for p in case.parameters}
-        values = spec.with_defaults({**case.fixed, **swept})  # unknown names raise
-        for parameter in case.parameters:
-            allowed = declared[parameter.name]
-            if not allowed.minimum <= swept[parameter.name] <= allowed.maximum:
-                raise ScenarioError(
-                    f"parameter {parameter.name!r} sweeps [{parameter.low:g}, "
-                    f"{parameter.high:g}] but scenario {case.scenario!r} allows "
-                    f"{allowed.allowed()}")
-        spec.make(values)  # range checks and the scenario's own consistency rules
+    lowest = spec.with_defaults({**case.fixed, **{p.name: p.low for p in case.parameters}})
+    for parameter in case.parameters:
+        allowed = declared[parameter.name]
+        if not allowed.minimum <= parameter.low <= parameter.high <= allowed.maximum:
+            raise ScenarioError(
+                f"parameter {parameter.name!r} sweeps [{parameter.low:g}, "
+                f"{parameter.high:g}] but scenario {case.scenario!r} allows "
+                f"{allowed.allowed()}")
+    if len(case.parameters) > MAX_CORNER_PARAMETERS:
+        raise ScenarioError(
+            f"the case sweeps {len(case.parameters)} parameters; the scenario is checked at "
+            f"every corner of the swept box, 2^{len(case.parameters)} = "
+            f"{2 ** len(case.parameters):,} of them, and at most {MAX_CORNER_PARAMETERS} "
+            f"parameters ({2 ** MAX_CORNER_PARAMETERS:,} corners) are allowed; fix the others")
+    spec.validate(lowest)  # the fixed values' ranges
+    names = [p.name for p in case.parameters]
+    for corner in itertools.product(*((p.low, p.high) for p in case.parameters)):
+        swept = dict(zip(names, corner))
+        try:
+            spec.make(spec.with_defaults({**case.fixed, **swept}))  # the scenario's own rules
+        except ScenarioError as error:
+            at = ", ".join(f"{name} = {value:g}" for name, value in swept.items())
+            raise ScenarioError(f"at the corner {at} of the swept box: {error}") from None
 
 
 def check_requirement(spec: RequirementSpec) -> None:

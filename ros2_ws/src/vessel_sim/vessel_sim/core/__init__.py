@@ -1,33 +1,39 @@
 """Pure core of the AutoSim vessel simulator (no ROS imports).
 
 Own-ship dynamics and autopilot (``model``), obstacle behaviours
-(``obstacles``), the paper's test cases (``scenarios``) and the lock-step
-run engine (``engine``). Frame everywhere: NED, x = north, y = east,
-angles in radians clockwise from north, SI units.
+(``obstacles``), scenarios and their files (``scenario``, ``scenario_file``,
+the library of files by name in ``library``) and the lock-step run engine
+(``engine``). Frame everywhere: NED, x = north, y = east, angles in radians
+clockwise from north, SI units (scenario files: angles in degrees).
 """
 from .contact import hulls_in_contact
+from .cpa import Approach, closest_approach
 from .engine import EndReason, Observation, SimConfig, SimEnv, Trace
 from .errors import (BehaviourError, InvalidSetpointError, LockStepError, ParamsError,
                      ScenarioError, VesselSimError)
+from .expressions import ExpressionError, compile_expression
 from .kinematics import advance_pose
+from .library import LIBRARY_ENV, SCENARIOS, ScenarioLibrary, library_root, make_scenario
 from .model import autopilot_command, step_ownship
-from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, CourseChange,
+from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange,
                         ManoeuvreProgress, ObstacleBehaviour, RangeBelow, ScriptedManoeuvre,
-                        WaypointFollower)
+                        TcpaBelow, WaypointFollower)
 from .params import VesselParams
-from .scenario import Obstacle, Route, Scenario, check_vessel_state
-from .scenarios import (SCENARIOS, ParameterSpec, ScenarioSpec, case1_collision_point,
-                        make_scenario)
+from .scenario import EarlyStop, Obstacle, Route, Scenario, check_vessel_state
+from .scenario_file import ScenarioFileError, load_scenario_file, parse_scenario
+from .scenarios import ParameterSpec, ScenarioSpec
 from .setpoint import Setpoint, SupportsCourseSpeed, validate_setpoint
 from .state import STATE_FIELDS, VesselState, wrap_angle
 
 __all__ = [
-    "AfterPrevious", "AtTime", "BehaviourError", "ConstantVelocity", "CourseChange",
-    "EndReason", "InvalidSetpointError", "LockStepError", "ManoeuvreProgress", "Observation",
-    "Obstacle", "ObstacleBehaviour", "ParameterSpec", "ParamsError", "RangeBelow", "Route",
-    "SCENARIOS", "STATE_FIELDS", "Scenario", "ScenarioError", "ScenarioSpec",
-    "ScriptedManoeuvre", "Setpoint", "SimConfig", "SimEnv", "SupportsCourseSpeed", "Trace",
-    "VesselParams", "VesselSimError", "VesselState", "WaypointFollower", "advance_pose",
-    "autopilot_command", "case1_collision_point", "check_vessel_state", "hulls_in_contact",
-    "make_scenario", "step_ownship", "validate_setpoint", "wrap_angle",
+    "AfterPrevious", "Approach", "AtTime", "BehaviourError", "ConstantVelocity", "EarlyStop",
+    "EndReason", "ExpressionError", "InvalidSetpointError", "LIBRARY_ENV", "LockStepError",
+    "ManoeuvreChange", "ManoeuvreProgress", "Observation", "Obstacle", "ObstacleBehaviour",
+    "ParameterSpec", "ParamsError", "RangeBelow", "Route", "SCENARIOS", "STATE_FIELDS",
+    "Scenario", "ScenarioError", "ScenarioFileError", "ScenarioLibrary", "ScenarioSpec",
+    "ScriptedManoeuvre", "Setpoint", "SimConfig", "SimEnv", "SupportsCourseSpeed", "TcpaBelow",
+    "Trace", "VesselParams", "VesselSimError", "VesselState", "WaypointFollower",
+    "advance_pose", "autopilot_command", "check_vessel_state", "closest_approach",
+    "compile_expression", "hulls_in_contact", "library_root", "load_scenario_file",
+    "make_scenario", "parse_scenario", "step_ownship", "validate_setpoint", "wrap_angle",
 ]

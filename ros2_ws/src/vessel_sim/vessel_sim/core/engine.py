@@ -17,7 +17,12 @@ and the next ``step`` must carry the setpoint answering it; otherwise
 decisions (initially the own ship's initial course and speed). Driving it
 otherwise raises LockStepError.
 
-Ends: COMPLETED at the last sample; COLLISION when the hulls of the own
+Vessel: the own ship is simulated with the scenario's vessel parameters
+(``Scenario.vessel``); SimConfig holds only the timing and the setpoint
+limit, so one engine runs scenarios of different own ships.
+
+Ends: COMPLETED at the last sample, or earlier at the first sample that
+meets the scenario's early-stop rule (the detail says which); COLLISION when the hulls of the own
 ship and an obstacle touch at any integration step (``contact.py``): that
 sample's remaining integration steps still run, so samples stay on the
 uniform time grid, and the run ends at that sample. INVALID_SETPOINT when a
@@ -43,12 +48,15 @@ import numpy as np
 
 from .checks import is_finite_real
 from .contact import hulls_in_contact
-from .errors import InvalidSetpointError, LockStepError, ParamsError, ScenarioError
+from .errors import InvalidSetpointError, LockStepError, ParamsError
 from .model import step_ownship
 from .params import VesselParams
 from .scenario import Scenario
 from .setpoint import Setpoint, SupportsCourseSpeed, validate_setpoint
 from .state import STATE_FIELDS, VesselState
+
+#: Default integration step [s]; scenario files refuse vessel time constants at or below it.
+DEFAULT_DT = 0.1
 
 # Relative tolerance for "is an integer multiple of" checks on periods.
 _PERIOD_TOLERANCE = 1e-9
@@ -81,47 +89,55 @@ def _ratio(numerator: float, denominator: float, what: str) -> int:
 class SimConfig:
     """Simulator settings (SI units).
 
-    vessel: own-ship parameters. dt: integration step [s]; must be below
-        both time constants of the vessel (see ``model.py``).
+    dt: integration step [s]; must be below both time constants of the
+        simulated vessel (see ``model.py``), checked when a run starts.
     sample_period: time between observations [s], an integer multiple of dt.
     ca_period: time between CA decisions [s], an integer multiple of
         sample_period; sample 0 is always a decision sample.
     max_setpoint_speed: largest valid setpoint speed [m/s], >= the vessel's
-        max_speed. Demands between the two saturate at max_speed in the
-        autopilot; above this they end the run as INVALID_SETPOINT. The
-        default, twice the top speed, separates an ambitious demand from a
+        max_speed; None (the default) means twice the max_speed of the
+        scenario's vessel. Demands between the two saturate at max_speed in
+        the autopilot; above this they end the run as INVALID_SETPOINT.
+        Twice the top speed separates an ambitious demand from a
         malfunctioning one.
     """
 
-    vessel: VesselParams = field(default_factory=VesselParams)
-    dt: float = 0.1
+    dt: float = DEFAULT_DT
     sample_period: float = 0.5
     ca_period: float = 1.0
-    max_setpoint_speed: float = 36.0
+    max_setpoint_speed: float | None = None
     substeps: int = field(init=False)
     samples_per_decision: int = field(init=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.vessel, VesselParams):
-            raise ParamsError(f"SimConfig.vessel = {self.vessel!r} is not allowed: it must be VesselParams")
         for name in ("dt", "sample_period", "ca_period", "max_setpoint_speed"):
             value = getattr(self, name)
+            if value is None and name == "max_setpoint_speed":
+                continue
             if not is_finite_real(value) or value <= 0:
                 raise ParamsError(f"SimConfig.{name} = {value!r} is not allowed: it must be finite and > 0")
-        slowest = min(self.vessel.speed_time_constant, self.vessel.yaw_time_constant)
-        if self.dt >= slowest:
-            raise ParamsError(
-                f"SimConfig.dt = {self.dt!r} s is not allowed: it must be < {slowest:g} s, the "
-                "smaller vessel time constant, for the explicit update to stay monotone")
-        if self.max_setpoint_speed < self.vessel.max_speed:
-            raise ParamsError(
-                f"SimConfig.max_setpoint_speed = {self.max_setpoint_speed!r} m/s is not allowed: "
-                f"it must be >= the vessel's max_speed {self.vessel.max_speed:g} m/s")
         object.__setattr__(self, "substeps", _ratio(
             self.sample_period, self.dt, f"SimConfig.sample_period / dt = {self.sample_period} / {self.dt}"))
         object.__setattr__(self, "samples_per_decision", _ratio(
             self.ca_period, self.sample_period,
             f"SimConfig.ca_period / sample_period = {self.ca_period} / {self.sample_period}"))
+
+    def setpoint_speed_limit(self, vessel: VesselParams) -> float:
+        """The largest valid setpoint speed [m/s] for ``vessel``; raises
+        ParamsError if this configuration cannot simulate it."""
+        slowest = min(vessel.speed_time_constant, vessel.yaw_time_constant)
+        if self.dt >= slowest:
+            raise ParamsError(
+                f"SimConfig.dt = {self.dt!r} s is not allowed for this vessel: it must be < "
+                f"{slowest:g} s, the smaller vessel time constant, for the explicit update to "
+                "stay monotone")
+        if self.max_setpoint_speed is None:
+            return 2.0 * vessel.max_speed
+        if self.max_setpoint_speed < vessel.max_speed:
+            raise ParamsError(
+                f"SimConfig.max_setpoint_speed = {self.max_setpoint_speed!r} m/s is not allowed: "
+                f"it must be >= the vessel's max_speed {vessel.max_speed:g} m/s")
+        return self.max_setpoint_speed
 
 
 @dataclass(frozen=True, slots=True)
@@ -212,22 +228,11 @@ class SimEnv:
         return self._observation
 
     def reset(self, scenario: Scenario, run_id: str) -> Observation:
-        """Start ``scenario`` as run ``run_id``; return sample 0 (t = 0)."""
-        vessel = self.config.vessel
+        """Start ``scenario`` as run ``run_id``; return sample 0 (t = 0).
+        Raises ParamsError if the configuration cannot simulate the
+        scenario's vessel (dt too coarse, setpoint limit below its top speed)."""
+        self._setpoint_limit = self.config.setpoint_speed_limit(scenario.vessel)
         own = scenario.ownship
-        if (own.length, own.beam) != (vessel.length, vessel.beam):
-            raise ScenarioError(
-                f"ownship hull {own.length:g} m x {own.beam:g} m differs from the simulated "
-                f"vessel's {vessel.length:g} m x {vessel.beam:g} m (SimConfig.vessel); they must match")
-        if own.speed > vessel.max_speed:
-            raise ScenarioError(
-                f"ownship.speed = {own.speed:g} m/s is not allowed: it must be <= the vessel's "
-                f"max_speed {vessel.max_speed:g} m/s")
-        limit = vessel.turn_rate_limit(own.speed)
-        if abs(own.yaw_rate) > limit:
-            raise ScenarioError(
-                f"ownship.yaw_rate = {own.yaw_rate:g} rad/s is not allowed: at {own.speed:g} m/s "
-                f"it must be within +-{limit:g} rad/s")
         self._scenario = scenario
         self._run_id = run_id
         self._ownship = own
@@ -256,7 +261,7 @@ class SimEnv:
                 raise LockStepError(
                     f"sample {previous.sample_index} requested a setpoint; step() needs it")
             try:
-                self._setpoint = validate_setpoint(setpoint, self.config.max_setpoint_speed)
+                self._setpoint = validate_setpoint(setpoint, self._setpoint_limit)
             except InvalidSetpointError as error:
                 return self._finish(EndReason.INVALID_SETPOINT, str(error))
         elif setpoint is not None:
@@ -303,7 +308,7 @@ class SimEnv:
             t = substep * config.dt
             moved = [behaviour.step(state, memory, own, t, config.dt)
                      for behaviour, state, memory in zip(behaviours, obstacles, memories)]
-            own = step_ownship(own, self._setpoint, config.vessel, config.dt)
+            own = step_ownship(own, self._setpoint, self._scenario.vessel, config.dt)
             obstacles = tuple(state for state, _ in moved)
             memories = tuple(memory for _, memory in moved)
             if not contact:
@@ -317,6 +322,11 @@ class SimEnv:
             return self._set(EndReason.COLLISION, contact)
         if self._sample >= self._last_sample:
             return self._set(EndReason.COMPLETED, self._completed_detail())
+        early_stop = self._scenario.early_stop
+        if early_stop is not None and early_stop.reached(own, obstacles):
+            return self._set(EndReason.COMPLETED, (
+                f"early stop at t = {self._sample * config.sample_period:g} s: every obstacle "
+                f"is past its closest approach and farther than {early_stop.opening_range:g} m"))
         return self._set(EndReason.NONE, "")
 
     def _completed_detail(self) -> str:

@@ -1,22 +1,25 @@
 """A scenario: everything one simulation run needs, fixed before it starts.
 
-A Scenario holds the initial own ship, the obstacles (initial state plus
-behaviour), the own ship's planned route and the run duration. It is built
-by the test-case functions in ``scenarios.py`` or directly by user traffic
-scripts; construction validates it, so the engine never meets a bad one.
+A Scenario holds the initial own ship and its vessel parameters, the
+obstacles (initial state plus behaviour), the own ship's planned route, the
+run duration and an optional early-stop rule. It is built from a scenario
+file (``scenario_file.py``) or directly in Python; construction validates
+it, so the engine never meets a bad one.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping, Sequence
 
 import numpy as np
 
 from .checks import is_finite_real
+from .cpa import closest_approach
 from .errors import ScenarioError
 from .obstacles import ObstacleBehaviour
+from .params import VesselParams
 from .state import VesselState
 
 
@@ -54,8 +57,9 @@ class Route:
     """The own ship's planned piecewise-linear path; duck-types ``autosim_msgs/Route``.
 
     waypoints_north, waypoints_east: waypoint positions [m], NED, in order
-    (read-only float arrays, at least two points). cruise_speed: nominal
-    speed along the route [m/s].
+    (read-only float arrays, at least two points, no two consecutive ones
+    equal: a zero-length leg has no direction for the cross-track error).
+    cruise_speed: nominal speed along the route [m/s].
     """
 
     waypoints_north: np.ndarray
@@ -71,6 +75,12 @@ class Route:
                 f"{east.shape}; both must be 1-D with the same length >= 2")
         if not (np.all(np.isfinite(north)) and np.all(np.isfinite(east))):
             raise ScenarioError("route waypoints must all be finite")
+        repeated = np.flatnonzero((np.diff(north) == 0.0) & (np.diff(east) == 0.0))
+        if repeated.size:
+            index = int(repeated[0]) + 1
+            raise ScenarioError(
+                f"route waypoint {index} ({north[index]:g}, {east[index]:g}) m repeats waypoint "
+                f"{index - 1}; consecutive waypoints must differ (a leg needs a direction)")
         if not (is_finite_real(self.cruise_speed) and self.cruise_speed >= 0.0):
             raise ScenarioError(
                 f"route.cruise_speed = {self.cruise_speed!r} m/s is not allowed: "
@@ -87,6 +97,28 @@ class Obstacle:
     behaviour: ObstacleBehaviour
 
 
+@dataclass(frozen=True)
+class EarlyStop:
+    """End a run as COMPLETED before its duration, at the first sample at
+    which every obstacle is past its closest approach to the own ship (the
+    range is opening) and farther away than ``opening_range`` [m]."""
+
+    opening_range: float
+
+    def __post_init__(self) -> None:
+        if not (is_finite_real(self.opening_range) and self.opening_range > 0.0):
+            raise ScenarioError(f"early_stop.opening_range = {self.opening_range!r} m is not "
+                                "allowed: it must be finite and > 0")
+
+    def reached(self, ownship: VesselState, obstacles: Sequence[VesselState]) -> bool:
+        """True when every obstacle is opening and beyond ``opening_range``."""
+        return all(
+            closest_approach(ownship, other).tcpa < 0.0
+            and math.hypot(other.north - ownship.north, other.east - ownship.east)
+            > self.opening_range
+            for other in obstacles)
+
+
 @dataclass(frozen=True, eq=False)
 class Scenario:
     """One fully specified simulation run.
@@ -96,6 +128,10 @@ class Scenario:
         declared units (deg, m/s, ...), in declaration order (read-only).
     ownship: own ship at t = 0. obstacles: every other vessel, in a fixed
         order. route: the own ship's planned path. duration: run length [s].
+    vessel: the own ship's parameters, which the engine simulates; the own
+        ship's hull must be the vessel's, its speed at most the vessel's
+        max_speed and its yaw rate within the vessel's turn-rate limit.
+    early_stop: optional rule ending the run early (None: run to duration).
     Vessel ids must be unique.
     """
 
@@ -105,6 +141,8 @@ class Scenario:
     obstacles: tuple[Obstacle, ...]
     route: Route
     duration: float
+    vessel: VesselParams = field(default_factory=VesselParams)
+    early_stop: EarlyStop | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parameters", MappingProxyType(dict(self.parameters)))
@@ -118,8 +156,31 @@ class Scenario:
         if not (is_finite_real(self.duration) and self.duration > 0.0):
             raise ScenarioError(
                 f"duration = {self.duration!r} s is not allowed: it must be finite and > 0")
+        if not isinstance(self.vessel, VesselParams):
+            raise ScenarioError(f"vessel = {self.vessel!r} is not allowed: it must be VesselParams")
+        if not (self.early_stop is None or isinstance(self.early_stop, EarlyStop)):
+            raise ScenarioError(
+                f"early_stop = {self.early_stop!r} is not allowed: it must be EarlyStop or None")
+        _check_ownship_fits(self.ownship, self.vessel)
 
     @property
     def obstacle_ids(self) -> tuple[str, ...]:
         """Ids of the obstacles, in their fixed order."""
         return tuple(obstacle.initial.id for obstacle in self.obstacles)
+
+
+def _check_ownship_fits(own: VesselState, vessel: VesselParams) -> None:
+    """The own ship's initial state must be one the vessel model can be in."""
+    if (own.length, own.beam) != (vessel.length, vessel.beam):
+        raise ScenarioError(
+            f"ownship hull {own.length:g} m x {own.beam:g} m differs from its vessel's "
+            f"{vessel.length:g} m x {vessel.beam:g} m (Scenario.vessel); they must match")
+    if own.speed > vessel.max_speed:
+        raise ScenarioError(
+            f"ownship.speed = {own.speed:g} m/s is not allowed: it must be <= the vessel's "
+            f"max_speed {vessel.max_speed:g} m/s")
+    limit = vessel.turn_rate_limit(own.speed)
+    if abs(own.yaw_rate) > limit:
+        raise ScenarioError(
+            f"ownship.yaw_rate = {own.yaw_rate:g} rad/s is not allowed: at {own.speed:g} m/s "
+            f"it must be within +-{limit:g} rad/s")

@@ -1,0 +1,862 @@
+"""Scenario files: an encounter written in YAML, compiled to a ScenarioSpec.
+
+    spec = load_scenario_file("scenarios/imazu/imazu_05.yaml")
+    spec = parse_scenario(text, source="my_encounter.yaml")
+    scenario = spec.make(spec.with_defaults({"course_offset_1": 5.0}))
+
+The schema, units, frames and conventions are documented in
+``docs/scenarios.md``; in short: ``name``, ``duration``, ``ownship`` (start,
+course, speed, route, optional vessel parameters) and ``targets`` (an
+initial state given absolutely, relative to the own ship, or by a
+collision geometry, and a behaviour), with declared ``parameters`` and
+``derived`` values that any numeric field may use in an expression
+(``expressions.py``). Angles in the file are degrees, clockwise from north
+(NED); everything else SI.
+
+Loading parses the YAML strictly (``strict_yaml.py``), checks the whole
+structure, compiles every expression and builds the scenario once at the
+declared defaults, so a file that loads builds. Building checks the
+geometry at the given parameter values: every numeric value finite and
+inside its plausible range, no vessel starting in hull contact with another
+or closer than ``min_start_range``, no repeated consecutive waypoints, a
+collision time inside the run. Every problem raises ScenarioFileError, one
+line, ``source:line: key.path: problem``.
+"""
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Callable
+
+from .contact import hulls_in_contact
+from .cpa import velocity
+from .engine import DEFAULT_DT
+from .errors import BehaviourError, ParamsError, ScenarioError
+from .expressions import Expression, ExpressionError, compile_expression, constant, is_valid_name
+from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange,
+                        ObstacleBehaviour, RangeBelow, ScriptedManoeuvre, TcpaBelow,
+                        WaypointFollower)
+from .params import VesselParams
+from .scenario import EarlyStop, Obstacle, Route, Scenario
+from .scenarios import ParameterSpec, ScenarioSpec
+from .state import VesselState, wrap_angle
+from .strict_yaml import LocatedDict, LocatedList, StrictYamlError, load_strict_yaml
+
+#: Size limits of one file; beyond them a file is a mistake or an attack.
+MAX_FILE_BYTES = 1_000_000
+MAX_PARAMETERS = 100
+MAX_TARGETS = 50
+MAX_WAYPOINTS = 1000
+MAX_CHANGES = 100
+
+#: Names of scenarios and vessels.
+NAME_PATTERN = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,63}$")
+
+_OWN_HULL = VesselParams()
+
+
+class ScenarioFileError(ScenarioError):
+    """A scenario file is invalid: ``source:line: path: problem`` in one line."""
+
+    def __init__(self, source: str, line: int | None, path: str, problem: str) -> None:
+        location = f"{source}:{line}" if line else source
+        super().__init__(": ".join(part for part in (location, path, problem) if part))
+        self.source = source
+        self.line = line
+        self.path = path
+        self.problem = problem
+
+
+class _Problem(Exception):
+    """Internal: a problem at (line, path), given its source by the caller."""
+
+    def __init__(self, line: int | None, path: str, problem: str) -> None:
+        super().__init__(problem)
+        self.line = line
+        self.path = path
+        self.problem = problem
+
+
+# --- numeric fields -------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Kind:
+    """What a numeric field holds: its unit and plausible range (low exclusive if open)."""
+
+    unit: str
+    low: float
+    high: float
+    low_open: bool = False
+
+    def allowed(self) -> str:
+        return f"{'(' if self.low_open else '['}{self.low:g}, {self.high:g}] {self.unit}"
+
+
+POSITION = _Kind("m", -1e6, 1e6)
+ANGLE = _Kind("deg", -720.0, 720.0)
+SPEED = _Kind("m/s", 0.0, 50.0)
+DISTANCE = _Kind("m", 0.0, 1e6, low_open=True)
+SIGNED_DISTANCE = _Kind("m", -1e5, 1e5)
+TIME = _Kind("s", 0.0, 86400.0)
+DURATION = _Kind("s", 0.0, 86400.0, low_open=True)
+HULL_LENGTH = _Kind("m", 0.0, 500.0, low_open=True)
+HULL_BEAM = _Kind("m", 0.0, 100.0, low_open=True)
+TURN_RATE = _Kind("deg/s", 0.0, 90.0, low_open=True)
+ACCELERATION = _Kind("m/s^2", 0.0, 10.0, low_open=True)
+MIN_RANGE = _Kind("m", 0.0, 1e6)
+ANY = _Kind("", -1e12, 1e12)
+
+#: ownship.vessel keys: VesselParams fields, in the file's units; yaw limits in degrees.
+_TIME_CONSTANT = _Kind("s", DEFAULT_DT, 1000.0, low_open=True)
+_VESSEL_FIELDS: Mapping[str, tuple[_Kind, Callable[[float], float]]] = {
+    "length": (HULL_LENGTH, float), "beam": (HULL_BEAM, float),
+    "max_speed": (_Kind("m/s", 0.0, 50.0, low_open=True), float),
+    "speed_time_constant": (_TIME_CONSTANT, float),
+    "max_acceleration": (ACCELERATION, float), "max_deceleration": (ACCELERATION, float),
+    "max_yaw_rate": (TURN_RATE, math.radians),
+    "max_lateral_acceleration": (_Kind("m/s^2", 0.0, 50.0, low_open=True), float),
+    "max_yaw_acceleration": (_Kind("deg/s^2", 0.0, 360.0, low_open=True), math.radians),
+    "yaw_time_constant": (_TIME_CONSTANT, float),
+    "course_gain": (_Kind("1/s", 0.0, 100.0, low_open=True), float),
+}
+assert set(_VESSEL_FIELDS) == {f.name for f in fields(VesselParams)}
+
+
+@dataclass(frozen=True)
+class _Field:
+    """A numeric field of the file: where it is, its expression and its kind."""
+
+    line: int
+    path: str
+    expression: Expression
+    kind: _Kind
+
+    def value(self, env: Mapping[str, float]) -> float:
+        try:
+            value = self.expression.evaluate(env)
+        except ExpressionError as error:
+            raise _Problem(self.line, self.path, str(error)) from None
+        kind = self.kind
+        inside = (value > kind.low if kind.low_open else value >= kind.low) and value <= kind.high
+        if not inside:
+            shown = f"{value:g} {kind.unit}".strip()
+            if self.expression.names:
+                shown = f"{self.expression.text!r} = {shown}"
+            self.fail(f"{shown} is not allowed: it must be in {kind.allowed()}")
+        return value
+
+    def fail(self, problem: str) -> None:
+        raise _Problem(self.line, self.path, problem)
+
+
+# --- the structure reader -------------------------------------------------------
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def _describe(value: object) -> str:
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) <= 60 else text[:57] + '...'}"
+
+
+class _Reader:
+    """Reads the loaded YAML tree; knows the names an expression may use."""
+
+    def __init__(self) -> None:
+        self.parameters: list[str] = []
+        self.derived: list[str] = []
+
+    def mapping(self, value: object, line: int, path: str, required: Sequence[str],
+                optional: Sequence[str] = ()) -> LocatedDict:
+        if not isinstance(value, LocatedDict):
+            subject = "must" if path else "the scenario must"
+            raise _Problem(line, path, f"{subject} be a mapping, got {_describe(value)}")
+        allowed = tuple(required) + tuple(optional)
+        for key in value:
+            if key not in allowed:
+                raise _Problem(value.line_of(key), _join(path, str(key)),
+                               f"unknown key; allowed here: {', '.join(allowed)}")
+        for key in required:
+            if key not in value:
+                raise _Problem(value.line, _join(path, key), "is required but missing")
+        return value
+
+    def sequence(self, value: object, line: int, path: str, *, minimum: int,
+                 maximum: int) -> LocatedList:
+        if not isinstance(value, LocatedList):
+            raise _Problem(line, path, f"must be a list, got {_describe(value)}")
+        if not minimum <= len(value) <= maximum:
+            wanted = f"at least {minimum}" if len(value) < minimum else f"at most {maximum}"
+            raise _Problem(value.line, path, f"has {len(value)} items; {wanted} are allowed")
+        return value
+
+    def text(self, data: LocatedDict, key: str, path: str, *, pattern: re.Pattern | None = None,
+             default: str | None = None) -> str:
+        if key not in data:
+            return default  # type: ignore[return-value]
+        value = data[key]
+        if not isinstance(value, str) or not value.strip():
+            raise _Problem(data.line_of(key), _join(path, key),
+                           f"must be non-empty text, got {_describe(value)}")
+        if pattern is not None and not pattern.match(value):
+            raise _Problem(data.line_of(key), _join(path, key),
+                           f"{value!r} is not allowed: it must match {pattern.pattern}")
+        return value
+
+    def number(self, data: LocatedDict | LocatedList, key: Any, path: str, kind: _Kind,
+               default: float | None = None) -> _Field:
+        """The numeric field ``data[key]`` (an optional one takes ``default``)."""
+        key_path = f"{path}[{key}]" if isinstance(key, int) else _join(path, key)
+        line = data.line_of(key)
+        if isinstance(data, LocatedDict) and key not in data:
+            if default is None:
+                raise _Problem(data.line, key_path, "is required but missing")
+            return _Field(line, key_path, constant(default), kind)
+        return _Field(line, key_path, self.expression(data[key], line, key_path), kind)
+
+    def expression(self, value: object, line: int, path: str) -> Expression:
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise _Problem(line, path, f"must be a number or an expression, got {_describe(value)}")
+        if isinstance(value, (int, float)):
+            try:
+                number = float(value)
+            except OverflowError:
+                raise _Problem(line, path, f"the number {value} is too large") from None
+            if not math.isfinite(number):
+                raise _Problem(line, path, f"must be finite, got {number}")
+            return constant(number)
+        try:
+            expression = compile_expression(value)
+        except ExpressionError as error:
+            raise _Problem(line, path, str(error)) from None
+        known = set(self.parameters) | set(self.derived)
+        for name in sorted(expression.names - known):
+            raise _Problem(line, path, f"unknown parameter {name!r}; declared: "
+                                       f"{self._declared()}")
+        return expression
+
+    def _declared(self) -> str:
+        listing = ", ".join(self.parameters) or "(none)"
+        if self.derived:
+            listing += f" (derived: {', '.join(self.derived)})"
+        return listing
+
+    def choice(self, data: LocatedDict, key: str, path: str, options: Sequence[str]) -> str:
+        value = data[key]
+        if value not in options:
+            raise _Problem(data.line_of(key), _join(path, key),
+                           f"{value!r} is not allowed; it must be one of: {', '.join(options)}")
+        return value
+
+    def exactly_one(self, data: LocatedDict, path: str, options: Sequence[str]) -> str:
+        given = [key for key in options if key in data]
+        if len(given) != 1:
+            found = f"got {', '.join(given)}" if given else "got none"
+            raise _Problem(data.line, path, f"needs exactly one of {', '.join(options)}; {found}")
+        return given[0]
+
+    def points(self, data: LocatedDict, key: str, path: str, *, minimum: int) -> list[tuple[_Field, _Field]]:
+        """A list of [north, east] pairs [m]."""
+        key_path = _join(path, key)
+        items = self.sequence(data[key], data.line_of(key), key_path, minimum=minimum,
+                              maximum=MAX_WAYPOINTS)
+        pairs = []
+        for index, item in enumerate(items):
+            item_path = f"{key_path}[{index}]"
+            if not isinstance(item, LocatedList) or len(item) != 2:
+                raise _Problem(items.line_of(index), item_path,
+                               f"must be a [north, east] pair in m, got {_describe(item)}")
+            pairs.append((self.number(item, 0, item_path, POSITION),
+                          self.number(item, 1, item_path, POSITION)))
+        return pairs
+
+
+# --- the compiled pieces ------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Own:
+    """The own ship's state at t = 0 while building (SI, radians)."""
+
+    north: float
+    east: float
+    course: float
+    speed: float
+
+    def keep_course_position(self, time: float) -> tuple[float, float]:
+        """Where the own ship is at ``time`` [s] if it holds course and speed."""
+        reach = self.speed * time
+        return self.north + reach * math.cos(self.course), self.east + reach * math.sin(self.course)
+
+
+@dataclass(frozen=True)
+class _Direction:
+    """A target's course: ``course`` (absolute), ``relative_course`` (to own
+    course) or ``approach_bearing`` (relative bearing from the meeting point
+    toward where the target comes from; course = that + 180 deg)."""
+
+    key: str
+    field: _Field
+
+    def course(self, env: Mapping[str, float], own: _Own) -> float:
+        angle = math.radians(self.field.value(env))
+        if self.key == "course":
+            return wrap_angle(angle)
+        if self.key == "relative_course":
+            return wrap_angle(own.course + angle)
+        return wrap_angle(math.pi + own.course + angle)
+
+
+_DIRECTIONS = ("course", "relative_course", "approach_bearing")
+
+
+@dataclass(frozen=True)
+class _Initial:
+    """A target's initial state, in one of the three forms of the schema."""
+
+    form: str
+    line: int
+    path: str
+    fields: Mapping[str, _Field]
+    direction: _Direction
+
+    def state(self, env: Mapping[str, float], own: _Own, duration: float,
+              ) -> tuple[float, float, float, float]:
+        """(north [m], east [m], course [rad], speed [m/s]) at t = 0."""
+        value = {key: f.value(env) for key, f in self.fields.items()}
+        speed = value["speed"]
+        if self.form == "absolute":
+            return value["north"], value["east"], self.direction.course(env, own), speed
+        if self.form == "relative":
+            bearing = own.course + math.radians(value["bearing"])
+            return (own.north + value["range"] * math.cos(bearing),
+                    own.east + value["range"] * math.sin(bearing),
+                    self.direction.course(env, own), speed)
+        return self._collision(value, env, own, duration)
+
+    def _collision(self, value: Mapping[str, float], env: Mapping[str, float], own: _Own,
+                   duration: float) -> tuple[float, float, float, float]:
+        time, speed = value["time"], value["speed"]
+        if time >= duration:
+            written = self.fields["time"].expression
+            shown = f"{written.text!r} = {time:g} s" if written.names else f"{time:g} s"
+            self.fields["time"].fail(f"{shown} is not allowed: the encounter time must be "
+                                     f"before the end of the run (duration {duration:g} s)")
+        course = self.direction.course(env, own)
+        if "north" in value:
+            point_north, point_east = value["north"], value["east"]
+        else:
+            point_north, point_east = own.keep_course_position(time)
+        if "cpa" in value:
+            point_north, point_east = self._cpa_point(point_north, point_east, value["cpa"],
+                                                      course, speed, own)
+        reach = speed * time
+        if self.direction.key == "approach_bearing":
+            # The target comes from the direction `bearing`: written this way
+            # (not as point - reach * heading) it is the paper's Case 1 formula.
+            bearing = own.course + math.radians(self.direction.field.value(env))
+            return (point_north + reach * math.cos(bearing),
+                    point_east + reach * math.sin(bearing), course, speed)
+        return (point_north - reach * math.cos(course),
+                point_east - reach * math.sin(course), course, speed)
+
+    def _cpa_point(self, north: float, east: float, cpa: float, course: float, speed: float,
+                   own: _Own) -> tuple[float, float]:
+        """Move the meeting point sideways so the target passes at signed ``cpa``
+        [m]: positive = on the own ship's starboard side at the CPA (ahead if
+        the relative motion runs exactly across the own ship's heading)."""
+        target_north, target_east = velocity(course, speed)
+        own_north, own_east = velocity(own.course, own.speed)
+        v_north, v_east = target_north - own_north, target_east - own_east
+        norm = math.hypot(v_north, v_east)
+        if norm == 0.0:
+            self.fields["cpa"].fail("a CPA distance needs relative motion, but the target "
+                                    "moves exactly like the own ship")
+        normal_north, normal_east = -v_east / norm, v_north / norm
+        starboard = -math.sin(own.course) * normal_north + math.cos(own.course) * normal_east
+        ahead = math.cos(own.course) * normal_north + math.sin(own.course) * normal_east
+        if starboard < 0.0 or (starboard == 0.0 and ahead < 0.0):
+            normal_north, normal_east = -normal_north, -normal_east
+        return north + cpa * normal_north, east + cpa * normal_east
+
+
+@dataclass(frozen=True)
+class _Change:
+    line: int
+    path: str
+    trigger: str
+    trigger_field: _Field
+    course_change: _Field | None
+    speed: _Field | None
+
+
+_TRIGGERS: Mapping[str, tuple[_Kind, Callable[[float], object]]] = {
+    "at_time": (TIME, AtTime), "range_below": (DISTANCE, RangeBelow),
+    "tcpa_below": (_Kind("s", 0.0, 86400.0, low_open=True), TcpaBelow),
+    "after_previous": (TIME, AfterPrevious),
+}
+
+
+@dataclass(frozen=True)
+class _Behaviour:
+    form: str
+    line: int
+    path: str
+    fields: Mapping[str, _Field]
+    changes: tuple[_Change, ...] = ()
+    waypoints: tuple[tuple[_Field, _Field], ...] = ()
+
+    def build(self, env: Mapping[str, float]) -> ObstacleBehaviour:
+        value = {key: f.value(env) for key, f in self.fields.items()}
+        try:
+            if self.form == "constant_velocity":
+                return ConstantVelocity()
+            if self.form == "waypoints":
+                north, east = _route_points(self.waypoints, env)
+                return WaypointFollower(north, east, math.radians(value["turn_rate"]),
+                                        value["acceptance_radius"])
+            changes = tuple(
+                ManoeuvreChange(
+                    _TRIGGERS[c.trigger][1](c.trigger_field.value(env)),
+                    delta_course=(math.radians(c.course_change.value(env))
+                                  if c.course_change is not None else 0.0),
+                    speed=c.speed.value(env) if c.speed is not None else None)
+                for c in self.changes)
+            turn_rate = value.get("turn_rate")
+            return ScriptedManoeuvre(changes,
+                                     math.radians(turn_rate) if turn_rate is not None else None,
+                                     value.get("acceleration"))
+        except BehaviourError as error:  # a safety net: the reader checks the same
+            raise _Problem(self.line, self.path, str(error)) from None
+
+
+@dataclass(frozen=True)
+class _Target:
+    line: int
+    path: str
+    id: str
+    length: _Field
+    beam: _Field
+    initial: _Initial
+    behaviour: _Behaviour
+
+
+def _route_points(points: Sequence[tuple[_Field, _Field]],
+                  env: Mapping[str, float]) -> tuple[list[float], list[float]]:
+    """Waypoint coordinates [m]; a waypoint equal to the one before is refused."""
+    north: list[float] = []
+    east: list[float] = []
+    for index, (north_field, east_field) in enumerate(points):
+        point = (north_field.value(env), east_field.value(env))
+        if index and point == (north[-1], east[-1]):
+            path = north_field.path.rsplit("[", 1)[0]
+            raise _Problem(north_field.line, path, f"waypoint ({point[0]:g}, {point[1]:g}) m "
+                                                   f"repeats the one before it; consecutive "
+                                                   "waypoints must differ")
+        north.append(point[0])
+        east.append(point[1])
+    return north, east
+
+
+# --- the scenario definition ------------------------------------------------------
+
+@dataclass(frozen=True)
+class ScenarioDefinition:
+    """A parsed scenario file; ``build`` turns parameter values into a Scenario."""
+
+    source: str
+    name: str
+    description: str
+    parameters: tuple[ParameterSpec, ...]
+    derived: tuple[tuple[str, _Field], ...]
+    duration: _Field
+    min_start_range: _Field
+    early_stop: _Field | None
+    own_id: str
+    own: Mapping[str, _Field]
+    vessel: Mapping[str, _Field]
+    route: tuple[tuple[_Field, _Field], ...]
+    cruise_speed: _Field
+    targets: tuple[_Target, ...]
+
+    def spec(self) -> ScenarioSpec:
+        return ScenarioSpec(self.name, self.description, self.parameters, self.build, self.source)
+
+    def build(self, values: Mapping[str, float]) -> Scenario:
+        """The Scenario at ``values`` (every declared parameter, validated)."""
+        try:
+            return self._build(values)
+        except _Problem as problem:
+            raise ScenarioFileError(self.source, problem.line, problem.path,
+                                    problem.problem) from None
+
+    def _build(self, values: Mapping[str, float]) -> Scenario:
+        env = dict(values)
+        for name, expression in self.derived:
+            env[name] = expression.value(env)
+        duration = self.duration.value(env)
+        vessel = self._vessel(env)
+        own = _Own(self.own["north"].value(env), self.own["east"].value(env),
+                   wrap_angle(math.radians(self.own["course"].value(env))),
+                   self.own["speed"].value(env))
+        if own.speed > vessel.max_speed:
+            self.own["speed"].fail(f"{own.speed:g} m/s is not allowed: it must be <= the "
+                                   f"vessel's max_speed {vessel.max_speed:g} m/s")
+        ownship = VesselState(self.own_id, own.north, own.east, own.course, own.speed, 0.0,
+                              vessel.length, vessel.beam)
+        north, east = _route_points(self.route, env)
+        route = Route(north, east, self.cruise_speed.value(env))
+        obstacles = tuple(self._obstacle(target, env, own, duration) for target in self.targets)
+        self._check_start(ownship, obstacles, self.min_start_range.value(env))
+        early_stop = (EarlyStop(self.early_stop.value(env)) if self.early_stop is not None
+                      else None)
+        try:
+            return Scenario(self.name, values, ownship, obstacles, route, duration,
+                            vessel=vessel, early_stop=early_stop)
+        except ScenarioError as error:  # a safety net: the reader checks the same
+            raise _Problem(None, "", str(error)) from None
+
+    def _vessel(self, env: Mapping[str, float]) -> VesselParams:
+        given = {key: _VESSEL_FIELDS[key][1](f.value(env)) for key, f in self.vessel.items()}
+        try:
+            return VesselParams(**given)
+        except ParamsError as error:
+            raise _Problem(next(iter(self.vessel.values())).line, "ownship.vessel",
+                           str(error)) from None
+
+    @staticmethod
+    def _obstacle(target: _Target, env: Mapping[str, float], own: _Own,
+                  duration: float) -> Obstacle:
+        north, east, course, speed = target.initial.state(env, own, duration)
+        if not (abs(north) <= POSITION.high and abs(east) <= POSITION.high):
+            raise _Problem(target.initial.line, target.initial.path,
+                           f"starts at ({north:g}, {east:g}) m, farther than {POSITION.high:g} m "
+                           "from the origin")
+        state = VesselState(target.id, north, east, course, speed, 0.0,
+                            target.length.value(env), target.beam.value(env))
+        return Obstacle(state, target.behaviour.build(env))
+
+    def _check_start(self, ownship: VesselState, obstacles: Sequence[Obstacle],
+                     min_range: float) -> None:
+        vessels = [ownship] + [o.initial for o in obstacles]
+        for second in range(1, len(vessels)):
+            target = self.targets[second - 1]
+            for first in range(second):
+                a, b = vessels[first], vessels[second]
+                distance = math.hypot(b.north - a.north, b.east - a.east)
+                if hulls_in_contact(a, b):
+                    raise _Problem(target.line, target.path,
+                                   f"starts with its hull touching {a.id}'s "
+                                   f"({distance:.3g} m between centres)")
+                if distance < min_range:
+                    raise _Problem(target.line, target.path,
+                                   f"starts {distance:.4g} m from {a.id}, closer than "
+                                   f"min_start_range = {min_range:g} m")
+
+
+# --- parsing ------------------------------------------------------------------------
+
+_TOP_REQUIRED = ("name", "duration", "ownship")
+_TOP_OPTIONAL = ("description", "parameters", "derived", "min_start_range", "early_stop",
+                 "targets")
+
+
+def parse_scenario(text: str, source: str) -> ScenarioSpec:
+    """Compile scenario-file ``text``; ``source`` names it in messages (a path).
+
+    The scenario is built once at the declared defaults, so a file that
+    parses also builds. Raises ScenarioFileError.
+    """
+    if len(text) > MAX_FILE_BYTES:
+        raise ScenarioFileError(source, None, "", f"has {len(text):,} characters; a scenario "
+                                                  f"file may have at most {MAX_FILE_BYTES:,}")
+    try:
+        data = load_strict_yaml(text)
+    except StrictYamlError as error:
+        raise ScenarioFileError(source, error.line, "", error.problem) from None
+    try:
+        definition = _parse(data, source)
+    except _Problem as problem:
+        raise ScenarioFileError(source, problem.line, problem.path, problem.problem) from None
+    spec = definition.spec()
+    try:
+        spec.make(spec.defaults())
+    except ScenarioFileError as error:
+        raise ScenarioFileError(source, error.line, error.path,
+                                f"{error.problem} (at the declared defaults)") from None
+    return spec
+
+
+def load_scenario_file(path: str | Path) -> ScenarioSpec:
+    """Read and compile the scenario file at ``path`` (see ``parse_scenario``)."""
+    path = Path(path)
+    source = str(path)
+    try:
+        size = path.stat().st_size
+        if path.is_dir():
+            raise ScenarioFileError(source, None, "", "is a directory, not a scenario file")
+        if size > MAX_FILE_BYTES:
+            raise ScenarioFileError(source, None, "", f"is {size:,} bytes; a scenario file may "
+                                                      f"have at most {MAX_FILE_BYTES:,}")
+        raw = path.read_bytes()
+    except OSError as error:
+        raise ScenarioFileError(source, None, "", f"cannot be read: {error.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ScenarioFileError(source, None, "", f"is not UTF-8 text (byte {error.start})") \
+            from None
+    return parse_scenario(text, source)
+
+
+def _parse(data: object, source: str) -> ScenarioDefinition:
+    reader = _Reader()
+    top = reader.mapping(data, 1, "", _TOP_REQUIRED, _TOP_OPTIONAL)
+    name = reader.text(top, "name", "", pattern=NAME_PATTERN)
+    description = reader.text(top, "description", "", default="")
+    parameters = _parameters(reader, top)
+    derived = _derived(reader, top)
+    duration = reader.number(top, "duration", "", DURATION)
+    min_start_range = reader.number(top, "min_start_range", "", MIN_RANGE, default=0.0)
+    own_id, own, vessel, route, cruise_speed = _ownship(reader, top)
+    targets = _targets(reader, top, own_id)
+    early_stop = None
+    if "early_stop" in top:
+        rule = reader.mapping(top["early_stop"], top.line_of("early_stop"), "early_stop",
+                              ("opening_range",))
+        if not targets:
+            raise _Problem(top.line_of("early_stop"), "early_stop",
+                           "needs at least one target (it waits for every target to pass)")
+        early_stop = reader.number(rule, "opening_range", "early_stop", DISTANCE)
+    return ScenarioDefinition(source, name, description, parameters, derived, duration,
+                              min_start_range, early_stop, own_id, own, vessel, route,
+                              cruise_speed, targets)
+
+
+def _parameters(reader: _Reader, top: LocatedDict) -> tuple[ParameterSpec, ...]:
+    if "parameters" not in top:
+        return ()
+    declared = top["parameters"]
+    if not isinstance(declared, LocatedDict):
+        raise _Problem(top.line_of("parameters"), "parameters",
+                       f"must be a mapping name -> declaration, got {_describe(declared)}")
+    if len(declared) > MAX_PARAMETERS:
+        raise _Problem(declared.line, "parameters", f"declares {len(declared)} parameters; at "
+                                                    f"most {MAX_PARAMETERS} are allowed")
+    specs = []
+    for name, body in declared.items():
+        path = f"parameters.{name}"
+        line = declared.line_of(name)
+        if not is_valid_name(name):
+            raise _Problem(line, path, f"{name!r} cannot be a parameter name: it must be an "
+                                       "identifier, not a Python keyword or a function name")
+        item = reader.mapping(body, line, path, ("unit", "range", "default", "description"))
+        unit = reader.text(item, "unit", path)
+        description = reader.text(item, "description", path)
+        bounds = item["range"]
+        if not (isinstance(bounds, LocatedList) and len(bounds) == 2):
+            raise _Problem(item.line_of("range"), f"{path}.range",
+                           f"must be [minimum, maximum], got {_describe(bounds)}")
+        low = _literal(bounds[0], item.line_of("range"), f"{path}.range[0]")
+        high = _literal(bounds[1], item.line_of("range"), f"{path}.range[1]")
+        default = _literal(item["default"], item.line_of("default"), f"{path}.default")
+        if low > high:
+            raise _Problem(item.line_of("range"), f"{path}.range",
+                           f"[{low:g}, {high:g}] is empty: the minimum must be <= the maximum")
+        if not low <= default <= high:
+            raise _Problem(item.line_of("default"), f"{path}.default",
+                           f"{default:g} is outside the range [{low:g}, {high:g}] {unit}")
+        specs.append(ParameterSpec(name, unit, low, high, default, description))
+        reader.parameters.append(name)
+    return tuple(specs)
+
+
+def _literal(value: object, line: int, path: str) -> float:
+    """A plain number (parameter declarations take no expressions)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _Problem(line, path, f"must be a number, got {_describe(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise _Problem(line, path, f"the number {value} is too large") from None
+    if not (math.isfinite(number) and abs(number) <= ANY.high):
+        raise _Problem(line, path, f"must be a finite number within +-{ANY.high:g}, got {number}")
+    return number
+
+
+def _derived(reader: _Reader, top: LocatedDict) -> tuple[tuple[str, _Field], ...]:
+    if "derived" not in top:
+        return ()
+    declared = top["derived"]
+    if not isinstance(declared, LocatedDict):
+        raise _Problem(top.line_of("derived"), "derived",
+                       f"must be a mapping name -> expression, got {_describe(declared)}")
+    result = []
+    for name, value in declared.items():
+        path = f"derived.{name}"
+        line = declared.line_of(name)
+        if not is_valid_name(name) or name in reader.parameters:
+            raise _Problem(line, path, f"{name!r} cannot be a derived name: it must be an "
+                                       "identifier that is not a parameter, a Python keyword "
+                                       "or a function name")
+        expression = _derived_expression(reader, value, line, path, name, list(declared))
+        result.append((name, _Field(line, path, expression, ANY)))
+        reader.derived.append(name)
+    return tuple(result)
+
+
+def _derived_expression(reader: _Reader, value: object, line: int, path: str, name: str,
+                        names: list[str]) -> Expression:
+    if isinstance(value, str):
+        try:
+            used = compile_expression(value).names
+        except ExpressionError:
+            used = frozenset()  # reader.expression reports the syntax error
+        if name in used:
+            raise _Problem(line, path, f"{value!r} refers to {name!r} itself")
+        later = [other for other in names[names.index(name) + 1:] if other in used]
+        if later:
+            raise _Problem(line, path, f"{value!r} uses {later[0]!r}, which is defined below "
+                                       f"{name!r}; a derived value may use only the parameters "
+                                       "and the derived values above it")
+    return reader.expression(value, line, path)
+
+
+def _ownship(reader: _Reader, top: LocatedDict):
+    data = reader.mapping(top["ownship"], top.line_of("ownship"), "ownship",
+                          ("course", "speed", "route"), ("id", "north", "east", "vessel"))
+    own_id = reader.text(data, "id", "ownship", pattern=NAME_PATTERN, default="ownship")
+    own = {"north": reader.number(data, "north", "ownship", POSITION, default=0.0),
+           "east": reader.number(data, "east", "ownship", POSITION, default=0.0),
+           "course": reader.number(data, "course", "ownship", ANGLE),
+           "speed": reader.number(data, "speed", "ownship", SPEED)}
+    vessel: dict[str, _Field] = {}
+    if "vessel" in data:
+        given = reader.mapping(data["vessel"], data.line_of("vessel"), "ownship.vessel", (),
+                               tuple(_VESSEL_FIELDS))
+        vessel = {key: reader.number(given, key, "ownship.vessel", _VESSEL_FIELDS[key][0])
+                  for key in given}
+    route_data = reader.mapping(data["route"], data.line_of("route"), "ownship.route",
+                                ("waypoints",), ("cruise_speed",))
+    route = tuple(reader.points(route_data, "waypoints", "ownship.route", minimum=2))
+    cruise_speed = (reader.number(route_data, "cruise_speed", "ownship.route", SPEED)
+                    if "cruise_speed" in route_data else
+                    _Field(own["speed"].line, "ownship.speed", own["speed"].expression, SPEED))
+    return own_id, own, vessel, route, cruise_speed
+
+
+def _targets(reader: _Reader, top: LocatedDict, own_id: str) -> tuple[_Target, ...]:
+    if "targets" not in top:
+        return ()
+    items = reader.sequence(top["targets"], top.line_of("targets"), "targets", minimum=0,
+                            maximum=MAX_TARGETS)
+    targets = []
+    ids = {own_id: "ownship"}
+    for index, item in enumerate(items):
+        path = f"targets[{index}]"
+        line = items.line_of(index)
+        data = reader.mapping(item, line, path, ("initial",), ("id", "length", "beam",
+                                                               "behaviour"))
+        vessel_id = reader.text(data, "id", path, pattern=NAME_PATTERN,
+                                default=f"obstacle_{index}")
+        if vessel_id in ids:
+            raise _Problem(data.line_of("id"), f"{path}.id",
+                           f"{vessel_id!r} is already the id of {ids[vessel_id]}; ids must be unique")
+        ids[vessel_id] = path
+        targets.append(_Target(
+            line, path, vessel_id,
+            reader.number(data, "length", path, HULL_LENGTH, default=_OWN_HULL.length),
+            reader.number(data, "beam", path, HULL_BEAM, default=_OWN_HULL.beam),
+            _initial(reader, data, path),
+            _behaviour(reader, data, path)))
+    return tuple(targets)
+
+
+_INITIAL_KEYS = {
+    "absolute": (("north", "east", "speed"), ()),
+    "relative": (("bearing", "range", "speed"), ()),
+    "collision": (("time", "speed"), ("point", "cpa")),
+}
+_INITIAL_KINDS = {"north": POSITION, "east": POSITION, "speed": SPEED, "bearing": ANGLE,
+                  "range": DISTANCE, "time": DURATION, "cpa": SIGNED_DISTANCE}
+
+
+def _initial(reader: _Reader, target: LocatedDict, target_path: str) -> _Initial:
+    path = f"{target_path}.initial"
+    line = target.line_of("initial")
+    data = reader.mapping(target["initial"], line, path, ("type",),
+                          ("north", "east", "speed", "bearing", "range", "time", "point",
+                           "cpa") + _DIRECTIONS)
+    form = reader.choice(data, "type", path, tuple(_INITIAL_KEYS))
+    required, optional = _INITIAL_KEYS[form]
+    directions = _DIRECTIONS if form == "collision" else _DIRECTIONS[:2]
+    data = reader.mapping(data, line, path, ("type",) + required, optional + directions)
+    direction_key = reader.exactly_one(data, path, directions)
+    direction = _Direction(direction_key, reader.number(data, direction_key, path, ANGLE))
+    given = {key: reader.number(data, key, path, _INITIAL_KINDS[key])
+             for key in required + optional if key in data and key != "point"}
+    if "point" in data:
+        if "cpa" in data:
+            raise _Problem(data.line_of("cpa"), f"{path}.cpa",
+                           "give either point or cpa, not both (cpa moves the default point, "
+                           "the own ship's keep-course position at time)")
+        point = reader.mapping(data["point"], data.line_of("point"), f"{path}.point",
+                               ("north", "east"))
+        given["north"] = reader.number(point, "north", f"{path}.point", POSITION)
+        given["east"] = reader.number(point, "east", f"{path}.point", POSITION)
+    return _Initial(form, line, path, given, direction)
+
+
+def _behaviour(reader: _Reader, target: LocatedDict, target_path: str) -> _Behaviour:
+    path = f"{target_path}.behaviour"
+    if "behaviour" not in target:
+        return _Behaviour("constant_velocity", target.line, path, {})
+    line = target.line_of("behaviour")
+    data = reader.mapping(target["behaviour"], line, path, ("type",),
+                          ("turn_rate", "acceleration", "changes", "waypoints",
+                           "acceptance_radius"))
+    form = reader.choice(data, "type", path, ("constant_velocity", "scripted", "waypoints"))
+    if form == "constant_velocity":
+        reader.mapping(data, line, path, ("type",))
+        return _Behaviour(form, line, path, {})
+    if form == "waypoints":
+        reader.mapping(data, line, path, ("type", "waypoints", "turn_rate", "acceptance_radius"))
+        return _Behaviour(form, line, path, {
+            "turn_rate": reader.number(data, "turn_rate", path, TURN_RATE),
+            "acceptance_radius": reader.number(data, "acceptance_radius", path, DISTANCE)},
+            waypoints=tuple(reader.points(data, "waypoints", path, minimum=1)))
+    reader.mapping(data, line, path, ("type", "changes"), ("turn_rate", "acceleration"))
+    items = reader.sequence(data["changes"], data.line_of("changes"), f"{path}.changes",
+                            minimum=1, maximum=MAX_CHANGES)
+    changes = tuple(_change(reader, items, index, f"{path}.changes[{index}]")
+                    for index, item in enumerate(items))
+    if changes[0].trigger == "after_previous":
+        raise _Problem(changes[0].line, f"{path}.changes[0].when.after_previous",
+                       "the first change has no previous one; use at_time, range_below or "
+                       "tcpa_below")
+    rates = {}
+    for key, kind, needed in (("turn_rate", TURN_RATE, any(c.course_change for c in changes)),
+                              ("acceleration", ACCELERATION, any(c.speed for c in changes))):
+        if needed and key not in data:
+            what = "course_change" if key == "turn_rate" else "speed"
+            raise _Problem(data.line, f"{path}.{key}", f"is required: a change sets a {what}")
+        if key in data:
+            rates[key] = reader.number(data, key, path, kind)
+    return _Behaviour(form, line, path, rates, changes=changes)
+
+
+def _change(reader: _Reader, items: LocatedList, index: int, path: str) -> _Change:
+    line = items.line_of(index)
+    data = reader.mapping(items[index], line, path, ("when",), ("course_change", "speed"))
+    if "course_change" not in data and "speed" not in data:
+        raise _Problem(line, path, "needs a course_change [deg], a speed [m/s] or both")
+    when = reader.mapping(data["when"], data.line_of("when"), f"{path}.when", (),
+                          tuple(_TRIGGERS))
+    trigger = reader.exactly_one(when, f"{path}.when", tuple(_TRIGGERS))
+    return _Change(
+        line, path, trigger, reader.number(when, trigger, f"{path}.when", _TRIGGERS[trigger][0]),
+        reader.number(data, "course_change", path, ANGLE) if "course_change" in data else None,
+        reader.number(data, "speed", path, SPEED) if "speed" in data else None)
