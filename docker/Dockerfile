@@ -18,6 +18,7 @@ COPY requirements/ requirements/
 COPY scripts/ scripts/
 COPY ros2_ws/src/ ros2_ws/src/
 COPY campaigns/ campaigns/
+COPY scenarios/ scenarios/
 COPY examples/ examples/
 COPY tests/ tests/
 COPY docs/ docs/

@@ -3,7 +3,7 @@
 <package format="3">
   <name>vessel_sim</name>
   <version>0.1.0</version>
-  <description>Vessel simulator for AutoSim: own-ship dynamics and autopilot, obstacle behaviours, the test-case geometries, and the lock-step clock-master node.</description>
+  <description>Vessel simulator for AutoSim: own-ship dynamics and autopilot, obstacle behaviours, scenario files and their library, and the lock-step clock-master node.</description>
   <maintainer email="maintainers@autosim-project.org">AutoSim maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,8 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

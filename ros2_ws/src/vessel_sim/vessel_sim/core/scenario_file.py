@@ -17,9 +17,9 @@ Loading parses the YAML strictly (``strict_yaml.py``), checks the whole
 structure, compiles every expression and builds the scenario once at the
 declared defaults, so a file that loads builds. Building checks the
 geometry at the given parameter values: every numeric value finite and
-inside its plausible range, no vessel starting in hull contact with another
-or closer than ``min_start_range``, no repeated consecutive waypoints, a
-collision time inside the run. Every problem raises ScenarioFileError, one
+inside its plausible range, no target starting in hull contact with the own
+ship or closer to it than ``min_start_range``, no repeated consecutive
+waypoints, a collision time inside the run. Every problem raises ScenarioFileError, one
 line, ``source:line: key.path: problem``.
 """
 from __future__ import annotations
@@ -541,20 +541,21 @@ class ScenarioDefinition:
 
     def _check_start(self, ownship: VesselState, obstacles: Sequence[Obstacle],
                      min_range: float) -> None:
-        vessels = [ownship] + [o.initial for o in obstacles]
-        for second in range(1, len(vessels)):
-            target = self.targets[second - 1]
-            for first in range(second):
-                a, b = vessels[first], vessels[second]
-                distance = math.hypot(b.north - a.north, b.east - a.east)
-                if hulls_in_contact(a, b):
-                    raise _Problem(target.line, target.path,
-                                   f"starts with its hull touching {a.id}'s "
-                                   f"({distance:.3g} m between centres)")
-                if distance < min_range:
-                    raise _Problem(target.line, target.path,
-                                   f"starts {distance:.4g} m from {a.id}, closer than "
-                                   f"min_start_range = {min_range:g} m")
+        """Every target starts clear of the own ship's hull and at least
+        ``min_range`` [m] from it. Targets are not checked against each other:
+        the engine does not collide targets with one another (they pass
+        through each other, as all Imazu targets do at their meeting point)."""
+        for target, obstacle in zip(self.targets, obstacles):
+            other = obstacle.initial
+            distance = math.hypot(other.north - ownship.north, other.east - ownship.east)
+            if hulls_in_contact(ownship, other):
+                raise _Problem(target.line, target.path,
+                               f"starts with its hull touching {ownship.id}'s "
+                               f"({distance:.3g} m between centres)")
+            if distance < min_range:
+                raise _Problem(target.line, target.path,
+                               f"starts {distance:.4g} m from {ownship.id}, closer than "
+                               f"min_start_range = {min_range:g} m")
 
 
 # --- parsing ------------------------------------------------------------------------

@@ -1,0 +1,64 @@
+"""Nominal tracks: what a scenario does when the own ship simply holds course and speed.
+
+The own ship sails straight at its initial course and speed (no CA system,
+no dynamics: the keep-course reference of the collision geometry); every
+target follows its own behaviour against that own ship, stepped exactly as
+the engine steps it. No contact ends the tracks, so they show the whole
+planned encounter, including the collision a collision geometry sets up.
+Used by ``check_scenario.py`` to draw a scenario before it is simulated.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .engine import DEFAULT_DT
+from .scenario import Scenario
+from .state import VesselState
+
+
+@dataclass(frozen=True, eq=False)
+class NominalTracks:
+    """t: (N,) times [s], every ``dt`` from 0 to the duration. ownship: (N, 2)
+    and targets: (N, K, 2) positions (north, east) [m], NED."""
+
+    t: np.ndarray
+    ownship: np.ndarray
+    targets: np.ndarray
+
+    def closest_points(self) -> list[tuple[int, float]]:
+        """Per target: (sample index, distance [m]) of its closest approach to
+        the own ship along the tracks."""
+        offsets = self.targets - self.ownship[:, None, :]
+        distances = np.hypot(offsets[..., 0], offsets[..., 1])
+        result = []
+        for k in range(self.targets.shape[1]):
+            index = int(np.argmin(distances[:, k]))
+            result.append((index, float(distances[index, k])))
+        return result
+
+
+def nominal_tracks(scenario: Scenario, dt: float = DEFAULT_DT) -> NominalTracks:
+    """The keep-course tracks of ``scenario`` every ``dt`` [s] up to its duration."""
+    steps = math.floor(scenario.duration / dt * (1.0 + 1e-9))
+    own0 = scenario.ownship
+    states = [o.initial for o in scenario.obstacles]
+    memories = [o.behaviour.initial_memory() for o in scenario.obstacles]
+    behaviours = [o.behaviour for o in scenario.obstacles]
+    t = np.arange(steps + 1) * dt
+    along = own0.speed * t
+    own = np.column_stack((own0.north + along * math.cos(own0.course),
+                           own0.east + along * math.sin(own0.course)))
+    targets = np.empty((steps + 1, len(states), 2))
+    for i in range(steps + 1):
+        targets[i] = [(s.north, s.east) for s in states] if states else np.empty((0, 2))
+        if i == steps:
+            break
+        ownship = VesselState(own0.id, own[i, 0], own[i, 1], own0.course, own0.speed, 0.0,
+                              own0.length, own0.beam)
+        moved = [b.step(s, m, ownship, i * dt, dt) for b, s, m in zip(behaviours, states, memories)]
+        states = [state for state, _ in moved]
+        memories = [memory for _, memory in moved]
+    return NominalTracks(t, own, targets)

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""Check a scenario file and draw it: ``python3 scripts/check_scenario.py FILE [options]``.
+
+Loads FILE as the simulator would (docs/scenarios.md), builds the scenario
+at the declared defaults with any ``--set name=value`` applied, prints its
+parameters and each target's start and keep-course closest approach, and
+draws the initial geometry and the nominal (keep-course) tracks of every
+vessel to a PNG (default: NAME.png in the current folder), so you see what
+you wrote before you simulate it.
+
+A bad file or value is refused with one line naming the file, line and key
+(``FILE:LINE: key.path: problem``), exit status 2, and no PNG is written.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import autosim_env  # noqa: E402
+
+autosim_env.ensure_environment()
+
+from vessel_sim.core import ScenarioError, closest_approach, load_scenario_file  # noqa: E402
+from vessel_sim.core.scenario import Scenario  # noqa: E402
+from vessel_sim.core.scenarios import ScenarioSpec  # noqa: E402
+
+
+class InputError(Exception):
+    """A bad option value; the message names it."""
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="check_scenario.py",
+                                     description=__doc__.split("\n\n")[1],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("file", type=Path, help="scenario YAML file")
+    parser.add_argument("--png", type=Path, default=None,
+                        help="where to write the picture (default: NAME.png here)")
+    parser.add_argument("--set", dest="values", action="append", default=[],
+                        metavar="NAME=VALUE",
+                        help="a parameter value instead of its default (repeatable)")
+    return parser.parse_args(argv)
+
+
+def overrides(pairs: list[str]) -> dict[str, float]:
+    """``--set`` values as floats; a malformed one raises InputError."""
+    values: dict[str, float] = {}
+    for pair in pairs:
+        name, sep, text = pair.partition("=")
+        if not sep or not name:
+            raise InputError(f"--set {pair!r}: expected NAME=VALUE, e.g. --set theta=20")
+        try:
+            value = float(text)
+        except ValueError:
+            raise InputError(f"--set {pair!r}: {text!r} is not a number") from None
+        if name in values:
+            raise InputError(f"--set {pair!r}: {name} is set twice")
+        values[name] = value
+    return values
+
+
+def describe(spec: ScenarioSpec, scenario: Scenario, given: dict[str, float]) -> str:
+    lines = [f"{spec.source}: scenario {spec.name!r} is valid: {len(scenario.obstacles)} "
+             f"target(s), duration {scenario.duration:g} s"]
+    if spec.description:
+        lines.append(f"  {spec.description}")
+    lines.append(f"parameters ({len(spec.parameters)}):")
+    for p in spec.parameters:
+        value = scenario.parameters[p.name]
+        mark = "  (--set)" if p.name in given else ""
+        lines.append(f"  {p.name} = {value:g} {p.unit}{mark}   range {p.allowed()}, "
+                     f"default {p.default:g}: {p.description}")
+    own = scenario.ownship
+    lines.append(f"own ship {own.id}: ({own.north:g}, {own.east:g}) m, course "
+                 f"{round(math.degrees(own.course), 6) % 360:.1f} deg, {own.speed:g} m/s")
+    for obstacle in scenario.obstacles:
+        o = obstacle.initial
+        d_north, d_east = o.north - own.north, o.east - own.east
+        bearing = round(math.degrees(math.atan2(d_east, d_north) - own.course), 6) % 360
+        approach = closest_approach(own, o)
+        cpa = (f"keep-course CPA {approach.dcpa:.1f} m in {approach.tcpa:.1f} s"
+               if 0.0 <= approach.tcpa < math.inf else "opening (no CPA ahead)")
+        lines.append(f"target {o.id}: relative bearing {bearing:.1f} deg, range "
+                     f"{math.hypot(d_north, d_east):.0f} m, course "
+                     f"{round(math.degrees(o.course), 6) % 360:.1f} deg, {o.speed:g} m/s, "
+                     f"{type(obstacle.behaviour).__name__}; {cpa}")
+    return "\n".join(lines)
+
+
+def write_png(scenario: Scenario, path: Path) -> None:
+    """Draw and write atomically, so a failure leaves no file under ``path``."""
+    from vessel_sim.preview import scenario_figure  # matplotlib only when drawing
+
+    figure = scenario_figure(scenario)
+    temporary = path.with_name(f".{path.name}.tmp")
+    try:
+        figure.savefig(temporary, format="png", dpi=110)
+        os.replace(temporary, path)
+    except OSError as error:
+        temporary.unlink(missing_ok=True)
+        raise InputError(f"cannot write the picture {path}: {error.strerror or error}") from None
+
+
+def main(argv: list[str]) -> int:
+    args = parse_args(argv)
+    try:
+        given = overrides(args.values)
+        spec = load_scenario_file(args.file)
+        scenario = spec.make(spec.with_defaults(given))
+        png = args.png if args.png is not None else Path(f"{spec.name}.png")
+        text = describe(spec, scenario, given)
+        write_png(scenario, png)
+    except (ScenarioError, InputError) as error:
+        print(f"check_scenario: {error}", file=sys.stderr)
+        return 2
+    print(text)
+    print(f"picture: {png}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
