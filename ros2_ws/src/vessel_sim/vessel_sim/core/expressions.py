@@ -62,11 +62,12 @@ _OPERATORS: Mapping[type, Callable[[float, float], float]] = {
 }
 
 _REFUSED = {
-    ast.Pow: "the power operator **", ast.FloorDiv: "floor division //", ast.Mod: "modulo %",
-    ast.Compare: "comparisons", ast.BoolOp: "and/or", ast.IfExp: "if/else",
-    ast.Attribute: "attribute access", ast.Subscript: "subscripts", ast.Lambda: "lambda",
-    ast.List: "lists", ast.Tuple: "tuples", ast.Dict: "mappings", ast.Set: "sets",
-    ast.JoinedStr: "strings", ast.Starred: "argument unpacking",
+    ast.Pow: "the power operator ** is", ast.FloorDiv: "floor division // is",
+    ast.Mod: "modulo % is", ast.Compare: "comparisons are", ast.BoolOp: "and/or are",
+    ast.IfExp: "if/else is", ast.Attribute: "attribute access is", ast.Subscript: "subscripts are",
+    ast.Lambda: "lambda is", ast.List: "lists are", ast.Tuple: "tuples are",
+    ast.Dict: "mappings are", ast.Set: "sets are", ast.JoinedStr: "strings are",
+    ast.Starred: "argument unpacking is",
 }
 
 ALLOWED_SYNTAX = "numbers, names, + - * /, unary -, parentheses and the functions " \
@@ -158,8 +159,8 @@ def _check(node: ast.AST, text: str, names: set[str]) -> None:
         _check_call(node, text, names)
     else:
         kind = type(node.op) if isinstance(node, (ast.BinOp, ast.UnaryOp)) else type(node)
-        what = _REFUSED.get(kind, type(node).__name__)
-        raise ExpressionError(f"{text!r}: {what} is not allowed; allowed: {ALLOWED_SYNTAX}")
+        what = _REFUSED.get(kind, f"{type(node).__name__} is")
+        raise ExpressionError(f"{text!r}: {what} not allowed; allowed: {ALLOWED_SYNTAX}")
 
 
 def _check_call(node: ast.Call, text: str, names: set[str]) -> None:

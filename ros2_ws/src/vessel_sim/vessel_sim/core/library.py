@@ -131,5 +131,9 @@ def make_scenario(name: str, params: Mapping[str, float]) -> Scenario:
     """Build the library scenario ``name`` from ``params`` (every declared
     parameter, user units). Raises ScenarioError for an unknown scenario or a
     bad parameter, naming it and listing what is allowed."""
-    SCENARIOS.path(name)  # an unknown name raises, listing the known ones
-    return SCENARIOS[name].make(params)
+    try:
+        spec = SCENARIOS[name]
+    except KeyError:
+        SCENARIOS.path(name)  # raises, listing the known names
+        raise
+    return spec.make(params)

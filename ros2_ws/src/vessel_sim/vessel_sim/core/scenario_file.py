@@ -191,7 +191,7 @@ class _Reader:
             raise _Problem(line, path, f"must be a list, got {_describe(value)}")
         if not minimum <= len(value) <= maximum:
             wanted = f"at least {minimum}" if len(value) < minimum else f"at most {maximum}"
-            raise _Problem(value.line, path, f"has {len(value)} items; {wanted} are allowed")
+            raise _Problem(line, path, f"has {len(value)} items; {wanted} are allowed")
         return value
 
     def text(self, data: LocatedDict, key: str, path: str, *, pattern: re.Pattern | None = None,
@@ -378,7 +378,8 @@ class _Initial:
         normal_north, normal_east = -v_east / norm, v_north / norm
         starboard = -math.sin(own.course) * normal_north + math.cos(own.course) * normal_east
         ahead = math.cos(own.course) * normal_north + math.sin(own.course) * normal_east
-        if starboard < 0.0 or (starboard == 0.0 and ahead < 0.0):
+        # Across the heading (up to rounding: |starboard| tiny) the sign means "ahead".
+        if (starboard < 0.0) if abs(starboard) > 1e-9 else (ahead < 0.0):
             normal_north, normal_east = -normal_north, -normal_east
         return north + cpa * normal_north, east + cpa * normal_east
 
