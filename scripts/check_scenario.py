@@ -3,8 +3,9 @@
 
 Loads FILE as the simulator would (docs/scenarios.md), builds the scenario
 at the declared defaults with any ``--set name=value`` applied, prints its
-parameters and each target's start and keep-course closest approach, and
-draws the initial geometry and the nominal (keep-course) tracks of every
+parameters and each target's start and closest approach along the nominal
+tracks (the own ship holding course and speed, the targets following their
+behaviours), and draws the initial geometry and the nominal (keep-course) tracks of every
 vessel to a PNG (default: NAME.png in the current folder), so you see what
 you wrote before you simulate it.
 
@@ -24,7 +25,8 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from vessel_sim.core import ScenarioError, closest_approach, load_scenario_file  # noqa: E402
+from vessel_sim.core import ScenarioError, load_scenario_file  # noqa: E402
+from vessel_sim.core.nominal import nominal_tracks  # noqa: E402
 from vessel_sim.core.scenario import Scenario  # noqa: E402
 from vessel_sim.core.scenarios import ScenarioSpec  # noqa: E402
 
@@ -77,17 +79,16 @@ def describe(spec: ScenarioSpec, scenario: Scenario, given: dict[str, float]) ->
     own = scenario.ownship
     lines.append(f"own ship {own.id}: ({own.north:g}, {own.east:g}) m, course "
                  f"{round(math.degrees(own.course), 6) % 360:.1f} deg, {own.speed:g} m/s")
-    for obstacle in scenario.obstacles:
+    tracks = nominal_tracks(scenario)
+    for obstacle, (index, distance) in zip(scenario.obstacles, tracks.closest_points()):
         o = obstacle.initial
         d_north, d_east = o.north - own.north, o.east - own.east
         bearing = round(math.degrees(math.atan2(d_east, d_north) - own.course), 6) % 360
-        approach = closest_approach(own, o)
-        cpa = (f"keep-course CPA {approach.dcpa:.1f} m in {approach.tcpa:.1f} s"
-               if 0.0 <= approach.tcpa < math.inf else "opening (no CPA ahead)")
         lines.append(f"target {o.id}: relative bearing {bearing:.1f} deg, range "
                      f"{math.hypot(d_north, d_east):.0f} m, course "
                      f"{round(math.degrees(o.course), 6) % 360:.1f} deg, {o.speed:g} m/s, "
-                     f"{type(obstacle.behaviour).__name__}; {cpa}")
+                     f"{type(obstacle.behaviour).__name__}; nominal CPA {distance:.1f} m "
+                     f"at t = {tracks.t[index]:g} s")
     return "\n".join(lines)
 
 

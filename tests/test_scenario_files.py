@@ -193,7 +193,7 @@ def test_check_scenario_prints_the_parameters_and_draws_the_geometry(tmp_path):
     out = result.stdout
     assert "scenario 'imazu_14' is valid: 3 target(s), duration 270 s" in out
     assert "t_cpa = 120 s  (--set)" in out and "cpa_2 = -80 m  (--set)" in out
-    assert "target ts2:" in out and "keep-course CPA 80.0 m in 120.0 s" in out
+    assert "target ts2:" in out and "nominal CPA 80.0 m at t = 120 s" in out
     png = tmp_path / "imazu_14.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
 

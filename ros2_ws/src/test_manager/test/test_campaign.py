@@ -219,7 +219,7 @@ def test_per_obstacle_is_left_to_the_monitor_unless_stated():
 
 
 def test_example_files_fit_the_simulators_scenario_registry():
-    scenarios = pytest.importorskip("vessel_sim.core.scenarios")
+    scenarios = pytest.importorskip("vessel_sim.core")
 
     def registry_validator(case: CaseDefinition) -> None:
         spec = scenarios.SCENARIOS[case.scenario]

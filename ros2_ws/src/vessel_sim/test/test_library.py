@@ -1,4 +1,5 @@
 """The scenario library: lookup by file name, where the folder is found, and the Imazu set."""
+import itertools
 import math
 import textwrap
 
@@ -154,3 +155,15 @@ def test_imazu_situation_builds_across_its_whole_parameter_box(case):
     rng = np.random.default_rng(case)
     for _ in range(100):
         spec.make({p.name: float(rng.uniform(p.minimum, p.maximum)) for p in spec.parameters})
+
+
+def test_the_example_files_of_the_manual_load_and_build():
+    examples = sorted((REPO / "docs" / "scenarios").glob("*.yaml"))
+    assert [p.stem for p in examples] == ["conventions", "my_crossing"]
+    for path in examples:
+        spec = ScenarioLibrary(path.parent)[path.stem]
+        spec.make(spec.defaults())
+    crossing = ScenarioLibrary(REPO / "docs" / "scenarios")["my_crossing"]
+    for angle, speed in itertools.product((30.0, 150.0), (2.0, 8.0)):  # the manual's case
+        crossing.make(crossing.with_defaults({"crossing_angle": angle, "fishing_speed": speed,
+                                              "overtaker_cpa": -80.0}))
