@@ -1,37 +1,15 @@
 """Hostile scenario files: each is refused with one line naming the file, line and item.
 
 Every case goes through ``load_scenario_file`` exactly as the simulator and
-``check_scenario.py`` read a file; ``tests/test_scenario_files.py`` runs a
-few of them through the command line as well.
+``check_scenario.py`` read a file; ``tests/test_scenario_files.py`` feeds bad
+files and values to ``check_scenario.py`` on the command line as well.
 """
-import textwrap
-
 import pytest
 
+from scenario_texts import base_scenario
 from vessel_sim.core import ScenarioError, ScenarioFileError, load_scenario_file
 
-BASE = textwrap.dedent("""\
-    name: hostile
-    parameters:
-      theta: {unit: deg, range: [-90, 90], default: 0, description: course offset}
-      speed: {unit: m/s, range: [1, 15], default: 8, description: target speed}
-    duration: 200
-    ownship:
-      course: 0
-      speed: 10
-      route:
-        waypoints: [[0, 0], [4000, 0]]
-    targets:
-      - id: a
-        initial: {type: collision, time: 100, course: 180 + theta, speed: speed}
-      - id: b
-        initial:
-          type: relative
-          bearing: 45 + theta
-          range: 1500
-          course: 270
-          speed: speed
-    """)
+BASE = base_scenario("hostile")
 
 
 def edited(old, new):

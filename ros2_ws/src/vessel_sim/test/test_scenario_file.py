@@ -6,32 +6,12 @@ import textwrap
 import numpy as np
 import pytest
 
+from scenario_texts import base_scenario
 from vessel_sim.core import (ConstantVelocity, EndReason, ManoeuvreChange, RangeBelow,
                              ScenarioFileError, ScriptedManoeuvre, Setpoint, SimEnv, TcpaBelow,
                              WaypointFollower, closest_approach, parse_scenario)
 
-BASE = textwrap.dedent("""\
-    name: mine
-    parameters:
-      theta: {unit: deg, range: [-90, 90], default: 0, description: course offset}
-      speed: {unit: m/s, range: [1, 15], default: 8, description: target speed}
-    duration: 200
-    ownship:
-      course: 0
-      speed: 10
-      route:
-        waypoints: [[0, 0], [4000, 0]]
-    targets:
-      - id: a
-        initial: {type: collision, time: 100, course: 180 + theta, speed: speed}
-      - id: b
-        initial:
-          type: relative
-          bearing: 45 + theta
-          range: 1500
-          course: 270
-          speed: speed
-    """)
+BASE = base_scenario("mine")
 
 
 def build(text, **values):
