@@ -99,9 +99,9 @@ class Obstacle:
 
 @dataclass(frozen=True)
 class EarlyStop:
-    """End a run as COMPLETED before its duration, at the first sample at
-    which every obstacle is past its closest approach to the own ship (the
-    range is opening) and farther away than ``opening_range`` [m]."""
+    """End a run as COMPLETED before its duration, at the first sample after
+    t = 0 at which every obstacle is past its closest approach to the own
+    ship (the range is opening) and farther away than ``opening_range`` [m]."""
 
     opening_range: float
 
@@ -161,6 +161,9 @@ class Scenario:
         if not (self.early_stop is None or isinstance(self.early_stop, EarlyStop)):
             raise ScenarioError(
                 f"early_stop = {self.early_stop!r} is not allowed: it must be EarlyStop or None")
+        if self.early_stop is not None and not self.obstacles:
+            raise ScenarioError("early_stop needs at least one obstacle: it waits for every "
+                                "obstacle to pass")
         _check_ownship_fits(self.ownship, self.vessel)
 
     @property

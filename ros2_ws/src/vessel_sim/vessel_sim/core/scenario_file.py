@@ -159,8 +159,11 @@ def _join(path: str, key: str) -> str:
 
 
 def _describe(value: object) -> str:
-    text = repr(value)
-    return f"{type(value).__name__} {text if len(text) <= 60 else text[:57] + '...'}"
+    """``type value`` for a message, in YAML's words, cut to a readable length."""
+    kind = {LocatedDict: "mapping", LocatedList: "list"}.get(type(value), type(value).__name__)
+    text = repr(dict(value) if isinstance(value, dict) else
+                list(value) if isinstance(value, list) else value)
+    return f"{kind} {text if len(text) <= 60 else text[:57] + '...'}"
 
 
 class _Reader:
@@ -225,7 +228,7 @@ class _Reader:
             try:
                 number = float(value)
             except OverflowError:
-                raise _Problem(line, path, f"the number {value} is too large") from None
+                raise _Problem(line, path, f"the number {_describe(value)} is too large") from None
             if not math.isfinite(number):
                 raise _Problem(line, path, f"must be finite, got {number}")
             return constant(number)
@@ -683,7 +686,7 @@ def _literal(value: object, line: int, path: str) -> float:
     try:
         number = float(value)
     except OverflowError:
-        raise _Problem(line, path, f"the number {value} is too large") from None
+        raise _Problem(line, path, f"the number {_describe(value)} is too large") from None
     if not (math.isfinite(number) and abs(number) <= ANY.high):
         raise _Problem(line, path, f"must be a finite number within +-{ANY.high:g}, got {number}")
     return number
