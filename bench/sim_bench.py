@@ -4,7 +4,8 @@
 Section "core" times the pure run engine in-process: microseconds per env
 step (one 0.5 s sample = 5 integration steps of 0.1 s) with 1 and 10
 obstacles, and the wall time of whole Case 1 and Case 2 runs with a
-hold-course CA.
+hold-course CA. Section "scenarios" times scenario files: compiling each
+library file, a lookup by name, a build.
 Further sections (e.g. the lock-step round trip over DDS) are added as
 functions to ``SECTIONS``; each prints its own numbers.
 """
@@ -127,9 +128,46 @@ def bench_lock_step() -> None:
           f"trip every 2nd sample; DDS round-trip floor here ~0.5 ms)")
 
 
-SECTIONS: list[Callable[[], None]] = [bench_core, bench_lock_step]
+def bench_scenarios() -> None:
+    """What scenario files cost: compiling each library file, a registry lookup by
+    name (which lists the library folder), and one build at the defaults."""
+    from vessel_sim.core import load_scenario_file
+
+    print("== scenario files: compile, look up, build")
+    paths = SCENARIOS.paths()
+    compile_ms = {}
+    for name, path in paths.items():
+        best = math.inf
+        for _ in range(REPEATS):
+            started = time.perf_counter()
+            load_scenario_file(path)
+            best = min(best, time.perf_counter() - started)
+        compile_ms[name] = best * 1e3
+    slowest = max(compile_ms, key=compile_ms.get)
+    print(f"compile a file (parse, check, build once): median "
+          f"{sorted(compile_ms.values())[len(compile_ms) // 2]:.1f} ms, slowest {slowest} "
+          f"{compile_ms[slowest]:.1f} ms, all {len(paths)} files {sum(compile_ms.values()):.0f} ms")
+    for name in ("case1_radial", "imazu_14"):
+        spec = SCENARIOS[name]
+        defaults = spec.defaults()
+        count = 2000
+        started = time.perf_counter()
+        for _ in range(count):
+            spec.make(defaults)
+        build = (time.perf_counter() - started) / count * 1e6
+        started = time.perf_counter()
+        for _ in range(count // 10):
+            make_scenario(name, defaults)
+        by_name = (time.perf_counter() - started) / (count // 10) * 1e6
+        print(f"{name}: build {build:.0f} us; make_scenario by name (lookup + build) "
+              f"{by_name:.0f} us")
+
+
+SECTIONS: list[Callable[[], None]] = [bench_core, bench_lock_step, bench_scenarios]
 
 
 if __name__ == "__main__":
+    chosen = sys.argv[1:]  # section names without "bench_", e.g. "scenarios"; none: all
     for section in SECTIONS:
-        section()
+        if not chosen or section.__name__.removeprefix("bench_") in chosen:
+            section()

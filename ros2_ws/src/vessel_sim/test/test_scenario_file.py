@@ -1,5 +1,6 @@
 """Scenario files: every initial-state form and behaviour of the schema, expressions,
 derived values, vessel parameters, early stop, and where errors point."""
+import dataclasses
 import math
 import textwrap
 
@@ -9,7 +10,8 @@ import pytest
 from scenario_texts import base_scenario
 from vessel_sim.core import (ConstantVelocity, EndReason, ManoeuvreChange, RangeBelow,
                              ScenarioFileError, ScriptedManoeuvre, Setpoint, SimEnv, TcpaBelow,
-                             WaypointFollower, closest_approach, parse_scenario)
+                             VesselParams, WaypointFollower, closest_approach, parse_scenario)
+from vessel_sim.core.scenario_file import _VESSEL_FIELDS
 
 BASE = base_scenario("mine")
 
@@ -148,6 +150,10 @@ def test_own_vessel_parameters_early_stop_and_route_speed_reach_the_scenario():
     assert scenario.early_stop.opening_range == 500.0
     trace = SimEnv().run(scenario, lambda o: Setpoint(0.0, 15.0), "r")
     assert trace.ownship[:, 3].max() == pytest.approx(12.0, abs=1e-6)  # its own top speed
+
+
+def test_every_vessel_parameter_can_be_set_from_a_file():
+    assert set(_VESSEL_FIELDS) == {f.name for f in dataclasses.fields(VesselParams)}
 
 
 def test_early_stop_from_a_file_ends_the_run_completed():

@@ -19,15 +19,15 @@ declared defaults, so a file that loads builds. Building checks the
 geometry at the given parameter values: every numeric value finite and
 inside its plausible range, no target starting in hull contact with the own
 ship or closer to it than ``min_start_range``, no repeated consecutive
-waypoints, a collision time inside the run. Every problem raises ScenarioFileError, one
-line, ``source:line: key.path: problem``.
+waypoints, a collision time inside the run. Every problem raises
+ScenarioFileError, one line, ``source:line: key.path: problem``.
 """
 from __future__ import annotations
 
 import math
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
@@ -122,7 +122,6 @@ _VESSEL_FIELDS: Mapping[str, tuple[_Kind, Callable[[float], float]]] = {
     "yaw_time_constant": (_TIME_CONSTANT, float),
     "course_gain": (_Kind("1/s", 0.0, 100.0, low_open=True), float),
 }
-assert set(_VESSEL_FIELDS) == {f.name for f in fields(VesselParams)}
 
 
 @dataclass(frozen=True)
