@@ -25,6 +25,13 @@ MIN_SEGMENT_LENGTH = 1e-6
 """Shortest allowed route segment [m]; a shorter one repeats a waypoint."""
 
 
+def first_short_segment(north: Sequence[float], east: Sequence[float]) -> int | None:
+    """Index of the first segment shorter than :data:`MIN_SEGMENT_LENGTH` (its end
+    waypoint repeats its start), or None; waypoints [m] as for :func:`check_route`."""
+    short = np.flatnonzero(np.hypot(np.diff(north), np.diff(east)) < MIN_SEGMENT_LENGTH)
+    return int(short[0]) if short.size else None
+
+
 def check_route(north: Sequence[float], east: Sequence[float],
                 error: type[Exception] = ValueError) -> tuple[np.ndarray, np.ndarray]:
     """The waypoints as two new float64 arrays, or ``error`` naming what is wrong."""
@@ -38,9 +45,8 @@ def check_route(north: Sequence[float], east: Sequence[float],
     bad = np.flatnonzero(~(np.isfinite(n) & np.isfinite(e)))
     if bad.size:
         raise error(f"route waypoint {int(bad[0])} is not finite: ({n[bad[0]]}, {e[bad[0]]})")
-    short = np.flatnonzero(np.hypot(np.diff(n), np.diff(e)) < MIN_SEGMENT_LENGTH)
-    if short.size:
-        k = int(short[0])
+    k = first_short_segment(n, e)
+    if k is not None:
         raise error(f"route segment {k} (waypoints {k} and {k + 1}) is shorter than "
                     f"{MIN_SEGMENT_LENGTH:g} m; repeated waypoints are not allowed")
     return n, e

@@ -10,9 +10,14 @@ monitor's signals; the ``sim`` block must make the engine's own
 (``stl_monitor.core.formula.temporal_horizon``) is longer than the case's
 runs, whose windows would then be empty. Errors name the key path of the
 campaign file.
+
+The scenario is built at every corner of the swept box (2^k corners for k
+swept parameters, at most ``MAX_CORNER_PARAMETERS`` of them), so its own
+checks (start geometry, consistency rules) run before any simulation.
 """
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -23,9 +28,12 @@ from vessel_sim.core import SCENARIOS, ParamsError, Scenario, ScenarioError, Sim
 from ..search.campaign import CampaignConfig, RequirementSpec, SimSettings, load_campaign
 from ..search.case import CampaignError, CaseDefinition
 
+#: Most swept parameters whose 2^k box corners are all built before a campaign.
+MAX_CORNER_PARAMETERS = 10
+
 
 def _corner_scenarios(case: CaseDefinition) -> list[Scenario]:
-    """The case's scenarios at the low and the high corner of its grid; raises
+    """The case's scenarios at every corner of its swept box; raises
     ScenarioError unless the scenario and parameters exist and fit."""
     spec = SCENARIOS.get(case.scenario)
     if spec is None:
@@ -35,18 +43,30 @@ def _corner_scenarios(case: CaseDefinition) -> list[Scenario]:
         if parameter.name in case.fixed:
             raise ScenarioError(f"parameter {parameter.name!r} is both swept and fixed")
     declared = {p.name: p for p in spec.parameters}
+    lowest = spec.with_defaults({**case.fixed, **{p.name: p.low for p in case.parameters}})
+    for parameter in case.parameters:
+        allowed = declared[parameter.name]
+        if not allowed.minimum <= parameter.low <= parameter.high <= allowed.maximum:
+            raise ScenarioError(
+                f"parameter {parameter.name!r} sweeps [{parameter.low:g}, "
+                f"{parameter.high:g}] but scenario {case.scenario!r} allows "
+                f"{allowed.allowed()}")
+    if len(case.parameters) > MAX_CORNER_PARAMETERS:
+        raise ScenarioError(
+            f"the case sweeps {len(case.parameters)} parameters; the scenario is checked at "
+            f"every corner of the swept box, 2^{len(case.parameters)} = "
+            f"{2 ** len(case.parameters):,} of them, and at most {MAX_CORNER_PARAMETERS} "
+            f"parameters ({2 ** MAX_CORNER_PARAMETERS:,} corners) are allowed; fix the others")
+    spec.validate(lowest)  # the fixed values' ranges
+    names = [p.name for p in case.parameters]
     scenarios = []
-    for corner in ("low", "high"):
-        swept = {p.name: getattr(p, corner) for p in case.parameters}
-        values = spec.with_defaults({**case.fixed, **swept})  # unknown names raise
-        for parameter in case.parameters:
-            allowed = declared[parameter.name]
-            if not allowed.minimum <= swept[parameter.name] <= allowed.maximum:
-                raise ScenarioError(
-                    f"parameter {parameter.name!r} sweeps [{parameter.low:g}, "
-                    f"{parameter.high:g}] but scenario {case.scenario!r} allows "
-                    f"{allowed.allowed()}")
-        scenarios.append(spec.make(values))  # range checks and the scenario's own rules
+    for corner in itertools.product(*((p.low, p.high) for p in case.parameters)):
+        swept = dict(zip(names, corner))
+        try:
+            scenarios.append(spec.make(spec.with_defaults({**case.fixed, **swept})))
+        except ScenarioError as error:  # the scenario's own rules
+            at = ", ".join(f"{name} = {value:g}" for name, value in swept.items())
+            raise ScenarioError(f"at the corner {at} of the swept box: {error}") from None
     return scenarios
 
 
@@ -75,7 +95,7 @@ def check_sim(settings: SimSettings) -> None:
 
 def check_horizons(config: CampaignConfig) -> None:
     """Raise CampaignError for a case whose runs are shorter than the temporal
-    horizon of a requirement it tests (the shorter corner of the grid counts)."""
+    horizon of a requirement it tests (the shortest corner of the box counts)."""
     for index, case in enumerate(config.cases):
         shortest = min(_corner_scenarios(case), key=lambda scenario: scenario.duration)
         for name in case.requirements:

@@ -19,7 +19,12 @@ and the next ``step`` must carry the setpoint answering it; otherwise
 decisions (initially the own ship's initial course and speed). Driving it
 otherwise raises LockStepError.
 
-Ends: COMPLETED at the last sample. COLLISION when the hulls of the own
+Vessel: the own ship is simulated with the scenario's vessel parameters
+(``Scenario.vessel``); SimConfig holds only the timing and the setpoint
+limit, so one engine runs scenarios of different own ships.
+
+Ends: COMPLETED at the last sample, or earlier at the first sample that
+meets the scenario's early-stop rule (the detail says which). COLLISION when the hulls of the own
 ship and an obstacle touch (``contact.py``, checked after every integration
 step): the run ends at the first contact, not at the end of the sample.
 The contact instant inside the integration step is found by bisection to
@@ -50,12 +55,15 @@ from autosim_time import seconds, to_nanoseconds
 
 from .checks import is_finite_real
 from .contact import hulls_in_contact
-from .errors import InvalidSetpointError, LockStepError, ParamsError, ScenarioError
+from .errors import InvalidSetpointError, LockStepError, ParamsError
 from .model import step_ownship
 from .params import VesselParams
 from .scenario import Scenario
 from .setpoint import Setpoint, SupportsCourseSpeed, validate_setpoint
 from .state import STATE_FIELDS, VesselState
+
+#: Default integration step [s]; scenario files refuse vessel time constants at or below it.
+DEFAULT_DT = 0.1
 
 #: Width [ns] of the bracket within which the first hull contact is located.
 CONTACT_TOLERANCE_NS = 1
@@ -89,8 +97,8 @@ def _ratio(numerator_ns: int, denominator_ns: int, what: str, field: str) -> int
 class SimConfig:
     """Simulator settings (SI units).
 
-    vessel: own-ship parameters. dt: integration step [s]; must be below
-        both time constants of the vessel (see ``model.py``).
+    dt: integration step [s]; must be below both time constants of the
+        simulated vessel (see ``model.py``), checked when a run starts.
     sample_period: time between observations [s], an integer multiple of dt.
     ca_period: time between CA decisions [s], an integer multiple of
         sample_period; sample 0 is always a decision sample.
@@ -98,29 +106,28 @@ class SimConfig:
         ``autosim_time``; ``dt_ns`` and ``sample_period_ns`` are kept), and
         the multiples must be exact in nanoseconds.
     max_setpoint_speed: largest valid setpoint speed [m/s], >= the vessel's
-        max_speed. Demands between the two saturate at max_speed in the
-        autopilot; above this they end the run as INVALID_SETPOINT. The
-        default, twice the top speed, separates an ambitious demand from a
+        max_speed; None (the default) means twice the max_speed of the
+        scenario's vessel. Demands between the two saturate at max_speed in
+        the autopilot; above this they end the run as INVALID_SETPOINT.
+        Twice the top speed separates an ambitious demand from a
         malfunctioning one.
     """
 
-    vessel: VesselParams = field(default_factory=VesselParams)
-    dt: float = 0.1
+    dt: float = DEFAULT_DT
     sample_period: float = 0.5
     ca_period: float = 1.0
-    max_setpoint_speed: float = 36.0
+    max_setpoint_speed: float | None = None
     substeps: int = field(init=False)
     samples_per_decision: int = field(init=False)
     dt_ns: int = field(init=False)
     sample_period_ns: int = field(init=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.vessel, VesselParams):
-            raise ParamsError(f"SimConfig.vessel = {self.vessel!r} is not allowed: it must be "
-                              "VesselParams", field="vessel")
         periods_ns = {}
         for name in ("dt", "sample_period", "ca_period", "max_setpoint_speed"):
             value = getattr(self, name)
+            if value is None and name == "max_setpoint_speed":
+                continue
             if not is_finite_real(value) or value <= 0:
                 raise ParamsError(f"SimConfig.{name} = {value!r} is not allowed: it must be "
                                   "finite and > 0", field=name)
@@ -129,17 +136,6 @@ class SimConfig:
                 if periods_ns[name] < 1:
                     raise ParamsError(f"SimConfig.{name} = {value!r} s is not allowed: it must "
                                       "be at least 1 ns", field=name)
-        slowest = min(self.vessel.speed_time_constant, self.vessel.yaw_time_constant)
-        if self.dt >= slowest:
-            raise ParamsError(
-                f"SimConfig.dt = {self.dt!r} s is not allowed: it must be < {slowest:g} s, the "
-                "smaller vessel time constant, for the explicit update to stay monotone",
-                field="dt")
-        if self.max_setpoint_speed < self.vessel.max_speed:
-            raise ParamsError(
-                f"SimConfig.max_setpoint_speed = {self.max_setpoint_speed!r} m/s is not allowed: "
-                f"it must be >= the vessel's max_speed {self.vessel.max_speed:g} m/s",
-                field="max_setpoint_speed")
         object.__setattr__(self, "dt_ns", periods_ns["dt"])
         object.__setattr__(self, "sample_period_ns", periods_ns["sample_period"])
         object.__setattr__(self, "substeps", _ratio(
@@ -149,6 +145,24 @@ class SimConfig:
             periods_ns["ca_period"], periods_ns["sample_period"],
             f"SimConfig.ca_period / sample_period = {self.ca_period} / {self.sample_period}",
             "ca_period"))
+
+    def setpoint_speed_limit(self, vessel: VesselParams) -> float:
+        """The largest valid setpoint speed [m/s] for ``vessel``; raises
+        ParamsError if this configuration cannot simulate it."""
+        slowest = min(vessel.speed_time_constant, vessel.yaw_time_constant)
+        if self.dt >= slowest:
+            raise ParamsError(
+                f"SimConfig.dt = {self.dt!r} s is not allowed for this vessel: it must be < "
+                f"{slowest:g} s, the smaller vessel time constant, for the explicit update to "
+                "stay monotone", field="dt")
+        if self.max_setpoint_speed is None:
+            return 2.0 * vessel.max_speed
+        if self.max_setpoint_speed < vessel.max_speed:
+            raise ParamsError(
+                f"SimConfig.max_setpoint_speed = {self.max_setpoint_speed!r} m/s is not allowed: "
+                f"it must be >= the vessel's max_speed {vessel.max_speed:g} m/s",
+                field="max_setpoint_speed")
+        return self.max_setpoint_speed
 
 
 @dataclass(frozen=True, slots=True)
@@ -246,22 +260,11 @@ class SimEnv:
         return self._observation
 
     def reset(self, scenario: Scenario, run_id: str) -> Observation:
-        """Start ``scenario`` as run ``run_id``; return sample 0 (t = 0)."""
-        vessel = self.config.vessel
+        """Start ``scenario`` as run ``run_id``; return sample 0 (t = 0).
+        Raises ParamsError if the configuration cannot simulate the
+        scenario's vessel (dt too coarse, setpoint limit below its top speed)."""
+        self._setpoint_limit = self.config.setpoint_speed_limit(scenario.vessel)
         own = scenario.ownship
-        if (own.length, own.beam) != (vessel.length, vessel.beam):
-            raise ScenarioError(
-                f"ownship hull {own.length:g} m x {own.beam:g} m differs from the simulated "
-                f"vessel's {vessel.length:g} m x {vessel.beam:g} m (SimConfig.vessel); they must match")
-        if own.speed > vessel.max_speed:
-            raise ScenarioError(
-                f"ownship.speed = {own.speed:g} m/s is not allowed: it must be <= the vessel's "
-                f"max_speed {vessel.max_speed:g} m/s")
-        limit = vessel.turn_rate_limit(own.speed)
-        if abs(own.yaw_rate) > limit:
-            raise ScenarioError(
-                f"ownship.yaw_rate = {own.yaw_rate:g} rad/s is not allowed: at {own.speed:g} m/s "
-                f"it must be within +-{limit:g} rad/s")
         self._scenario = scenario
         self._run_id = run_id
         self._ownship = own
@@ -289,7 +292,7 @@ class SimEnv:
                 raise LockStepError(
                     f"sample {previous.sample_index} requested a setpoint; step() needs it")
             try:
-                self._setpoint = validate_setpoint(setpoint, self.config.max_setpoint_speed)
+                self._setpoint = validate_setpoint(setpoint, self._setpoint_limit)
             except InvalidSetpointError as error:
                 return self._finish(EndReason.INVALID_SETPOINT, str(error))
         elif setpoint is not None:
@@ -346,6 +349,12 @@ class SimEnv:
         self._sample += 1
         if self._sample >= self._last_sample:
             return self._set(EndReason.COMPLETED, self._completed_detail())
+        early_stop = self._scenario.early_stop
+        if early_stop is not None and early_stop.reached(own, obstacles):
+            return self._set(EndReason.COMPLETED, (
+                f"early stop at t = {seconds(self._sample * config.sample_period_ns):g} s: every "
+                f"obstacle is past its closest approach and farther than "
+                f"{early_stop.opening_range:g} m"))
         return self._set(EndReason.NONE, "")
 
     def _integrate(self, own: VesselState, obstacles: tuple[VesselState, ...],
@@ -355,7 +364,7 @@ class SimEnv:
         t, dt = seconds(start_ns), seconds(step_ns)
         moved = [obstacle.behaviour.step(state, memory, own, t, dt)
                  for obstacle, state, memory in zip(self._scenario.obstacles, obstacles, memories)]
-        own = step_ownship(own, self._setpoint, self.config.vessel, dt)
+        own = step_ownship(own, self._setpoint, self._scenario.vessel, dt)
         return own, tuple(state for state, _ in moved), tuple(memory for _, memory in moved)
 
     def _first_contact_in_step(self, own: VesselState, obstacles: tuple[VesselState, ...],
