@@ -1,12 +1,12 @@
-"""Test-case geometry (Case 1, Case 2) and scenario parameter validation."""
+"""The paper's cases (library files case1_radial, case2_headon_maneuver): geometry and
+parameter validation."""
 import math
 
 import pytest
 
 from vessel_sim.core import (SCENARIOS, ConstantVelocity, EndReason, Obstacle, Route, Scenario,
                              ScenarioError, Setpoint, VesselState,
-                             SimEnv, VesselParams, case1_collision_point, make_scenario,
-                             step_ownship, wrap_angle)
+                             SimEnv, VesselParams, make_scenario, step_ownship, wrap_angle)
 
 DT = 0.1
 CASE1 = SCENARIOS["case1_radial"]
@@ -46,8 +46,8 @@ def test_case1_vessels_meet_at_the_collision_point_at_the_collision_time(
         theta, own_speed, obstacle_speed, ttc):
     scenario = case1(theta=theta, own_speed=own_speed, obstacle_speed=obstacle_speed,
                      time_to_collision=ttc)
-    point_north, point_east, time = case1_collision_point(scenario.parameters)
-    assert (point_north, point_east, time) == (own_speed * ttc, 0.0, ttc)
+    # The collision point: the own ship's position after ttc on course 000.
+    point_north, point_east = own_speed * ttc, 0.0
     obstacle = scenario.obstacles[0]
     assert isinstance(obstacle.behaviour, ConstantVelocity)
     # Obstacle course = 180 deg + theta (theta = approach direction relative to own course).
@@ -75,10 +75,10 @@ def test_case1_without_avoidance_ends_in_collision_at_the_contact_sample(theta, 
     trace = SimEnv().run(case1(theta=theta), hold_course, "run")
     assert trace.end_reason is EndReason.COLLISION
     assert "obstacle_0" in trace.detail
-    # The run ends at the sample whose integration steps contain the contact.
-    assert trace.t[-1] - 0.5 < contact_time <= trace.t[-1]
-    contact_step = math.ceil(contact_time / DT - 1e-9) * DT
-    assert f"t = {contact_step:.1f} s" in trace.detail
+    # The run ends at the first contact (to 1 ns), not at the end of its sample.
+    assert trace.t[-1] == pytest.approx(contact_time, abs=1e-6)
+    assert trace.t[-2] < contact_time and trace.t[-2] % 0.5 == 0.0
+    assert f"t = {contact_time:.3f} s" in trace.detail
 
 
 @pytest.mark.parametrize("theta", [-160.0, -120.0, -45.0, 0.0, 60.0, 100.0, 160.0])
@@ -107,7 +107,8 @@ def test_case1_route_runs_north_beyond_reach():
 
 
 def test_case1_duration_must_cover_the_encounter():
-    with pytest.raises(ScenarioError, match="duration.*time_to_collision"):
+    with pytest.raises(ScenarioError, match=r"case1_radial.yaml:\d+: targets\[0\]\.initial\.time: "
+                       r"'time_to_collision' = 120 s is not allowed: .* \(duration 100 s\)"):
         case1(duration=100.0, time_to_collision=120.0)
 
 
@@ -200,7 +201,7 @@ def _own(**changes):
     (lambda: Scenario("s", {}, _own(), (), ROUTE, math.inf), "duration"),
     (lambda: Scenario("s", {}, _own(id=""), (), ROUTE, 10.0), "ownship.id"),
     (lambda: Scenario("s", {}, _own(speed=True), (), ROUTE, 10.0), "ownship.speed"),
-    (lambda: Route((0.0,), (0.0,), 5.0), "length >= 2"),
+    (lambda: Route((0.0,), (0.0,), 5.0), "at least 2 waypoints"),
     (lambda: Route((0.0, 1.0), (0.0, math.nan), 5.0), "finite"),
     (lambda: Route((0.0, 1.0), (0.0, 0.0), -5.0), "cruise_speed"),
 ])

@@ -190,7 +190,7 @@ class _DirectRunner:
         self.session.complete(
             run_id, valid=result.valid, robustness=result.robustness, reason=result.reason,
             end_reason=EndReason(result.end_reason).name.lower(), samples=result.samples,
-            timings={"simulate": result.seconds})
+            fallbacks=result.fallbacks, timings={"simulate": result.seconds})
         if run_id in self.session.held:
             self.say(f"{run_id}: finished; it is journaled after the runs asked before it")
         for record in self.session.journal.records[journaled:]:  # in ask order, when told

@@ -87,8 +87,9 @@ class Job:
 class JobResult:
     """What a simulation gives back (its trace stays in the worker).
 
-    ``end_reason`` is the ``EndReason`` value; ``seconds`` the simulation's
-    wall time [s] in its worker, injected delay excluded.
+    ``end_reason`` is the ``EndReason`` value; ``fallbacks`` the planner's
+    fallback decisions; ``seconds`` the simulation's wall time [s] in its
+    worker, injected delay excluded.
     """
 
     robustness: Mapping[str, float]
@@ -96,6 +97,7 @@ class JobResult:
     reason: str
     end_reason: int
     samples: int
+    fallbacks: int
     seconds: float
 
 
@@ -130,7 +132,7 @@ def run_job(settings: SimSettings, job: Job) -> JobResult:
     seconds = time.monotonic() - started
     time.sleep(injected_delay(job.run_id, os.environ.get(INJECT_DELAY)))
     return JobResult(dict(result.robustness), result.valid, result.reason,
-                     int(result.end_reason), result.samples, seconds)
+                     int(result.end_reason), result.samples, result.fallbacks, seconds)
 
 
 def worker_env(env: Mapping[str, str]) -> dict[str, str]:

@@ -169,10 +169,11 @@ class CampaignSession:
 
     def complete(self, run_id: str, *, valid: bool, robustness: Mapping[str, float],
                  reason: str = "", end_reason: str = "", samples: int = 0,
-                 mcap: Path | None = None, timings: Mapping[str, float] | None = None
-                 ) -> RunRecord | None:
-        """Report the finished run ``run_id``; it is journaled and fed to the
-        search in its turn (module docstring). None if it was cancelled."""
+                 mcap: Path | None = None, timings: Mapping[str, float] | None = None,
+                 fallbacks: int = 0) -> RunRecord | None:
+        """Report the finished run ``run_id`` (``fallbacks``: the CA system's
+        fallback decisions in it); it is journaled and fed to the search in
+        its turn (module docstring). None if it was cancelled."""
         if run_id in self._cancelled:
             return None
         position = next((p for p, run in self._runs.items() if run.run_id == run_id), None)
@@ -187,7 +188,8 @@ class CampaignSession:
             robustness=dict(robustness) if valid else {},
             status="valid" if valid else "invalid", reason=reason,
             end_reason=end_reason, samples=samples,
-            mcap=str(mcap.relative_to(self.run_dir)) if mcap else "", timings=wall)
+            mcap=str(mcap.relative_to(self.run_dir)) if mcap else "", timings=wall,
+            fallbacks=fallbacks)
         self._results[position] = record
         self.schedule.report(position, Outcome(valid, record.robustness, reason))
         self._holders = {w: p for w, p in self._holders.items() if p != position}
