@@ -14,8 +14,13 @@ without repeating a finished run, with the same CA system. ``--ca external``
 tests your own CA node (see docs/interface.md): the bench prints the ROS
 domain to use and waits for it. ``--ca bcmpc:VARIANT`` tests a BC-MPC with a
 known flaw (docs/flaws.md), to check that the bench catches it.
-``--backend direct`` runs the same campaign in-process, without DDS and
-without MCAP files, for speed.
+``--backend direct`` runs the same campaign in-process, without DDS
+and without MCAP files, for speed; with ``--workers N`` it runs N
+simulations at once on Ray (a local Ray by default, an existing cluster
+with ``--ray-address``). For a given N and seed, the asked points, the
+verdicts and the journal are the same on every run, whatever the timing
+(N = 2 may ask other points than N = 1). ``--resume`` uses the N of the
+journal.
 
 Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
@@ -29,6 +34,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -83,9 +89,22 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "to meet a CA node in another container")
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="simulations at once (default 1; with --resume, the journal's); "
+                             "N > 1 needs --backend direct, which runs them on Ray")
+    parser.add_argument("--ray-address", default=None, metavar="ADDR",
+                        help="with --backend direct: join the Ray cluster at ADDR (e.g. "
+                             "HOST:6379) instead of starting a local Ray")
     args = parser.parse_args(argv)
     if args.backend == "direct" and args.ca == EXTERNAL:
         parser.error("--ca external needs --backend dds")
+    if args.workers is not None and args.workers < 1:
+        parser.error("--workers must be >= 1")
+    if args.backend == "dds" and (args.workers or 1) > 1:
+        parser.error("--workers N > 1 needs --backend direct (worker graphs over DDS are "
+                     "not there yet)")
+    if args.ray_address is not None and args.backend != "direct":
+        parser.error("--ray-address needs --backend direct")
     for name in ("ca_wait_timeout", "stall_timeout"):
         if not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
@@ -94,19 +113,25 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-def check_inputs(args: argparse.Namespace) -> tuple[CampaignConfig, str]:
-    """The campaign and the CA system, once every input of the run is known to be acceptable.
+def check_inputs(args: argparse.Namespace) -> CampaignConfig:
+    """The campaign, once every input of the run is known to be acceptable.
 
     Nothing is created before this passes, so a refused input leaves no
     output behind. For ``--resume``, the run folder's own campaign copy is
-    the campaign, the folder's journal must be that campaign's, and its CA
-    system is the one recorded there (a run folder never mixes two).
+    the campaign, and the folder's journal must be that campaign's, replay
+    without error and have been written with ``--workers`` workers. Fills in
+    ``args.workers`` (default 1, on resume the journal's),
+    ``args.journal_warnings`` (the replay's warnings, to be shown) and
+    ``args.ca`` (default ``bcmpc``; on resume the CA system recorded in the
+    run folder, which never mixes two).
     """
+    args.journal_warnings = ()
     if args.ca is not None:
         check_ca(args.ca)
     if args.resume is None:
-        return (load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml")),
-                args.ca or BCMPC)
+        args.workers = args.workers or 1
+        args.ca = args.ca or BCMPC
+        return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
     if not copy.is_file():
@@ -116,24 +141,31 @@ def check_inputs(args: argparse.Namespace) -> tuple[CampaignConfig, str]:
             != stored.fingerprint():
         raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
                            f"({stored.name}); resume without --campaign")
-    check_journal(run_dir, stored)
-    ca = recorded_ca(run_dir)
-    if ca is None:  # a folder from before CA records: only the built-in BC-MPC or external
-        ca = args.ca or BCMPC
-        say(f"{run_dir} has no record of its CA system; taking --ca {ca}")
-    elif args.ca is not None and args.ca != ca:
-        raise SessionError(f"{run_dir} holds runs of CA system {ca!r}, not {args.ca!r}; a "
-                           "run folder cannot mix CA systems: resume without --ca, or start "
+    check = check_journal(run_dir, stored)
+    if args.workers is not None and args.workers != check.workers:
+        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
+                           f"worker(s), not --workers {args.workers}; the order of its runs "
+                           f"depends on that number, so resume without --workers")
+    if args.backend == "dds" and check.workers > 1:
+        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
+                           "workers; resume it with --backend direct")
+    recorded = recorded_ca(run_dir)
+    if recorded is None:  # a folder from before CA records: the built-in BC-MPC or external
+        recorded = args.ca or BCMPC
+        say(f"{run_dir} has no record of its CA system; taking --ca {recorded}")
+    elif args.ca is not None and args.ca != recorded:
+        raise SessionError(f"{run_dir} holds runs of CA system {recorded!r}, not {args.ca!r}; "
+                           "a run folder cannot mix CA systems: resume without --ca, or start "
                            "a new folder")
-    if args.backend == "direct" and ca == EXTERNAL:
+    if args.backend == "direct" and recorded == EXTERNAL:
         raise SessionError(f"{run_dir} tests an external CA node; resume it with --backend dds")
-    return stored, ca
+    args.workers, args.journal_warnings, args.ca = check.workers, check.warnings, recorded
+    return stored
 
 
-def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
-                    ca: str) -> tuple[Path, Path]:
-    """The run folder, with the record of its CA system, and the campaign file
-    inside it (the one every node reads).
+def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[Path, Path]:
+    """The run folder, with the record of its CA system ``args.ca``, and the
+    campaign file inside it (the one every node reads).
 
     A new folder appears complete or not at all: the CA record and the
     campaign copy are written under temporary names and renamed, and a
@@ -142,7 +174,7 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
     if args.resume is not None:
         run_dir = args.resume.resolve()
         try:
-            record_ca(run_dir, ca)
+            record_ca(run_dir, args.ca)
         except OSError as error:
             raise SessionError(f"cannot write {run_dir / CA_RECORD}: "
                                f"{error.strerror or error}") from None
@@ -161,7 +193,7 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
                            f"{error.strerror or error}") from None
     copy = run_dir / CAMPAIGN_COPY
     try:
-        record_ca(run_dir, ca)
+        record_ca(run_dir, args.ca)
         shutil.copyfile(source, copy.with_name(CAMPAIGN_COPY + ".partial"))
         os.replace(copy.with_name(CAMPAIGN_COPY + ".partial"), copy)
     except OSError as error:
@@ -176,23 +208,30 @@ def say(line: str) -> None:
 
 
 def main(argv: list[str]) -> int:
+    # Ctrl-C (SIGINT) must stop the campaign cleanly even when this process was
+    # started with SIGINT ignored (Python then keeps it ignored; seen when the
+    # test suite's process had come to ignore it): every finished run journaled.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     args = parse_args(argv)
     lease = None
     run_dir = None
     try:
-        config, ca = check_inputs(args)
+        config = check_inputs(args)
         if args.backend == "dds":
             lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
-        run_dir, campaign_file = prepare_run_dir(args, config, ca)
+        run_dir, campaign_file = prepare_run_dir(args, config)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
-            f"{args.backend} backend, CA {ca}) in {run_dir}")
-        options = Options(run_dir=run_dir, resume=args.resume is not None, ca=ca,
+            f"{args.backend} backend, CA {args.ca}) in {run_dir}")
+        for warning in args.journal_warnings:
+            say(f"warning: {warning}")
+        options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
-                          stall_timeout=args.stall_timeout, max_restarts=args.max_restarts)
+                          stall_timeout=args.stall_timeout, max_restarts=args.max_restarts,
+                          workers=args.workers, ray_address=args.ray_address)
         started = time.monotonic()
         if args.backend == "direct":
-            run_direct(config, options, say)
+            run_direct(config, options, say, autosim_env.runtime_env())
         else:
             DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), say,
                         lease).run()
@@ -224,7 +263,7 @@ def main(argv: list[str]) -> int:
             lease.close()
     from test_manager.analysis.report import print_verdicts, write_report
     try:
-        report = write_report(run_dir, backend=args.backend, ca=ca, wall_time_s=wall)
+        report = write_report(run_dir, backend=args.backend, ca=args.ca, wall_time_s=wall)
     except OSError as error:
         print(f"run_campaign: the campaign is complete and journaled, but its report cannot "
               f"be written to {run_dir}: {error.strerror or error}; free space, then write it "

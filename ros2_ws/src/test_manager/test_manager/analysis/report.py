@@ -28,17 +28,23 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
-                  "counterexample": {"point", "robustness", "run_id", "mcap",
-                                     "mcap_exists", "time_lapse"} | null,
+                  "counterexample": {"point", "robustness", "run_id", "fallbacks",
+                                     "mcap", "mcap_exists", "time_lapse"} | null,
                   "excluded": [{"point", "reason"}],
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
      "invalid_runs": [{"run_id", "case", "parameters", "reason", "end_reason", "mcap"}],
-     "totals": {"runs", "valid", "invalid", "wall_time_s", "mean_run_wall_s",
+     "fallback_runs": [{"run_id", "case", "parameters", "fallbacks", "status", "mcap"}],
+     "totals": {"runs", "valid", "invalid", "cancelled", "wall_time_s", "mean_run_wall_s",
                 "mean_timings_s": {name: seconds}},
      "figures": [every figure written]}
+
+``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
+planner failed and the CA system answered with its own fallback): such runs
+are scored like any other, since the fallback is the system under test's
+behaviour, but they are listed, and a counterexample from one says so.
 """
 from __future__ import annotations
 
@@ -59,12 +65,13 @@ from ..orchestration.bench import complete_parameters, load_bench_campaign, requ
 from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca, describe
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition
-from ..runs.journal import JournalContents, RunRecord, read_journal, replay
+from ..runs.journal import STATUSES, JournalContents, RunRecord, read_journal
+from ..runs.schedule import replay
 from ..runs.mcap_log import McapLogError
 from ..runs.session import CampaignSession
 from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
-from ..search.verifier import Ask, CampaignSearch, VerifierState
+from ..search.verifier import CampaignSearch, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
@@ -86,34 +93,6 @@ class ReportError(ValueError):
 
 def _key(point: Mapping[str, float]) -> PointKey:
     return tuple(sorted((name, float(value)) for name, value in point.items()))
-
-
-class _ProvenanceTracker:
-    """The search, as :func:`journal.replay` drives it, noting which journaled run
-    each verifier observation came from (``sources[(case, requirement, point)]``)."""
-
-    def __init__(self, search: CampaignSearch, records: Sequence[RunRecord]) -> None:
-        self.search = search
-        self.records = records
-        self.sources: dict[tuple[str, str, PointKey], RunRecord] = {}
-        self._ask: Ask | None = None
-        self._position = 0
-
-    def ask(self) -> Ask | None:
-        self._ask = self.search.ask()
-        return self._ask
-
-    def tell(self, point: Mapping[str, float], robustness: Mapping[str, float]) -> None:
-        record = self.records[self._position]
-        self._position += 1
-        self.search.tell(point, robustness)
-        assert self._ask is not None  # replay always asks before it tells
-        for requirement in self._ask.requirements:
-            self.sources[(self._ask.case, requirement, _key(point))] = record
-
-    def tell_invalid(self, point: Mapping[str, float], reason: str) -> None:
-        self._position += 1
-        self.search.tell_invalid(point, reason)
 
 
 @dataclass(frozen=True)
@@ -145,9 +124,11 @@ def _load(run_dir: Path, ca: str) -> _Run:
         raise ReportError(f"{journal_file} belongs to campaign {journal.campaign!r} "
                           f"({journal.fingerprint}), not to {campaign_file} ({config.name!r}, "
                           f"{config.fingerprint()})")
-    tracker = _ProvenanceTracker(config.build_search(), journal.records)
-    replay(tracker, journal.records)
-    return _Run(run_dir, config, journal, tracker.search, tracker.sources, ca)
+    search = config.build_search()
+    sources = {(slot.ask.case, requirement, _key(slot.ask.point)): record
+               for record, slot in replay(search, journal.records, workers=journal.workers)
+               if record.status == "valid" for requirement in slot.ask.requirements}
+    return _Run(run_dir, config, journal, search, sources, ca)
 
 
 def _number(value: float | None) -> float | None:
@@ -332,7 +313,7 @@ def _counterexample(run: _Run, state: VerifierState,
     figure, info = time_lapses[record.run_id]
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
-            "mcap": record.mcap or None,
+            "fallbacks": record.fallbacks, "mcap": record.mcap or None,
             "mcap_exists": bool(record.mcap) and (run.run_dir / record.mcap).is_file(),
             "time_lapse": {"figure": figure, **info}}
 
@@ -400,8 +381,9 @@ def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str
         for name, seconds in record.timings.items():
             timings.setdefault(name, []).append(seconds)
     means = {name: float(np.mean(values)) for name, values in sorted(timings.items())}
-    valid = sum(1 for r in records if r.status == "valid")
-    return {"runs": len(records), "valid": valid, "invalid": len(records) - valid,
+    count = {status: sum(1 for r in records if r.status == status) for status in STATUSES}
+    return {"runs": len(records), "valid": count["valid"], "invalid": count["invalid"],
+            "cancelled": count["cancelled"],
             "wall_time_s": _number(wall_time_s), "mean_run_wall_s": means.get("wall"),
             "mean_timings_s": means}
 
@@ -430,6 +412,9 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
                           "reason": r.reason, "end_reason": r.end_reason,
                           "mcap": r.mcap or None}
                          for r in records if r.status == "invalid"],
+        "fallback_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
+                           "fallbacks": r.fallbacks, "status": r.status, "mcap": r.mcap or None}
+                          for r in records if r.fallbacks],
         "totals": _totals(records, wall_time_s), "figures": writer.written}
 
 
@@ -478,7 +463,8 @@ def _verdict_rows(summary: Mapping[str, Any], config: CampaignConfig) -> list[li
             "—" if lowest is None else
             f"{lowest['robustness']:+.3f} at {format_point(lowest['point'], case)}",
             "—" if counterexample is None else
-            f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']})"])
+            f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']}"
+            + (", CA fallback" if counterexample["fallbacks"] else "") + ")"])
     return rows
 
 
@@ -512,7 +498,9 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                  ["mode", summary["mode"]], ["backend", summary["backend"]],
                  ["state", state],
                  ["runs", f"{totals['runs']} ({totals['valid']} valid, "
-                          f"{totals['invalid']} invalid)"],
+                          f"{totals['invalid']} invalid"
+                          + (f", {totals['cancelled']} cancelled" if totals["cancelled"] else "")
+                          + ")"],
                  ["wall time", f"{_seconds(totals['wall_time_s'])} in total, "
                                f"{_seconds(totals['mean_run_wall_s'])} per run on average"]]),
              ""]
@@ -531,6 +519,11 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                          f"`{ce['run_id']}` at {format_point(ce['point'], case)}, "
                          f"ρ = {ce['robustness']:+.4f}; time-lapse "
                          f"[{ce['time_lapse']['figure']}]({ce['time_lapse']['figure']}).")
+            if ce["fallbacks"]:
+                lines.append(f"  **From a run with CA fallbacks**: in {ce['fallbacks']} "
+                             "decision(s) the planner failed and the CA system answered with "
+                             "its fallback; the counterexample shows that fallback, not the "
+                             "planner.")
             if ce["mcap_exists"]:
                 lines += [f"  MCAP file: [{ce['mcap']}]({ce['mcap']}). Re-score it, plot it or "
                           "publish it again over DDS:",
@@ -574,6 +567,15 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
         lines += [f"- {e['case']} / {e['requirement']}: "
                   f"{format_point(x['point'], cases[e['case']])} ({x['reason']})"
                   for e, x in excluded]
+    lines += ["", "## Runs with CA fallbacks", ""]
+    if summary["fallback_runs"]:
+        lines += ["Decisions flagged `fallback = true`: the CA system's planner failed and it "
+                  "answered with its fallback. These runs are scored like any other.", ""]
+        lines += _markdown_table(["run", "case", "parameters", "fallback decisions", "status"], [
+            [r["run_id"], r["case"], format_point(r["parameters"], cases[r["case"]]),
+             str(r["fallbacks"]), r["status"]] for r in summary["fallback_runs"]])
+    else:
+        lines.append("None.")
     lines += ["", "## Timings", ""]
     if totals["mean_timings_s"]:
         lines += _markdown_table(["timing", "mean per run"], [

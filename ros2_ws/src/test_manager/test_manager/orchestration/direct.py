@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from bcmpc_ca.core.planner import BCMPCPlanner
 from bcmpc_ca.core.variants import make_planner
 from stl_monitor.core.requirements import Requirement
 from stl_monitor.core.scoring import RunScorer
@@ -25,7 +26,8 @@ VALID_ENDS = (EndReason.COMPLETED, EndReason.COLLISION)
 
 @dataclass(frozen=True)
 class DirectResult:
-    """One run's outcome: robustness per requirement [-], validity, end and trace."""
+    """One run's outcome: robustness per requirement [-], validity, end and trace;
+    ``fallbacks`` counts the planner's fallback decisions (``Decision.fallback``)."""
 
     robustness: Mapping[str, float]
     valid: bool
@@ -33,19 +35,24 @@ class DirectResult:
     end_reason: EndReason
     samples: int
     trace: Trace
+    fallbacks: int
 
 
 def simulate(scenario: str, parameters: Mapping[str, float],
              requirements: Sequence[Requirement], *, sample_period: float = 0.5,
-             ca_period: float = 1.0, run_id: str = "direct", ca: str = BCMPC) -> DirectResult:
-    """Simulate one run with the built-in BC-MPC (or variant ``ca``, see ``ca.py``) and score it.
+             ca_period: float = 1.0, run_id: str = "direct", ca: str = BCMPC,
+             planner: BCMPCPlanner | None = None) -> DirectResult:
+    """Simulate one run with CA system ``ca`` (the built-in BC-MPC or one of its
+    flawed variants, see ``ca.py``), or with ``planner`` if given (one that has
+    not planned yet), and score it.
 
     ``parameters`` must give every scenario parameter (see
     ``bench.complete_parameters``), in the scenario's units.
     """
-    planner = make_planner(bcmpc_variant(ca))
+    planner = make_planner(bcmpc_variant(ca)) if planner is None else planner
     world = make_scenario(scenario, parameters)
     env = SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period))
+    fallbacks = 0
     route = world.route
     scorer = RunScorer(requirements, route.waypoints_north, route.waypoints_east)
     observations = [env.reset(world, run_id)]
@@ -58,6 +65,7 @@ def simulate(scenario: str, parameters: Mapping[str, float],
                                                 route.waypoints_north, route.waypoints_east,
                                                 route.cruise_speed)
             setpoint = Setpoint(decision.course, decision.speed)
+            fallbacks += int(decision.fallback)
         new = env.step(setpoint)
         if new.sample_index == obs.sample_index:
             observations[-1] = new  # ended without advancing (invalid setpoint)
@@ -70,4 +78,4 @@ def simulate(scenario: str, parameters: Mapping[str, float],
         robustness=scorer.finish(), valid=valid,
         reason="" if valid else f"run ended with reason {int(final.end_reason)}: {final.detail}",
         end_reason=final.end_reason, samples=final.sample_index + 1,
-        trace=Trace.from_observations(world, observations))
+        trace=Trace.from_observations(world, observations), fallbacks=fallbacks)
