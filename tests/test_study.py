@@ -356,7 +356,7 @@ def test_ground_truth_and_study_keep_ca_systems_apart(tmp_path, capsys):
     campaign = tmp_path / "tiny.yaml"
     campaign.write_text(TINY_CAMPAIGN)
     out = tmp_path / "gt"
-    script = _script("ground_truth")
+    script = load_script("ground_truth")
     base = ["case1", "--campaign", str(campaign), "--out", str(out), "--workers", "1"]
     for ca, message in (("bcmpc:nope", "unknown CA system 'bcmpc:nope'; known: bcmpc, "),
                         ("external", "the external CA system runs as the user's own node")):
@@ -388,13 +388,13 @@ def test_ground_truth_and_study_keep_ca_systems_apart(tmp_path, capsys):
 
     study_args = ["--campaign", str(campaign), "--ground-truth", str(out), "--quick",
                   "--stride", "1", "--seeds", "1", "--n-lhs", "1", "--ca", "bcmpc:late_reaction"]
-    assert _script("study").main([*study_args, "--output", str(tmp_path / "s.md")]) == 2
+    assert load_script("study").main([*study_args, "--output", str(tmp_path / "s.md")]) == 2
     assert "is the ground truth of CA bcmpc:blind_sector, not of bcmpc:late_reaction" in \
         capsys.readouterr().err
     gt.save(truth, final)
-    assert _script("study").main([*study_args, "--output", str(tmp_path / "s.md")]) == 0
+    assert load_script("study").main([*study_args, "--output", str(tmp_path / "s.md")]) == 0
     assert f"`{final}`: CA bcmpc:late_reaction, 3 points" in (tmp_path / "s.md").read_text()
-    assert _script("study").main([a for a in study_args if a != "--quick"]) == 2
+    assert load_script("study").main([a for a in study_args if a != "--quick"]) == 2
     assert "--ca with a variant needs --output" in capsys.readouterr().err
 
 
