@@ -27,6 +27,22 @@ the tables to ``--output`` instead of docs/.
 (``<case>-<variant>.npz``, docs/flaws.md) instead; it needs ``--output``
 (docs/RESULTS.md's generated block is the built-in BC-MPC's) and writes
 figures only into ``--figures``.
+
+``--flaws`` is the falsification study of the flawed variants (docs/flaws.md,
+``test_manager.analysis.falsification``): every ``<case>-<variant>.npz`` in
+the ground-truth folder, every requirement, the GP verifier against raster,
+random and LHS-then-random over the seeds. Full mode replaces the
+``--flaws`` block of docs/RESULTS.md and renders one counterexample per
+flaw as a time-lapse (:data:`FLAW_TIME_LAPSES`, re-simulated with the direct
+backend and the variant) into ``docs/results/figures/flaw_<variant>.png``.
+
+``--workers 1,2,4,8,16`` is the batch-efficiency study
+(``test_manager.analysis.batch``): the pending-aware verifier with N
+simulations at once, on the ground truths of ``--ca`` for every case and
+requirement; full mode replaces the ``--workers`` block of docs/RESULTS.md.
+
+With ``--quick`` both run on the sub-grid with few seeds and write only
+``--output``.
 """
 from __future__ import annotations
 
@@ -45,12 +61,13 @@ from test_manager.analysis import figures  # noqa: E402
 from stl_monitor.core.requirements import D_MIN, TABLE2_NORMALIZATION  # noqa: E402
 from test_manager.analysis import ground_truth as gt  # noqa: E402
 from test_manager.analysis import study  # noqa: E402
+from test_manager.analysis import batch, falsification  # noqa: E402
 from test_manager.orchestration.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
                                      requirement_specs)
 from test_manager.search.verifier import Verdict  # noqa: E402
 from test_manager.analysis.replay import resimulate  # noqa: E402
 from test_manager.orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant  # noqa: E402
-from bcmpc_ca.core.variants import UNFLAWED  # noqa: E402
+from bcmpc_ca.core.variants import UNFLAWED, VARIANTS  # noqa: E402
 
 ROOT = autosim_env.ROOT
 DEFAULT_CAMPAIGN = ROOT / "campaigns" / "paper_case_study.yaml"
@@ -65,6 +82,11 @@ TIME_LAPSES = (("case2", "safety"), ("case1", "mission"), ("case2", "colreg"))
 # units (safety: 100 m each), so 60, 70 and 80 m instead of 50 m.
 WHAT_IF = ("case2", "safety", (0.1, 0.2, 0.3))
 QUICK_SEEDS = 5
+# Per flaw, the pair whose GP counterexample (headline seed) is shown as a time-lapse:
+# the case and requirement docs/flaws.md names as where the flaw shows.
+FLAW_TIME_LAPSES = {"late_reaction": ("case1", "safety"), "blind_sector": ("case1", "safety"),
+                    "short_horizon": ("case1", "mission"), "head_on_port": ("case1", "colreg"),
+                    "stationary_targets": ("case1", "safety"), "speed_gate": ("case2", "safety")}
 
 
 class StudyScriptError(Exception):
@@ -107,22 +129,70 @@ def write_figures(studies: list[study.CaseStudy], truths: dict[str, gt.GroundTru
                                               f"({pair.validation.reference.errors.size} points)"),
                      f"validation_{name}.png")
             if (case.name, pair.truth.requirement) in TIME_LAPSES:
-                index = (pair.headline.counterexample if pair.headline.counterexample is not None
-                         else pair.truth.argmin)
-                point = case.point(index)
-                parameters = complete_parameters(case.scenario, case.scenario_parameters(point))
-                data, _ = resimulate(case.scenario, parameters, requirements,
-                                     sample_period=config.sim.sample_period,
-                                     ca_period=config.sim.ca_period, run_id=f"replay_{name}",
-                                     case=case.name, ca=ca)
-                what = ("GP counterexample" if pair.headline.counterexample is not None
+                found = pair.headline.counterexample is not None
+                what = ("GP counterexample" if found
                         else "lowest robustness on the ground truth (no counterexample)")
-                falsified = ((pair.truth.requirement,)
-                             if pair.headline.verdict is Verdict.FALSIFIED else ())
-                save(figures.time_lapse(
-                    data, title=f"{case.name} / {pair.truth.requirement}: {what} at "
-                                + ", ".join(f"{k} = {v:g}" for k, v in point.items()),
-                    falsified=falsified), f"time_lapse_{name}.png")
+                save(time_lapse(case, pair.headline.counterexample if found else pair.truth.argmin,
+                                pair.truth.requirement, requirements, config, ca, what,
+                                pair.headline.verdict is Verdict.FALSIFIED),
+                     f"time_lapse_{name}.png")
+    return written
+
+
+def time_lapse(case, index: int, requirement: str, requirements, config, ca: str, what: str,
+               falsified: bool):
+    """The time-lapse figure of grid point ``index`` of ``case``, re-simulated with the
+    direct backend and CA system ``ca``; ``what`` the point is, for the title."""
+    point = case.point(index)
+    parameters = complete_parameters(case.scenario, case.scenario_parameters(point))
+    data, _ = resimulate(case.scenario, parameters, requirements,
+                         sample_period=config.sim.sample_period, ca_period=config.sim.ca_period,
+                         run_id=f"replay_{case.name}_{requirement}", case=case.name, ca=ca)
+    return figures.time_lapse(
+        data, title=f"{case.name} / {requirement}{'' if ca == BCMPC else ', CA ' + ca}: {what} "
+                    f"at " + ", ".join(f"{k} = {v:g}" for k, v in point.items()),
+        falsified=(requirement,) if falsified else ())
+
+
+def flaw_truths(folder: Path) -> dict[str, tuple[Path, gt.GroundTruth]]:
+    """Every finished ground truth of a flawed variant in ``folder``, by file stem, in
+    the order of the variants (docs/flaws.md), then case name."""
+    found = {}
+    for path in sorted(folder.glob("*-*.npz")):
+        if path.name.endswith(".partial.npz"):
+            continue
+        truth = gt.load(path)
+        ca = gt.truth_ca(truth)
+        if bcmpc_variant(ca) == UNFLAWED or path.name != gt.file_name(truth.case.name, ca):
+            raise StudyScriptError(f"{path} holds the ground truth of case {truth.case.name!r} "
+                                   f"of CA {ca}; its name should be "
+                                   f"{gt.file_name(truth.case.name, ca)}")
+        found[path.stem] = (path, truth)
+    order = list(VARIANTS)
+    return dict(sorted(found.items(), key=lambda item: (
+        order.index(bcmpc_variant(gt.truth_ca(item[1][1]))), item[1][1].case.name)))
+
+
+def flaw_figures(pairs: list[falsification.FlawPair], truths: dict[str, gt.GroundTruth],
+                 config, out: Path) -> list[Path]:
+    """One time-lapse per flaw of :data:`FLAW_TIME_LAPSES`: its GP counterexample."""
+    out.mkdir(parents=True, exist_ok=True)
+    requirements = requirements_from_spec(requirement_specs(config))
+    written = []
+    for pair in pairs:
+        variant = bcmpc_variant(pair.ca)
+        if FLAW_TIME_LAPSES.get(variant) != (pair.case, pair.requirement):
+            continue
+        if pair.gp_counterexample is None:
+            print(f"study: no GP counterexample of {pair.ca} on {pair.case}/{pair.requirement} "
+                  f"to draw", file=sys.stderr)
+            continue
+        truth = truths[gt.file_name(pair.case, pair.ca, "")]
+        path = out / f"flaw_{variant}.png"
+        path.write_bytes(figures.png_bytes(time_lapse(
+            truth.case, pair.gp_counterexample, pair.requirement, requirements, config,
+            pair.ca, "GP counterexample (headline seed)", True)))
+        written.append(path)
     return written
 
 
@@ -166,19 +236,166 @@ def zoom_summary(folder: Path, names: list[str], ca: str) -> str:
     return "\n".join(lines)
 
 
-def update_results(block: str, path: Path) -> None:
-    """Replace the generated block of ``path`` (or create the file with just the block)."""
-    generated = f"{BEGIN}\n\n{block}\n{END}"
+def markers(option: str = "") -> tuple[str, str]:
+    """The BEGIN and END markers of the generated block of the study ``option``
+    (``""``: the paper's case study, else e.g. ``"--flaws"``)."""
+    if not option:
+        return BEGIN, END
+    return (f"<!-- BEGIN GENERATED by scripts/study.py {option}: do not edit by hand -->",
+            f"<!-- END GENERATED {option} -->")
+
+
+def update_results(block: str, path: Path, option: str = "") -> None:
+    """Replace the generated block of study ``option`` in ``path`` (or create the file
+    with just the block)."""
+    begin, end = markers(option)
+    generated = f"{begin}\n\n{block}\n{end}"
     if path.is_file():
         text = path.read_text(encoding="utf-8")
-        if BEGIN in text and END in text:
-            head, rest = text.split(BEGIN, 1)
-            tail = rest.split(END, 1)[1]
+        if begin in text and end in text:
+            head, rest = text.split(begin, 1)
+            tail = rest.split(end, 1)[1]
             path.write_text(head + generated + tail, encoding="utf-8")
             return
-        raise StudyScriptError(f"{path} has no generated block ({BEGIN!r} … {END!r}); add the "
+        raise StudyScriptError(f"{path} has no generated block ({begin!r} … {end!r}); add the "
                                f"two markers where the tables belong")
     path.write_text(f"# Results\n\n{generated}\n", encoding="utf-8")
+
+
+def study_settings(config, seeds: int, n_lhs: int) -> study.StudySettings:
+    """The campaign's GP settings, seed and budget, with ``seeds`` seeds from its seed on."""
+    return study.StudySettings(settings=config.gp, seed=config.seed,
+                               seeds=tuple(config.seed + k for k in range(seeds)),
+                               budget=config.budget, n_lhs=n_lhs)
+
+
+def load_truths(folder: Path, names: list[str], ca: str) -> tuple[dict[str, gt.GroundTruth],
+                                                                    dict[str, Path]]:
+    """The finished ground truths of ``names`` of CA system ``ca`` in ``folder``."""
+    paths = {name: folder / gt.file_name(name, ca) for name in names}
+    missing = [str(p) for p in paths.values() if not p.is_file()]
+    if missing:
+        raise StudyScriptError(f"no ground truth {', '.join(missing)}; make it with "
+                               f"python3 scripts/ground_truth.py CASE --ca {ca}")
+    truths = {name: gt.load(path) for name, path in paths.items()}
+    for name, truth in truths.items():
+        if gt.truth_ca(truth) != ca:
+            raise StudyScriptError(f"{paths[name]} is the ground truth of CA "
+                                   f"{gt.truth_ca(truth)}, not of {ca}")
+    return truths, paths
+
+
+def command_line(args, option: str = "") -> str:
+    """The command that regenerates a block, for its first line."""
+    return ("python3 scripts/study.py" + (f" {option}" if option else "")
+            + (" --quick" if args.quick else "")
+            + (f" --seeds {args.seeds}" if args.seeds is not None else "")
+            + (f" --ca {args.ca}" if bcmpc_variant(args.ca) != UNFLAWED else ""))
+
+
+def paper_study(args, config, settings: study.StudySettings) -> str:
+    """The paper's case study on the ground truths of ``args.ca``; returns the block."""
+    names = args.cases or [case.name for case in config.cases]
+    truths, paths = load_truths(args.ground_truth, names, args.ca)
+    if args.quick:
+        truths = {name: truth.subgrid([args.stride] * len(truth.case.parameters))
+                  for name, truth in truths.items()}
+    requirements = [spec.name for spec in config.requirements]
+    studies = []
+    for name, truth in truths.items():
+        wanted = [r for r in truth.case.requirements if r in requirements]
+        print(f"study {name}: {truth.case.n_points} points, {wanted}, {len(settings.seeds)} "
+              f"seeds ...", file=sys.stderr, flush=True)
+        studies.append(study.study_case(truth, wanted, settings))
+    what_if = []
+    case_name, requirement, margins = WHAT_IF
+    if case_name in truths:
+        for margin in margins:
+            # The monitor's d_min and nu of d (Table 2): margin * nu more metres.
+            name = f"{requirement}_{D_MIN + TABLE2_NORMALIZATION['d'] * margin:g}m"
+            derived = study.stricter(truths[case_name], requirement, margin, name)
+            what_if.append(study.study_case(derived, [name], settings))
+    tables = study.render(studies, {n: t.case for n, t in truths.items()}, settings, what_if)
+    zoom = zoom_summary(args.ground_truth, names, args.ca)
+    block = (f"Generated by `{command_line(args)}` from:\n\n{provenance(truths, paths)}\n\n"
+             f"{tables}" + (f"\n### Dense grids around the lowest safety robustness\n\n{zoom}\n"
+                            if zoom else ""))
+    figure_dir = args.figures if args.figures is not None else (
+        None if args.quick or bcmpc_variant(args.ca) != UNFLAWED else FIGURES)
+    if figure_dir is not None:
+        for path in write_figures(studies, truths, config, figure_dir, args.ca):
+            print(f"figure -> {_relative(path)}", file=sys.stderr)
+    return block
+
+
+def flaws_study(args, config, settings: study.StudySettings) -> str:
+    """The falsification study of every flawed variant's ground truths; returns the block."""
+    found = flaw_truths(args.ground_truth)
+    if args.cases:
+        found = {k: v for k, v in found.items() if v[1].case.name in args.cases}
+    if not found:
+        raise StudyScriptError(f"no ground truth of a flawed variant (<case>-<variant>.npz) in "
+                               f"{args.ground_truth}; make them with python3 "
+                               f"scripts/ground_truth.py CASE --ca bcmpc:VARIANT")
+    truths = {stem: truth for stem, (_, truth) in found.items()}
+    paths = {stem: path for stem, (path, _) in found.items()}
+    if args.quick:
+        truths = {stem: truth.subgrid([args.stride] * len(truth.case.parameters))
+                  for stem, truth in truths.items()}
+    pairs = []
+    for stem, truth in truths.items():
+        print(f"study {stem}: {truth.case.n_points} points, {list(truth.requirements)}, "
+              f"{len(settings.seeds)} seeds ...", file=sys.stderr, flush=True)
+        pairs += falsification.study_truth(truth, settings, gt.truth_ca(truth))
+    block = (f"Generated by `{command_line(args, '--flaws')}` from:\n\n"
+             f"{provenance(truths, paths)}\n\n{falsification.render(pairs, settings)}")
+    figure_dir = args.figures if args.figures is not None else (None if args.quick else FIGURES)
+    if figure_dir is not None:
+        for path in flaw_figures(pairs, truths, config, figure_dir):
+            print(f"figure -> {_relative(path)}", file=sys.stderr)
+    return block
+
+
+def parse_workers(text: str) -> list[int]:
+    """``1,2,4`` -> [1, 2, 4]; every count an integer >= 1."""
+    try:
+        counts = [int(part) for part in text.split(",")]
+    except ValueError:
+        counts = []
+    if not counts or min(counts) < 1:
+        raise StudyScriptError(f"--workers must be a comma-separated list of integers >= 1, "
+                               f"got {text!r}")
+    return sorted(set(counts))
+
+
+def batch_study(args, config, settings: study.StudySettings) -> str:
+    """The batch-efficiency study on the ground truths of ``args.ca``; returns the block."""
+    counts = parse_workers(args.workers)
+    names = args.cases or [case.name for case in config.cases]
+    truths, paths = load_truths(args.ground_truth, names, args.ca)
+    if args.quick:
+        truths = {name: truth.subgrid([args.stride] * len(truth.case.parameters))
+                  for name, truth in truths.items()}
+    requirements = [spec.name for spec in config.requirements]
+    pairs = []
+    for name, truth in truths.items():
+        for requirement in (r for r in truth.case.requirements if r in requirements):
+            print(f"batch study {name}/{requirement}: {truth.case.n_points} points, N = "
+                  f"{counts}, {len(settings.seeds)} seeds ...", file=sys.stderr, flush=True)
+            pairs.append(batch.study_pair(truth, requirement, counts, settings))
+    mismatches = sum(p.mismatches(n) for p in pairs for n in p.runs if n != 1)
+    s = settings.settings
+    return (f"Generated by `{command_line(args, '--workers ' + args.workers)}` from:\n\n"
+            f"{provenance(truths, paths)}\n\n"
+            f"GP: n_seed {s.n_seed}, n_conf {s.n_conf:g}, κ {s.kappa:g}, σ {s.sigma:g}, "
+            f"σ_n {s.sigma_n:g}, {s.variance} variance; separate protocol, budget "
+            f"{settings.budget}; {len(settings.seeds)} seeds ({settings.seeds[0]}…"
+            f"{settings.seeds[-1]}). Extra sims: median over seeds of (sims at N − sims at "
+            f"N = 1) [range]; rounds: median wall-clock time to the verdict in simulation "
+            f"times; speed-up: median over seeds of rounds at N = 1 / rounds at N.\n\n"
+            f"{batch.table(pairs)}\n\n"
+            f"**Verdicts different from N = 1's: {mismatches}** (of "
+            f"{sum(len(p.runs[n]) for p in pairs for n in p.runs if n != 1)} searches at N > 1).\n")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -196,12 +413,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--figures", type=Path, help=f"figure folder (full mode: {_relative(FIGURES)})")
     parser.add_argument("--ca", default=BCMPC, metavar="CA",
                         help="whose ground truths: bcmpc (default) or bcmpc:VARIANT")
+    study_kind = parser.add_mutually_exclusive_group()
+    study_kind.add_argument("--flaws", action="store_true",
+                            help="falsification study of every flawed variant's ground truths")
+    study_kind.add_argument("--workers", metavar="N,N,...",
+                            help="batch-efficiency study with these numbers of workers")
     args = parser.parse_args(argv)
     started = time.monotonic()
     try:
         if args.quick and args.output is None:
             raise StudyScriptError("--quick needs --output PATH (it never writes docs/RESULTS.md)")
         flawed = bcmpc_variant(args.ca) != UNFLAWED
+        if args.flaws and flawed:
+            raise StudyScriptError("--flaws studies every variant's ground truths; drop --ca")
         if flawed and args.output is None:
             raise StudyScriptError("--ca with a variant needs --output PATH (the generated block "
                                    "of docs/RESULTS.md is the built-in BC-MPC's)")
@@ -209,58 +433,16 @@ def main(argv: list[str] | None = None) -> int:
         if seeds < 1 or args.stride < 1:
             raise StudyScriptError(f"--seeds and --stride must be >= 1, got {seeds}, {args.stride}")
         config = load_bench_campaign(args.campaign)
-        names = args.cases or [case.name for case in config.cases]
-        paths = {name: args.ground_truth / gt.file_name(name, args.ca) for name in names}
-        missing = [str(p) for p in paths.values() if not p.is_file()]
-        if missing:
-            raise StudyScriptError(f"no ground truth {', '.join(missing)}; make it with "
-                                   f"python3 scripts/ground_truth.py CASE --ca {args.ca}")
-        truths = {name: gt.load(path) for name, path in paths.items()}
-        for name, truth in truths.items():
-            if gt.truth_ca(truth) != args.ca:
-                raise StudyScriptError(f"{paths[name]} is the ground truth of CA "
-                                       f"{gt.truth_ca(truth)}, not of {args.ca}")
-        if args.quick:
-            truths = {name: truth.subgrid([args.stride] * len(truth.case.parameters))
-                      for name, truth in truths.items()}
-        settings = study.StudySettings(
-            settings=config.gp, seed=config.seed,
-            seeds=tuple(config.seed + k for k in range(seeds)), budget=config.budget,
-            n_lhs=args.n_lhs)
-        requirements = [spec.name for spec in config.requirements]
-        studies = []
-        for name, truth in truths.items():
-            wanted = [r for r in truth.case.requirements if r in requirements]
-            print(f"study {name}: {truth.case.n_points} points, {wanted}, {seeds} seeds ...",
-                  file=sys.stderr, flush=True)
-            studies.append(study.study_case(truth, wanted, settings))
-        what_if = []
-        case_name, requirement, margins = WHAT_IF
-        if case_name in truths:
-            for margin in margins:
-                # The monitor's d_min and nu of d (Table 2): margin * nu more metres.
-                name = f"{requirement}_{D_MIN + TABLE2_NORMALIZATION['d'] * margin:g}m"
-                derived = study.stricter(truths[case_name], requirement, margin, name)
-                what_if.append(study.study_case(derived, [name], settings))
-        tables = study.render(studies, {n: t.case for n, t in truths.items()}, settings, what_if)
-        command = ("python3 scripts/study.py" + (" --quick" if args.quick else "")
-                   + (f" --seeds {args.seeds}" if args.seeds is not None else "")
-                   + (f" --ca {args.ca}" if flawed else ""))
-        zoom = zoom_summary(args.ground_truth, names, args.ca)
-        block = (f"Generated by `{command}` from:\n\n{provenance(truths, paths)}\n\n{tables}"
-                 + (f"\n### Dense grids around the lowest safety robustness\n\n{zoom}\n"
-                    if zoom else ""))
+        settings = study_settings(config, seeds, args.n_lhs)
+        option = "--flaws" if args.flaws else ("--workers" if args.workers else "")
+        run = {"--flaws": flaws_study, "--workers": batch_study, "": paper_study}[option]
+        block = run(args, config, settings)
         print(block)
-        figure_dir = args.figures if args.figures is not None else (
-            None if args.quick or flawed else FIGURES)
-        if figure_dir is not None:
-            for path in write_figures(studies, truths, config, figure_dir, args.ca):
-                print(f"figure -> {_relative(path)}", file=sys.stderr)
         if args.output is not None:
             args.output.parent.mkdir(parents=True, exist_ok=True)
             args.output.write_text(block, encoding="utf-8")
         if not args.quick and not flawed:
-            update_results(block, RESULTS)
+            update_results(block, RESULTS, option)
             print(f"tables -> {_relative(RESULTS)}", file=sys.stderr)
     except (StudyScriptError, gt.GroundTruthError, study.StudyError, CAChoiceError) as error:
         print(f"study: {error}", file=sys.stderr)

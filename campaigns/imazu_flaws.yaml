@@ -1,0 +1,43 @@
+# Two Imazu situations as cases, for the ground truths of the flawed BC-MPC
+# variants (docs/flaws.md, the falsification study in docs/RESULTS.md):
+# the head-on (situation 1) and the crossing from starboard where the own
+# ship gives way (situation 2), each swept over the target's signed CPA
+# distance and its course offset from Imazu's course (scenarios/imazu/*.yaml;
+# t_cpa and the speed stay at their defaults). A coarse grid: 21 x 11 = 231
+# points per case. Settings as campaigns/paper_case_study.yaml (separate
+# mode, Table 4 hyperparameters).
+# Schema: test_manager/search/campaign.py.
+campaign: imazu_flaws
+mode: separate
+seed: 1
+budget: 3000
+
+gp:
+  n_seed: 1
+  n_conf: 3
+  kappa: 2
+  sigma: 0.5
+  sigma_n: 0.02
+  variance: latent
+  fit_hyperparameters: false
+
+requirements: [safety, mission, colreg]
+
+sim:
+  sample_period: 0.5
+  ca_period: 1.0
+  ca_timeout: 10.0
+
+cases:
+  - name: imazu_01
+    scenario: imazu_01                   # head-on
+    parameters:
+      cpa_1: {low: -200, high: 200, step: 20, length_scale: 40, unit: m}                 # 21 values
+      course_offset_1: {low: -15, high: 15, step: 3, length_scale: 6, unit: deg}         # 11 values
+    fixed: {}
+  - name: imazu_02
+    scenario: imazu_02                   # crossing from starboard, own ship gives way
+    parameters:
+      cpa_1: {low: -200, high: 200, step: 20, length_scale: 40, unit: m}                 # 21 values
+      course_offset_1: {low: -15, high: 15, step: 3, length_scale: 6, unit: deg}         # 11 values
+    fixed: {}
