@@ -110,7 +110,8 @@ class FlawPair:
         return next(m for m in self.methods if m.method == name)
 
 
-def _summary(runs: Sequence[study.SearchRun], falsifiable: bool) -> FindSummary:
+def summarize(runs: Sequence[study.SearchRun], falsifiable: bool) -> FindSummary:
+    """Summary of one method's ``runs`` on a pair (``falsifiable``: it has a failing point)."""
     names = [r.verdict.name for r in runs]
     return FindSummary(
         method=runs[0].method,
@@ -137,7 +138,7 @@ def study_pair(truth: GroundTruth, requirement: str, config: study.StudySettings
                                            "lhs+random", s) for s in config.seeds]}
     headline = gp[config.seeds.index(config.seed)]
     return FlawPair(ca, case.name, requirement, case.n_points, int(pair.violating.size),
-                    pair.verdict, tuple(_summary(runs[m], pair.falsifiable) for m in METHODS),
+                    pair.verdict, tuple(summarize(runs[m], pair.falsifiable) for m in METHODS),
                     tuple(r.simulations for r in gp), headline.counterexample)
 
 
@@ -250,4 +251,4 @@ def render(pairs: Sequence[FlawPair], config: study.StudySettings) -> str:
 
 
 __all__ = ["FindSummary", "FlawPair", "METHODS", "WITHIN", "narrowest", "render", "study_pair",
-           "study_truth"]
+           "study_truth", "summarize"]
