@@ -64,6 +64,7 @@ from test_manager.analysis import study  # noqa: E402
 from test_manager.analysis import batch, falsification  # noqa: E402
 from test_manager.orchestration.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
                                      requirement_specs)
+from test_manager.search.case import CampaignError  # noqa: E402
 from test_manager.search.verifier import Verdict  # noqa: E402
 from test_manager.analysis.replay import resimulate  # noqa: E402
 from test_manager.orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant  # noqa: E402
@@ -140,9 +141,10 @@ def write_figures(studies: list[study.CaseStudy], truths: dict[str, gt.GroundTru
 
 
 def time_lapse(case, index: int, requirement: str, requirements, config, ca: str, what: str,
-               falsified: bool):
+               falsified: bool, note: str = ""):
     """The time-lapse figure of grid point ``index`` of ``case``, re-simulated with the
-    direct backend and CA system ``ca``; ``what`` the point is, for the title."""
+    direct backend and CA system ``ca``; ``what`` the point is, for the title, and
+    ``note`` a second title line."""
     point = case.point(index)
     parameters = complete_parameters(case.scenario, case.scenario_parameters(point))
     data, _ = resimulate(case.scenario, parameters, requirements,
@@ -150,7 +152,8 @@ def time_lapse(case, index: int, requirement: str, requirements, config, ca: str
                          run_id=f"replay_{case.name}_{requirement}", case=case.name, ca=ca)
     return figures.time_lapse(
         data, title=f"{case.name} / {requirement}{'' if ca == BCMPC else ', CA ' + ca}: {what} "
-                    f"at " + ", ".join(f"{k} = {v:g}" for k, v in point.items()),
+                    f"at " + ", ".join(f"{k} = {v:g}" for k, v in point.items())
+              + (f"\n{note}" if note else ""),
         falsified=(requirement,) if falsified else ())
 
 
@@ -174,8 +177,10 @@ def flaw_truths(folder: Path) -> dict[str, tuple[Path, gt.GroundTruth]]:
 
 
 def flaw_figures(pairs: list[falsification.FlawPair], truths: dict[str, gt.GroundTruth],
-                 config, out: Path) -> list[Path]:
-    """One time-lapse per flaw of :data:`FLAW_TIME_LAPSES`: its GP counterexample."""
+                 config, out: Path, folder: Path) -> list[Path]:
+    """One time-lapse per flaw of :data:`FLAW_TIME_LAPSES`: its GP counterexample, with
+    the unflawed BC-MPC's robustness at the same point where its ground truth in
+    ``folder`` has the same grid (the failure is the flaw's, not the scenario's)."""
     out.mkdir(parents=True, exist_ok=True)
     requirements = requirements_from_spec(requirement_specs(config))
     written = []
@@ -188,10 +193,24 @@ def flaw_figures(pairs: list[falsification.FlawPair], truths: dict[str, gt.Groun
                   f"to draw", file=sys.stderr)
             continue
         truth = truths[gt.file_name(pair.case, pair.ca, "")]
+        note = f"flaw: {VARIANTS[variant].flaw}"
+        unflawed = folder / gt.file_name(pair.case, BCMPC)
+        if unflawed.is_file():
+            reference = gt.load(unflawed)
+            point = truth.case.point(pair.gp_counterexample)
+            same = ((reference.case.scenario, reference.case.fixed)
+                    == (truth.case.scenario, truth.case.fixed))
+            try:
+                index = reference.case.index_of(point) if same else None
+            except CampaignError:  # the point is not on the unflawed ground truth's grid
+                index = None
+            if index is not None:
+                value = reference.values(pair.requirement)[index]
+                note += f"; the unflawed BC-MPC here: {pair.requirement} ρ = {value:+.3f}"
         path = out / f"flaw_{variant}.png"
         path.write_bytes(figures.png_bytes(time_lapse(
             truth.case, pair.gp_counterexample, pair.requirement, requirements, config,
-            pair.ca, "GP counterexample (headline seed)", True)))
+            pair.ca, f"GP counterexample (seed {config.seed})", True, note)))
         written.append(path)
     return written
 
@@ -351,7 +370,7 @@ def flaws_study(args, config, settings: study.StudySettings) -> str:
              f"{provenance(truths, paths)}\n\n{falsification.render(pairs, settings)}")
     figure_dir = args.figures if args.figures is not None else (None if args.quick else FIGURES)
     if figure_dir is not None:
-        for path in flaw_figures(pairs, truths, config, figure_dir):
+        for path in flaw_figures(pairs, truths, config, figure_dir, args.ground_truth):
             print(f"figure -> {_relative(path)}", file=sys.stderr)
     return block
 
