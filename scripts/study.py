@@ -304,6 +304,22 @@ def load_truths(folder: Path, names: list[str], ca: str) -> tuple[dict[str, gt.G
     return truths, paths
 
 
+def quick_grids(truths: dict[str, gt.GroundTruth], args) -> dict[str, gt.GroundTruth]:
+    """With ``--quick`` every ``--stride``-th grid value per axis, else ``truths`` as they are."""
+    if not args.quick:
+        return truths
+    return {name: truth.subgrid([args.stride] * len(truth.case.parameters))
+            for name, truth in truths.items()}
+
+
+def campaign_truths(args, config) -> tuple[list[str], dict[str, gt.GroundTruth], dict[str, Path]]:
+    """The names of the cases studied (``--cases`` or the campaign's), their ground truths
+    of ``--ca`` (on the quick grids with ``--quick``) and their files."""
+    names = args.cases or [case.name for case in config.cases]
+    truths, paths = load_truths(args.ground_truth, names, args.ca)
+    return names, quick_grids(truths, args), paths
+
+
 def command_line(args, option: str = "") -> str:
     """The command that regenerates a block, for its first line."""
     return ("python3 scripts/study.py" + (f" {option}" if option else "")
@@ -314,11 +330,7 @@ def command_line(args, option: str = "") -> str:
 
 def paper_study(args, config, settings: study.StudySettings) -> str:
     """The paper's case study on the ground truths of ``args.ca``; returns the block."""
-    names = args.cases or [case.name for case in config.cases]
-    truths, paths = load_truths(args.ground_truth, names, args.ca)
-    if args.quick:
-        truths = {name: truth.subgrid([args.stride] * len(truth.case.parameters))
-                  for name, truth in truths.items()}
+    names, truths, paths = campaign_truths(args, config)
     requirements = [spec.name for spec in config.requirements]
     studies = []
     for name, truth in truths.items():
@@ -358,9 +370,7 @@ def flaws_study(args, config, settings: study.StudySettings) -> str:
                                f"scripts/ground_truth.py CASE --ca bcmpc:VARIANT")
     truths = {stem: truth for stem, (_, truth) in found.items()}
     paths = {stem: path for stem, (path, _) in found.items()}
-    if args.quick:
-        truths = {stem: truth.subgrid([args.stride] * len(truth.case.parameters))
-                  for stem, truth in truths.items()}
+    truths = quick_grids(truths, args)
     pairs = []
     for stem, truth in truths.items():
         print(f"study {stem}: {truth.case.n_points} points, {list(truth.requirements)}, "
@@ -390,11 +400,7 @@ def parse_workers(text: str) -> list[int]:
 def batch_study(args, config, settings: study.StudySettings) -> str:
     """The batch-efficiency study on the ground truths of ``args.ca``; returns the block."""
     counts = parse_workers(args.workers)
-    names = args.cases or [case.name for case in config.cases]
-    truths, paths = load_truths(args.ground_truth, names, args.ca)
-    if args.quick:
-        truths = {name: truth.subgrid([args.stride] * len(truth.case.parameters))
-                  for name, truth in truths.items()}
+    _, truths, paths = campaign_truths(args, config)
     requirements = [spec.name for spec in config.requirements]
     pairs = []
     for name, truth in truths.items():

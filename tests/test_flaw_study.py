@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 from campaign_util import load_script
 from test_study import BUDGET, REQUIREMENTS, ROOT, SETTINGS, _dip_truth, _run, _surface_truth
