@@ -70,24 +70,30 @@ def test_render_names_the_narrowest_region_and_the_false_verified_total():
     assert "| late_reaction | case1 | safety | 81 | VERIFIED | VERIFIED 3/3 |" in text
 
 
-def test_flaws_script_quick_studies_every_variant_file(tmp_path):
-    gt.save(_flawed(_dip_truth(), "bcmpc:late_reaction"), tmp_path / "case1-late_reaction.npz")
+def test_flaws_script_quick_studies_every_variant_file_and_draws_its_counterexample(tmp_path):
+    gt.save(_flawed(_dip_truth(), "bcmpc:short_horizon"), tmp_path / "case1-short_horizon.npz")
     gt.save(_flawed(_surface_truth(), "bcmpc:speed_gate"), tmp_path / "case2-speed_gate.npz")
     gt.save(_dip_truth(), tmp_path / "case1.npz")  # the unflawed planner's: not studied
     results = ROOT / "docs" / "RESULTS.md"
     before = results.read_bytes()
     out = tmp_path / "flaws.md"
     result = _run("scripts/study.py", "--flaws", "--quick", "--stride", "1", "--seeds", "3",
-                  "--ground-truth", str(tmp_path), "--output", str(out))
+                  "--ground-truth", str(tmp_path), "--output", str(out),
+                  "--figures", str(tmp_path / "figures"))
     assert result.returncode == 0, result.stderr
-    assert "| late_reaction | case1 | mission | 5/81 (6.2 %) |" in result.stdout
+    assert "| short_horizon | case1 | mission | 5/81 (6.2 %) |" in result.stdout
     assert "| speed_gate | case2 | safety |" in result.stdout
-    assert "| late_reaction | case1 | safety |" in result.stdout  # a holding pair
+    assert "| short_horizon | case1 | safety |" in result.stdout  # a holding pair
     assert "**False Verified across the whole study: 0** (of 18 GP searches on 6 pairs)" \
         in result.stdout
     assert "Narrowest region: speed_gate / case2 / safety, 5 of 231 points (2.16 %)" \
         in result.stdout
     assert out.read_text() in result.stdout and results.read_bytes() == before
+    # short_horizon's figure pair (case1, mission) has a GP counterexample, re-simulated;
+    # speed_gate's (case2, safety) too; nothing else is drawn
+    figures = sorted(p.name for p in (tmp_path / "figures").iterdir())
+    assert figures == ["flaw_short_horizon.png", "flaw_speed_gate.png"]
+    assert (tmp_path / "figures" / figures[0]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_flaws_script_refuses_a_misnamed_file(tmp_path, capsys):
