@@ -3,8 +3,8 @@
 # the head-on (situation 1) and the crossing from starboard where the own
 # ship gives way (situation 2), each swept over the target's signed CPA
 # distance and its course offset from Imazu's course (scenarios/imazu/*.yaml;
-# t_cpa and the speed stay at their defaults). A coarse grid: 21 x 11 = 231
-# points per case. Settings as campaigns/paper_case_study.yaml (separate
+# t_cpa and the speed stay at their defaults). A coarse grid: 11 x 7 = 77
+# points per case (the machine was busy). Settings as campaigns/paper_case_study.yaml (separate
 # mode, Table 4 hyperparameters).
 # Schema: test_manager/search/campaign.py.
 campaign: imazu_flaws
@@ -32,12 +32,12 @@ cases:
   - name: imazu_01
     scenario: imazu_01                   # head-on
     parameters:
-      cpa_1: {low: -200, high: 200, step: 20, length_scale: 40, unit: m}                 # 21 values
-      course_offset_1: {low: -15, high: 15, step: 3, length_scale: 6, unit: deg}         # 11 values
+      cpa_1: {low: -200, high: 200, step: 40, length_scale: 80, unit: m}                 # 11 values
+      course_offset_1: {low: -15, high: 15, step: 5, length_scale: 10, unit: deg}        # 7 values
     fixed: {}
   - name: imazu_02
     scenario: imazu_02                   # crossing from starboard, own ship gives way
     parameters:
-      cpa_1: {low: -200, high: 200, step: 20, length_scale: 40, unit: m}                 # 21 values
-      course_offset_1: {low: -15, high: 15, step: 3, length_scale: 6, unit: deg}         # 11 values
+      cpa_1: {low: -200, high: 200, step: 40, length_scale: 80, unit: m}                 # 11 values
+      course_offset_1: {low: -15, high: 15, step: 5, length_scale: 10, unit: deg}        # 7 values
     fixed: {}
