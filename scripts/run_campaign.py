@@ -19,8 +19,16 @@ Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
 exists only once the campaign was accepted, holds its campaign from the
 start (and its journal once the first node is up), so it can always be
-resumed; summary.json and report.md appear only when the campaign is
-complete.
+resumed. summary.json and report.md are written when the campaign ends;
+a campaign that stopped early (Ctrl-C, a time limit's SIGTERM, a bench
+error) gets them marked PARTIAL, with the verdicts so far, and
+``--resume`` later completes and replaces them.
+
+For CI: ``--junit FILE`` writes JUnit XML (one test case per case and
+requirement) and ``--fail-on`` names the verdicts that fail the gate.
+Exit status: 0 finished and the gate passed; 1 finished and a verdict
+fails the gate (the CA system failed); 2 bad input; 3 the bench broke (no
+verdict about the CA system); 130 interrupted.
 """
 from __future__ import annotations
 
@@ -36,6 +44,9 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
+from test_manager.analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT,  # noqa: E402
+                                        EXIT_BENCH_ERROR, EXIT_INTERRUPTED, GateError,
+                                        exit_code, format_fail_on, parse_fail_on)
 from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
@@ -76,7 +87,18 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "to meet a CA node in another container")
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
+    gate = parser.add_argument_group("CI gate")
+    gate.add_argument("--junit", type=Path, metavar="FILE", default=None,
+                      help="write JUnit XML: one test case per case and requirement (also "
+                           "for a partial campaign)")
+    gate.add_argument("--fail-on", metavar="VERDICTS", default=format_fail_on(DEFAULT_FAIL_ON),
+                      help="verdicts that fail the gate (exit 1): a comma-separated subset of "
+                           "falsified,inconclusive, or none (default falsified)")
     args = parser.parse_args(argv)
+    try:
+        args.fail_on = parse_fail_on(args.fail_on)
+    except GateError as error:
+        parser.error(str(error))
     if args.backend == "direct" and args.ca == "external":
         parser.error("--ca external needs --backend dds")
     for name in ("ca_wait_timeout", "stall_timeout"):
@@ -150,6 +172,7 @@ def main(argv: list[str]) -> int:
     args = parse_args(argv)
     lease = None
     run_dir = None
+    wall = None
     try:
         config = check_inputs(args)
         if args.backend == "dds":
@@ -168,42 +191,77 @@ def main(argv: list[str]) -> int:
             DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), say,
                         lease).run()
         wall = time.monotonic() - started
-    except (CampaignError, SessionError, JournalError, CampaignFailed,
-            DomainAllocationError) as error:
+    except (CampaignError, SessionError, JournalError, DomainAllocationError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
-        return 2 if not isinstance(error, CampaignFailed) else 1
+        return EXIT_BAD_INPUT
+    except CampaignFailed as error:
+        print(f"run_campaign: {error}", file=sys.stderr)
+        return finish(args, run_dir, None, stopped="bench error", code=EXIT_BENCH_ERROR)
     except OSError as error:  # e.g. the direct backend's journal on a full disk
         if run_dir is None:
             print(f"run_campaign: {error}", file=sys.stderr)
-            return 2
+            return EXIT_BAD_INPUT
         print(f"run_campaign: cannot write to the run folder {run_dir}: "
               f"{error.strerror or error}; every finished run is journaled. Free space, then "
               f"continue with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
               file=sys.stderr)
-        return 1
+        return EXIT_BENCH_ERROR  # no report: the folder cannot take one
     except (Interrupted, KeyboardInterrupt):
         if run_dir is None:
             print("run_campaign: interrupted before the campaign started; nothing was written",
                   file=sys.stderr)
-        else:
-            print(f"run_campaign: interrupted; every finished run is journaled. Continue "
-                  f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
-                  file=sys.stderr)
-        return 130
+            return EXIT_INTERRUPTED
+        print(f"run_campaign: interrupted; every finished run is journaled. Continue "
+              f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
+              file=sys.stderr)
+        return finish(args, run_dir, None, stopped="interrupted", code=EXIT_INTERRUPTED)
     finally:
         if lease is not None:
             lease.close()
-    from test_manager.analysis.report import print_verdicts, write_report
+    return finish(args, run_dir, wall)
+
+
+def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *,
+           stopped: str | None = None, code: int | None = None) -> int:
+    """Write the report (PARTIAL when ``stopped``) and the JUnit file; the exit status.
+
+    ``code`` is the status of a campaign that stopped early; a finished one
+    exits by the gate. A report that cannot be written is a bench error.
+    """
+    if run_dir is None:
+        return code
+    from test_manager.analysis.junit import junit_xml
+    from test_manager.analysis.report import (ReportError, load_summary, print_verdicts,
+                                              write_report)
     try:
-        report = write_report(run_dir, backend=args.backend, wall_time_s=wall)
+        report = write_report(run_dir, backend=args.backend, wall_time_s=wall, stopped=stopped)
+        summary = load_summary(run_dir)
+        if args.junit is not None:
+            args.junit.parent.mkdir(parents=True, exist_ok=True)
+            args.junit.write_bytes(junit_xml(summary, load_bench_campaign(
+                run_dir / CAMPAIGN_COPY), run_dir, args.fail_on, stopped=stopped or ""))
+    except ReportError as error:  # stopped before the journal existed
+        print(f"run_campaign: no report: {error}", file=sys.stderr)
+        return code
     except OSError as error:
-        print(f"run_campaign: the campaign is complete and journaled, but its report cannot "
-              f"be written to {run_dir}: {error.strerror or error}; free space, then write it "
-              f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}", file=sys.stderr)
-        return 1
+        print(f"run_campaign: the campaign is journaled, but its report cannot be written "
+              f"to {run_dir} or {args.junit}: {error.strerror or error}; free space, then "
+              f"write it with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
+              file=sys.stderr)
+        return EXIT_BENCH_ERROR
+    except KeyboardInterrupt:
+        print("run_campaign: interrupted again while writing the report; it is not written",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     print_verdicts(run_dir)
-    say(f"done in {wall:.1f} s; report: {report}")
-    return 0
+    if stopped is not None:
+        say(f"stopped ({stopped}); PARTIAL report: {report}")
+        return code
+    code = exit_code(summary, args.fail_on)
+    gate = format_fail_on(args.fail_on)
+    say(f"done in {wall:.1f} s; report: {report}; gate --fail-on {gate}: "
+        + ("passed" if code == 0 else "FAILED"))
+    return code
 
 
 if __name__ == "__main__":

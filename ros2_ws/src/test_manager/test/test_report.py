@@ -161,6 +161,7 @@ def test_summary_matches_the_journal_and_the_replayed_search(direct_run):
         ("report-test", "direct", "shared")
     assert summary["fingerprint"] == load_bench_campaign(direct_run / "campaign.yaml").fingerprint()
     assert summary["done"] is True and summary["journal_partial_line"] is False
+    assert summary["partial"] is False and summary["stopped"] is None
     assert len(invalid) == 2 and {r.reason for r in invalid} == {INJECTED}
     totals = summary["totals"]
     assert (totals["runs"], totals["valid"], totals["invalid"]) == \
@@ -280,9 +281,10 @@ def test_an_interrupted_campaign_is_reported_with_running_entries(direct_run, tm
     lines = (direct_run / "journal.jsonl").read_text().splitlines(keepends=True)
     # Header, three finished runs, and a fourth cut off mid-write.
     (run_dir / "journal.jsonl").write_text("".join(lines[:4]) + lines[4][:40])
-    write_report(run_dir, backend="direct")
+    write_report(run_dir, backend="direct", stopped="interrupted")
     summary = summary_of(run_dir)
     assert summary["done"] is False and summary["journal_partial_line"] is True
+    assert summary["partial"] is True and summary["stopped"] == "interrupted"
     assert summary["totals"]["runs"] == 3 and summary["totals"]["wall_time_s"] is None
     verdicts = {(e["case"], e["requirement"]): e["verdict"] for e in summary["entries"]}
     assert verdicts[("headon", "safety")] == "RUNNING"
@@ -290,7 +292,9 @@ def test_an_interrupted_campaign_is_reported_with_running_entries(direct_run, tm
     assert headon["simulations"] == 0 and headon["min_lcb"] is None
     assert headon["min_observed"] is None
     text = (run_dir / "report.md").read_text(encoding="utf-8")
-    assert "**not finished**" in text and "--resume" in text
+    # A partial report cannot be taken for a finished one: its title says so.
+    assert text.startswith("# PARTIAL campaign report: `report-test` (interrupted)")
+    assert "**This campaign did not finish**" in text and "--resume" in text
     assert "| headon | safety | RUNNING | 0 | — | — | — |" in text
     assert "last line was cut off" in text
     assert "not measured in total" in text

@@ -20,11 +20,18 @@ run folder:
 Every file is written to a temporary name, fsync-ed and renamed, so a crash
 never leaves a half-written ``summary.json`` that looks valid.
 
+A campaign that stopped before every case and requirement had a verdict
+(Ctrl-C, a nightly job's time limit, a bench error) still gets its report,
+marked partial: ``"partial": true`` and ``"stopped"`` (why it stopped) in
+``summary.json``, and a title and banner in ``report.md`` that no reader
+can take for a finished campaign's. ``--resume`` completes the campaign
+and replaces both.
+
 ``summary.json`` (version :data:`SUMMARY_VERSION`; numbers that do not
 exist, e.g. a min LCB before the first observation, are ``null``)::
 
     {"summary": 1, "campaign", "fingerprint", "mode", "backend", "done",
-     "journal_partial_line", "requirements": [names],
+     "partial", "stopped", "journal_partial_line", "requirements": [names],
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
@@ -394,7 +401,7 @@ def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str
 
 
 def _summarize(run: _Run, backend: str, wall_time_s: float | None,
-               reference: Mapping[str, Any] | None) -> dict[str, Any]:
+               reference: Mapping[str, Any] | None, stopped: str | None) -> dict[str, Any]:
     """Write the run folder's figures and return its summary (not yet saved)."""
     truths = _references(reference, run)
     requirements = requirements_from_spec(requirement_specs(run.config))
@@ -409,7 +416,9 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
     return {
         "summary": SUMMARY_VERSION, "campaign": run.config.name,
         "fingerprint": run.config.fingerprint(), "mode": run.config.mode, "backend": backend,
-        "done": run.search.done, "journal_partial_line": run.journal.partial_line is not None,
+        "done": run.search.done, "partial": not run.search.done,
+        "stopped": None if run.search.done else (stopped or "not finished"),
+        "journal_partial_line": run.journal.partial_line is not None,
         "requirements": [spec.name for spec in run.config.requirements],
         "entries": entries,
         "invalid_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
@@ -420,18 +429,20 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
 
 
 def write_report(run_dir: Path, *, backend: str, wall_time_s: float | None = None,
-                 reference: Mapping[str, Any] | None = None) -> Path:
+                 reference: Mapping[str, Any] | None = None,
+                 stopped: str | None = None) -> Path:
     """Write figures, ``summary.json`` and ``report.md`` into ``run_dir``; returns
     the path of ``report.md``.
 
     ``backend`` is how the campaign ran (``dds`` or ``direct``);
     ``wall_time_s`` its total wall-clock time [s] if measured; ``reference``
     optional ground truth per requirement on the case grid (see
-    :func:`_references`).
+    :func:`_references`); ``stopped`` why an unfinished campaign stopped
+    (e.g. ``interrupted``), stated in its partial report.
     """
     _check_arguments(backend, wall_time_s)
     run = _load(Path(run_dir))
-    summary = _summarize(run, backend, wall_time_s, reference)
+    summary = _summarize(run, backend, wall_time_s, reference, stopped)
     text = json.dumps(summary, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
     _write_atomic(run.run_dir / SUMMARY_FILE, text.encode("utf-8"))
     report = run.run_dir / REPORT_FILE
@@ -484,20 +495,25 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     used to spell out the replay commands."""
     totals = summary["totals"]
     cases = {case.name: case for case in config.cases}
-    state = "finished: every case and requirement has a verdict" if summary["done"] else \
-        ("**not finished** (interrupted, or still running): RUNNING rows are as of the last "
-         "journaled run; resume with `python3 scripts/run_campaign.py --resume "
-         f"{run_dir}`")
-    lines = [f"# Campaign report: `{summary['campaign']}`", "",
-             *_markdown_table(["", ""], [
-                 ["fingerprint", f"`{summary['fingerprint']}`"],
-                 ["mode", summary["mode"]], ["backend", summary["backend"]],
-                 ["state", state],
-                 ["runs", f"{totals['runs']} ({totals['valid']} valid, "
-                          f"{totals['invalid']} invalid)"],
-                 ["wall time", f"{_seconds(totals['wall_time_s'])} in total, "
-                               f"{_seconds(totals['mean_run_wall_s'])} per run on average"]]),
-             ""]
+    resume = f"`python3 scripts/run_campaign.py --resume {run_dir}`"
+    if summary["partial"]:
+        state = (f"**PARTIAL, not finished** ({summary['stopped']}): RUNNING rows have no "
+                 f"verdict; resume with {resume}")
+        lines = [f"# PARTIAL campaign report: `{summary['campaign']}` ({summary['stopped']})",
+                 "", f"> **This campaign did not finish**: it stopped ({summary['stopped']}) "
+                 f"after {totals['runs']} runs. The verdicts below are those reached so far; "
+                 f"RUNNING means undecided, not passed. {resume} completes the campaign and "
+                 "replaces this report.", ""]
+    else:
+        state = "finished: every case and requirement has a verdict"
+        lines = [f"# Campaign report: `{summary['campaign']}`", ""]
+    lines += [*_markdown_table(["", ""], [
+        ["fingerprint", f"`{summary['fingerprint']}`"],
+        ["mode", summary["mode"]], ["backend", summary["backend"]],
+        ["state", state],
+        ["runs", f"{totals['runs']} ({totals['valid']} valid, {totals['invalid']} invalid)"],
+        ["wall time", f"{_seconds(totals['wall_time_s'])} in total, "
+                      f"{_seconds(totals['mean_run_wall_s'])} per run on average"]]), ""]
     if summary["journal_partial_line"]:
         lines += ["The journal's last line was cut off (a run in flight when the campaign "
                   "stopped); it is ignored and that run is run again on resume.", ""]
@@ -573,13 +589,18 @@ def _validation_cell(result: Mapping[str, Any] | None) -> str:
     return f"n = {result['n']}, mean {result['mean']:+.3f}, std {result['std']:.3f}"
 
 
+def load_summary(run_dir: Path) -> dict[str, Any]:
+    """``run_dir/summary.json``, as :func:`write_report` wrote it."""
+    summary_file = Path(run_dir) / SUMMARY_FILE
+    if not summary_file.is_file():
+        raise ReportError(f"{summary_file} does not exist; write the report first")
+    return json.loads(summary_file.read_text(encoding="utf-8"))
+
+
 def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
     """Print the verdict table of ``run_dir/summary.json`` as aligned text."""
     run_dir = Path(run_dir)
-    summary_file = run_dir / SUMMARY_FILE
-    if not summary_file.is_file():
-        raise ReportError(f"{summary_file} does not exist; write the report first")
-    summary = json.loads(summary_file.read_text(encoding="utf-8"))
+    summary = load_summary(run_dir)
     rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_bench_campaign(run_dir /
                                                                           CAMPAIGN_FILE))]
     widths = [max(len(row[i]) for row in rows) for i in range(len(_VERDICT_HEADER))]
@@ -589,5 +610,5 @@ def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
               file=out)
 
 
-__all__ = ["BACKENDS", "ReportError", "SUMMARY_VERSION", "format_point", "print_verdicts",
-           "render_markdown", "write_report"]
+__all__ = ["BACKENDS", "ReportError", "SUMMARY_VERSION", "format_point", "load_summary",
+           "print_verdicts", "render_markdown", "write_report"]
