@@ -48,6 +48,7 @@ from test_manager.analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT,  # noqa
                                         EXIT_BENCH_ERROR, EXIT_INTERRUPTED, GateError,
                                         exit_code, format_fail_on, parse_fail_on)
 from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
+from test_manager.orchestration.console import CampaignConsole  # noqa: E402
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
 from test_manager.runs.journal import JournalError  # noqa: E402
@@ -87,6 +88,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "to meet a CA node in another container")
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
+    parser.add_argument("--verbose", action="store_true",
+                        help="print one line per finished run (besides the live table on a "
+                             "terminal, or the verdicts and a progress line every 30 s "
+                             "elsewhere)")
     gate = parser.add_argument_group("CI gate")
     gate.add_argument("--junit", type=Path, metavar="FILE", default=None,
                       help="write JUnit XML: one test case per case and requirement (also "
@@ -99,6 +104,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         args.fail_on = parse_fail_on(args.fail_on)
     except GateError as error:
         parser.error(str(error))
+    if args.junit is not None and args.junit.is_dir():
+        parser.error(f"--junit {args.junit}: is a directory; name the XML file to write")
     if args.backend == "direct" and args.ca == "external":
         parser.error("--ca external needs --backend dds")
     for name in ("ca_wait_timeout", "stall_timeout"):
@@ -173,6 +180,8 @@ def main(argv: list[str]) -> int:
     lease = None
     run_dir = None
     wall = None
+    console = None
+    stopped, code = None, None  # why and with what status a campaign stopped early
     try:
         config = check_inputs(args)
         if args.backend == "dds":
@@ -185,10 +194,11 @@ def main(argv: list[str]) -> int:
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts)
         started = time.monotonic()
+        console = CampaignConsole(config, verbose=args.verbose)
         if args.backend == "direct":
-            run_direct(config, options, say)
+            run_direct(config, options, console)
         else:
-            DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), say,
+            DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), console,
                         lease).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, DomainAllocationError) as error:
@@ -196,7 +206,7 @@ def main(argv: list[str]) -> int:
         return EXIT_BAD_INPUT
     except CampaignFailed as error:
         print(f"run_campaign: {error}", file=sys.stderr)
-        return finish(args, run_dir, None, stopped="bench error", code=EXIT_BENCH_ERROR)
+        stopped, code = "bench error", EXIT_BENCH_ERROR
     except OSError as error:  # e.g. the direct backend's journal on a full disk
         if run_dir is None:
             print(f"run_campaign: {error}", file=sys.stderr)
@@ -214,11 +224,13 @@ def main(argv: list[str]) -> int:
         print(f"run_campaign: interrupted; every finished run is journaled. Continue "
               f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
               file=sys.stderr)
-        return finish(args, run_dir, None, stopped="interrupted", code=EXIT_INTERRUPTED)
+        stopped, code = "interrupted", EXIT_INTERRUPTED
     finally:
+        if console is not None:
+            console.close()
         if lease is not None:
             lease.close()
-    return finish(args, run_dir, wall)
+    return finish(args, run_dir, wall, stopped=stopped, code=code)
 
 
 def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *,
@@ -237,17 +249,22 @@ def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *
         report = write_report(run_dir, backend=args.backend, wall_time_s=wall, stopped=stopped)
         summary = load_summary(run_dir)
         if args.junit is not None:
+            document = junit_xml(summary, load_bench_campaign(run_dir / CAMPAIGN_COPY),
+                                 run_dir, args.fail_on, stopped=stopped or "")
             args.junit.parent.mkdir(parents=True, exist_ok=True)
-            args.junit.write_bytes(junit_xml(summary, load_bench_campaign(
-                run_dir / CAMPAIGN_COPY), run_dir, args.fail_on, stopped=stopped or ""))
+            partial = args.junit.with_name(args.junit.name + ".partial")
+            partial.write_bytes(document)  # renamed whole: a CI never reads half a file
+            os.replace(partial, args.junit)
     except ReportError as error:  # stopped before the journal existed
         print(f"run_campaign: no report: {error}", file=sys.stderr)
         return code
     except OSError as error:
-        print(f"run_campaign: the campaign is journaled, but its report cannot be written "
-              f"to {run_dir} or {args.junit}: {error.strerror or error}; free space, then "
-              f"write it with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
-              file=sys.stderr)
+        state = "journaled" if stopped else "complete and journaled"
+        where = run_dir if error.filename is None or args.junit is None \
+            or Path(error.filename) != args.junit else args.junit
+        print(f"run_campaign: the campaign is {state}, but its report cannot be written to "
+              f"{where}: {error.strerror or error}; free space, then write it with:\n"
+              f"    python3 scripts/run_campaign.py --resume {run_dir}", file=sys.stderr)
         return EXIT_BENCH_ERROR
     except KeyboardInterrupt:
         print("run_campaign: interrupted again while writing the report; it is not written",

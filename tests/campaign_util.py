@@ -8,6 +8,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 RUN_CAMPAIGN = str(ROOT / "scripts" / "run_campaign.py")
 E2E_CAMPAIGN = ROOT / "tests" / "data" / "e2e.yaml"
+# Exit status of a finished campaign whose verdicts fail the default gate
+# (--fail-on falsified): e2e.yaml and reliability/data/rel.yaml falsify wide_berth.
+GATE_FAILED = 1
 
 
 def run_dir_of(output: str) -> Path:

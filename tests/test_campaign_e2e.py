@@ -11,13 +11,19 @@ import os
 import signal
 import subprocess
 import sys
+from pathlib import Path
+import xml.etree.ElementTree as ET
+
 import pytest
+import xmlschema
 from rosbags.highlevel import AnyReader
 
-from campaign_util import (E2E_CAMPAIGN, ROOT, campaign_args, domain_of, journal, node_pids,
-                           run_dir_of)
+from campaign_util import (E2E_CAMPAIGN, GATE_FAILED, ROOT, campaign_args, domain_of, journal,
+                           node_pids, run_dir_of)
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
+
+JUNIT_XSD = ROOT / "tests" / "data" / "junit" / "junit-10.xsd"
 
 
 def _run(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
@@ -29,8 +35,11 @@ def _run(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def dds_campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("dds")
-    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(out))
-    assert result.returncode == 0, result.stdout + result.stderr
+    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(out), "--junit",
+                  str(out / "junit.xml"))
+    # wide_berth is FALSIFIED: the CA system fails the default gate (exit 1, not 3).
+    assert result.returncode == GATE_FAILED, result.stdout + result.stderr
+    assert "gate --fail-on falsified: FAILED" in result.stdout
     return run_dir_of(result.stdout), result.stdout
 
 
@@ -46,6 +55,20 @@ def test_campaign_reaches_verdicts_and_journals_every_run(dds_campaign):
     assert verdicts[("case1", "wide_berth")] == "FALSIFIED"
     assert verdicts[("case1", "safety")] in ("INCONCLUSIVE", "VERIFIED")
     assert "FALSIFIED" in output and "report:" in output
+
+
+def test_junit_file_is_valid_and_points_at_the_counterexample(dds_campaign):
+    run_dir, _ = dds_campaign
+    document = (run_dir.parent / "junit.xml").read_text()
+    xmlschema.XMLSchema(str(JUNIT_XSD)).validate(document)
+    cases = {c.get("name"): c for c in ET.fromstring(document).iter("testcase")}
+    assert set(cases) == {"safety", "wide_berth"}
+    failure = cases["wide_berth"].find("failure")
+    assert failure.get("type") == "FALSIFIED"
+    mcap = failure.get("message").split("MCAP ")[1]
+    with AnyReader([Path(mcap)]) as reader:  # the named file is the counterexample's run
+        assert "/sim/traffic" in {c.topic for c in reader.connections}
+    assert cases["safety"].find("failure") is None
 
 
 def test_every_run_file_is_read_by_an_independent_reader(dds_campaign):
@@ -86,8 +109,9 @@ def test_summary_and_figures_match_the_journal(dds_campaign):
 
 def test_direct_backend_gives_identical_robustness(dds_campaign, tmp_path):
     run_dir, _ = dds_campaign
-    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(tmp_path), "--backend", "direct")
-    assert result.returncode == 0, result.stdout + result.stderr
+    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(tmp_path), "--backend", "direct",
+                  "--fail-on", "none")
+    assert result.returncode == 0, result.stdout + result.stderr  # no gate, no failure
     direct = journal(run_dir_of(result.stdout))
     dds = journal(run_dir)
     assert [(r["parameters"], r["robustness"], r["samples"]) for r in direct] == \
@@ -102,20 +126,20 @@ def test_external_ca_node(spawn, tmp_path):
     domain = domain_of(bench.output())
     spawn("simple_ca", str(ROOT / "examples" / "simple_ca_node.py"),
           env={"ROS_DOMAIN_ID": str(domain)})
-    assert bench.wait(timeout=300) == 0, bench.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     records = journal(run_dir_of(bench.output()))
     assert len(records) == 3 and all(r["status"] == "valid" for r in records)
 
 
 def test_killed_ca_node_is_reported_and_the_campaign_recovers(spawn, tmp_path):
     bench = spawn("run_campaign", *campaign_args("--campaign", str(E2E_CAMPAIGN), "--out",
-                                                 str(tmp_path)))
+                                                 str(tmp_path), "--verbose"))
     bench.wait_for(r"case1/safety: 1 sims", timeout=180)
     domain = domain_of(bench.output())
     pids = node_pids("bcmpc_ca.ca_node", domain)
     assert len(pids) == 1, pids
     os.kill(pids[0], signal.SIGKILL)
-    assert bench.wait(timeout=400) == 0, bench.output()
+    assert bench.wait(timeout=400) == GATE_FAILED, bench.output()
     assert "node bcmpc_ca exited unexpectedly" in bench.output()
     records = journal(run_dir_of(bench.output()))
     run_ids = [r["run_id"] for r in records]
@@ -125,7 +149,8 @@ def test_killed_ca_node_is_reported_and_the_campaign_recovers(spawn, tmp_path):
 
 def test_interrupted_campaign_resumes_without_repeating_a_run(spawn, tmp_path):
     bench = spawn("run_campaign", *campaign_args("--campaign", str(E2E_CAMPAIGN), "--out",
-                                                 str(tmp_path)))
+                                                 str(tmp_path / "out"), "--junit",
+                                                 str(tmp_path / "junit.xml"), "--verbose"))
     bench.wait_for(r"case1/safety: 1 sims", timeout=180)
     bench.popen.send_signal(signal.SIGINT)
     assert bench.wait(timeout=120) == 130, bench.output()
@@ -133,13 +158,29 @@ def test_interrupted_campaign_resumes_without_repeating_a_run(spawn, tmp_path):
     run_dir = run_dir_of(bench.output())
     before = journal(run_dir)
     assert 1 <= len(before) < 3
+    # The evidence so far is reported, and marked so that it cannot pass for a result.
+    partial = json.loads((run_dir / "summary.json").read_text())
+    assert partial["partial"] is True and partial["stopped"] == "interrupted"
+    assert partial["totals"]["runs"] == len(before)
+    assert "RUNNING" in {e["verdict"] for e in partial["entries"]}
+    report = (run_dir / "report.md").read_text()
+    assert report.startswith("# PARTIAL campaign report: `e2e` (interrupted)")
+    junit = ET.fromstring((tmp_path / "junit.xml").read_text())
+    assert junit.find(".//error[@type='NOT_DECIDED']") is not None
     for path in (run_dir / "runs").rglob("*.mcap"):
         with AnyReader([path]) as reader:  # finished, valid files only (aborted ones too)
             list(reader.messages())
     assert not list(run_dir.rglob("*.partial"))
 
-    result = _run("--resume", str(run_dir))
-    assert result.returncode == 0, result.stdout + result.stderr
+    result = _run("--resume", str(run_dir), "--junit", str(tmp_path / "junit.xml"))
+    assert result.returncode == GATE_FAILED, result.stdout + result.stderr
     after = journal(run_dir)
     assert after[:len(before)] == before
     assert len(after) == 3 and len({r["run_id"] for r in after}) == 3
+    # The resumed campaign's report replaces the partial one.
+    final = json.loads((run_dir / "summary.json").read_text())
+    assert final["partial"] is False and final["stopped"] is None
+    assert final["totals"]["runs"] == 3
+    assert (run_dir / "report.md").read_text().startswith("# Campaign report: `e2e`")
+    junit = ET.fromstring((tmp_path / "junit.xml").read_text())
+    assert junit.find(".//error") is None and junit.get("failures") == "1"

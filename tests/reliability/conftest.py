@@ -8,7 +8,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # campaign_util
 
-from campaign_util import run_dir_of  # noqa: E402
+from campaign_util import GATE_FAILED, run_dir_of  # noqa: E402
 from rel_util import REL_CAMPAIGN, run_campaign  # noqa: E402
 
 
@@ -17,5 +17,5 @@ def reference(tmp_path_factory) -> Path:
     """The run folder of tests/reliability/data/rel.yaml run undisturbed over DDS."""
     result = run_campaign("--campaign", str(REL_CAMPAIGN), "--out",
                           str(tmp_path_factory.mktemp("reference")))
-    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.returncode == GATE_FAILED, result.stdout + result.stderr
     return run_dir_of(result.stdout)

@@ -15,7 +15,7 @@ import json
 
 import pytest
 
-from campaign_util import RUN_CAMPAIGN, domain_of, journal
+from campaign_util import GATE_FAILED, RUN_CAMPAIGN, domain_of, journal
 from rel_util import PEERS, REL_CAMPAIGN, assert_same_verdicts, run_dir_announced
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
@@ -27,7 +27,7 @@ def run_with_faulty_ca(spawn, tmp_path, faults: dict[int, dict], *peer_options: 
     bench.wait_for("waiting for your CA node", timeout=120)
     peer = spawn("faulty_ca", str(PEERS / "faulty_ca.py"), json.dumps(faults), *peer_options,
                  env={"ROS_DOMAIN_ID": str(domain_of(bench.output()))})
-    assert bench.wait(timeout=300) == 0, bench.output() + peer.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output() + peer.output()
     return run_dir_announced(bench), bench.output(), peer.output()
 
 

@@ -18,9 +18,10 @@ import pytest
 
 import replay as replay_script
 import run_campaign
-from campaign_util import run_dir_of
+from campaign_util import GATE_FAILED, run_dir_of
 from rel_util import OTHER_CAMPAIGN, REL_CAMPAIGN, REPLAY, assert_refused, run_script
 from rel_util import run_campaign as cli
+from test_manager.analysis.gate import EXIT_BENCH_ERROR
 from test_manager.orchestration.isolation import allocate_domain
 
 BASE = REL_CAMPAIGN.read_text()
@@ -158,7 +159,7 @@ def finished_run(tmp_path_factory) -> Path:
     """A finished run folder of rel.yaml (direct backend: same journal, no DDS)."""
     result = cli("--campaign", str(REL_CAMPAIGN), "--backend", "direct", "--out",
                  str(tmp_path_factory.mktemp("finished")))
-    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.returncode == GATE_FAILED, result.stdout + result.stderr
     return run_dir_of(result.stdout)
 
 
@@ -372,7 +373,7 @@ def test_report_that_cannot_be_written_is_reported_without_traceback(tmp_path, c
     code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
                                           str(tmp_path), "--backend", "direct"], capsys)
     run_dir = next(tmp_path.iterdir())
-    assert code == 1
+    assert code == EXIT_BENCH_ERROR
     assert error == (f"run_campaign: the campaign is complete and journaled, but its report "
                      f"cannot be written to {run_dir}: No space left on device; free space, "
                      f"then write it with:\n    python3 scripts/run_campaign.py --resume "
@@ -396,7 +397,7 @@ def test_direct_backend_journal_on_a_full_disk_stops_cleanly(tmp_path, capsys, m
     code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
                                           str(tmp_path), "--backend", "direct"], capsys)
     run_dir = next(tmp_path.iterdir())
-    assert code == 1
+    assert code == EXIT_BENCH_ERROR
     assert error == (f"run_campaign: cannot write to the run folder {run_dir}: No space left "
                      f"on device; every finished run is journaled. Free space, then continue "
                      f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}\n")

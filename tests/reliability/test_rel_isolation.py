@@ -12,7 +12,7 @@ import json
 
 import pytest
 
-from campaign_util import RUN_CAMPAIGN, domain_of, journal, node_pids
+from campaign_util import GATE_FAILED, RUN_CAMPAIGN, domain_of, journal, node_pids
 from rel_util import (OTHER_CAMPAIGN, PEERS, REL_CAMPAIGN, run_dir_announced, socket_addresses,
                       without_timings)
 from test_manager.runs.mcap_log import open_run
@@ -34,7 +34,7 @@ def assert_localhost_only(pid: int, who: str) -> None:
 
 def test_two_campaigns_at_once_do_not_hear_each_other(spawn, tmp_path, reference):
     benches = {name: spawn(f"campaign_{name}", RUN_CAMPAIGN, "--campaign", str(path), "--out",
-                           str(tmp_path / name))
+                           str(tmp_path / name), "--verbose")
                for name, path in (("rel", REL_CAMPAIGN), ("other", OTHER_CAMPAIGN))}
     run_dirs = {name: run_dir_announced(bench) for name, bench in benches.items()}
     domains = {}
@@ -54,8 +54,9 @@ def test_two_campaigns_at_once_do_not_hear_each_other(spawn, tmp_path, reference
         assert_localhost_only(pids[0], module)
     assert_localhost_only(benches["rel"].pid, "run_campaign.py (its status listener)")
 
+    # rel.yaml falsifies wide_berth (the default gate fails); other.yaml has no such rule.
     for name, bench in benches.items():
-        assert bench.wait(timeout=300) == 0, bench.output()
+        assert bench.wait(timeout=300) == (GATE_FAILED if name == "rel" else 0), bench.output()
     for name, run_dir in run_dirs.items():
         case, grid = GRIDS[name]
         records = journal(run_dir)

@@ -21,12 +21,13 @@ from pathlib import Path
 
 import pytest
 
-from campaign_util import RUN_CAMPAIGN, domain_of, journal, node_pids
+from campaign_util import GATE_FAILED, RUN_CAMPAIGN, domain_of, journal, node_pids
 from rel_util import (PEERS, REL_CAMPAIGN, ROOT, assert_same_verdicts, run_dir_announced,
                       valid_outcomes, verdicts, wait_for_path, without_timings)
 from test_manager.orchestration.bench import load_bench_campaign, requirement_specs
 from test_manager.runs.mcap_log import open_run
 from test_manager.orchestration.orchestrator import STOP_ORDER
+from test_manager.analysis.gate import EXIT_BENCH_ERROR
 from test_manager.analysis.report import write_report
 from test_manager.orchestration.supervisor import STORAGE_ERROR_EXIT, NodeProcess, Supervisor, ros_args
 
@@ -72,7 +73,7 @@ def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn
         pids = node_pids(NODES[node], domain)
         assert len(pids) == 1, (node, pids)
         os.kill(pids[0], signal.SIGKILL)
-    assert bench.wait(timeout=300) == 0, bench.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     for node in (first, second):
         assert f"node {node} exited unexpectedly with code -9" in output
@@ -88,7 +89,7 @@ def test_hung_ca_node_is_taken_for_stalled_and_the_graph_restarted(spawn, tmp_pa
     wait_for_path(recording(run_dir, 2), timeout=180)
     (pid,) = node_pids(NODES["bcmpc_ca"], domain)
     os.kill(pid, signal.SIGSTOP)  # alive, but answers nothing any more
-    assert bench.wait(timeout=300) == 0, bench.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     records = journal(run_dir)
     stalled = [r for r in records if r["status"] == "invalid"]
@@ -119,7 +120,7 @@ def test_hung_simulator_is_taken_for_a_stalled_campaign_and_recovered(spawn, tmp
     wait_for_path(recording(run_dir, 2), timeout=180)
     (pid,) = node_pids(NODES["vessel_sim"], domain)
     os.kill(pid, signal.SIGSTOP)
-    assert bench.wait(timeout=300) == 0, bench.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     assert "no run finished in 8 s: the campaign is stalled; last lines of each node:" in output
     assert "--- vessel_sim" in output and "restarting the node graph" in output
@@ -241,7 +242,7 @@ def test_run_folder_that_cannot_take_run_files_stops_the_campaign(tmp_path):
     result = subprocess.run([sys.executable, str(RUN_CAMPAIGN), "--resume", str(run_dir)],
                             capture_output=True, text=True, timeout=300, cwd=ROOT)
     output = result.stdout + result.stderr
-    assert result.returncode == 1, output
+    assert result.returncode == EXIT_BENCH_ERROR, output
     assert "Traceback" not in output
     assert f"the test manager cannot write to the run folder {run_dir}" in result.stderr
     assert "run case1-0001 cannot be recorded or journaled" in result.stderr
@@ -299,8 +300,8 @@ def test_full_disk_while_recording_stops_cleanly_and_resumes(tmp_path, reference
     assert result.returncode == 0, result.stdout + result.stderr
     outcome = json.loads(result.stdout.splitlines()[-1])
     first, resumed = outcome["first"], outcome["resumed"]
-    # Told plainly, no traceback, how to go on; exit 1 (the campaign failed).
-    assert first["code"] == 1, first
+    # Told plainly, no traceback, how to go on; exit 3 (the bench broke).
+    assert first["code"] == EXIT_BENCH_ERROR, first
     assert "Traceback" not in first["stdout"] + first["stderr"]
     assert "cannot write to the run folder" in first["stderr"]
     assert "No space left on device" in first["stderr"]
@@ -312,6 +313,6 @@ def test_full_disk_while_recording_stops_cleanly_and_resumes(tmp_path, reference
     assert not [p for p in outcome["after_failure"] if "case1-0002" in p]
     assert "summary.json" not in outcome["after_failure"]
     # Space freed, resumed: the undisturbed campaign, exactly.
-    assert resumed["code"] == 0, resumed
+    assert resumed["code"] == GATE_FAILED, resumed
     assert without_timings(journal(keep)) == without_timings(journal(reference))
     assert verdicts(keep) == verdicts(reference)

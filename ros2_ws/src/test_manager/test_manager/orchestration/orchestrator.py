@@ -28,12 +28,12 @@ from __future__ import annotations
 import json
 import signal
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from .bench import complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
+from .console import CampaignConsole
 from .direct import simulate
 from .isolation import DomainLease
 from ..runs.session import CampaignSession, Progress
@@ -68,15 +68,11 @@ class Options:
     max_restarts: int = 2
 
 
-def format_progress(entries: list[Progress]) -> str:
-    return " | ".join(f"{e.case}/{e.requirement}: {e.simulations} sims, "
-                      f"min LCB {e.min_lcb:+.3f}, {e.verdict.name}" for e in entries)
-
-
-def run_direct(config: CampaignConfig, options: Options,
-               say: Callable[[str], None]) -> None:
+def run_direct(config: CampaignConfig, options: Options, console: CampaignConsole) -> None:
     """The campaign through the in-process direct backend."""
     from stl_monitor.core.requirements import requirements_from_spec
+
+    say = console.say
 
     requirements = requirements_from_spec(requirement_specs(config))
     session = CampaignSession(config, options.run_dir, complete_parameters,
@@ -85,6 +81,7 @@ def run_direct(config: CampaignConfig, options: Options,
     try:
         if session.replayed:
             say(f"resumed: replayed {session.replayed} journaled runs")
+        console.update(session.progress(), len(session.journal.records))
         while (run := session.next_run()) is not None:
             started = time.monotonic()
             result = simulate(run.scenario, run.scenario_parameters, requirements,
@@ -94,7 +91,7 @@ def run_direct(config: CampaignConfig, options: Options,
                              reason=result.reason, end_reason=result.end_reason.name.lower(),
                              samples=result.samples,
                              timings={"simulate": time.monotonic() - started})
-            say(f"{run.run_id}: {format_progress(session.progress())}")
+            console.update(session.progress(), len(session.journal.records), run.run_id)
     except KeyboardInterrupt:
         raise Interrupted() from None
     finally:
@@ -140,14 +137,15 @@ class StatusListener:
             self.node.resolve_topic_name(setpoint))}
         return bool(subscribers - ours) and bool(publishers - ours)
 
-    def progress(self) -> str:
+    def progress(self) -> tuple[list[Progress], int]:
+        """The last status: its entries and the runs finished (valid and invalid)."""
         msg = self.status
         if msg is None:
-            return "waiting for the test manager"
-        return " | ".join(
-            f"{c}/{r}: {n} sims, min LCB {lcb:+.3f}, {Verdict(v).name}"
-            for c, r, n, lcb, v in zip(msg.case_names, msg.requirement_names,
-                                       msg.simulations, msg.min_lcb, msg.verdicts))
+            return [], 0
+        return [Progress(c, r, int(n), float(lcb), Verdict(v))
+                for c, r, n, lcb, v in zip(msg.case_names, msg.requirement_names,
+                                           msg.simulations, msg.min_lcb, msg.verdicts)], \
+            int(msg.total_simulations + msg.invalid_runs)
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -159,13 +157,14 @@ class DDSCampaign:
     """The campaign as a supervised graph of node processes (module docstring)."""
 
     def __init__(self, config: CampaignConfig, campaign_file: Path, options: Options,
-                 env: dict[str, str], say: Callable[[str], None], lease: DomainLease) -> None:
+                 env: dict[str, str], console: CampaignConsole, lease: DomainLease) -> None:
         """``lease``: the campaign's ROS domain, held (and closed) by the caller."""
         self.config = config
         self.campaign_file = campaign_file
         self.options = options
         self.base_env = env
-        self.say = say
+        self.console = console
+        self.say = console.say
         self.lease = lease
 
     def run(self) -> None:
@@ -215,13 +214,12 @@ class DDSCampaign:
             "sample_period": sim.sample_period, "ca_period": sim.ca_period,
             "ca_timeout": sim.ca_timeout})
         listener.changed_at = time.monotonic()
-        shown = ""
+        shown = None
         while True:
             listener.spin(0.2)
-            line = listener.progress()
-            if line != shown:
-                self.say(line)
-                shown = line
+            if listener.status is not shown:
+                shown = listener.status
+                self.console.update(*listener.progress())
             for exit_ in supervisor.exited():
                 outcome = self._judge_exit(exit_, supervisor)
                 if outcome != "running":
