@@ -221,15 +221,20 @@ def _metadata_float(log: RunLog, name: str, key: str) -> float:
                           "number") from None
 
 
-def rescore(path: str | Path) -> RescoreResult:
+def rescore(path: str | Path, requirements: Sequence[Requirement] | None = None
+            ) -> RescoreResult:
     """Re-score the run file ``path`` and compare with its recorded verdict (module doc).
+
+    ``requirements`` replaces the recorded requirement definitions, e.g. to
+    score an earlier campaign's run by today's definitions (the checks then
+    compare them with what was recorded under the old ones).
 
     Raises :class:`ReplayError` (or :class:`McapLogError`) naming the file
     for anything that makes a replay impossible: not a finished MCAP file,
     no traffic, no route, a gap in the samples, unrebuildable requirements.
     """
     log = open_run(path)
-    requirements = _requirements(log)
+    requirements = list(requirements) if requirements is not None else _requirements(log)
     topics = {name: _channel(log, type_name, required=name in ("traffic", "route"))
               for name, type_name in (("traffic", TRAFFIC_TYPE), ("route", ROUTE_TYPE),
                                       ("robustness", ROBUSTNESS_TYPE),
