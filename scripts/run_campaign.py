@@ -37,6 +37,7 @@ import os
 import shutil
 import sys
 import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -51,7 +52,11 @@ from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
 from test_manager.orchestration.console import CampaignConsole  # noqa: E402
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
-from test_manager.runs.journal import JournalError  # noqa: E402
+from test_manager.orchestration.provenance import (Provenance, WarmStartError,  # noqa: E402
+                                                   check_warm_start, current, read_provenance,
+                                                   write_provenance)
+from test_manager.runs import warm_start  # noqa: E402
+from test_manager.runs.journal import JournalError, RunRecord, read_journal  # noqa: E402
 from test_manager.runs.session import SessionError, check_journal  # noqa: E402
 from test_manager.orchestration.isolation import DomainAllocationError, allocate_domain  # noqa: E402
 from test_manager.orchestration.orchestrator import (CampaignFailed, DDSCampaign, Interrupted,  # noqa: E402
@@ -88,6 +93,13 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "to meet a CA node in another container")
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
+    parser.add_argument("--ca-version", metavar="TEXT", default=None,
+                        help="with --ca external: your CA system's version, recorded in the run "
+                             "folder; needed to --warm-start from or to its campaigns")
+    parser.add_argument("--warm-start", type=Path, metavar="RUN_DIR", default=None,
+                        help="start a new campaign with the observations of RUN_DIR, an earlier "
+                             "campaign of the same CA system and version, bench and simulator "
+                             "settings (refused otherwise); they count towards the budget")
     parser.add_argument("--verbose", action="store_true",
                         help="print one line per finished run (besides the live table on a "
                              "terminal, or the verdicts and a progress line every 30 s "
@@ -108,6 +120,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         parser.error(f"--junit {args.junit}: is a directory; name the XML file to write")
     if args.backend == "direct" and args.ca == "external":
         parser.error("--ca external needs --backend dds")
+    if args.ca_version is not None and args.ca != "external":
+        parser.error("--ca-version is for --ca external; the built-in node's version is the "
+                     "digest of its sources")
+    if args.warm_start is not None and args.resume is not None:
+        parser.error("--warm-start starts a new campaign; a resumed one has its start already")
     for name in ("ca_wait_timeout", "stall_timeout"):
         if not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
@@ -138,12 +155,55 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     return stored
 
 
-def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[Path, Path]:
+@dataclass(frozen=True)
+class Origin:
+    """Who the campaign's observations come from, and the earlier ones it starts with."""
+
+    provenance: Provenance
+    warm_start: list[RunRecord]
+    source: CampaignConfig | None
+
+
+def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
+    """The CA system and bench of this campaign; refuses to resume a folder under
+    another one, or a warm start from observations of another one."""
+    provenance = current(args.ca, args.ca_version)
+    if args.resume is not None:
+        theirs = read_provenance(args.resume.resolve())
+        if theirs is not None and (theirs.ca, theirs.bench) != (provenance.ca, provenance.bench):
+            raise SessionError(
+                f"{args.resume.resolve()} holds runs of CA {theirs.ca} on bench {theirs.bench}; "
+                f"this is CA {provenance.ca} on bench {provenance.bench}: one campaign's runs "
+                "come from one system; start a new campaign instead")
+        return Origin(provenance, [], None)
+    if args.warm_start is None:
+        return Origin(provenance, [], None)
+    source_dir = args.warm_start.resolve()
+    if not (source_dir / CAMPAIGN_COPY).is_file():
+        raise SessionError(f"--warm-start {source_dir}: is not a campaign run folder "
+                           f"(no {CAMPAIGN_COPY})")
+    source = load_bench_campaign(source_dir / CAMPAIGN_COPY)
+    check_warm_start(source_dir, source, config, provenance)
+    journal_file = source_dir / "journal.jsonl"
+    records = warm_start.select(read_journal(journal_file).records if journal_file.is_file()
+                                else (), source, config, source_dir)
+    if not records:
+        raise SessionError(f"--warm-start {source_dir}: none of its valid runs is one this "
+                           "campaign would simulate (same case, scenario, parameters on the "
+                           "grid and requirement definitions)")
+    return Origin(replace(provenance, warm_start={"source": str(source_dir),
+                                                  "runs": len(records),
+                                                  "ca": provenance.ca}), records, source)
+
+
+def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
+                    origin: Origin) -> tuple[Path, Path]:
     """The run folder and the campaign file inside it (the one every node reads).
 
-    A new folder appears complete or not at all: the campaign copy is
-    written under a temporary name and renamed, and a folder whose copy
-    cannot be written is removed again.
+    A new folder appears complete or not at all: its provenance, its warm
+    start and then the campaign copy are written (the copy under a
+    temporary name, then renamed), and a folder that cannot take them is
+    removed again.
     """
     if args.resume is not None:
         run_dir = args.resume.resolve()
@@ -162,6 +222,9 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[P
                            f"{error.strerror or error}") from None
     copy = run_dir / CAMPAIGN_COPY
     try:
+        write_provenance(run_dir, origin.provenance)
+        if origin.warm_start:
+            warm_start.write(run_dir, origin.warm_start, origin.source)
         shutil.copyfile(source, copy.with_name(CAMPAIGN_COPY + ".partial"))
         os.replace(copy.with_name(CAMPAIGN_COPY + ".partial"), copy)
     except OSError as error:
@@ -184,12 +247,16 @@ def main(argv: list[str]) -> int:
     stopped, code = None, None  # why and with what status a campaign stopped early
     try:
         config = check_inputs(args)
+        origin = check_origin(args, config)
         if args.backend == "dds":
             lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
-        run_dir, campaign_file = prepare_run_dir(args, config)
+        run_dir, campaign_file = prepare_run_dir(args, config, origin)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
             f"{args.backend} backend) in {run_dir}")
+        if origin.warm_start:
+            say(f"warm start: {len(origin.warm_start)} runs of {args.warm_start.resolve()} "
+                f"(CA {origin.provenance.ca})")
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts)
@@ -201,7 +268,8 @@ def main(argv: list[str]) -> int:
             DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), console,
                         lease).run()
         wall = time.monotonic() - started
-    except (CampaignError, SessionError, JournalError, DomainAllocationError) as error:
+    except (CampaignError, SessionError, JournalError, DomainAllocationError,
+            WarmStartError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except CampaignFailed as error:

@@ -18,6 +18,7 @@ import pytest
 import xmlschema
 from rosbags.highlevel import AnyReader
 
+import compare_runs
 from campaign_util import (E2E_CAMPAIGN, GATE_FAILED, ROOT, campaign_args, domain_of, journal,
                            node_pids, run_dir_of)
 
@@ -69,6 +70,36 @@ def test_junit_file_is_valid_and_points_at_the_counterexample(dds_campaign):
     with AnyReader([Path(mcap)]) as reader:  # the named file is the counterexample's run
         assert "/sim/traffic" in {c.topic for c in reader.connections}
     assert cases["safety"].find("failure") is None
+
+
+def test_compare_runs_finds_the_regression_and_rescores_it_on_the_earlier_run(
+        dds_campaign, tmp_path, capsys):
+    """A (earlier): wide_berth asked for 100 m and passed; B (dds_campaign) asks for
+    1000 m and is falsified. B's counterexample is re-scored on A's recorded run
+    at the same point, with B's definition: it fails there too, so the change
+    is the requirement's, not the CA system's."""
+    run_b, _ = dds_campaign
+    earlier = tmp_path / "earlier.yaml"
+    earlier.write_text(E2E_CAMPAIGN.read_text().replace("d >= 1000", "d >= 100")
+                       .replace("budget: 3", "budget: 2"))
+    done = _run("--campaign", str(earlier), "--out", str(tmp_path / "a"), "--fail-on", "none")
+    assert done.returncode == 0, done.stdout + done.stderr
+    run_a = run_dir_of(done.stdout)
+    code = compare_runs.main([str(run_a), str(run_b), "--json", str(tmp_path / "diff.json")])
+    markdown = capsys.readouterr().out
+    assert code == 1, markdown  # a regression
+    diff = json.loads((tmp_path / "diff.json").read_text())
+    rows = {row["requirement"]: row for row in diff["entries"]}
+    assert rows["wide_berth"]["change"] == "regressed"
+    assert rows["wide_berth"]["a"]["verdict"] != "FALSIFIED"
+    assert rows["wide_berth"]["b"]["verdict"] == "FALSIFIED"
+    assert rows["safety"]["a"]["simulations"] == 2 and rows["safety"]["b"]["simulations"] == 3
+    (ce,) = diff["counterexamples"]
+    b_value = ce["b_robustness"]
+    assert ce["a_run"] is not None and ce["a_journaled"] >= 0
+    assert ce["a_rescored"] == b_value  # same CA, same trace, B's definition: same value
+    assert "A's run fails here too; the requirement's definition changed" in ce["finding"]
+    assert "| case1 | wide_berth | **regressed** |" in markdown
 
 
 def test_every_run_file_is_read_by_an_independent_reader(dds_campaign):

@@ -61,7 +61,10 @@ def _folder(run_dir: Path) -> _Folder:
         if not (run_dir / name).is_file():
             raise CompareError(f"{run_dir} is not a finished or partial run folder: it has no "
                                f"{name} (write its report with run_campaign.py --resume)")
-    summary = json.loads((run_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
+    try:
+        summary = json.loads((run_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
+    except ValueError as error:
+        raise CompareError(f"{run_dir / SUMMARY_FILE}: is not a summary ({error})") from None
     return _Folder(run_dir, summary, load_bench_campaign(run_dir / CAMPAIGN_FILE),
                    read_journal(run_dir / "journal.jsonl").records)
 

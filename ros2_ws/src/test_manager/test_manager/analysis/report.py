@@ -31,7 +31,8 @@ and replaces both.
 exist, e.g. a min LCB before the first observation, are ``null``)::
 
     {"summary": 1, "campaign", "fingerprint", "mode", "backend", "done",
-     "partial", "stopped", "journal_partial_line", "requirements": [names],
+     "partial", "stopped", "journal_partial_line",
+     "provenance": {"ca", "bench", "warm_start": {"source", "runs", "ca"} | null} | null, "requirements": [names],
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
@@ -63,8 +64,10 @@ from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
 from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from ..orchestration.provenance import read_provenance
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition
+from ..runs import warm_start
 from ..runs.journal import JournalContents, RunRecord, read_journal, replay
 from ..runs.mcap_log import McapLogError
 from ..runs.session import CampaignSession
@@ -150,6 +153,9 @@ def _load(run_dir: Path) -> _Run:
                           f"({journal.fingerprint}), not to {campaign_file} ({config.name!r}, "
                           f"{config.fingerprint()})")
     tracker = _ProvenanceTracker(config.build_search(), journal.records)
+    for record, told in warm_start.apply(tracker.search, warm_start.load(run_dir)):
+        tracker.sources.update({(record.case, name, _key(record.parameters)): record
+                                for name in told})
     replay(tracker, journal.records)
     return _Run(run_dir, config, journal, tracker.search, tracker.sources)
 
@@ -419,6 +425,7 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
         "done": run.search.done, "partial": not run.search.done,
         "stopped": None if run.search.done else (stopped or "not finished"),
         "journal_partial_line": run.journal.partial_line is not None,
+        "provenance": _provenance(run.run_dir),
         "requirements": [spec.name for spec in run.config.requirements],
         "entries": entries,
         "invalid_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
@@ -426,6 +433,12 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
                           "mcap": r.mcap or None}
                          for r in records if r.status == "invalid"],
         "totals": _totals(records, wall_time_s), "figures": writer.written}
+
+
+def _provenance(run_dir: Path) -> dict[str, Any] | None:
+    provenance = read_provenance(run_dir)
+    return None if provenance is None else {"ca": provenance.ca, "bench": provenance.bench,
+                                            "warm_start": provenance.warm_start}
 
 
 def write_report(run_dir: Path, *, backend: str, wall_time_s: float | None = None,
@@ -510,6 +523,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     lines += [*_markdown_table(["", ""], [
         ["fingerprint", f"`{summary['fingerprint']}`"],
         ["mode", summary["mode"]], ["backend", summary["backend"]],
+        *_provenance_rows(summary["provenance"]),
         ["state", state],
         ["runs", f"{totals['runs']} ({totals['valid']} valid, {totals['invalid']} invalid)"],
         ["wall time", f"{_seconds(totals['wall_time_s'])} in total, "
@@ -579,6 +593,18 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     else:
         lines.append("No runs yet.")
     return "\n".join(lines) + "\n"
+
+
+def _provenance_rows(provenance: Mapping[str, Any] | None) -> list[list[str]]:
+    if provenance is None:
+        return [["CA system", "not recorded"]]
+    rows = [["CA system", f"`{provenance['ca'] or 'unknown (external, no --ca-version)'}`"]]
+    warm = provenance["warm_start"]
+    if warm is not None:
+        rows.append(["warm start", f"{warm['runs']} earlier runs of `{warm['source']}` (same "
+                                   "CA, bench, simulator settings; they count towards the "
+                                   "budget)"])
+    return rows
 
 
 def _validation_cell(result: Mapping[str, Any] | None) -> str:

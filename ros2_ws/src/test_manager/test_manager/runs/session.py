@@ -14,7 +14,8 @@ the very same rules:
   An INVALID run is journaled as such and never reaches a GP; the search
   retries it once and then excludes the point.
 - A session opened on a run folder that has a journal replays it first
-  (``resume``), so no finished run is repeated.
+  (``resume``), so no finished run is repeated; a folder with a warm start
+  (``warm_start.py``) tells its earlier observations before that.
 
 Run ids are ``<case>-<n>``, n counting journaled runs from 1; a run that
 was in flight when a campaign was interrupted is issued again under the
@@ -29,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..search.campaign import CampaignConfig
+from . import warm_start
 from .journal import Journal, JournalMismatchError, RunRecord, read_journal, replay
 from ..search.verifier import Ask, Verdict, VerifierState
 
@@ -86,6 +88,7 @@ class CampaignSession:
             raise SessionError(f"{path} exists: this run folder already holds a campaign; "
                                "resume it (--resume) or choose a new folder")
         self.journal = Journal.open(path, config.fingerprint(), campaign=config.name)
+        self.warm_started = len(warm_start.apply(self.search, warm_start.load(self.run_dir)))
         self.replayed = replay(self.search, self.journal.records)
         self.outstanding: PlannedRun | None = None
 

@@ -524,6 +524,28 @@ class CampaignVerifier:
         self._note_contradictions(ask, robustness)
         self._pending = None
 
+    def warm_start(self, point: Mapping[str, float], robustness: Mapping[str, float]
+                   ) -> tuple[str, ...]:
+        """Take over an earlier campaign's valid run at the grid point ``point``
+        (robustness per requirement [-]) before this case asks anything.
+
+        Only requirements in ``robustness`` that are still RUNNING and have no
+        observation at ``point`` yet are told; they are returned. The caller
+        vouches that the run is the one this case would simulate (same CA
+        system, scenario and requirement definition: ``runs/warm_start.py``).
+        It counts as an observation, so towards the budget.
+        """
+        if self._pending is not None or self._simulations or self._invalid_runs:
+            raise VerifierError(f"case {self.case.name!r} has run already; a warm start comes "
+                                "before its first run")
+        index = self.case.index_of(point)
+        told = tuple(name for name, verifier in self._verifiers.items()
+                     if name in robustness and verifier.verdict is Verdict.RUNNING
+                     and not verifier._observed[index])
+        for name in told:
+            self._verifiers[name].tell(point, robustness[name])
+        return told
+
     def tell_invalid(self, point: Mapping[str, float], reason: str) -> None:
         """Record that the run at the asked ``point`` could not be simulated validly.
 
