@@ -14,7 +14,9 @@ robustness, like the paper's Fig. 18). ``--publish`` also publishes every
 recorded topic again over DDS, in the current ROS domain
 (``ROS_DOMAIN_ID``), with the recorded QoS and the recorded timing
 (log-time gaps) divided by ``--rate``; it first waits up to ``--wait``
-seconds for subscribers to match.
+seconds for subscribers to match. ``--foxglove OUT.mcap`` writes a copy for
+Foxglove with the live view's scene added (``/autosim/scene``), to open with
+docs/foxglove/autosim_layout.json, the layout of ``run_campaign.py --live``.
 """
 from __future__ import annotations
 
@@ -59,6 +61,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("mcap", type=Path, help="a run file, runs/<case>/<run_id>.mcap")
     parser.add_argument("--plot", type=Path, metavar="OUT.png",
                         help="write the run's time-lapse figure to OUT.png")
+    parser.add_argument("--foxglove", type=Path, metavar="OUT.mcap",
+                        help="write a copy with the live view's /autosim/scene for Foxglove")
     parser.add_argument("--publish", action="store_true",
                         help="publish every recorded topic again over DDS")
     parser.add_argument("--rate", type=_positive,
@@ -209,6 +213,13 @@ def main(argv: list[str]) -> int:
         status = report(result)
         if args.plot is not None:
             plot(result, args.plot)
+        if args.foxglove is not None:
+            from test_manager.analysis.foxglove_export import export
+
+            counts = export(args.mcap, args.foxglove)
+            scenes = counts.pop("/autosim/scene")
+            print(f"Foxglove copy written to {args.foxglove}: {sum(counts.values())} recorded "
+                  f"messages and {scenes} scene updates")
         if args.publish:
             publish(args.mcap, args.rate, args.wait)
     except (McapLogError, ReplayError) as error:

@@ -52,6 +52,7 @@ from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
 from test_manager.orchestration.console import CampaignConsole  # noqa: E402
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
+from test_manager.orchestration.live_view import LiveView, LiveViewError  # noqa: E402
 from test_manager.orchestration.provenance import (Provenance, WarmStartError,  # noqa: E402
                                                    check_warm_start, current, read_provenance,
                                                    write_provenance)
@@ -100,6 +101,13 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                         help="start a new campaign with the observations of RUN_DIR, an earlier "
                              "campaign of the same CA system and version, bench and simulator "
                              "settings (refused otherwise); they count towards the budget")
+    live = parser.add_argument_group("live view (Foxglove)")
+    live.add_argument("--live", action="store_true",
+                      help="serve the running campaign over the Foxglove WebSocket protocol "
+                           "on 127.0.0.1 (open ws://127.0.0.1:PORT in Foxglove with "
+                           "docs/foxglove/autosim_layout.json); DDS backend only")
+    live.add_argument("--live-port", type=int, default=8765, metavar="P",
+                      help="port of the live view (default 8765; 0: any free port)")
     parser.add_argument("--verbose", action="store_true",
                         help="print one line per finished run (besides the live table on a "
                              "terminal, or the verdicts and a progress line every 30 s "
@@ -123,6 +131,12 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     if args.ca_version is not None and args.ca != "external":
         parser.error("--ca-version is for --ca external; the built-in node's version is the "
                      "digest of its sources")
+    if args.live and args.backend == "direct":
+        parser.error("--live needs --backend dds: the direct backend simulates each run in "
+                     "one call, with no stream to watch; view its runs afterwards with "
+                     "replay.py, or run the campaign over DDS")
+    if not 0 <= args.live_port <= 65535:
+        parser.error(f"--live-port {args.live_port}: not a port number (0-65535)")
     if args.warm_start is not None and args.resume is not None:
         parser.error("--warm-start starts a new campaign; a resumed one has its start already")
     for name in ("ca_wait_timeout", "stall_timeout"):
@@ -234,6 +248,14 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
     return run_dir, copy
 
 
+def start_live_view(port: int) -> LiveView:
+    """The Foxglove server of ``--live``, serving the message definitions of this build."""
+    from test_manager.runs.recorder import ament_share_dirs, ros2msg_schema
+
+    shares = ament_share_dirs()
+    return LiveView(port=port, schema_of=lambda type_name: ros2msg_schema(type_name, shares))
+
+
 def say(line: str) -> None:
     print(f"[autosim] {line}", flush=True)
 
@@ -241,6 +263,7 @@ def say(line: str) -> None:
 def main(argv: list[str]) -> int:
     args = parse_args(argv)
     lease = None
+    live = None
     run_dir = None
     wall = None
     console = None
@@ -250,6 +273,8 @@ def main(argv: list[str]) -> int:
         origin = check_origin(args, config)
         if args.backend == "dds":
             lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
+        if args.live:
+            live = start_live_view(args.live_port)  # also before: its port may be taken
         run_dir, campaign_file = prepare_run_dir(args, config, origin)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
@@ -257,6 +282,9 @@ def main(argv: list[str]) -> int:
         if origin.warm_start:
             say(f"warm start: {len(origin.warm_start)} runs of {args.warm_start.resolve()} "
                 f"(CA {origin.provenance.ca})")
+        if live is not None:
+            say(f"live view on {live.url}: open it in Foxglove (Open connection → Foxglove "
+                "WebSocket) with the layout docs/foxglove/autosim_layout.json")
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts)
@@ -266,10 +294,10 @@ def main(argv: list[str]) -> int:
             run_direct(config, options, console)
         else:
             DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), console,
-                        lease).run()
+                        lease, live=live).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, DomainAllocationError,
-            WarmStartError) as error:
+            WarmStartError, LiveViewError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except CampaignFailed as error:
@@ -296,6 +324,8 @@ def main(argv: list[str]) -> int:
     finally:
         if console is not None:
             console.close()
+        if live is not None:
+            live.close()
         if lease is not None:
             lease.close()
     return finish(args, run_dir, wall, stopped=stopped, code=code)

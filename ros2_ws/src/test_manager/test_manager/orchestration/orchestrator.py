@@ -20,6 +20,9 @@ and watches the processes:
   last, so the journal and every MCAP file are finished) and tells the user
   how to resume.
 
+With a :class:`~.live_view.LiveView` (``--live``) the same listener also
+forwards the graph's topics to it, for Foxglove.
+
 Direct backend: the same ``CampaignSession`` drives ``direct.simulate``
 in-process, without DDS and without MCAP files.
 """
@@ -28,6 +31,7 @@ from __future__ import annotations
 import json
 import signal
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +40,8 @@ from ..search.campaign import CampaignConfig
 from .console import CampaignConsole
 from .direct import simulate
 from .isolation import DomainLease
+from .live_scene import Vessel
+from .live_view import LiveView
 from ..runs.session import CampaignSession, Progress
 from ..search.verifier import Verdict
 from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT, Exit,
@@ -124,13 +130,54 @@ class StatusListener:
         self.status = msg
         self.changed_at = time.monotonic()
 
+    def serve(self, live: LiveView, namespaces: Sequence[str] = ("",)) -> None:
+        """Forward every worker's live topics to ``live`` (``live_view.py``).
+
+        Streams are read best effort: a live view that falls behind drops
+        samples instead of slowing the lock-step loop (a reliable KEEP_ALL
+        reader would hold the simulator back).
+        """
+        from autosim_contract import ROBUSTNESS, ROUTE, RUN_EVENT, STATUS, TOPIC_QOS, TRAFFIC
+        from autosim_msgs.msg import CampaignStatus, Robustness, Route, RunEvent, TrafficState
+        from rclpy.qos import QoSProfile, QoSReliabilityPolicy
+        from rclpy.serialization import deserialize_message
+
+        lossy = QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT)
+        decoders = {
+            TRAFFIC: lambda ns, msg: live.traffic(ns, msg.run_id, [
+                Vessel(v.id, v.north, v.east, v.course, v.speed, v.length, v.beam)
+                for v in (msg.ownship, *msg.obstacles)]),
+            ROUTE: lambda ns, msg: live.route(ns, msg.run_id, msg.waypoints_north,
+                                              msg.waypoints_east)}
+        topics = {TRAFFIC: (TrafficState, lossy), ROUTE: (Route, TOPIC_QOS[ROUTE]),
+                  ROBUSTNESS: (Robustness, lossy), RUN_EVENT: (RunEvent, lossy)}
+        for namespace in namespaces:
+            for topic, (msg_type, qos) in topics.items():
+                name = f"{namespace}/{topic}"
+                type_name = f"autosim_msgs/msg/{msg_type.__name__}"
+
+                def forward(data: bytes, name=name, type_name=type_name, msg_type=msg_type,
+                            decode=decoders.get(topic), namespace=namespace) -> None:
+                    live.forward(name, type_name, data)
+                    if decode is not None:
+                        decode(namespace, deserialize_message(data, msg_type))
+                self.node.create_subscription(msg_type, name, forward, qos, raw=True)
+        status = f"/{STATUS}"
+        self.node.create_subscription(
+            CampaignStatus, status,
+            lambda data: live.forward(status, "autosim_msgs/msg/CampaignStatus", data),
+            TOPIC_QOS[STATUS], raw=True)
+
     def spin(self, seconds: float) -> None:
-        self.executor.spin_once(timeout_sec=seconds)
+        """Handle callbacks for ``seconds`` (all that arrive, e.g. a live view's stream)."""
+        deadline = time.monotonic() + seconds
+        while (left := deadline - time.monotonic()) > 0:
+            self.executor.spin_once(timeout_sec=left)
 
     def external_ca_present(self) -> bool:
         """Something other than our nodes subscribes to traffic and publishes setpoints."""
         traffic, setpoint = self._topics
-        ours = {"stl_monitor", "test_manager", "vessel_sim"}
+        ours = {"stl_monitor", "test_manager", "vessel_sim", "autosim_orchestrator"}
         subscribers = {i.node_name for i in self.node.get_subscriptions_info_by_topic(
             self.node.resolve_topic_name(traffic))}
         publishers = {i.node_name for i in self.node.get_publishers_info_by_topic(
@@ -157,8 +204,10 @@ class DDSCampaign:
     """The campaign as a supervised graph of node processes (module docstring)."""
 
     def __init__(self, config: CampaignConfig, campaign_file: Path, options: Options,
-                 env: dict[str, str], console: CampaignConsole, lease: DomainLease) -> None:
-        """``lease``: the campaign's ROS domain, held (and closed) by the caller."""
+                 env: dict[str, str], console: CampaignConsole, lease: DomainLease, *,
+                 live: LiveView | None = None) -> None:
+        """``lease``: the campaign's ROS domain, held (and closed) by the caller;
+        ``live``: a live view to feed (``--live``), also the caller's to close."""
         self.config = config
         self.campaign_file = campaign_file
         self.options = options
@@ -166,6 +215,7 @@ class DDSCampaign:
         self.console = console
         self.say = console.say
         self.lease = lease
+        self.live = live
 
     def run(self) -> None:
         lease = self.lease
@@ -175,6 +225,8 @@ class DDSCampaign:
                  f"{self.options.run_dir / 'logs'}")
         lease.isolate_this_process()  # the status listener below is a participant too
         listener = StatusListener(lease.domain_id)
+        if self.live is not None:
+            listener.serve(self.live)
         supervisor = Supervisor(env, self.options.run_dir / "logs")
         previous = signal.signal(signal.SIGTERM, _raise_interrupted)
         resume = self.options.resume
@@ -183,6 +235,8 @@ class DDSCampaign:
                 problem = self._run_graph(supervisor, listener, resume)
                 supervisor.stop(STOP_ORDER)
                 if problem is None:
+                    if self.live is not None:
+                        listener.spin(0.5)  # the last status and samples reach the viewers
                     return
                 self.say(problem)
                 if attempt == self.options.max_restarts:

@@ -1,0 +1,141 @@
+"""The encounter as Foxglove scene entities: vessels, their tracks and the route.
+
+:class:`SceneBuilder` turns the traffic and route of one worker's runs into
+``foxglove.SceneUpdate`` messages in JSON encoding (the schema Foxglove's
+3D panel draws), for the live view (``live_view.py``) and for a recorded
+run converted with ``replay.py --foxglove`` alike, so both show the same.
+
+Frame: the project's messages are NED (x north, y east, course clockwise
+from north); Foxglove's 3D view is right-handed and z-up, so the scene is
+drawn in the frame ``enu`` (x east, y north, yaw counter-clockwise from
+east: ``yaw = pi/2 - course``), converted here at the boundary. Lengths in
+metres. Entity ids carry the worker's namespace (``/w0/ownship``) so that
+several workers' vessels share one scene.
+"""
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+SCENE_TOPIC = "/autosim/scene"
+SCENE_SCHEMA = "foxglove.SceneUpdate"
+FRAME = "enu"
+#: The parts of the foxglove.SceneUpdate JSON schema that the scene uses.
+SCENE_JSON_SCHEMA = json.dumps({
+    "title": SCENE_SCHEMA, "type": "object",
+    "description": "AutoSim vessels, tracks and route (frame enu: x east, y north) [m]",
+    "properties": {"deletions": {"type": "array"}, "entities": {"type": "array"}}})
+
+_COLORS = {"ownship": (0.12, 0.47, 0.71), "obstacle": (0.84, 0.15, 0.16),
+           "route": (0.5, 0.5, 0.5)}
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """One vessel of a traffic sample: NED position [m], course [rad], speed [m/s], size [m]."""
+
+    id: str
+    north: float
+    east: float
+    course: float
+    speed: float
+    length: float
+    beam: float
+
+
+def _time(t_ns: int) -> dict[str, int]:
+    return {"sec": t_ns // 1_000_000_000, "nsec": t_ns % 1_000_000_000}
+
+
+def _color(name: str, alpha: float = 1.0) -> dict[str, float]:
+    r, g, b = _COLORS["ownship" if name == "ownship" else
+                      "route" if name == "route" else "obstacle"]
+    return {"r": r, "g": g, "b": b, "a": alpha}
+
+
+def _pose(north: float, east: float, course: float = 0.0) -> dict:
+    yaw = math.pi / 2 - course  # NED course -> ENU yaw
+    return {"position": {"x": east, "y": north, "z": 0.0},
+            "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(yaw / 2), "w": math.cos(yaw / 2)}}
+
+
+def _line(points: Sequence[tuple[float, float]], color: dict, thickness: float) -> dict:
+    return {"type": 0, "pose": _pose(0.0, 0.0, math.pi / 2), "thickness": thickness,
+            "scale_invariant": True, "color": color, "colors": [], "indices": [],
+            "points": [{"x": east, "y": north, "z": 0.0} for north, east in points]}
+
+
+@dataclass
+class SceneBuilder:
+    """The scene of one worker (``prefix``, e.g. ``/w0``; empty for a single graph)."""
+
+    prefix: str = ""
+    max_track: int = 5000  # samples kept per vessel: a long run's track is thinned
+    run_id: str = ""
+    route: tuple[tuple[float, float], ...] = ()
+    tracks: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
+    vessels: tuple[Vessel, ...] = ()
+    _shown: set[str] = field(default_factory=set)  # entity ids drawn for the current run
+    _stale: set[str] = field(default_factory=set)  # ids of the previous run, to delete
+
+    def set_route(self, run_id: str, north: Sequence[float], east: Sequence[float]) -> None:
+        """The planned route of run ``run_id``: waypoints north, east [m]."""
+        self._start(run_id)
+        self.route = tuple(zip(map(float, north), map(float, east)))
+
+    def add_sample(self, run_id: str, vessels: Sequence[Vessel]) -> None:
+        """One traffic sample of run ``run_id`` (own ship first)."""
+        self._start(run_id)
+        self.vessels = tuple(vessels)
+        for vessel in vessels:
+            track = self.tracks.setdefault(vessel.id, [])
+            track.append((vessel.north, vessel.east))
+            if len(track) > self.max_track:
+                del track[::2]
+
+    def _start(self, run_id: str) -> None:
+        if run_id != self.run_id:
+            self.run_id, self.route, self.tracks, self.vessels = run_id, (), {}, ()
+            self._stale |= self._shown
+            self._shown = set()
+
+    def update(self, t_ns: int) -> dict:
+        """The ``foxglove.SceneUpdate`` (as a JSON object) of the scene at ``t_ns`` [ns]:
+        every entity of this worker, after deleting (by id, so other workers'
+        stay) the previous run's."""
+        stamp = _time(t_ns)
+        deletions = [{"timestamp": stamp, "type": 0, "id": name} for name in sorted(self._stale)]
+        self._stale = set()
+        entities = []
+        metadata = [{"key": "run_id", "value": self.run_id}]
+
+        def entity(name: str, **primitives: list) -> dict:
+            base = {"timestamp": stamp, "frame_id": FRAME, "id": f"{self.prefix}/{name}",
+                    "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": False,
+                    "metadata": metadata}
+            return {**base, **{kind: primitives.get(kind, []) for kind in (
+                "arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts",
+                "models")}}
+
+        if len(self.route) > 1:
+            entities.append(entity("route", lines=[_line(self.route, _color("route", 0.8),
+                                                         2.0)]))
+        for vessel in self.vessels:
+            hull = {"pose": _pose(vessel.north, vessel.east, vessel.course),
+                    "size": {"x": vessel.length, "y": vessel.beam, "z": 2.0},
+                    "color": _color(vessel.id)}
+            label = {"pose": _pose(vessel.north, vessel.east), "billboard": True,
+                     "font_size": 14.0, "scale_invariant": True, "color": _color(vessel.id),
+                     "text": f"{self.prefix}/{vessel.id} {vessel.speed:.1f} m/s"}
+            track = self.tracks.get(vessel.id, [])
+            entities.append(entity(vessel.id, cubes=[hull], texts=[label],
+                                   lines=[_line(track, _color(vessel.id, 0.6), 1.5)]
+                                   if len(track) > 1 else []))
+        self._shown |= {e["id"] for e in entities}
+        return {"deletions": deletions, "entities": entities}
+
+
+__all__ = ["FRAME", "SCENE_JSON_SCHEMA", "SCENE_SCHEMA", "SCENE_TOPIC", "SceneBuilder",
+           "Vessel"]

@@ -1,0 +1,166 @@
+"""The running campaign served over the Foxglove WebSocket protocol (``run_campaign.py --live``).
+
+:class:`LiveView` runs a Foxglove WebSocket server (``foxglove-sdk``; on
+127.0.0.1 unless told otherwise) and is fed by the orchestrator's rclpy
+listener. It serves:
+
+- the graph's own topics, byte for byte as DDS carries them (CDR, schema
+  ``ros2msg`` with the full message definitions), under the names and
+  types a run's MCAP file records them: ``/sim/traffic``
+  (autosim_msgs/msg/TrafficState), ``/mission/route``,
+  ``/monitor/robustness`` (online robustness per requirement),
+  ``/sim/run_event`` and ``/test_manager/status`` (the campaign status:
+  simulations, min LCB and verdict per case and requirement);
+- ``/autosim/scene`` (``foxglove.SceneUpdate``, JSON): own ship and
+  targets with their tracks and the route (``live_scene.py``), at most
+  every ``scene_period`` seconds of wall time.
+
+A recorded run gets the same ``/autosim/scene`` from ``replay.py
+--foxglove``, so the layout :func:`layout` (shipped as
+``docs/foxglove/autosim_layout.json``) shows a live campaign and a recorded
+run with the same panels; every other topic it names is in the recorded
+file as it is (the campaign status, a campaign's, is live only). With several workers the
+topics keep their namespace (``/w0/sim/traffic``) and the scene holds every
+worker's vessels, prefixed. The live view may drop traffic samples when it
+falls behind (the listener reads best effort, so it never slows a run);
+the recorded files are complete.
+"""
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+
+import foxglove
+
+from .live_scene import SCENE_JSON_SCHEMA, SCENE_SCHEMA, SCENE_TOPIC, SceneBuilder, Vessel
+
+
+#: Topics of the layout's panels; live and in a recorded run (status: live only).
+ROBUSTNESS_TOPIC = "/monitor/robustness"
+RUN_EVENT_TOPIC = "/sim/run_event"
+STATUS_TOPIC = "/test_manager/status"
+PLOTTED_REQUIREMENTS = 3  # robustness[0..2]: a campaign's first three requirements
+
+
+def layout() -> str:
+    """The Foxglove layout (foxglove-sdk's layout JSON) of the live view and of a
+    recorded run: the scene, the online robustness against sim time, the run
+    events and the campaign status."""
+    from foxglove import layouts as fl
+
+    scene = fl.ThreeDeePanel(
+        title="encounter (frame enu: x east, y north)", config=fl.ThreeDeeConfig(
+            topics={SCENE_TOPIC: fl.BaseRendererSceneUpdateTopicSettings(visible=True)},
+            follow_tf="enu",
+            camera_state=fl.ThreeDeeCameraState(perspective=False, distance=2500.0)))
+    robustness = fl.PlotPanel(title="online robustness per requirement (sim time)",
+                              config=fl.PlotConfig(show_legend=True, paths=[
+                                  fl.PlotSeries(value=f"{ROBUSTNESS_TOPIC}.robustness[{i}]",
+                                                label=f"requirement {i + 1}",
+                                                timestamp_method="headerStamp")
+                                  for i in range(PLOTTED_REQUIREMENTS)]))
+    status = fl.RawMessagesPanel(title="campaign status (live only)",
+                                 config=fl.RawMessagesConfig(topic_path=STATUS_TOPIC))
+    events = fl.RawMessagesPanel(title="run events",
+                                 config=fl.RawMessagesConfig(topic_path=RUN_EVENT_TOPIC))
+    right = fl.SplitContainer(direction="column", items=[
+        fl.SplitItem(proportion=2, content=robustness), fl.SplitItem(content=status),
+        fl.SplitItem(content=events)])
+    return fl.Layout(content=fl.SplitContainer(direction="row", items=[
+        fl.SplitItem(proportion=3, content=scene), fl.SplitItem(proportion=2, content=right)])
+                     ).to_json()
+
+
+class LiveViewError(RuntimeError):
+    """The live view cannot be served (e.g. its port is taken)."""
+
+
+class ViewChannels:
+    """The view's channels in a foxglove ``context``: a server's, or an MCAP file's.
+
+    ``clock()`` gives the log time [ns] of what is logged now; the scene is
+    sent at most every ``scene_period`` seconds of that clock.
+    """
+
+    def __init__(self, context: foxglove.Context, *, schema_of: Callable[[str], str],
+                 scene_period: float, clock: Callable[[], int]) -> None:
+        """``schema_of(type_name)``: the ros2msg text of ``pkg/msg/Type``."""
+        self.context = context
+        self.schema_of = schema_of
+        self.scene_period = scene_period
+        self.clock = clock
+        self._channels: dict[str, foxglove.Channel] = {}
+        self._scene_channel = foxglove.Channel(
+            SCENE_TOPIC, message_encoding="json", context=context,
+            schema=foxglove.Schema(name=SCENE_SCHEMA, encoding="jsonschema",
+                                   data=SCENE_JSON_SCHEMA.encode()))
+        self._scenes: dict[str, SceneBuilder] = {}
+        self._scene_sent: int | None = None
+        self.scenes_sent = 0
+
+    def forward(self, topic: str, type_name: str, data: bytes) -> None:
+        """A message of ``topic`` as DDS carried it (CDR with its encapsulation header)."""
+        channel = self._channels.get(topic)
+        if channel is None:
+            channel = self._channels[topic] = foxglove.Channel(
+                topic, message_encoding="cdr", context=self.context,
+                schema=foxglove.Schema(name=type_name, encoding="ros2msg",
+                                       data=self.schema_of(type_name).encode()))
+        channel.log(data, log_time=self.clock())
+
+    def _scene(self, namespace: str) -> SceneBuilder:
+        return self._scenes.setdefault(namespace, SceneBuilder(prefix=namespace))
+
+    def route(self, namespace: str, run_id: str, north: Sequence[float],
+              east: Sequence[float]) -> None:
+        """The route of run ``run_id`` of worker ``namespace``: waypoints [m], NED."""
+        self._scene(namespace).set_route(run_id, north, east)
+        self.publish_scene(force=True)
+
+    def traffic(self, namespace: str, run_id: str, vessels: Sequence[Vessel]) -> None:
+        """A traffic sample of worker ``namespace`` (own ship first)."""
+        self._scene(namespace).add_sample(run_id, vessels)
+        self.publish_scene()
+
+    def publish_scene(self, force: bool = False) -> None:
+        """Send every worker's scene, at most every ``scene_period`` s unless ``force``."""
+        now = self.clock()
+        if not force and self._scene_sent is not None \
+                and now - self._scene_sent < self.scene_period * 1e9:
+            return
+        self._scene_sent = now
+        self.scenes_sent += 1
+        updates = [builder.update(now) for builder in self._scenes.values()]
+        self._scene_channel.log(json.dumps({
+            "deletions": [d for u in updates for d in u["deletions"]],
+            "entities": [e for u in updates for e in u["entities"]]}).encode(), log_time=now)
+
+
+class LiveView(ViewChannels):
+    """A Foxglove WebSocket server for one campaign (module docstring)."""
+
+    def __init__(self, *, port: int, host: str = "127.0.0.1",
+                 schema_of: Callable[[str], str], scene_period: float = 0.1) -> None:
+        """``port`` 0 picks a free one (see :attr:`url`)."""
+        context = foxglove.Context()
+        try:
+            self.server = foxglove.start_server(name="autosim", host=host, port=port,
+                                                context=context)
+        except RuntimeError as error:
+            raise LiveViewError(f"--live-port {port}: cannot serve the live view on "
+                                f"{host}:{port}: {error}") from None
+        self.host = host
+        super().__init__(context, schema_of=schema_of, scene_period=scene_period,
+                         clock=time.time_ns)
+
+    @property
+    def url(self) -> str:
+        return f"ws://{self.host}:{self.server.port}"
+
+    def close(self) -> None:
+        self.publish_scene(force=True)
+        self.server.stop()
+
+
+__all__ = ["LiveView", "LiveViewError", "ViewChannels", "layout"]

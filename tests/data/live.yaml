@@ -1,0 +1,16 @@
+# The live-view test's campaign: two short Case 1 runs (50 s of simulated time),
+# a budget of two and two built-in requirements, so every topic the live view
+# serves is seen, twice, within a few seconds.
+campaign: live
+mode: shared
+seed: 7
+budget: 2
+gp: {n_seed: 2}
+requirements: [safety, mission]
+sim: {ca_timeout: 10.0}
+cases:
+  - name: case1
+    scenario: case1_radial
+    parameters:
+      theta: {low: -160, high: 160, step: 80, length_scale: 80, unit: deg}
+    fixed: {duration: 50, time_to_collision: 40}

@@ -1,0 +1,154 @@
+"""The live view over the real Foxglove WebSocket protocol, and its layout on a recorded run.
+
+``run_campaign.py --live`` runs a real campaign (four node processes over
+DDS) and serves it with foxglove-sdk's server; the test is a real
+WebSocket client in this process (``websockets``, subprotocol
+``foxglove.sdk.v1``) that subscribes to every advertised channel and
+decodes what it receives by the advertised schemas only. The recorded run
+converted with ``replay.py --foxglove`` is read back with the ``mcap``
+reader: the shipped layout's topics are in both.
+"""
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+import time
+
+import pytest
+from mcap.reader import make_reader
+
+from campaign_util import ROOT, campaign_args, journal, run_dir_of
+from test_manager.analysis.live_client import collect, decode
+from test_manager.orchestration.live_view import layout
+
+pytestmark = [pytest.mark.dds]
+
+LIVE_CAMPAIGN = ROOT / "tests" / "data" / "live.yaml"
+LAYOUT = ROOT / "docs" / "foxglove" / "autosim_layout.json"
+SERVED = {"/autosim/scene", "/sim/traffic", "/mission/route", "/monitor/robustness",
+          "/sim/run_event", "/test_manager/status"}
+
+
+def _layout_topics(node: object) -> set[str]:
+    """Every topic a panel of the layout reads (message paths cut at the field)."""
+    found: set[str] = set()
+    if isinstance(node, dict):
+        for key, value in node.items():
+            if key == "topics" and isinstance(value, dict):
+                found |= set(value)
+            elif key in ("value", "topicPath") and isinstance(value, str):
+                found.add(value.split(".")[0])
+            else:
+                found |= _layout_topics(value)
+    elif isinstance(node, list):
+        for item in node:
+            found |= _layout_topics(item)
+    return found
+
+
+def _announced_url(log, bench: subprocess.Popen, timeout: float) -> str:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        match = re.search(r"live view on (ws://[0-9.]+:[0-9]+)", log.read_text())
+        if match:
+            return match.group(1)
+        if bench.poll() is not None:
+            break
+        time.sleep(0.02)
+    pytest.fail(f"run_campaign.py announced no live view within {timeout} s:\n"
+                f"{log.read_text()[-3000:]}")
+
+
+@pytest.fixture(scope="module")
+def live_campaign(tmp_path_factory):
+    """The campaign's run folder and what a Foxglove client received of it."""
+    out = tmp_path_factory.mktemp("live")
+    log = out / "run_campaign.log"
+    with open(log, "w") as sink:
+        bench = subprocess.Popen([sys.executable, *campaign_args(
+            "--campaign", str(LIVE_CAMPAIGN), "--out", str(out / "runs"), "--live",
+            "--live-port", "0", "--fail-on", "none")], cwd=ROOT, stdout=sink,
+            stderr=subprocess.STDOUT)
+    try:
+        url = _announced_url(log, bench, timeout=60)
+        received = collect(url, timeout=120)  # returns when the campaign's server closes
+        assert bench.wait(timeout=60) == 0, log.read_text()
+    finally:
+        if bench.poll() is None:
+            bench.kill()
+    return run_dir_of(log.read_text()), received
+
+
+def test_a_client_receives_every_channel_with_decodable_schemas(live_campaign):
+    run_dir, received = live_campaign
+    assert received.server["name"] == "autosim"
+    channels = {c["topic"]: c for c in received.channels.values()}
+    assert set(channels) == SERVED
+    for topic, channel in channels.items():
+        if topic == "/autosim/scene":
+            assert (channel["encoding"], channel["schemaName"]) == ("json",
+                                                                   "foxglove.SceneUpdate")
+        else:  # the very bytes and definitions a run's MCAP file records
+            assert channel["encoding"] == "cdr" and channel["schemaEncoding"] == "ros2msg"
+            assert channel["schemaName"].startswith("autosim_msgs/msg/")
+    decoded = decode(received)
+    assert set(decoded) == SERVED
+    # The first samples may pass before the listener's discovery is done; the
+    # last run is seen whole.
+    records = journal(run_dir)
+    seen = [m for _t, m in decoded["/sim/traffic"]]
+    assert {m.run_id for m in seen} <= {r["run_id"] for r in records}
+    last = [m.sample_index for m in seen if m.run_id == records[-1]["run_id"]]
+    assert len(last) > records[-1]["samples"] // 2 and last == sorted(last)
+    robustness = decoded["/monitor/robustness"][-1][1]
+    assert list(robustness.requirement_names) == ["safety", "mission"]
+    status = decoded["/test_manager/status"][-1][1]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    verdicts = ("RUNNING", "VERIFIED", "FALSIFIED", "INCONCLUSIVE")
+    assert status.done and [verdicts[v] for v in status.verdicts] == \
+        [e["verdict"] for e in summary["entries"]]
+
+
+def test_the_scene_shows_both_vessels_with_tracks_and_the_route(live_campaign):
+    _run_dir, received = live_campaign
+    scenes = [m for _t, m in decode(received)["/autosim/scene"]]
+    entities = {}
+    for update in scenes:
+        for deletion in update["deletions"]:
+            entities.pop(deletion["id"], None)
+        entities.update({e["id"]: e for e in update["entities"]})
+    assert set(entities) == {"/ownship", "/obstacle_0", "/route"}
+    assert all(e["frame_id"] == "enu" for e in entities.values())
+    for vessel in ("/ownship", "/obstacle_0"):
+        (hull,) = entities[vessel]["cubes"]
+        assert hull["size"]["x"] > hull["size"]["y"] > 0  # length along the heading
+        (track,) = entities[vessel]["lines"]
+        assert len(track["points"]) > 10
+    (route,) = entities["/route"]["lines"]
+    # Case 1's route runs north: in ENU that is along +y.
+    assert route["points"][0]["x"] == route["points"][-1]["x"] == 0.0
+    assert route["points"][-1]["y"] > route["points"][0]["y"]
+    # A new run starts with its predecessor's entities deleted.
+    assert sum(1 for update in scenes for _ in update["deletions"]) >= 3
+
+
+def test_the_layout_opens_the_live_view_and_a_converted_recorded_run(live_campaign, tmp_path):
+    run_dir, received = live_campaign
+    shipped = json.loads(LAYOUT.read_text())
+    assert shipped == json.loads(layout())  # docs/ holds what the code generates
+    topics = _layout_topics(shipped)
+    assert topics and topics <= received.topics()
+    run_file = run_dir / journal(run_dir)[0]["mcap"]
+    out = tmp_path / "foxglove.mcap"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "replay.py"), str(run_file),
+                           "--foxglove", str(out)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+    with open(out, "rb") as f:
+        summary = make_reader(f).get_summary()
+    recorded = {c.topic for c in summary.channels.values()}
+    assert topics - {"/test_manager/status"} <= recorded  # the status is a campaign's
+    scene_channel = next(c for c in summary.channels.values() if c.topic == "/autosim/scene")
+    assert summary.statistics.channel_message_counts[scene_channel.id] > 10
