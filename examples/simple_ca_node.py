@@ -6,47 +6,26 @@ and honours the lock-step contract of ``docs/interface.md``: for every
 ``sim/traffic`` sample with ``setpoint_requested`` it publishes one
 ``ca/setpoint`` carrying the same stamp.
 
-Its policy is deliberately simple, so that a campaign finds its limits:
-steer towards the route by line of sight, and while any obstacle is on a
-near collision course (closest point of approach within ``DCPA_LIMIT``
-metres and ``TCPA_LIMIT`` seconds ahead) turn ``EVASION`` radians to
-starboard of the route course. Frames as in the contract: NED, course
-clockwise from north in radians, SI units.
+Its policy (``simple_ca_policy.py``) is deliberately simple, so that a
+campaign finds its limits.
 
 Run it in the domain the bench prints for ``--ca external``::
 
     export ROS_DOMAIN_ID=<id> ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
     python3 examples/simple_ca_node.py
 """
-import math
-
 import rclpy
 from autosim_msgs.msg import CourseSpeedSetpoint, Route, TrafficState
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+from simple_ca_policy import setpoint_course
 
 STREAM = QoSProfile(history=QoSHistoryPolicy.KEEP_ALL, reliability=QoSReliabilityPolicy.RELIABLE,
                     durability=QoSDurabilityPolicy.VOLATILE)
 LATCHED = QoSProfile(history=QoSHistoryPolicy.KEEP_LAST, depth=1,
                      reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
-LOOKAHEAD = 500.0            # LOS lookahead distance [m]
-DCPA_LIMIT = 150.0           # act when the closest approach is nearer than this [m]
-TCPA_LIMIT = 90.0            # ... and less than this many seconds ahead [s]
-EVASION = math.radians(60)   # course offset to starboard while evading [rad]
-
-
-def cpa(own, obs):
-    """Distance [m] and time [s] to the closest point of approach (constant velocity)."""
-    dn, de = obs.north - own.north, obs.east - own.east
-    vn = obs.speed * math.cos(obs.course) - own.speed * math.cos(own.course)
-    ve = obs.speed * math.sin(obs.course) - own.speed * math.sin(own.course)
-    v2 = vn * vn + ve * ve
-    if v2 < 1e-9:
-        return math.hypot(dn, de), math.inf
-    t = -(dn * vn + de * ve) / v2
-    return math.hypot(dn + vn * t, de + ve * t), t
 
 
 class SimpleCA(Node):
@@ -73,15 +52,8 @@ class SimpleCA(Node):
         self.answer(msg)
 
     def answer(self, msg):
-        own = msg.ownship
-        n0, e0 = self.route.waypoints_north[0], self.route.waypoints_east[0]
-        n1, e1 = self.route.waypoints_north[-1], self.route.waypoints_east[-1]
-        path = math.atan2(e1 - e0, n1 - n0)
-        cross = -(own.north - n0) * math.sin(path) + (own.east - e0) * math.cos(path)
-        course = path - math.atan2(cross, LOOKAHEAD)
-        threats = [cpa(own, obs) for obs in msg.obstacles]
-        if any(d < DCPA_LIMIT and 0.0 <= t < TCPA_LIMIT for d, t in threats):
-            course = path + EVASION
+        course = setpoint_course(msg.ownship, msg.obstacles, self.route.waypoints_north,
+                                 self.route.waypoints_east)
         reply = CourseSpeedSetpoint(run_id=msg.run_id, course=course,
                                     speed=self.route.cruise_speed)
         reply.header = msg.header  # the lock-step key: the request's exact stamp
