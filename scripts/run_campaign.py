@@ -185,10 +185,12 @@ def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
     if args.resume is not None:
         theirs = read_provenance(args.resume.resolve())
         if theirs is not None and (theirs.ca, theirs.bench) != (provenance.ca, provenance.bench):
+            unknown = "an unknown version (give --ca-version)"
             raise SessionError(
-                f"{args.resume.resolve()} holds runs of CA {theirs.ca} on bench {theirs.bench}; "
-                f"this is CA {provenance.ca} on bench {provenance.bench}: one campaign's runs "
-                "come from one system; start a new campaign instead")
+                f"{args.resume.resolve()} holds runs of CA {theirs.ca or unknown} on bench "
+                f"{theirs.bench}; this is CA {provenance.ca or unknown} on bench "
+                f"{provenance.bench}: one campaign's runs come from one system; start a new "
+                "campaign instead")
         return Origin(provenance, [], None)
     if args.warm_start is None:
         return Origin(provenance, [], None)
@@ -358,8 +360,7 @@ def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *
         return code
     except OSError as error:
         state = "journaled" if stopped else "complete and journaled"
-        where = run_dir if error.filename is None or args.junit is None \
-            or Path(error.filename) != args.junit else args.junit
+        where = error.filename or run_dir
         print(f"run_campaign: the campaign is {state}, but its report cannot be written to "
               f"{where}: {error.strerror or error}; free space, then write it with:\n"
               f"    python3 scripts/run_campaign.py --resume {run_dir}", file=sys.stderr)

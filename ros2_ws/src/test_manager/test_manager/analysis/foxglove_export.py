@@ -20,7 +20,7 @@ import foxglove
 from mcap.records import Schema
 from mcap_ros2.decoder import DecoderFactory
 
-from ..orchestration.live_scene import SCENE_TOPIC, Vessel
+from ..orchestration.live_scene import SCENE_TOPIC
 from ..orchestration.live_view import ViewChannels
 from ..runs.mcap_log import open_run
 from .replay import ROUTE_TYPE, TRAFFIC_TYPE
@@ -54,15 +54,13 @@ def export(run_file: Path, out: Path, *, scene_step: float = 1.0) -> Counter[str
                 continue
             msg = decoders[raw.topic](raw.data)
             if channels[raw.topic].type_name == TRAFFIC_TYPE:
-                view.traffic("", msg.run_id, [Vessel(v.id, v.north, v.east, v.course, v.speed,
-                                                     v.length, v.beam)
-                                              for v in (msg.ownship, *msg.obstacles)])
+                view.traffic("", msg)
                 sim_time = msg.header.stamp.sec + msg.header.stamp.nanosec / 1e9
                 if sim_time - shown_at >= scene_step:
                     view.publish_scene(force=True)
                     shown_at = sim_time
             else:
-                view.route("", msg.run_id, msg.waypoints_north, msg.waypoints_east)
+                view.route("", msg)
         view.publish_scene(force=True)
         counts[SCENE_TOPIC] = view.scenes_sent
     finally:

@@ -93,7 +93,7 @@ class SceneBuilder:
             track = self.tracks.setdefault(vessel.id, [])
             track.append((vessel.north, vessel.east))
             if len(track) > self.max_track:
-                del track[::2]
+                del track[-2::-2]  # every other point, keeping the newest
 
     def _start(self, run_id: str) -> None:
         if run_id != self.run_id:

@@ -29,7 +29,8 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
+from typing import Any
 
 import foxglove
 
@@ -112,15 +113,16 @@ class ViewChannels:
     def _scene(self, namespace: str) -> SceneBuilder:
         return self._scenes.setdefault(namespace, SceneBuilder(prefix=namespace))
 
-    def route(self, namespace: str, run_id: str, north: Sequence[float],
-              east: Sequence[float]) -> None:
-        """The route of run ``run_id`` of worker ``namespace``: waypoints [m], NED."""
-        self._scene(namespace).set_route(run_id, north, east)
+    def route(self, namespace: str, msg: Any) -> None:
+        """A decoded ``autosim_msgs/Route`` of worker ``namespace`` (NED waypoints [m])."""
+        self._scene(namespace).set_route(msg.run_id, msg.waypoints_north, msg.waypoints_east)
         self.publish_scene(force=True)
 
-    def traffic(self, namespace: str, run_id: str, vessels: Sequence[Vessel]) -> None:
-        """A traffic sample of worker ``namespace`` (own ship first)."""
-        self._scene(namespace).add_sample(run_id, vessels)
+    def traffic(self, namespace: str, msg: Any) -> None:
+        """A decoded ``autosim_msgs/TrafficState`` of worker ``namespace``."""
+        self._scene(namespace).add_sample(msg.run_id, [
+            Vessel(v.id, v.north, v.east, v.course, v.speed, v.length, v.beam)
+            for v in (msg.ownship, *msg.obstacles)])
         self.publish_scene()
 
     def publish_scene(self, force: bool = False) -> None:

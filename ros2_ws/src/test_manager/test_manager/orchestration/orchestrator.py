@@ -40,7 +40,6 @@ from ..search.campaign import CampaignConfig
 from .console import CampaignConsole
 from .direct import simulate
 from .isolation import DomainLease
-from .live_scene import Vessel
 from .live_view import LiveView
 from ..runs.session import CampaignSession, Progress
 from ..search.verifier import Verdict
@@ -143,12 +142,7 @@ class StatusListener:
         from rclpy.serialization import deserialize_message
 
         lossy = QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT)
-        decoders = {
-            TRAFFIC: lambda ns, msg: live.traffic(ns, msg.run_id, [
-                Vessel(v.id, v.north, v.east, v.course, v.speed, v.length, v.beam)
-                for v in (msg.ownship, *msg.obstacles)]),
-            ROUTE: lambda ns, msg: live.route(ns, msg.run_id, msg.waypoints_north,
-                                              msg.waypoints_east)}
+        decoders = {TRAFFIC: live.traffic, ROUTE: live.route}  # the scene's sources
         topics = {TRAFFIC: (TrafficState, lossy), ROUTE: (Route, TOPIC_QOS[ROUTE]),
                   ROBUSTNESS: (Robustness, lossy), RUN_EVENT: (RunEvent, lossy)}
         for namespace in namespaces:
