@@ -41,7 +41,8 @@ cases:
 def run(backend: str, folder: Path, campaign: Path) -> list[dict]:
     result = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_campaign.py"),
                              "--campaign", str(campaign), "--out", str(folder),
-                             "--backend", backend], capture_output=True, text=True)
+                             "--backend", backend, "--fail-on", "none"],
+                            capture_output=True, text=True)
     if result.returncode != 0:
         sys.exit(f"{backend} campaign failed:\n{result.stdout}\n{result.stderr}")
     run_dir = Path(re.search(r"\) in (\S+)", result.stdout).group(1))

@@ -36,7 +36,7 @@ def test_a_cyclonedds_node_without_ros_passes_a_campaign(spawn, tmp_path):
     records = journal(run_dir_of(bench.output()))
     assert len(records) == 2 and all(r["status"] == "valid" for r in records)
     for record in records:
-        answered = 0
+        answered = set()
         with AnyReader([run_dir_of(bench.output()) / record["mcap"]]) as reader:
             decoded = [(c.topic, reader.deserialize(raw, c.msgtype))
                        for c, _t, raw in reader.messages()]
@@ -46,10 +46,13 @@ def test_a_cyclonedds_node_without_ros_passes_a_campaign(spawn, tmp_path):
         for topic, reply in decoded:
             if topic != "/ca/setpoint":
                 continue
-            request = requests[(reply.header.stamp.sec, reply.header.stamp.nanosec)]
+            stamp = (reply.header.stamp.sec, reply.header.stamp.nanosec)
+            request = requests[stamp]
             expected = setpoint_course(request.ownship, request.obstacles,
                                        route.waypoints_north, route.waypoints_east)
             assert math.isclose(reply.course, expected, rel_tol=0, abs_tol=1e-12)
             assert reply.speed == route.cruise_speed and reply.run_id == record["run_id"]
-            answered += 1
-        assert answered == len(requests) > 0
+            answered.add(stamp)
+        # The run ends at its last sample: the simulator does not wait for that
+        # reply, so the recording may close before it arrives.
+        assert answered and set(requests) - answered <= {max(requests)}

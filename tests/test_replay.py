@@ -355,7 +355,8 @@ def dds_run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     campaign = base / "campaign.yaml"
     campaign.write_text(CAMPAIGN.replace("budget: 3", "budget: 2"))
     done = subprocess.run([sys.executable, str(RUN_CAMPAIGN), "--campaign", str(campaign),
-                           "--out", str(base / "out"), "--stall-timeout", "60"],
+                           "--out", str(base / "out"), "--stall-timeout", "60",
+                           "--fail-on", "none"],  # wide_berth falls; the runs are what counts
                           capture_output=True, text=True, timeout=240, cwd=ROOT)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     (run_dir,) = (base / "out").iterdir()
