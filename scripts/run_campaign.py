@@ -181,16 +181,20 @@ class Origin:
 def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
     """The CA system and bench of this campaign; refuses to resume a folder under
     another one, or a warm start from observations of another one."""
-    provenance = current(args.ca, args.ca_version)
+    provenance = current(args.ca, args.ca_version, config)
     if args.resume is not None:
         theirs = read_provenance(args.resume.resolve())
-        if theirs is not None and (theirs.ca, theirs.bench) != (provenance.ca, provenance.bench):
+        if theirs is not None and (theirs.ca, theirs.bench, theirs.scenarios) != \
+                (provenance.ca, provenance.bench, provenance.scenarios):
             unknown = "an unknown version (give --ca-version)"
+            changed = sorted(name for name, digest in provenance.scenarios.items()
+                             if theirs.scenarios.get(name) != digest)
             raise SessionError(
                 f"{args.resume.resolve()} holds runs of CA {theirs.ca or unknown} on bench "
                 f"{theirs.bench}; this is CA {provenance.ca or unknown} on bench "
-                f"{provenance.bench}: one campaign's runs come from one system; start a new "
-                "campaign instead")
+                f"{provenance.bench}" + (f", and the scenario file(s) {', '.join(changed)} "
+                                         "changed" if changed else "")
+                + ": one campaign's runs come from one system; start a new campaign instead")
         return Origin(provenance, [], None)
     if args.warm_start is None:
         return Origin(provenance, [], None)
@@ -199,14 +203,14 @@ def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
         raise SessionError(f"--warm-start {source_dir}: is not a campaign run folder "
                            f"(no {CAMPAIGN_COPY})")
     source = load_bench_campaign(source_dir / CAMPAIGN_COPY)
-    check_warm_start(source_dir, source, config, provenance)
+    same_scenarios = check_warm_start(source_dir, source, config, provenance)
     journal_file = source_dir / "journal.jsonl"
     records = warm_start.select(read_journal(journal_file).records if journal_file.is_file()
-                                else (), source, config, source_dir)
+                                else (), source, config, source_dir, same_scenarios)
     if not records:
         raise SessionError(f"--warm-start {source_dir}: none of its valid runs is one this "
-                           "campaign would simulate (same case, scenario, parameters on the "
-                           "grid and requirement definitions)")
+                           "campaign would simulate (same case, unchanged scenario file, "
+                           "parameters on the grid and requirement definitions)")
     return Origin(replace(provenance, warm_start={"source": str(source_dir),
                                                   "runs": len(records),
                                                   "ca": provenance.ca}), records, source)

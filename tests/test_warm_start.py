@@ -15,7 +15,7 @@ import pytest
 
 import compare_runs
 import run_campaign
-from campaign_util import E2E_CAMPAIGN, journal, run_dir_of
+from campaign_util import E2E_CAMPAIGN, ROOT, journal, run_dir_of
 from test_manager.analysis.compare import verdict_change
 
 
@@ -94,6 +94,22 @@ def test_a_changed_requirement_definition_is_not_warm_started(earlier, tmp_path,
     wide = next(e for e in summary["entries"] if e["requirement"] == "wide_berth")
     # Its own first run falsifies it: a new observation, not an earlier one.
     assert wide["verdict"] == "FALSIFIED" and wide["counterexample"]["run_id"] == "case1-0001"
+
+
+def test_a_changed_scenario_file_is_not_warm_started_nor_resumed(earlier, tmp_path, capsys,
+                                                                   monkeypatch):
+    library = tmp_path / "scenarios"
+    shutil.copytree(ROOT / "scenarios", library)
+    (radial,) = library.rglob("case1_radial.yaml")
+    radial.write_text(radial.read_text() + "# edited\n")  # any byte counts
+    monkeypatch.setenv("AUTOSIM_SCENARIOS", str(library))
+    code, _out, err = _run(capsys, "--campaign", str(E2E_CAMPAIGN), "--out",
+                           str(tmp_path / "out"), "--warm-start", str(earlier))
+    assert code == 2 and "unchanged scenario file" in err
+    copy = tmp_path / "copy"
+    shutil.copytree(earlier, copy)
+    code, _out, err = _run(capsys, "--resume", str(copy))
+    assert code == 2 and "the scenario file(s) case1_radial changed" in err
 
 
 def test_a_warm_start_needs_a_known_and_equal_ca_version(earlier, tmp_path, capsys):

@@ -3,7 +3,8 @@
 Every new run folder gets ``provenance.json``::
 
     {"provenance": 1, "ca": "bcmpc@sha256:…" | "external:<your version>" | null,
-     "bench": "sha256:…", "warm_start": {"source", "observations", "ca"} | null}
+     "bench": "sha256:…", "scenarios": {name: "sha256:…"},
+     "warm_start": {"source", "runs", "ca"} | null}
 
 - ``ca`` identifies the CA system under test. The built-in node (``--ca
   bcmpc``, or a variant ``bcmpc:NAME``) is ``<ca>@<digest>``, the digest a
@@ -13,15 +14,19 @@ Every new run folder gets ``provenance.json``::
   unknown (null).
 - ``bench`` is the same digest over the simulator's and the monitor's
   sources (``vessel_sim``, ``stl_monitor``): the code that turns a
-  scenario and a requirement into robustness.
+  scenario and a requirement into robustness;
+- ``scenarios`` the SHA-256 of each scenario file the campaign's cases use
+  (the scenario library's ``scenarios/…/<name>.yaml``).
 
 A warm start (``run_campaign.py --warm-start RUN_DIR``) reuses an earlier
 campaign's observations. That is valid only when they are the observations
 the new campaign would make itself, so :func:`check_warm_start` refuses it
 unless the CA identity is known and equal, the bench digest is equal, the
-simulator settings (``sim``) are equal, and it names what else must hold
-(same scenario and fixed parameters per case, same requirement definition)
-for an observation to be taken over (``runs/warm_start.py``).
+simulator settings (``sim``) are equal, and it gives the scenarios whose
+files are identical in both; what else must hold for an observation to be
+taken over (same complete scenario parameters, same requirement
+definition) is ``runs/warm_start.py``'s. A resume is refused under another
+CA, bench or scenario file than the folder's.
 """
 from __future__ import annotations
 
@@ -47,6 +52,7 @@ class WarmStartError(ValueError):
 class Provenance:
     ca: str | None
     bench: str
+    scenarios: dict[str, str]
     warm_start: dict[str, Any] | None = None
 
 
@@ -73,9 +79,14 @@ def ca_identity(ca: str, version: str | None) -> str | None:
     return f"{ca}@{source_digest('bcmpc_ca')}"
 
 
-def current(ca: str, version: str | None) -> Provenance:
+def current(ca: str, version: str | None, config: CampaignConfig) -> Provenance:
+    """The provenance of ``config`` run now with ``--ca ca`` (``--ca-version version``)."""
+    from vessel_sim.core import SCENARIOS
+
+    scenarios = {case.scenario: "sha256:" + hashlib.sha256(
+        SCENARIOS.path(case.scenario).read_bytes()).hexdigest() for case in config.cases}
     return Provenance(ca=ca_identity(ca, version),
-                      bench=source_digest("vessel_sim", "stl_monitor"))
+                      bench=source_digest("vessel_sim", "stl_monitor"), scenarios=scenarios)
 
 
 def write_provenance(run_dir: Path, provenance: Provenance) -> None:
@@ -94,14 +105,16 @@ def read_provenance(run_dir: Path) -> Provenance | None:
         return None
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        return Provenance(ca=data["ca"], bench=data["bench"], warm_start=data["warm_start"])
+        return Provenance(ca=data["ca"], bench=data["bench"], scenarios=data["scenarios"],
+                          warm_start=data["warm_start"])
     except (ValueError, KeyError, TypeError) as error:
         raise WarmStartError(f"{path}: is not a provenance record ({error})") from None
 
 
 def check_warm_start(source: Path, source_config: CampaignConfig, config: CampaignConfig,
-                     provenance: Provenance) -> None:
-    """Raise :class:`WarmStartError` unless ``source``'s observations may seed ``config``."""
+                     provenance: Provenance) -> set[str]:
+    """Raise :class:`WarmStartError` unless ``source``'s observations may seed ``config``;
+    the scenarios whose files are the same in both."""
     theirs = read_provenance(source)
     if theirs is None:
         raise WarmStartError(f"--warm-start {source}: the folder records no CA version "
@@ -120,6 +133,8 @@ def check_warm_start(source: Path, source_config: CampaignConfig, config: Campai
     if source_config.sim != config.sim:
         raise WarmStartError(f"--warm-start {source}: its simulator settings {source_config.sim}"
                              f" differ from this campaign's {config.sim}")
+    return {name for name, digest in provenance.scenarios.items()
+            if theirs.scenarios.get(name) == digest}
 
 
 __all__ = ["PROVENANCE_FILE", "Provenance", "WarmStartError", "ca_identity",
