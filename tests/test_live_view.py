@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import re
+import socket
 import subprocess
 import sys
 import time
@@ -19,6 +20,7 @@ import time
 import pytest
 from mcap.reader import make_reader
 
+import run_campaign
 from campaign_util import ROOT, campaign_args, journal, run_dir_of
 from test_manager.analysis.live_client import collect, decode
 from test_manager.orchestration.live_view import layout
@@ -152,3 +154,19 @@ def test_the_layout_opens_the_live_view_and_a_converted_recorded_run(live_campai
     assert topics - {"/test_manager/status"} <= recorded  # the status is a campaign's
     scene_channel = next(c for c in summary.channels.values() if c.topic == "/autosim/scene")
     assert summary.statistics.channel_message_counts[scene_channel.id] > 10
+
+
+def test_live_needs_dds_and_a_free_port(tmp_path, capsys):
+    with pytest.raises(SystemExit) as refused:
+        run_campaign.main(["--campaign", str(LIVE_CAMPAIGN), "--backend", "direct", "--live"])
+    assert refused.value.code == 2
+    assert "--live needs --backend dds" in capsys.readouterr().err
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        code = run_campaign.main(["--campaign", str(LIVE_CAMPAIGN), "--out", str(tmp_path),
+                                  "--live", "--live-port", str(port)])
+    assert code == 2
+    assert f"--live-port {port}: cannot serve the live view" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # refused before a run folder exists
