@@ -97,13 +97,15 @@ def test_a_client_receives_every_channel_with_decodable_schemas(live_campaign):
             assert channel["schemaName"].startswith("autosim_msgs/msg/")
     decoded = decode(received)
     assert set(decoded) == SERVED
-    # The first samples may pass before the listener's discovery is done; the
-    # last run is seen whole.
+    # The simulator waits for the view's readers before each run, so every run is
+    # seen; a view that falls behind may drop samples (best effort), in order.
     records = journal(run_dir)
     seen = [m for _t, m in decoded["/sim/traffic"]]
-    assert {m.run_id for m in seen} <= {r["run_id"] for r in records}
-    last = [m.sample_index for m in seen if m.run_id == records[-1]["run_id"]]
-    assert len(last) > records[-1]["samples"] // 2 and last == sorted(last)
+    assert {m.run_id for m in seen} == {r["run_id"] for r in records}
+    for record in records:
+        indices = [m.sample_index for m in seen if m.run_id == record["run_id"]]
+        assert record["samples"] // 2 < len(indices) <= record["samples"]
+        assert indices == sorted(indices)
     robustness = decoded["/monitor/robustness"][-1][1]
     assert list(robustness.requirement_names) == ["safety", "mission"]
     status = decoded["/test_manager/status"][-1][1]

@@ -23,7 +23,9 @@ file as it is (the campaign status, a campaign's, is live only). With several wo
 topics keep their namespace (``/w0/sim/traffic``) and the scene holds every
 worker's vessels, prefixed. The live view may drop traffic samples when it
 falls behind (the listener reads best effort, so it never slows a run);
-the recorded files are complete.
+the recorded files are complete. The simulator waits for the view's
+readers before each run (``orchestrator.LIVE_READERS``), so no run is
+missed to slow discovery.
 """
 from __future__ import annotations
 
@@ -100,15 +102,20 @@ class ViewChannels:
         self._scene_sent: int | None = None
         self.scenes_sent = 0
 
-    def forward(self, topic: str, type_name: str, data: bytes) -> None:
-        """A message of ``topic`` as DDS carried it (CDR with its encapsulation header)."""
-        channel = self._channels.get(topic)
-        if channel is None:
-            channel = self._channels[topic] = foxglove.Channel(
+    def advertise(self, topic: str, type_name: str) -> None:
+        """Offer ``topic`` (``pkg/msg/Type``) before its first message: a client
+        subscribes to what is advertised, so a channel made at its first message
+        would lose that message to every client."""
+        if topic not in self._channels:
+            self._channels[topic] = foxglove.Channel(
                 topic, message_encoding="cdr", context=self.context,
                 schema=foxglove.Schema(name=type_name, encoding="ros2msg",
                                        data=self.schema_of(type_name).encode()))
-        channel.log(data, log_time=self.clock())
+
+    def forward(self, topic: str, type_name: str, data: bytes) -> None:
+        """A message of ``topic`` as DDS carried it (CDR with its encapsulation header)."""
+        self.advertise(topic, type_name)
+        self._channels[topic].log(data, log_time=self.clock())
 
     def _scene(self, namespace: str) -> SceneBuilder:
         return self._scenes.setdefault(namespace, SceneBuilder(prefix=namespace))

@@ -31,7 +31,7 @@ from __future__ import annotations
 import json
 import signal
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,6 +49,10 @@ from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT,
 # Stop order: the simulator ends its run (ABORTED), the manager goes last and
 # finishes the journal and the run's MCAP file.
 STOP_ORDER = ("vessel_sim", "bcmpc_ca", "stl_monitor", "test_manager")
+# With a live view the simulator also waits, before every run, for the live
+# view's readers of traffic and run events (its defaults: CA node, monitor and
+# recorder; monitor and manager), so the view misses no run to slow discovery.
+LIVE_READERS = {"traffic_subscribers": 3 + 1, "event_subscribers": 2 + 1}
 
 
 class CampaignFailed(RuntimeError):
@@ -121,6 +125,7 @@ class StatusListener:
         self.executor.add_node(self.node)
         self.status: CampaignStatus | None = None
         self.changed_at = time.monotonic()
+        self._live: Callable[[object], None] | None = None  # forwards the status
         self._topics = (TRAFFIC, SETPOINT)
         self.node.create_subscription(CampaignStatus, STATUS, self._on_status,
                                       TOPIC_QOS[STATUS])
@@ -128,6 +133,8 @@ class StatusListener:
     def _on_status(self, msg) -> None:
         self.status = msg
         self.changed_at = time.monotonic()
+        if self._live is not None:
+            self._live(msg)
 
     def serve(self, live: LiveView, namespaces: Sequence[str] = ("",)) -> None:
         """Forward every worker's live topics to ``live`` (``live_view.py``).
@@ -137,9 +144,9 @@ class StatusListener:
         reader would hold the simulator back).
         """
         from autosim_contract import ROBUSTNESS, ROUTE, RUN_EVENT, STATUS, TOPIC_QOS, TRAFFIC
-        from autosim_msgs.msg import CampaignStatus, Robustness, Route, RunEvent, TrafficState
+        from autosim_msgs.msg import Robustness, Route, RunEvent, TrafficState
         from rclpy.qos import QoSProfile, QoSReliabilityPolicy
-        from rclpy.serialization import deserialize_message
+        from rclpy.serialization import deserialize_message, serialize_message
 
         lossy = QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT)
         decoders = {TRAFFIC: live.traffic, ROUTE: live.route}  # the scene's sources
@@ -155,12 +162,13 @@ class StatusListener:
                     live.forward(name, type_name, data)
                     if decode is not None:
                         decode(namespace, deserialize_message(data, msg_type))
+                live.advertise(name, type_name)
                 self.node.create_subscription(msg_type, name, forward, qos, raw=True)
-        status = f"/{STATUS}"
-        self.node.create_subscription(
-            CampaignStatus, status,
-            lambda data: live.forward(status, "autosim_msgs/msg/CampaignStatus", data),
-            TOPIC_QOS[STATUS], raw=True)
+        # The status the console shows, from its own subscription (re-serialised:
+        # CDR is deterministic), so the view and the console never disagree.
+        status, status_type = f"/{STATUS}", "autosim_msgs/msg/CampaignStatus"
+        live.advertise(status, status_type)
+        self._live = lambda msg: live.forward(status, status_type, serialize_message(msg))
 
     def spin(self, seconds: float) -> None:
         """Handle callbacks for ``seconds`` (all that arrive, e.g. a live view's stream)."""
@@ -258,9 +266,11 @@ class DDSCampaign:
             supervisor.start("bcmpc_ca", "bcmpc_ca.ca_node")
         else:
             self._wait_for_external_ca(supervisor, listener)
+        if self.live is not None:
+            self._wait_for_status(supervisor, listener)
         supervisor.start("vessel_sim", "vessel_sim.sim_node", {
             "sample_period": sim.sample_period, "ca_period": sim.ca_period,
-            "ca_timeout": sim.ca_timeout})
+            "ca_timeout": sim.ca_timeout, **(LIVE_READERS if self.live is not None else {})})
         listener.changed_at = time.monotonic()
         shown = None
         while True:
@@ -299,6 +309,19 @@ class DDSCampaign:
             return "running"
         return (f"node {exit_.name} exited unexpectedly with code {exit_.code}; "
                 f"last lines of its log:\n{exit_.tail}")
+
+    def _wait_for_status(self, supervisor: Supervisor, listener: StatusListener,
+                         timeout: float = 60.0) -> None:
+        """Hold the first run until the listener hears the manager's status, so a live
+        view shows the campaign from its start (discovery can take seconds)."""
+        deadline = time.monotonic() + timeout
+        while listener.status is None and time.monotonic() < deadline:
+            if supervisor.exited():
+                return  # a node died: the main loop judges it
+            listener.spin(0.1)
+        if listener.status is None:
+            self.say(f"the live view has not heard the test manager within {timeout:g} s; "
+                     "starting anyway")
 
     def _wait_for_external_ca(self, supervisor: Supervisor, listener: StatusListener) -> None:
         domain = supervisor.env["ROS_DOMAIN_ID"]
