@@ -11,9 +11,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
+from autosim_route import check_route
 
 from .checks import is_finite_real
 from .cpa import closest_approach
@@ -21,12 +22,6 @@ from .errors import ScenarioError
 from .obstacles import ObstacleBehaviour
 from .params import VesselParams
 from .state import VesselState
-
-
-def _readonly(values: Sequence[float]) -> np.ndarray:
-    array = np.array(values, dtype=float)
-    array.setflags(write=False)
-    return array
 
 
 def check_vessel_state(state: VesselState, where: str) -> None:
@@ -57,9 +52,9 @@ class Route:
     """The own ship's planned piecewise-linear path; duck-types ``autosim_msgs/Route``.
 
     waypoints_north, waypoints_east: waypoint positions [m], NED, in order
-    (read-only float arrays, at least two points, no two consecutive ones
-    equal: a zero-length leg has no direction for the cross-track error).
-    cruise_speed: nominal speed along the route [m/s].
+    (read-only float arrays), a valid route by ``autosim_route.check_route``,
+    the rule the CA system and the monitor apply too. cruise_speed: nominal
+    speed along the route [m/s].
     """
 
     waypoints_north: np.ndarray
@@ -67,20 +62,9 @@ class Route:
     cruise_speed: float
 
     def __post_init__(self) -> None:
-        north = _readonly(self.waypoints_north)
-        east = _readonly(self.waypoints_east)
-        if north.ndim != 1 or north.shape != east.shape or north.size < 2:
-            raise ScenarioError(
-                f"route has waypoints_north of shape {north.shape} and waypoints_east of shape "
-                f"{east.shape}; both must be 1-D with the same length >= 2")
-        if not (np.all(np.isfinite(north)) and np.all(np.isfinite(east))):
-            raise ScenarioError("route waypoints must all be finite")
-        repeated = np.flatnonzero((np.diff(north) == 0.0) & (np.diff(east) == 0.0))
-        if repeated.size:
-            index = int(repeated[0]) + 1
-            raise ScenarioError(
-                f"route waypoint {index} ({north[index]:g}, {east[index]:g}) m repeats waypoint "
-                f"{index - 1}; consecutive waypoints must differ (a leg needs a direction)")
+        north, east = check_route(self.waypoints_north, self.waypoints_east, ScenarioError)
+        north.setflags(write=False)
+        east.setflags(write=False)
         if not (is_finite_real(self.cruise_speed) and self.cruise_speed >= 0.0):
             raise ScenarioError(
                 f"route.cruise_speed = {self.cruise_speed!r} m/s is not allowed: "
