@@ -23,7 +23,7 @@ from mcap.reader import make_reader
 import run_campaign
 from campaign_util import ROOT, campaign_args, journal, run_dir_of
 from test_manager.analysis.live_client import collect, decode
-from test_manager.orchestration.live_view import layout
+from test_manager.orchestration.live_view import LiveView, layout, served_topics
 
 pytestmark = [pytest.mark.dds]
 
@@ -172,3 +172,15 @@ def test_live_needs_dds_and_a_free_port(tmp_path, capsys):
     assert code == 2
     assert f"--live-port {port}: cannot serve the live view" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []  # refused before a run folder exists
+
+
+def test_every_channel_exists_before_a_client_can_connect():
+    """foxglove-sdk can refuse a subscription to a channel made while the client is
+    connected ("Unknown channel ID"); so a client's first advertise holds them all."""
+    view = LiveView(port=0, schema_of=lambda _type: "int32 x", namespaces=("/w0", "/w1"))
+    try:
+        first = collect(view.url, timeout=30, until=lambda received: bool(received.channels))
+    finally:
+        view.close()
+    assert first.topics() == set(served_topics(("/w0", "/w1"))) | {"/autosim/scene"}
+    assert "/w1/sim/traffic" in first.topics()

@@ -74,7 +74,7 @@ def test_a_warm_start_takes_over_the_earlier_runs_and_survives_a_resume(earlier,
 
 def test_a_warm_start_from_other_simulator_settings_is_refused(earlier, tmp_path, capsys):
     campaign = _campaign(tmp_path, "sim: {ca_timeout: 10.0}",
-                         "sim: {ca_timeout: 10.0, sample_period: 0.25}")
+                         "sim: {ca_timeout: 10.0, sample_period: 0.2}")
     code, _out, err = _run(capsys, "--campaign", str(campaign), "--out", str(tmp_path / "out"),
                            "--warm-start", str(earlier))
     assert code == 2 and "simulator settings" in err and "Traceback" not in err

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import foxglove
@@ -73,6 +73,21 @@ def layout() -> str:
     return fl.Layout(content=fl.SplitContainer(direction="row", items=[
         fl.SplitItem(proportion=3, content=scene), fl.SplitItem(proportion=2, content=right)])
                      ).to_json()
+
+
+#: The graph's topics the view forwards, per worker (relative names, as in
+#: autosim_contract), with their types.
+WORKER_TOPICS = {"sim/traffic": "autosim_msgs/msg/TrafficState",
+                 "mission/route": "autosim_msgs/msg/Route",
+                 "monitor/robustness": "autosim_msgs/msg/Robustness",
+                 "sim/run_event": "autosim_msgs/msg/RunEvent"}
+STATUS_TYPE = "autosim_msgs/msg/CampaignStatus"  # on STATUS_TOPIC, the one test manager's
+
+
+def served_topics(namespaces: Sequence[str]) -> dict[str, str]:
+    """Every CDR topic the view serves for workers ``namespaces`` ("" or "/w0", …)."""
+    return {**{f"{namespace}/{topic}": type_name for namespace in namespaces
+               for topic, type_name in WORKER_TOPICS.items()}, STATUS_TOPIC: STATUS_TYPE}
 
 
 class LiveViewError(RuntimeError):
@@ -150,9 +165,18 @@ class LiveView(ViewChannels):
     """A Foxglove WebSocket server for one campaign (module docstring)."""
 
     def __init__(self, *, port: int, host: str = "127.0.0.1",
-                 schema_of: Callable[[str], str], scene_period: float = 0.1) -> None:
-        """``port`` 0 picks a free one (see :attr:`url`)."""
+                 schema_of: Callable[[str], str], namespaces: Sequence[str] = ("",),
+                 scene_period: float = 0.1) -> None:
+        """``port`` 0 picks a free one (see :attr:`url`); ``namespaces`` the workers'."""
         context = foxglove.Context()
+        super().__init__(context, schema_of=schema_of, scene_period=scene_period,
+                         clock=time.time_ns)
+        self.namespaces = tuple(namespaces)
+        # Every channel exists before the server: foxglove-sdk 0.30 can refuse a
+        # client's subscription to a channel made while it is connected
+        # ("Unknown channel ID"), and that client would never get the topic.
+        for topic, type_name in served_topics(self.namespaces).items():
+            self.advertise(topic, type_name)
         try:
             self.server = foxglove.start_server(name="autosim", host=host, port=port,
                                                 context=context)
@@ -160,8 +184,6 @@ class LiveView(ViewChannels):
             raise LiveViewError(f"--live-port {port}: cannot serve the live view on "
                                 f"{host}:{port}: {error}") from None
         self.host = host
-        super().__init__(context, schema_of=schema_of, scene_period=scene_period,
-                         clock=time.time_ns)
 
     @property
     def url(self) -> str:

@@ -31,7 +31,7 @@ from __future__ import annotations
 import json
 import signal
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,7 +40,7 @@ from ..search.campaign import CampaignConfig
 from .console import CampaignConsole
 from .direct import simulate
 from .isolation import DomainLease
-from .live_view import LiveView
+from .live_view import STATUS_TOPIC, STATUS_TYPE, WORKER_TOPICS, LiveView
 from ..runs.session import CampaignSession, Progress
 from ..search.verifier import Verdict
 from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT, Exit,
@@ -136,39 +136,37 @@ class StatusListener:
         if self._live is not None:
             self._live(msg)
 
-    def serve(self, live: LiveView, namespaces: Sequence[str] = ("",)) -> None:
-        """Forward every worker's live topics to ``live`` (``live_view.py``).
+    def serve(self, live: LiveView) -> None:
+        """Forward every worker's live topics (``live_view.served_topics``) to ``live``.
 
         Streams are read best effort: a live view that falls behind drops
         samples instead of slowing the lock-step loop (a reliable KEEP_ALL
         reader would hold the simulator back).
         """
-        from autosim_contract import ROBUSTNESS, ROUTE, RUN_EVENT, STATUS, TOPIC_QOS, TRAFFIC
-        from autosim_msgs.msg import Robustness, Route, RunEvent, TrafficState
+        import autosim_msgs.msg
+        from autosim_contract import ROUTE, TOPIC_QOS, TRAFFIC
         from rclpy.qos import QoSProfile, QoSReliabilityPolicy
         from rclpy.serialization import deserialize_message, serialize_message
 
         lossy = QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT)
         decoders = {TRAFFIC: live.traffic, ROUTE: live.route}  # the scene's sources
-        topics = {TRAFFIC: (TrafficState, lossy), ROUTE: (Route, TOPIC_QOS[ROUTE]),
-                  ROBUSTNESS: (Robustness, lossy), RUN_EVENT: (RunEvent, lossy)}
-        for namespace in namespaces:
-            for topic, (msg_type, qos) in topics.items():
+        for namespace in live.namespaces:
+            for topic, type_name in WORKER_TOPICS.items():
                 name = f"{namespace}/{topic}"
-                type_name = f"autosim_msgs/msg/{msg_type.__name__}"
+                msg_type = getattr(autosim_msgs.msg, type_name.rsplit("/", 1)[1])
 
                 def forward(data: bytes, name=name, type_name=type_name, msg_type=msg_type,
                             decode=decoders.get(topic), namespace=namespace) -> None:
                     live.forward(name, type_name, data)
                     if decode is not None:
                         decode(namespace, deserialize_message(data, msg_type))
-                live.advertise(name, type_name)
-                self.node.create_subscription(msg_type, name, forward, qos, raw=True)
+                self.node.create_subscription(msg_type, name, forward,
+                                              TOPIC_QOS[ROUTE] if topic == ROUTE else lossy,
+                                              raw=True)
         # The status the console shows, from its own subscription (re-serialised:
         # CDR is deterministic), so the view and the console never disagree.
-        status, status_type = f"/{STATUS}", "autosim_msgs/msg/CampaignStatus"
-        live.advertise(status, status_type)
-        self._live = lambda msg: live.forward(status, status_type, serialize_message(msg))
+        self._live = lambda msg: live.forward(STATUS_TOPIC, STATUS_TYPE,
+                                              serialize_message(msg))
 
     def spin(self, seconds: float) -> None:
         """Handle callbacks for ``seconds`` (all that arrive, e.g. a live view's stream)."""
