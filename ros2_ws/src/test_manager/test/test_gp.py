@@ -5,7 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from test_manager.search.gp import GaussianProcess, GPError, GridPosterior, matern52_kernel
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import ConstantKernel, Matern
+from test_manager.search.gp import (FIT_SCALE_FLOOR, FIT_SIGMA_BOUNDS, GaussianProcess, GPError,
+                                    GridPosterior, matern52_kernel)
 
 SIGMA, SIGMA_N = 0.5, 0.02
 SCALES = (6.0, 2.0)  # Case 2: deg, m/s
@@ -164,24 +167,91 @@ def test_observation_variance_adds_the_noise():
     np.testing.assert_allclose(grid.std, std_observation, rtol=0, atol=1e-9)
 
 
-def test_hyperparameter_fitting_raises_the_likelihood_within_bounds():
-    # Data drawn from a GP whose length scales are twice the configured ones.
-    rng = np.random.default_rng(5)
-    X = np.column_stack([rng.uniform(-60, 60, 150), rng.uniform(0, 20, 150)])
-    true_scales = (12.0, 4.0)
-    cov = matern52(X, X, SIGMA, true_scales) + SIGMA_N**2 * np.eye(len(X))
-    y = np.linalg.cholesky(cov) @ rng.standard_normal(len(X))
+def _prior_draw(seed: int, scales, n: int = 150, sigma: float = SIGMA, offset: float = 0.0):
+    rng = np.random.default_rng(seed)
+    X = np.column_stack([rng.uniform(-60, 60, n), rng.uniform(0, 20, n)])
+    cov = matern52(X, X, sigma, scales) + SIGMA_N**2 * np.eye(n)
+    return X, offset + np.linalg.cholesky(cov) @ rng.standard_normal(n)
+
+
+def test_fit_moves_toward_shorter_true_length_scales_and_raises_the_likelihood():
+    true_scales = (3.0, 1.0)  # half the configured ones: rougher than asked
+    X, y = _prior_draw(5, true_scales)
     fixed = GaussianProcess(SCALES).fit(X, y)
     fitted = GaussianProcess(SCALES, fit_hyperparameters=True).fit(X, y)
     again = GaussianProcess(SCALES, fit_hyperparameters=True).fit(X, y)
     assert fitted.log_marginal_likelihood() > fixed.log_marginal_likelihood() + 1.0
     sigma, scales = fitted.hyperparameters_
-    assert SIGMA / 10 <= sigma <= SIGMA * 10
-    assert all(s0 / 10 <= s <= s0 * 10 for s, s0 in zip(scales, SCALES))
-    # The fit moves both length scales from the configured values toward the true ones.
-    assert all(abs(math.log(s / t)) < abs(math.log(s0 / t)) for s, s0, t in zip(scales, SCALES, true_scales))
+    assert SIGMA * FIT_SIGMA_BOUNDS[0] <= sigma <= SIGMA * FIT_SIGMA_BOUNDS[1]
+    assert all(s0 / FIT_SCALE_FLOOR <= s <= s0 for s, s0 in zip(scales, SCALES))
+    assert all(abs(math.log(s / t)) < abs(math.log(s0 / t))
+               for s, s0, t in zip(scales, SCALES, true_scales))
     assert fitted.hyperparameters_ == again.hyperparameters_  # deterministic
     assert fixed.hyperparameters_ == (pytest.approx(SIGMA), SCALES)
+
+
+def test_fit_is_never_smoother_than_configured():
+    X, y = _prior_draw(6, (24.0, 8.0))  # four times smoother than configured
+    sigma, scales = GaussianProcess(SCALES, fit_hyperparameters=True).fit(X, y).hyperparameters_
+    assert scales == pytest.approx(SCALES)  # held at the upper bound
+    assert all(s <= s0 for s, s0 in zip(scales, SCALES))
+
+
+def test_fit_learns_a_constant_mean_and_a_smaller_prior_std():
+    X, y = _prior_draw(7, SCALES, sigma=0.15, offset=0.6)
+    fitted = GaussianProcess(SCALES, fit_hyperparameters=True).fit(X, y)
+    sigma, _ = fitted.hyperparameters_
+    assert fitted.prior_mean_ == pytest.approx(np.mean(y), abs=0.1)
+    assert 0.08 < sigma < 0.3
+    assert GaussianProcess(SCALES).fit(X, y).prior_mean_ == 0.0
+
+
+def test_a_handful_of_similar_points_cannot_give_an_absurd_model():
+    X = np.array([[-40.0, 5.0], [0.0, 10.0], [40.0, 15.0]])
+    y = np.array([0.50, 0.51, 0.50])  # no evidence of either scale
+    sigma, scales = GaussianProcess(SCALES, fit_hyperparameters=True).fit(X, y).hyperparameters_
+    # The log-normal prior holds σ and ℓ near the configured values (no σ → 0, no ℓ → floor).
+    assert sigma > SIGMA / 4
+    assert all(s > s0 / 3 for s, s0 in zip(scales, SCALES))
+
+
+def test_a_fitted_gp_equals_scikit_learn_with_the_same_kernel_fixed():
+    X, y = _prior_draw(8, (4.0, 1.5), n=80, offset=0.4)
+    P = random_data(8)[2]
+    fitted = GaussianProcess(SCALES, fit_hyperparameters=True).fit(X, y)
+    sigma, scales, mean_std = fitted.kernel_parts()
+    assert mean_std == SIGMA and scales != SCALES
+    reference = GaussianProcessRegressor(
+        kernel=ConstantKernel(mean_std**2, "fixed")
+        + ConstantKernel(sigma**2, "fixed") * Matern(np.array(scales), "fixed", nu=2.5),
+        alpha=SIGMA_N**2, optimizer=None).fit(X, y)
+    expected_mean, expected_std = reference.predict(P, return_std=True)
+    for mean, std in (fitted.posterior(P), _grid(fitted, P)):
+        np.testing.assert_allclose(mean, expected_mean, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(std, expected_std, rtol=0, atol=1e-9)
+    assert fitted.log_marginal_likelihood() == pytest.approx(
+        reference.log_marginal_likelihood_value_, abs=1e-8)
+    assert fitted.grid_posterior(P).log_marginal_likelihood() == pytest.approx(
+        reference.log_marginal_likelihood_value_, abs=1e-8)
+
+
+def _grid(model: GaussianProcess, P: np.ndarray):
+    posterior = model.grid_posterior(P)
+    return posterior.mean, posterior.std
+
+
+def test_leave_one_out_errors_equal_refitting_without_each_observation():
+    X, y, _ = random_data(9, n_obs=25)
+    posterior = GaussianProcess(SCALES).grid_posterior(X[:1])
+    posterior.extend(X[:10], y[:10])
+    posterior.extend(X[10:], y[10:])
+    errors, std = posterior.leave_one_out()
+    for i in range(len(X)):
+        rest = np.arange(len(X)) != i
+        mean_i, var_i = eq19(X[rest], y[rest], X[i:i + 1])
+        predictive = math.sqrt(var_i[0] + SIGMA_N**2)  # of the observation, noise included
+        assert std[i] == pytest.approx(predictive, rel=1e-7)
+        assert errors[i] == pytest.approx((y[i] - mean_i[0]) / predictive, rel=1e-6, abs=1e-9)
 
 
 def test_grid_posterior_is_bit_identical_for_identical_input():

@@ -11,12 +11,15 @@ are complete examples)::
                                #   with N workers, runs asked count (see verifier.py)
     gp:                        # Algorithm 1 hyperparameters (defaults: paper Table 4)
       n_seed: 1                #   integer >= 1 LHS seed points
-      n_conf: 3                #   > 0, std of the verification bound (eq. 20)
+      n_conf: 3                #   > 0, std of the verification bound (eq. 20), or instead:
+      # confidence: {delta: 0.01}  # 0 < δ < 1: a Verified is wrong with probability <= δ
+                               #   under the model (bound Φ⁻¹(1 − δ/|P|); docs/verification.md)
       kappa: 2                 #   >= 0, std of the acquisition bound (eq. 21)
       sigma: 0.5               #   > 0, prior std of robustness [-]
       sigma_n: 0.02            #   > 0, observation noise std [-]
       variance: latent         #   latent (paper eq. 19) | observation (reference code)
-      fit_hyperparameters: false
+      fit_hyperparameters: false  # fit σ, a constant mean and ℓ <= the configured ℓ
+      validation_gate: false   #   check the GP on its own observations before a Verified
     requirements:              # required, non-empty; names are unique
       - safety                 #   a built-in requirement by name, or
       - name: close_pass       #   a user requirement:
@@ -34,6 +37,9 @@ are complete examples)::
         scenario: case1_radial #   required
         parameters:            #   required, non-empty; grid axes in this order
           theta: {low: -160, high: 160, step: 1, length_scale: 10, unit: deg}
+                               #   or resolution: r instead of length_scale: the narrowest
+                               #   failure region [unit] not to miss; the bench then takes
+                               #   length_scale = r / RESOLUTION_RATIO (search/certificate.py)
         fixed: {}              #   other scenario parameters -> value (default {})
         requirements: [safety] #   subset of the campaign's (default: all of them)
 
@@ -70,6 +76,7 @@ import yaml
 
 from .case import (CampaignError, CaseDefinition, ParameterRange, check_bool, check_choice,
                    check_int, check_name, check_number)
+from .certificate import length_scale_for
 from .verifier import MODES, CampaignSearch, CampaignVerifier, GPSettings, Mode
 
 ScenarioValidator = Callable[[CaseDefinition], None]
@@ -132,13 +139,13 @@ class CampaignConfig:
         """The normalised configuration (every default filled in), JSON-ready."""
         return {
             "campaign": self.name, "mode": self.mode, "seed": self.seed, "budget": self.budget,
-            "gp": asdict(self.gp),
+            "gp": self.gp.to_dict(),
             "requirements": [{"name": r.name, "formula": r.formula,
                               "normalization": dict(sorted(r.normalization.items())),
                               "per_obstacle": r.per_obstacle} for r in self.requirements],
             "sim": asdict(self.sim),
             "cases": [{"name": c.name, "scenario": c.scenario,
-                       "parameters": [asdict(p) for p in c.parameters],
+                       "parameters": [_parameter_dict(p) for p in c.parameters],
                        "fixed": dict(sorted(c.fixed.items())),
                        "requirements": list(c.requirements)} for c in self.cases],
         }
@@ -161,6 +168,14 @@ class CampaignConfig:
         return CampaignSearch([CampaignVerifier(case, mode=self.mode, budget=self.budget,
                                                 seed=self.seed, settings=self.gp)
                                for case in self.cases])
+
+
+def _parameter_dict(parameter: ParameterRange) -> dict[str, Any]:
+    """A parameter range for the fingerprint; ``resolution`` only when given."""
+    data = asdict(parameter)
+    if data["resolution"] is None:
+        del data["resolution"]
+    return data
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -212,7 +227,7 @@ def parse_campaign(data: object, *, scenario_validator: ScenarioValidator | None
     mode = check_choice(top.get("mode", "shared"), "mode", MODES)
     seed = check_int(top.get("seed", 0), "seed", minimum=0)
     budget = check_int(top["budget"], "budget", minimum=1)
-    gp = _settings(GPSettings, top.get("gp", {}), "gp")
+    gp = _gp_settings(top.get("gp", {}))
     sim = _settings(SimSettings, top.get("sim", {}), "sim")
     if sim_validator is not None:
         _call_validator(sim_validator, sim, "sim")
@@ -274,6 +289,23 @@ def _settings(cls: type, value: object, path: str) -> Any:
         raise error.within(path) from None
 
 
+def _gp_settings(value: object) -> GPSettings:
+    """``gp``: :class:`GPSettings` fields, with ``confidence: {delta}`` for ``delta``."""
+    names = tuple(f.name for f in fields(GPSettings) if f.name != "delta") + ("confidence",)
+    data = dict(_mapping(value, "gp", required=(), optional=names))
+    if "confidence" in data:
+        confidence = _mapping(data.pop("confidence"), "gp.confidence", required=("delta",),
+                              optional=())
+        if "n_conf" in data:
+            raise CampaignError("gp.confidence", "give either gp.n_conf or gp.confidence, "
+                                                 "not both")
+        data["delta"] = confidence["delta"]
+    try:
+        return GPSettings(**data)
+    except CampaignError as error:
+        raise error.within("gp") from None
+
+
 def _requirements(value: object, validator: RequirementValidator | None) -> tuple[RequirementSpec, ...]:
     specs = []
     for i, item in enumerate(_list(value, "requirements")):
@@ -328,8 +360,14 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     for key, range_data in parameters_data.items():
         key_path = f"{path}.parameters.{key}"
         check_name(key, key_path)
-        fields = _mapping(range_data, key_path,
-                          required=("low", "high", "step", "length_scale", "unit"), optional=())
+        fields = dict(_mapping(range_data, key_path, required=("low", "high", "step", "unit"),
+                               optional=("length_scale", "resolution")))
+        if ("length_scale" in fields) == ("resolution" in fields):
+            raise CampaignError(key_path, "give exactly one of length_scale and resolution")
+        if "resolution" in fields:
+            resolution = check_number(fields["resolution"], f"{key_path}.resolution",
+                                      minimum=0.0, strict=True)
+            fields["length_scale"] = length_scale_for(resolution)
         try:
             parameters.append(ParameterRange(name=key, **fields))
         except CampaignError as error:

@@ -137,7 +137,9 @@ class ParameterRange:
     """One swept parameter: the grid ``low:step:high`` (both ends included).
 
     ``low``, ``high`` and ``step`` are in ``unit``; ``length_scale`` is the
-    GP's ARD length scale for this parameter, also in ``unit``.
+    GP's ARD length scale for this parameter, also in ``unit``;
+    ``resolution`` the narrowest failure region [unit] the user asked not to
+    miss when the length scale was planned from it (else None).
     ``high - low`` must be a whole number of steps, so the grid ends exactly
     at ``high`` (a range that does not is refused, not silently shortened).
     """
@@ -148,6 +150,7 @@ class ParameterRange:
     step: float
     length_scale: float
     unit: str
+    resolution: float | None = None
 
     def __post_init__(self) -> None:
         check_name(self.name, "name")

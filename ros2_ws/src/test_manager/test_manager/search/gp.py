@@ -11,9 +11,30 @@ unit** (deg, m/s; Table 4), so points are never rescaled. Observations are
 ρ_obs = f_ρ(p) + ε with ε ~ N(0, σ_ε²) (eq. 13); the noise enters only as
 ``alpha = σ_ε²`` on the diagonal. The prior mean is 0 (``normalize_y=False``).
 The hyperparameters are fixed by default, as in the paper and its reference
-implementation. Fitting σ and ℓ by maximising the log marginal likelihood
-(eq. 23) is a user choice (``fit_hyperparameters=True``), bounded to a
-decade either side of the configured values. σ_ε is never fitted.
+implementation. σ_ε is never fitted.
+
+Learned hyperparameters (``fit_hyperparameters=True``)
+-------------------------------------------------------
+The kernel gains a constant term, k + σ_c² with σ_c the configured σ: a
+constant prior mean m ~ N(0, σ_c²) integrated out, so the data set the level
+the GP falls back to far from observations, and the uncertainty of that
+level stays in the std (no plug-in over-confidence). Its posterior mean is
+:attr:`GaussianProcess.prior_mean_`. σ and ℓ are the maximum a posteriori
+values of log p(ρ_obs | P_obs, σ, ℓ) + log p(σ, ℓ) (eq. 23 plus a prior),
+with
+
+- bounds: ℓ_i ∈ [ℓ_c,i/10, ℓ_c,i] (never smoother than configured) and
+  σ ∈ [σ_c/10, 2σ_c] (:data:`FIT_SIGMA_BOUNDS`, :data:`FIT_SCALE_FLOOR`);
+- a regularising prior: log σ ~ N(log σ_c, 0.5²) and log ℓ_i ~ N(log ℓ_c,i, 1)
+  (:data:`FIT_LOG_SIGMA_PRIOR_STD`, :data:`FIT_LOG_SCALE_PRIOR_STD`), so a
+  handful of similar observations cannot shrink σ to nothing (halving σ
+  costs 0.96 nats, a tenth 10.6; three equal observations would otherwise
+  take σ to a sixth), while a shorter ℓ, the conservative direction, is
+  penalised less.
+
+The optimiser (L-BFGS-B on the log hyperparameters, scikit-learn's objective
+and gradient plus the prior's) always starts from the configured values, so a
+fit is a deterministic function of the observations alone.
 
 The variance question
 ---------------------
@@ -47,20 +68,28 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Iterator, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
 from typing import Literal
 
 import numpy as np
 from scipy.linalg import LinAlgError, cholesky, solve_triangular
+from scipy.optimize import minimize
+from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
-from sklearn.gaussian_process.kernels import ConstantKernel, Kernel, Matern
+from sklearn.gaussian_process.kernels import ConstantKernel, Kernel, Matern, Sum
 from threadpoolctl import ThreadpoolController
 
 Variance = Literal["latent", "observation"]
 VARIANCES: tuple[str, ...] = ("latent", "observation")
 
-# Hyperparameter fitting searches a decade either side of the configured value.
-_FIT_RANGE = 10.0
+#: Fitted length scales lie in [ℓ/FIT_SCALE_FLOOR, ℓ] of the configured ℓ.
+FIT_SCALE_FLOOR = 10.0
+#: Fitted σ lies in [σ/10, 2σ] of the configured σ.
+FIT_SIGMA_BOUNDS = (0.1, 2.0)
+#: Std of the Gaussian priors on log σ and on every log ℓ_i.
+FIT_LOG_SIGMA_PRIOR_STD = 0.5
+FIT_LOG_SCALE_PRIOR_STD = 1.0
 
 _threadpools: ThreadpoolController | None = None
 
@@ -98,21 +127,74 @@ def matern52_kernel(sigma: float, length_scales: Sequence[float], *,
                     fit: bool = False) -> Kernel:
     """σ² · Matérn 5/2 with ARD ``length_scales`` (in parameter units).
 
-    Fixed hyperparameters unless ``fit``; then σ and every ℓ are bounded to
-    [value/10, value·10].
+    Fixed hyperparameters unless ``fit``; then the kernel is σ_c² + σ²·Matérn
+    (a constant mean of prior std σ_c = ``sigma``, integrated out) with σ and
+    ℓ free within the bounds of the module docstring.
     """
     sigma = _check_positive(sigma, "sigma")
     scales = np.array([_check_positive(s, f"length_scales[{i}]")
                        for i, s in enumerate(length_scales)], dtype=float)
     if scales.size == 0:
         raise GPError("length_scales must hold one length scale per parameter, got none")
-    if fit:
-        variance_bounds: object = ((sigma / _FIT_RANGE) ** 2, (sigma * _FIT_RANGE) ** 2)
-        scale_bounds: object = [(s / _FIT_RANGE, s * _FIT_RANGE) for s in scales]
-    else:
-        variance_bounds = scale_bounds = "fixed"
-    return (ConstantKernel(constant_value=sigma**2, constant_value_bounds=variance_bounds)
-            * Matern(length_scale=scales, length_scale_bounds=scale_bounds, nu=2.5))
+    if not fit:
+        return fixed_kernel(sigma, scales)
+    low, high = FIT_SIGMA_BOUNDS
+    return (ConstantKernel(constant_value=sigma**2, constant_value_bounds="fixed")
+            + ConstantKernel(constant_value=sigma**2,
+                             constant_value_bounds=((low * sigma) ** 2, (high * sigma) ** 2))
+            * Matern(length_scale=scales, nu=2.5,
+                     length_scale_bounds=[(s / FIT_SCALE_FLOOR, s) for s in scales]))
+
+
+def fixed_kernel(sigma: float, length_scales: Sequence[float], mean_std: float = 0.0) -> Kernel:
+    """σ²·Matérn 5/2 (ARD ``length_scales``), plus the constant ``mean_std``² when
+    > 0, with every hyperparameter fixed."""
+    kernel = (ConstantKernel(constant_value=sigma**2, constant_value_bounds="fixed")
+              * Matern(length_scale=np.asarray(length_scales, dtype=float),
+                       length_scale_bounds="fixed", nu=2.5))
+    if mean_std > 0:
+        kernel = ConstantKernel(constant_value=mean_std**2, constant_value_bounds="fixed") + kernel
+    return kernel
+
+
+def log_marginal_likelihood(kernel: Kernel, sigma_n: float, points: np.ndarray,
+                            robustness: np.ndarray) -> float:
+    """log p(ρ_obs | P_obs) (eq. 23) of a zero-mean GP with ``kernel`` and noise std
+    ``sigma_n`` for observations ``points`` (n, k) and ``robustness`` (n,)."""
+    X = np.asarray(points, dtype=float)
+    y = np.asarray(robustness, dtype=float)
+    with _single_thread_blas():
+        L = cholesky(kernel(X) + sigma_n**2 * np.eye(y.size), lower=True, check_finite=False)
+        z = solve_triangular(L, y, lower=True, check_finite=False)
+    return float(-0.5 * z @ z - np.sum(np.log(np.diag(L))) - 0.5 * y.size * math.log(2 * math.pi))
+
+
+def _kernel_parts(kernel: Kernel) -> tuple[float, tuple[float, ...], float]:
+    """(σ, ℓ, σ_c) of a :func:`matern52_kernel`; σ_c = 0 without a mean term."""
+    mean_std, product = 0.0, kernel
+    if isinstance(kernel, Sum):
+        mean_std, product = math.sqrt(kernel.k1.constant_value), kernel.k2
+    scales = np.atleast_1d(product.k2.length_scale)
+    return (math.sqrt(product.k1.constant_value), tuple(float(s) for s in scales), mean_std)
+
+
+def _map_optimizer(prior_theta: np.ndarray) -> Callable:
+    """scikit-learn ``optimizer``: L-BFGS-B on −(log marginal likelihood + log prior),
+    the priors of the module docstring in scikit-learn's θ = (log σ², log ℓ_i)."""
+    stds = np.full(prior_theta.size, FIT_LOG_SCALE_PRIOR_STD)
+    stds[0] = 2.0 * FIT_LOG_SIGMA_PRIOR_STD  # θ_0 = log σ² = 2 log σ
+
+    def optimizer(objective: Callable, initial_theta: np.ndarray,
+                  bounds: np.ndarray) -> tuple[np.ndarray, float]:
+        def posterior(theta: np.ndarray) -> tuple[float, np.ndarray]:
+            value, gradient = objective(theta, eval_gradient=True)
+            offset = (theta - prior_theta) / stds
+            return value + 0.5 * float(offset @ offset), gradient + offset / stds
+
+        result = minimize(posterior, prior_theta, jac=True, method="L-BFGS-B", bounds=bounds)
+        return result.x, float(result.fun)
+
+    return optimizer
 
 
 def _as_points(points: np.ndarray, n_dims: int, name: str) -> np.ndarray:
@@ -182,11 +264,14 @@ class GaussianProcess:
         if X.shape[0] == 0:
             self._regressor = None
             return self
+        optimizer = (_map_optimizer(self._prior_kernel.theta.copy())
+                     if self.fit_hyperparameters else None)
         regressor = GaussianProcessRegressor(
-            kernel=self._prior_kernel, alpha=self.sigma_n**2,
-            optimizer="fmin_l_bfgs_b" if self.fit_hyperparameters else None,
+            kernel=self._prior_kernel, alpha=self.sigma_n**2, optimizer=optimizer,
             n_restarts_optimizer=0, normalize_y=False)
-        with _single_thread_blas():
+        with _single_thread_blas(), warnings.catch_warnings():
+            # A length scale at its upper bound is by design (never smoother than configured).
+            warnings.simplefilter("ignore", ConvergenceWarning)
             regressor.fit(X, y)
         self._regressor = regressor
         return self
@@ -204,9 +289,22 @@ class GaussianProcess:
     @property
     def hyperparameters_(self) -> tuple[float, tuple[float, ...]]:
         """(σ, ℓ) of :attr:`kernel_`; ℓ in parameter units."""
-        kernel = self.kernel_
-        scales = np.atleast_1d(kernel.k2.length_scale)
-        return math.sqrt(kernel.k1.constant_value), tuple(float(s) for s in scales)
+        sigma, scales, _ = _kernel_parts(self.kernel_)
+        return sigma, scales
+
+    def kernel_parts(self) -> tuple[float, tuple[float, ...], float]:
+        """(σ, ℓ, σ_c) of :attr:`kernel_`: σ_c the prior std of the constant mean
+        (0 without one, i.e. with fixed hyperparameters)."""
+        return _kernel_parts(self.kernel_)
+
+    @property
+    def prior_mean_(self) -> float:
+        """Posterior mean of the constant prior mean [-]: 0 unless hyperparameters
+        are fitted (then σ_c² · 1ᵀ A⁻¹ ρ_obs, A the observations' covariance)."""
+        mean_std = _kernel_parts(self.kernel_)[2]
+        if self._regressor is None or mean_std == 0.0:
+            return 0.0
+        return float(mean_std**2 * np.sum(self._regressor.alpha_))
 
     def posterior(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Posterior mean and std of robustness at ``points`` (n, k) [-].
@@ -227,7 +325,11 @@ class GaussianProcess:
         """log p(ρ_obs | P_obs) of the observations (eq. 23); 0 with none."""
         if self._regressor is None:
             return 0.0
-        return float(self._regressor.log_marginal_likelihood_value_)
+        if not self.fit_hyperparameters:
+            return float(self._regressor.log_marginal_likelihood_value_)
+        # With a fit, scikit-learn's stored value is the optimiser's objective (prior included).
+        with _single_thread_blas():
+            return float(self._regressor.log_marginal_likelihood(self._regressor.kernel_.theta))
 
     def grid_posterior(self, grid: np.ndarray, *, capacity: int = 16) -> "GridPosterior":
         """A :class:`GridPosterior` on ``grid`` holding this GP's kernel and observations."""
@@ -328,6 +430,34 @@ class GridPosterior:
     def pending(self) -> np.ndarray:
         """The pending points (k, n_dims), in the order they were set (a copy)."""
         return self._X[self._n:self._n + self._k].copy()
+
+    def leave_one_out(self) -> tuple[np.ndarray, np.ndarray]:
+        """Leave-one-out normalised errors of the observations, and their LOO std [-].
+
+        e_i = (ρ_i − mean_−i)/std_−i, where mean_−i and std_−i predict
+        observation i (latent + σ_ε², whatever :attr:`variance`) from all the
+        others with the same hyperparameters. Closed form from the cached
+        factor (Rasmussen & Williams 2006, eq. 5.12): with α = A⁻¹ρ,
+        e_i = α_i / √(A⁻¹)_ii and std_−i = 1/√(A⁻¹)_ii; O(n³/3) for n observations.
+        """
+        n = self._n
+        if n < 2:
+            raise GPError(f"leave-one-out needs at least 2 observations, got {n}")
+        L = self._L[:n, :n]
+        with _single_thread_blas():
+            inverse = solve_triangular(L, np.eye(n), lower=True, check_finite=False)
+            alpha = solve_triangular(L, self._z[:n], lower=True, trans="T", check_finite=False)
+        precision = np.einsum("ij,ij->j", inverse, inverse)  # diag(A⁻¹) = diag(L⁻ᵀ L⁻¹)
+        return alpha / np.sqrt(precision), 1.0 / np.sqrt(precision)
+
+    def log_marginal_likelihood(self) -> float:
+        """log p(ρ_obs | P_obs) of the observations (eq. 23) from the cached factor; 0 with none."""
+        n = self._n
+        if n == 0:
+            return 0.0
+        z = self._z[:n]
+        return float(-0.5 * z @ z - np.sum(np.log(np.diag(self._L[:n, :n])))
+                     - 0.5 * n * math.log(2.0 * math.pi))
 
     def set_pending(self, points: np.ndarray) -> None:
         """Condition :attr:`pending_std` on exactly ``points`` (k, n_dims), in this order.

@@ -29,19 +29,37 @@ After every observation the verdict is updated, in this order:
   counterexample is that point. A robustness of exactly 0 does not falsify
   (the paper's test is ρ < 0), and it can never verify either.
 - VERIFIED when the seeds are done and min over the whole grid P of
-  mean − n_conf·std > 0 (eq. 20), with the mean and std of the completed
+  mean − c·std > 0 (eq. 20), with the mean and std of the completed
   observations only, never the pending-conditioned std (it is over-confident
   for a claim: the pending runs have not happened). Excluded points stay in
   that minimum: the claim covers all of P. Deviation from Algorithm 1: the
   check also runs after the last simulation of the budget, whose evidence
-  Algorithm 1 drops.
+  Algorithm 1 drops. The multiplier c is ``n_conf`` (default 3, Table 4) or,
+  with ``delta``, Φ⁻¹(1 − δ/|P|) for this case's grid
+  (:mod:`test_manager.search.certificate`).
+- With ``validation_gate``, a passed eq. 20 test first runs the surrogate
+  check (:func:`~test_manager.search.certificate.surrogate_check`: the
+  GP's leave-one-out errors and marginal likelihood on its own
+  observations). If it calls the model over-confident, there is no
+  Verified: every length scale (the fitted ones when fitting) is multiplied
+  by ``SHORTEN``, at most ``MAX_SHORTENINGS`` times, the posterior is rebuilt
+  from all observations, and the search goes on; each such event is kept in
+  :attr:`VerifierState.gate`, and the check behind a Verified in
+  :attr:`VerifierState.validation`. The check is skipped once every grid
+  point is observed (the claim then rests on observations alone). It is a
+  deterministic function of the observations, so a replayed journal
+  reproduces it.
 - INCONCLUSIVE when ``budget`` observations are used, or when every grid
   point is observed or excluded.
 
 A verdict, once reached, is final: the verifier accepts no more
 observations, and its pending points are cancelled (their runs are of no
 use to it any more). The std is latent or of a new observation per
-``variance`` (see :mod:`test_manager.search.gp`).
+``variance`` (see :mod:`test_manager.search.gp`). With
+``fit_hyperparameters`` the GP's σ, constant mean and length scales are
+refitted (bounded, regularised: :mod:`test_manager.search.gp`) after every
+observation and the posterior rebuilt; the pending-conditioned std then
+comes from the refitted model (the pending rows are rebuilt on the next ask).
 
 The budget counts *asked* runs: ``ask()`` asks nothing more (returns None)
 while the valid observations plus the pending points fill it, and it
@@ -97,8 +115,9 @@ from typing import Literal
 
 import numpy as np
 
+from . import certificate
 from .case import CampaignError, CaseDefinition, check_bool, check_choice, check_int, check_number
-from .gp import VARIANCES, GaussianProcess, Variance
+from .gp import VARIANCES, GaussianProcess, Variance, fixed_kernel, log_marginal_likelihood
 
 Mode = Literal["shared", "separate"]
 MODES: tuple[str, ...] = ("shared", "separate")
@@ -118,37 +137,77 @@ class VerifierError(ValueError):
     a tell without a matching ask, or any call after the verdict."""
 
 
+#: The paper's n_conf (Table 4), used when neither n_conf nor delta is given.
+TABLE4_N_CONF = 3.0
+
+
 @dataclass(frozen=True)
 class GPSettings:
     """Hyperparameters of Algorithm 1 (paper, Table 4; defaults are its values).
 
-    ``n_seed`` LHS seeds; ``n_conf`` std of the verification bound (eq. 20);
+    ``n_seed`` LHS seeds; ``n_conf`` std multiple of the verification bound
+    (eq. 20; None: :data:`TABLE4_N_CONF` unless ``delta``); ``delta`` the
+    stated confidence instead of ``n_conf`` (the bound then uses
+    Φ⁻¹(1 − δ/|P|), :func:`~test_manager.search.certificate.confidence_multiplier`);
     ``kappa`` std of the acquisition bound (eq. 21); ``sigma`` prior std and
     ``sigma_n`` observation noise std σ_ε, both in robustness units [-];
-    ``variance`` latent | observation; ``fit_hyperparameters`` fits σ and ℓ by
-    marginal likelihood after every observation.
+    ``variance`` latent | observation; ``fit_hyperparameters`` fits σ, a
+    constant mean and ℓ after every observation (bounded by the configured
+    values, :mod:`test_manager.search.gp`); ``validation_gate`` checks the
+    GP against its observations before any Verified (module docstring).
     """
 
     n_seed: int = 1
-    n_conf: float = 3.0
+    n_conf: float | None = None
     kappa: float = 2.0
     sigma: float = 0.5
     sigma_n: float = 0.02
     variance: Variance = "latent"
     fit_hyperparameters: bool = False
+    delta: float | None = None
+    validation_gate: bool = False
 
     def __post_init__(self) -> None:
+        if self.n_conf is not None and self.delta is not None:
+            raise CampaignError("n_conf", "give either n_conf or confidence.delta, not both")
         values = {
             "n_seed": check_int(self.n_seed, "n_seed", minimum=1),
-            "n_conf": check_number(self.n_conf, "n_conf", minimum=0.0, strict=True),
             "kappa": check_number(self.kappa, "kappa", minimum=0.0),
             "sigma": check_number(self.sigma, "sigma", minimum=0.0, strict=True),
             "sigma_n": check_number(self.sigma_n, "sigma_n", minimum=0.0, strict=True),
             "variance": check_choice(self.variance, "variance", VARIANCES),
             "fit_hyperparameters": check_bool(self.fit_hyperparameters, "fit_hyperparameters"),
+            "validation_gate": check_bool(self.validation_gate, "validation_gate"),
         }
+        if self.n_conf is not None:
+            values["n_conf"] = check_number(self.n_conf, "n_conf", minimum=0.0, strict=True)
+        if self.delta is not None:
+            delta = check_number(self.delta, "confidence.delta", minimum=0.0, strict=True)
+            if delta >= 1.0:
+                raise CampaignError("confidence.delta", f"must be < 1, got {delta:g}")
+            values["delta"] = delta
         for name, value in values.items():
             object.__setattr__(self, name, value)
+
+    def multiplier(self, n_points: int) -> float:
+        """The std multiple c of eq. 20 on a grid of ``n_points`` points."""
+        if self.delta is not None:
+            return certificate.confidence_multiplier(self.delta, n_points)
+        return TABLE4_N_CONF if self.n_conf is None else self.n_conf
+
+    def to_dict(self) -> dict[str, object]:
+        """The settings for a fingerprint: ``n_conf`` filled in unless ``delta``
+        is given; ``delta`` and ``validation_gate`` only when used, so
+        campaigns written before they existed keep their fingerprint."""
+        data = asdict(self)
+        if self.delta is None:
+            data["n_conf"] = self.multiplier(1)
+            del data["delta"]
+        else:
+            del data["n_conf"]
+        if not self.validation_gate:
+            del data["validation_gate"]
+        return data
 
 
 @dataclass(frozen=True)
@@ -204,6 +263,35 @@ class VerifierState:
     std: np.ndarray
     observations: tuple[Observation, ...]
     excluded: tuple[Exclusion, ...]
+    n_conf: float = TABLE4_N_CONF
+    length_scales: tuple[float, ...] = ()
+    gate: tuple["GateEvent", ...] = ()
+    validation: certificate.SurrogateCheck | None = None
+
+
+@dataclass(frozen=True)
+class GateEvent:
+    """The surrogate check withheld a Verified after ``n_obs`` observations:
+    its ``check`` and the length scales ``before`` → ``after`` (parameter
+    units; equal once shortened ``MAX_SHORTENINGS`` times)."""
+
+    n_obs: int
+    check: certificate.SurrogateCheck
+    before: tuple[float, ...]
+    after: tuple[float, ...]
+
+    @property
+    def action(self) -> str:
+        """What the verifier did, in words."""
+        if self.after == self.before:
+            return (f"kept the length scales {_scales(self.before)} (shortened "
+                    f"{certificate.MAX_SHORTENINGS} times already) and searched on")
+        return (f"shortened the length scales {_scales(self.before)} -> "
+                f"{_scales(self.after)} and searched on")
+
+
+def _scales(scales: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{s:.3g}" for s in scales) + ")"
 
 
 def latin_hypercube(n_samples: int, n_dims: int, rng: np.random.Generator) -> np.ndarray:
@@ -253,9 +341,10 @@ class Verifier:
     """
 
     def __init__(self, case: CaseDefinition, requirement: str, *, budget: int, seed: int,
-                 n_seed: int = 1, n_conf: float = 3.0, kappa: float = 2.0,
+                 n_seed: int = 1, n_conf: float | None = None, kappa: float = 2.0,
                  sigma: float = 0.5, sigma_n: float = 0.02,
-                 variance: Variance = "latent", fit_hyperparameters: bool = False) -> None:
+                 variance: Variance = "latent", fit_hyperparameters: bool = False,
+                 delta: float | None = None, validation_gate: bool = False) -> None:
         if requirement not in case.requirements:
             raise VerifierError(f"requirement {requirement!r} is not one of case "
                                 f"{case.name!r}'s requirements {list(case.requirements)}")
@@ -263,7 +352,9 @@ class Verifier:
         self.requirement = requirement
         self.settings = GPSettings(n_seed=n_seed, n_conf=n_conf, kappa=kappa, sigma=sigma,
                                    sigma_n=sigma_n, variance=variance,
-                                   fit_hyperparameters=fit_hyperparameters)
+                                   fit_hyperparameters=fit_hyperparameters, delta=delta,
+                                   validation_gate=validation_gate)
+        self.n_conf = self.settings.multiplier(case.n_points)
         self.budget = check_int(budget, "budget", minimum=1)
         self.seed = check_int(seed, "seed", minimum=0)
         if self.settings.n_seed > self.budget:
@@ -271,9 +362,10 @@ class Verifier:
                                           f"got {self.settings.n_seed}")
         self._capacity = min(self.budget, case.n_points)
         case.check_memory(self._capacity)
-        self._model = GaussianProcess(case.length_scales, sigma=self.settings.sigma,
-                                      sigma_n=self.settings.sigma_n, variance=variance,
-                                      fit_hyperparameters=fit_hyperparameters)
+        self._length_scales = tuple(case.length_scales)  # the gate may shorten them
+        self._gate: list[GateEvent] = []
+        self._validation: certificate.SurrogateCheck | None = None
+        self._model = self._new_model()
         self._posterior = self._model.grid_posterior(case.grid, capacity=self._capacity)
         self._seeds = latin_hypercube_seeds(case, self.settings.n_seed,
                                             np.random.default_rng(self.seed))
@@ -392,7 +484,9 @@ class Verifier:
             decided_at=self._decided_at, min_lcb=self._min_lcb(),
             min_observed=min(self._observations, key=lambda o: o.robustness, default=None),
             counterexample=self._counterexample, mean=mean, std=std,
-            observations=tuple(self._observations), excluded=tuple(self._exclusions))
+            observations=tuple(self._observations), excluded=tuple(self._exclusions),
+            n_conf=self.n_conf, length_scales=self._length_scales, gate=tuple(self._gate),
+            validation=self._validation)
 
     def observed(self) -> tuple[np.ndarray, np.ndarray]:
         """Observed grid points (n_obs, k) [units] and their robustness (n_obs,) [-]."""
@@ -401,9 +495,20 @@ class Verifier:
                 np.array([o.robustness for o in self._observations]))
 
     def model(self) -> GaussianProcess:
-        """A GP with this verifier's settings, fitted to its observations
-        (for predictions off the grid, eq. 23, and validation)."""
+        """A GP with this verifier's settings and current length scales, fitted
+        to its observations (for predictions off the grid, eq. 23, and validation)."""
         return self._model.clone().fit(*self.observed())
+
+    def _new_model(self) -> GaussianProcess:
+        return GaussianProcess(self._length_scales, sigma=self.settings.sigma,
+                               sigma_n=self.settings.sigma_n, variance=self.settings.variance,
+                               fit_hyperparameters=self.settings.fit_hyperparameters)
+
+    def _rebuild_posterior(self) -> None:
+        """Refit the model to every observation and rebuild the grid posterior
+        (its pending rows are rebuilt by the next proposal)."""
+        self._model.fit(*self.observed())
+        self._posterior = self._model.grid_posterior(self.case.grid, capacity=self._capacity)
 
     def _require_running(self, action: str) -> None:
         if self._verdict is not Verdict.RUNNING:
@@ -464,8 +569,7 @@ class Verifier:
     def _update_posterior(self, observation: Observation) -> None:
         if self.settings.fit_hyperparameters:
             # New hyperparameters change every covariance: rebuild from all observations.
-            self._model.fit(*self.observed())
-            self._posterior = self._model.grid_posterior(self.case.grid, capacity=self._capacity)
+            self._rebuild_posterior()
         else:
             self._posterior.extend(self.case.grid[observation.index][None, :],
                                    np.array([observation.robustness]))
@@ -473,7 +577,37 @@ class Verifier:
     def _min_lcb(self) -> float:
         if not self._observations:
             return float("nan")
-        return float(np.min(self._posterior.mean - self.settings.n_conf * self._posterior.std))
+        return float(np.min(self._posterior.mean - self.n_conf * self._posterior.std))
+
+    def _passes_surrogate_check(self) -> bool:
+        """With the gate on: check the model (see the module docstring); if it is
+        over-confident, record it, shorten the length scales and return False."""
+        if not self.settings.validation_gate or self._observed.all():
+            return True
+        check = self._surrogate_check()
+        if check.passed:
+            self._validation = check
+            return True
+        before = (self._model.hyperparameters_[1] if self.settings.fit_hyperparameters
+                  else self._length_scales)
+        shortenings = sum(event.after != event.before for event in self._gate)
+        after = before
+        if shortenings < certificate.MAX_SHORTENINGS:
+            after = tuple(certificate.SHORTEN * s for s in before)
+            self._length_scales = after
+            self._model = self._new_model()
+            self._rebuild_posterior()
+        self._gate.append(GateEvent(self.n_obs, check, tuple(before), tuple(after)))
+        return False
+
+    def _surrogate_check(self) -> certificate.SurrogateCheck:
+        errors, _ = self._posterior.leave_one_out()
+        sigma, scales, mean_std = self._model.kernel_parts()
+        shortened = fixed_kernel(sigma, [certificate.SHORTEN * s for s in scales], mean_std)
+        points, robustness = self.observed()
+        return certificate.surrogate_check(
+            errors, self._posterior.log_marginal_likelihood(),
+            log_marginal_likelihood(shortened, self.settings.sigma_n, points, robustness))
 
     def _update_verdict(self, observation: Observation) -> None:
         if observation.robustness < 0:
@@ -483,10 +617,12 @@ class Verifier:
             return
         seeding = self._seeding()
         min_lcb = self._min_lcb()
-        if not seeding and min_lcb > 0:
-            self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.settings.n_conf:g} std "
+        if not seeding and min_lcb > 0 and self._passes_surrogate_check():
+            self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.n_conf:.3g} std "
                                            f"= {min_lcb:.4g} > 0")
-        elif self.n_obs >= self.budget:
+            return
+        min_lcb = self._min_lcb()  # the surrogate check may have rebuilt the posterior
+        if self.n_obs >= self.budget:
             self._decide(Verdict.INCONCLUSIVE, f"budget of {self.budget} simulations used "
                                                f"(min lower bound {min_lcb:.4g})")
         elif not self._available().any():
