@@ -8,6 +8,13 @@ each step asks one more point and tells the oldest pending one, the std
 conditioned on the pending ones), and, for scale, one refit + predict of
 scikit-learn's GaussianProcessRegressor at 300 observations.
 
+With ``gp.fit_hyperparameters`` the verifier refits σ, the constant mean and
+the length scales after every observation and rebuilds its grid posterior;
+with ``gp.validation_gate`` it runs the surrogate check (leave-one-out
+errors and two marginal likelihoods) whenever eq. 20 passes. Both are timed
+at 300 observations on the 2501-point grid and set against the wall time of
+one direct-backend Case-2 simulation (issue 17: a small fraction of it).
+
     python3 bench/gp_bench.py
 """
 from __future__ import annotations
@@ -27,6 +34,9 @@ autosim_env.ensure_environment()
 
 from test_manager.search.case import CaseDefinition, ParameterRange  # noqa: E402
 from test_manager.search.gp import GaussianProcess  # noqa: E402
+from stl_monitor.core.requirements import requirements_from_spec  # noqa: E402
+from test_manager.orchestration.bench import complete_parameters  # noqa: E402
+from test_manager.orchestration.direct import simulate  # noqa: E402
 from test_manager.search.verifier import CampaignVerifier, GPSettings, Verifier  # noqa: E402
 
 CHECKPOINTS = (10, 100, 300)
@@ -98,6 +108,42 @@ def bench_sklearn_refit(n_obs: int = 300, repeats: int = 3) -> float:
     return statistics.median(time_steps(step, repeats))
 
 
+def observations_300() -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(0)
+    index = rng.choice(CASE2.n_points, 300, replace=False)
+    X = CASE2.grid[index]
+    return X, np.array([robustness(dict(zip(CASE2.names, x))) for x in X])
+
+
+def bench_fit(repeats: int = 3) -> tuple[float, float]:
+    """One fit_hyperparameters update at 300 observations: (fit, fit + grid posterior) [ms]."""
+    X, y = observations_300()
+    model = GaussianProcess(CASE2.length_scales, fit_hyperparameters=True)
+    fit = statistics.median(time_steps(lambda: model.fit(X, y), repeats))
+    rebuild = statistics.median(time_steps(
+        lambda: model.fit(X, y).grid_posterior(CASE2.grid, capacity=400), repeats))
+    return fit, rebuild
+
+
+def bench_surrogate_check(repeats: int = 3) -> float:
+    """The validation gate's check at 300 observations [ms]."""
+    verifier = Verifier(CASE2, "safety", budget=400, seed=1, validation_gate=True)
+    X, y = observations_300()
+    for x, value in zip(X, y):
+        verifier.tell(dict(zip(CASE2.names, x)), float(value))
+    return statistics.median(time_steps(verifier._surrogate_check, repeats))
+
+
+def bench_simulation() -> float:
+    """Wall time [ms] of one direct-backend Case-2 run (BC-MPC, monitors)."""
+    requirements = requirements_from_spec(list(REQUIREMENTS))
+    parameters = complete_parameters("case2_headon_maneuver", {"theta": 10.0,
+                                                               "obstacle_speed": 10.0})
+    start = time.perf_counter()
+    simulate("case2_headon_maneuver", parameters, requirements)
+    return 1e3 * (time.perf_counter() - start)
+
+
 def main() -> None:
     print(f"ask+tell on the {CASE2.n_points}-point Case-2 grid, median of {WINDOW} steps [ms]")
     print(f"{'configuration':34s}" + "".join(f"{n:>9d} obs" for n in CHECKPOINTS))
@@ -110,6 +156,15 @@ def main() -> None:
         print(f"{name:34s}" + "".join(f"{result[n]:13.2f}" for n in CHECKPOINTS))
     sklearn_ms = bench_sklearn_refit()
     print(f"{'sklearn refit + predict (300 obs)':34s}{sklearn_ms:13.2f}")
+    fit_ms, rebuild_ms = bench_fit()
+    check_ms = bench_surrogate_check()
+    sim_ms = bench_simulation()
+    print(f"{'fit σ, mean, ℓ (300 obs)':34s}{fit_ms:13.2f}")
+    print(f"{'fit + grid posterior (300 obs)':34s}{rebuild_ms:13.2f}")
+    print(f"{'surrogate check (300 obs)':34s}{check_ms:13.2f}")
+    print(f"{'one direct Case-2 simulation':34s}{sim_ms:13.2f}")
+    print(f"fit + rebuild = {rebuild_ms / sim_ms:.3f} x one simulation; "
+          f"surrogate check = {check_ms / sim_ms:.4f} x one simulation")
     for name, result in rows.items():
         at_300 = result[300]
         print(f"{name}: {at_300:.2f} ms at 300 obs = {at_300 / TARGET_MS:.3f} x the {TARGET_MS:.0f} ms target; "

@@ -152,6 +152,25 @@ BAD = {
                                                               "normalization": {"d": -5}}),
                           "requirements[2].normalization.d: must be > 0"),
     "not a mapping": (lambda c: c["cases"].__setitem__(0, ["case1"]), "cases[0]: must be a mapping, got list"),
+    "confidence and n_conf": (lambda c: c["gp"].update(n_conf=3, confidence={"delta": 0.01}),
+                              "gp.confidence: give either gp.n_conf or gp.confidence, not both"),
+    "confidence without delta": (lambda c: c["gp"].update(confidence={}),
+                                 "gp.confidence.delta: is required but missing"),
+    "unknown confidence key": (lambda c: c["gp"].update(confidence={"delta": 0.01, "beta": 2}),
+                               "gp.confidence.beta: unknown key; allowed here: delta"),
+    "confidence not a mapping": (lambda c: c["gp"].update(confidence=0.01),
+                                 "gp.confidence: must be a mapping, got float"),
+    "delta of 1": (lambda c: c["gp"].update(confidence={"delta": 1}), "gp.confidence.delta: must be < 1"),
+    "zero delta": (lambda c: c["gp"].update(confidence={"delta": 0}), "gp.confidence.delta: must be > 0"),
+    "string delta": (lambda c: c["gp"].update(confidence={"delta": "1%"}),
+                     "gp.confidence.delta: must be a number, got str"),
+    "bad gate": (lambda c: c["gp"].update(validation_gate="yes"), "gp.validation_gate: must be true or false"),
+    "length scale and resolution": (lambda c: theta(c).update(resolution=4),
+                                    "cases[1].parameters.theta: give exactly one of length_scale and resolution"),
+    "neither length scale nor resolution": (lambda c: theta(c).pop("length_scale"),
+                                            "cases[1].parameters.theta: give exactly one of length_scale and resolution"),
+    "zero resolution": (lambda c: theta(c).pop("length_scale") and theta(c).update(resolution=0),
+                        "cases[1].parameters.theta.resolution: must be > 0"),
 }
 
 
@@ -163,6 +182,19 @@ def test_bad_input_names_the_key(name):
     with pytest.raises(CampaignError) as error:
         parse_campaign(config)
     assert message in str(error.value)
+
+
+def test_a_stated_confidence_sets_the_grid_wide_multiplier():
+    config = base()
+    config["gp"]["confidence"] = {"delta": 0.01}
+    parsed = parse_campaign(config)
+    assert parsed.gp.delta == 0.01 and parsed.gp.n_conf is None
+    verifiers = [case.verifiers["safety"] for case in parsed.build_search().cases]
+    # c = Φ⁻¹(1 − δ/|P|) for each case's own grid: 321 and 2501 points.
+    assert [v.n_conf for v in verifiers] == [pytest.approx(4.0039, abs=1e-4),
+                                            pytest.approx(4.4653, abs=1e-4)]
+    assert "delta" in parsed.to_dict()["gp"] and "n_conf" not in parsed.to_dict()["gp"]
+    assert parsed.fingerprint() != parse_campaign(base()).fingerprint()
 
 
 def test_the_base_of_the_bad_input_table_is_valid():

@@ -1,0 +1,95 @@
+"""What a Verified may claim: the δ-derived multiplier and the surrogate check (no simulator)."""
+import math
+
+import pytest
+from scipy import stats
+
+from test_manager.search import certificate
+from test_manager.search.case import CaseDefinition, ParameterRange
+from test_manager.search.verifier import Verdict, Verifier
+
+# 81 points, 4 deg apart, length scale 20 deg.
+CASE = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -160, 160, 4, 20, "deg"),),
+                      {}, ("safety",))
+DIP = 48.0  # the one point whose robustness the smooth model cannot expect
+
+
+def landscape(theta: float) -> float:
+    """0.8 everywhere but at DIP: 0.3, still positive (nothing to falsify)."""
+    return 0.3 if theta == DIP else 0.8
+
+
+@pytest.mark.parametrize("delta, n_points, expected", [
+    (0.05, 10_000, 4.42),   # ../shared/REFERENCE.md, "Batch acquisition and certificates"
+    (0.01, 100_000, 5.20),
+    (0.01, 321, 4.004),     # the default campaign's Case-1 grid
+    (0.01, 2501, 4.465),    # Case 2
+    (0.5, 1, 0.0),
+])
+def test_the_multiplier_is_the_union_bound_over_the_grid(delta, n_points, expected):
+    c = certificate.confidence_multiplier(delta, n_points)
+    assert c == pytest.approx(expected, abs=5e-3)
+    # The union bound |P|·Φ(−c) gives back δ.
+    assert n_points * stats.norm.sf(c) == pytest.approx(delta, rel=1e-9)
+    assert certificate.union_bound_delta(c, n_points) == pytest.approx(delta, rel=1e-9)
+
+
+def test_table_4s_n_conf_of_3_is_no_guarantee_on_a_large_grid():
+    assert certificate.union_bound_delta(3.0, 321) == pytest.approx(321 * stats.norm.sf(3.0))
+    assert certificate.union_bound_delta(3.0, 2501) == 1.0  # capped: it bounds nothing
+
+
+@pytest.mark.parametrize("delta", [0.0, 1.0, -0.1, math.nan])
+def test_a_delta_outside_0_1_is_refused(delta):
+    with pytest.raises(ValueError, match="delta"):
+        certificate.confidence_multiplier(delta, 100)
+
+
+def observe_everywhere_but_once(gate: bool) -> Verifier:
+    """The LHS seed, then DIP, then every other grid point 8 deg apart, until a verdict."""
+    verifier = Verifier(CASE, "safety", budget=100, seed=0, validation_gate=gate)
+    seed = verifier.ask()
+    verifier.tell(seed, landscape(seed["theta"]))
+    for theta in [DIP, *(t for t in range(-160, 161, 8) if t != DIP)]:
+        point = {"theta": float(theta)}
+        if verifier.verdict is not Verdict.RUNNING:
+            break
+        if point != seed:
+            verifier.tell(point, landscape(theta))
+    return verifier
+
+
+def test_the_gate_refuses_a_verified_when_an_observation_falls_far_outside_its_band():
+    ungated = observe_everywhere_but_once(gate=False).state
+    assert ungated.verdict is Verdict.VERIFIED and ungated.gate == ()
+    gated = observe_everywhere_but_once(gate=True).state
+    # The same observations: the eq. 20 test passes, the surrogate check does not.
+    assert gated.verdict is Verdict.RUNNING and gated.n_obs > ungated.n_obs
+    first = gated.gate[0]
+    assert first.n_obs == ungated.n_obs  # it withheld exactly the Verified the ungated one gave
+    check = first.check
+    assert not check.passed
+    assert check.worst == 1  # the DIP, the second observation
+    assert check.loo_max > check.max_limit == pytest.approx(
+        stats.norm.isf(certificate.OUTLIER_LEVEL / (2 * check.n)))
+    assert any("std from its prediction" in reason for reason in check.reasons)
+    # Its response: shorter length scales, and the search goes on.
+    assert first.before == (20.0,) and first.after == pytest.approx((20.0 * certificate.SHORTEN,))
+    assert "shortened the length scales (20) -> (14)" in first.action
+    assert gated.length_scales == pytest.approx(gated.gate[-1].after)
+
+
+def test_the_gate_lets_a_model_that_holds_verify():
+    verifier = Verifier(CASE, "safety", budget=100, seed=0, validation_gate=True)
+    while verifier.verdict is Verdict.RUNNING:
+        point = verifier.ask()
+        verifier.tell(point, 0.6 + 0.1 * math.sin(point["theta"] / 40.0))
+    state = verifier.state
+    assert state.verdict is Verdict.VERIFIED and state.gate == ()
+    assert state.validation is not None and state.validation.passed
+    assert state.validation.n == state.n_obs
+
+
+def test_the_limits_are_three_standard_errors_and_a_bonferroni_band():
+    assert certificate.std_limit(51) == pytest.approx(1 + 3 / math.sqrt(100))
+    assert certificate.outlier_limit(50) == pytest.approx(stats.norm.isf(0.01 / 100))
