@@ -147,8 +147,11 @@ def surrogate_check(errors: np.ndarray, lml: float, lml_shortened: float) -> Sur
     return SurrogateCheck(**check, reasons=tuple(reasons))
 
 
-#: Planning rule: a resolution r [unit] asks for the length scale r / RESOLUTION_RATIO.
-#: Measured on the spike landscapes (docs/verification.md, "Planning").
+#: The resolution of a claim in length scales: Algorithm 1 found every failure box
+#: RESOLUTION_RATIO·ℓ_i wide (on every axis i) in every trial on the spike landscapes of
+#: ``test_manager.analysis.resolution`` (Case 1 and Case 2 grids, Table 4 and δ = 0.01
+#: settings; docs/verification.md, "Resolution"). Planning rule: a requested resolution
+#: r [unit] asks for the length scale r / RESOLUTION_RATIO.
 RESOLUTION_RATIO = 1.5
 
 
