@@ -483,3 +483,62 @@ def test_separate_mode_attributes_each_observation_to_its_own_run(tmp_path):
         assert source.run_key == f"radial/{entry['requirement']}"
     assert summary["entries"][0]["min_observed"]["run_id"] != \
         summary["entries"][1]["min_observed"]["run_id"]
+
+
+CLAIM_CAMPAIGN = """\
+campaign: claim-test
+seed: 1
+budget: 33
+gp:
+  confidence: {delta: 0.01}
+  validation_gate: true
+requirements: [safety, mission]
+cases:
+  - name: radial
+    scenario: case1_radial
+    parameters:
+      theta: {low: -160, high: 160, step: 10, length_scale: 40, unit: deg}
+"""
+
+
+def claim_simulator(planned: PlannedRun) -> dict[str, object]:
+    """safety: smooth and well above 0 (verifiable); mission: 0.05 (never verified)."""
+    theta = planned.ask.point["theta"]
+    return {"valid": True, "robustness": {"safety": 0.6 + 0.1 * math.sin(theta / 40.0),
+                                          "mission": 0.05}}
+
+
+def test_a_verified_entry_states_its_claim_with_delta_resolution_and_validation(tmp_path):
+    run_dir = make_run_folder(tmp_path / "run", CLAIM_CAMPAIGN, claim_simulator)
+    write_report(run_dir, backend="direct")
+    entries = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}
+    safety, mission = entries["safety"], entries["mission"]
+    assert (safety["verdict"], mission["verdict"]) == ("VERIFIED", "INCONCLUSIVE")
+    assert mission["claim"] is None
+    claim = safety["claim"]
+    assert claim["delta"] == 0.01 and claim["delta_given"] and claim["grid_points"] == 33
+    assert claim["multiplier"] == pytest.approx(3.4289, abs=1e-4)  # Φ⁻¹(1 − 0.01/33)
+    assert claim["resolution"] == {"theta": pytest.approx(60.0)}  # 1.5 length scales
+    assert claim["validation"].startswith("leave-one-out errors of ")
+    assert claim["validation"].endswith("; passed")
+    text = (run_dir / "report.md").read_text(encoding="utf-8")
+    claims = text.split("## Claims\n", 1)[1].split("\n## ", 1)[0]
+    assert ("every one of the 33 grid points of radial (theta -160…160 deg (step 10)) "
+            "satisfies safety (robustness > 0), except with probability at most δ = 0.01 "
+            "as stated (c = Φ⁻¹(1 − δ/|P|) = 3.43)") in claims
+    assert "Resolution 60 deg in theta (1.5 length scales)" in claims
+    assert "Not covered: points between grid points" in claims
+    assert "Validation check: leave-one-out errors of" in claims
+    assert "mission" not in claims
+
+
+def test_a_fixed_n_conf_claim_states_the_delta_the_union_bound_gives(tmp_path):
+    text = CLAIM_CAMPAIGN.replace("  confidence: {delta: 0.01}\n  validation_gate: true\n",
+                                  "  n_conf: 3\n")
+    run_dir = make_run_folder(tmp_path / "run", text, claim_simulator)
+    write_report(run_dir, backend="direct")
+    claim = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["safety"]["claim"]
+    assert not claim["delta_given"]
+    assert claim["delta"] == pytest.approx(33 * 0.0013499, rel=1e-4)  # 33·Φ(−3)
+    assert claim["validation"] == "not run (validation_gate is off)"
+    assert "δ = 0.0445 (n_conf = 3: the union bound" in (run_dir / "report.md").read_text()

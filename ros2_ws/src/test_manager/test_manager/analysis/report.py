@@ -41,6 +41,10 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                   "excluded": [{"point", "reason"}],
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
+                  "claim": {"statement", "not_covered", "grid_points", "multiplier", "delta",
+                            "delta_given", "resolution": {parameter: width}, "model",
+                            "validation"} | null,
+                  "gate": [{"after_observations", "check", "action"}],
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
      "invalid_runs": [{"run_id", "case", "parameters", "reason", "end_reason", "mcap"}],
@@ -48,6 +52,12 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
      "totals": {"runs", "valid", "invalid", "cancelled", "wall_time_s", "mean_run_wall_s",
                 "mean_timings_s": {name: seconds}},
      "figures": [every figure written]}
+
+``claim`` (VERIFIED entries only) states the claim in words
+(:func:`claim_of`): the grid region, the requirement, δ (given, or the one
+the union bound gives for ``n_conf``), the model it holds under, what it does
+not cover, its resolution and the validation check's result. ``gate`` lists
+every Verified the surrogate check withheld and what the verifier did.
 
 ``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
 planner failed and the CA system answered with its own fallback): such runs
@@ -72,6 +82,7 @@ from . import figures
 from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
 from ..orchestration.provenance import read_provenance
 from ..search.campaign import CampaignConfig
+from ..search import certificate
 from ..search.case import CaseDefinition
 from ..runs import warm_start
 from ..runs.journal import STATUSES, JournalContents, RunRecord, read_journal
@@ -80,7 +91,7 @@ from ..runs.mcap_log import McapLogError
 from ..runs.session import CampaignSession
 from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
-from ..search.verifier import CampaignSearch, VerifierState
+from ..search.verifier import CampaignSearch, Verdict, Verifier, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
@@ -334,6 +345,62 @@ def _reference_validation(state: VerifierState, truth: np.ndarray, writer: _Figu
         writer.save(figures.validation(errors, title=title), f"{stem}_validation")
 
 
+def _region(case: CaseDefinition) -> str:
+    """``theta -160…160 deg (step 1)`` for every axis, joined by ×."""
+    return " × ".join(f"{p.name} {p.low:g}…{p.high:g} {p.unit} (step {p.step:g})"
+                      for p in case.parameters)
+
+
+def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
+    """The claim a VERIFIED verifier makes, in words and numbers; None otherwise.
+
+    Resolution: :data:`~test_manager.search.certificate.RESOLUTION_RATIO`
+    times the *configured* length scales (docs/verification.md, "Resolution").
+    """
+    state = verifier.state
+    if state.verdict is not Verdict.VERIFIED:
+        return None
+    settings = verifier.settings
+    c, n_points = state.n_conf, case.n_points
+    delta = settings.delta if settings.delta is not None else \
+        certificate.union_bound_delta(c, n_points)
+    resolution = {p.name: certificate.RESOLUTION_RATIO * p.length_scale
+                  for p in case.parameters}
+    width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}" for p in case.parameters)
+    sigma, scales, mean_std = verifier.model().kernel_parts()
+    scales_text = ", ".join(f"{s:.3g} {p.unit}" for s, p in zip(scales, case.parameters))
+    if settings.fit_hyperparameters:
+        model = (f"Matérn 5/2 GP with σ = {sigma:.3g}, length scales ({scales_text}) and a "
+                 f"constant prior mean (prior std {mean_std:.3g}) fitted by marginal likelihood "
+                 f"within bounds, σ_ε = {settings.sigma_n:g}")
+    else:
+        model = (f"Matérn 5/2 GP with σ = {sigma:.3g}, length scales ({scales_text}), zero "
+                 f"prior mean, σ_ε = {settings.sigma_n:g}")
+    source = (f"δ = {delta:g} as stated (c = Φ⁻¹(1 − δ/|P|) = {c:.3g})"
+              if settings.delta is not None else
+              f"δ = {delta:.3g} (n_conf = {c:g}: the union bound |P|·Φ(−c) over the grid"
+              + (", capped at 1: no guarantee" if delta >= 1.0 else "") + ")")
+    validation = ("not run (validation_gate is off)" if state.validation is None
+                  else state.validation.describe())
+    statement = (f"Under the model ({model}), every one of the {n_points} grid points of "
+                 f"{case.name} ({_region(case)}) satisfies {state.requirement} (robustness "
+                 f"> 0), except with probability at most {source}. Resolution {width} "
+                 f"({certificate.RESOLUTION_RATIO:g} length scales): a failure region at least "
+                 f"that wide on every axis was found in every trial on the spike landscapes "
+                 f"that measured it (docs/verification.md); a narrower one may be missed.")
+    not_covered = ("points between grid points; failure regions narrower than the resolution; "
+                   "the model being wrong (kernel, hyperparameters, noise): the validation "
+                   "check tests it against the observations, it cannot prove it")
+    return {"statement": statement, "not_covered": not_covered, "grid_points": n_points,
+            "multiplier": c, "delta": delta, "delta_given": settings.delta is not None,
+            "resolution": resolution, "model": model, "validation": validation}
+
+
+def _gate(state: VerifierState) -> list[dict[str, Any]]:
+    return [{"after_observations": event.n_obs, "check": event.check.describe(),
+             "action": event.action} for event in state.gate]
+
+
 def _entry(run: _Run, case_index: int, state: VerifierState,
            states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
            truth: np.ndarray | None, time_lapses: dict[str, tuple[str, dict[str, Any]]],
@@ -343,7 +410,7 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
     stem = f"{case.name}_{state.requirement}"
     if len(case.parameters) == 1:
         entry_figures.append(writer.save(
-            figures.robustness_curve(state, case, run.config.gp.n_conf, reference=truth),
+            figures.robustness_curve(state, case, state.n_conf, reference=truth),
             f"{stem}_robustness"))
     elif len(case.parameters) == 2:
         entry_figures.append(writer.save(figures.robustness_surface(state, case),
@@ -372,7 +439,8 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
         "excluded": [{"point": dict(e.point), "reason": e.reason} for e in state.excluded],
         "contradictions": contradictions,
         "cross_validation": _cross_validation(run, case_index, state.requirement),
-        "reference": reference, "figures": entry_figures}
+        "claim": claim_of(case, run.search.cases[case_index].verifiers[state.requirement]),
+        "gate": _gate(state), "reference": reference, "figures": entry_figures}
 
 
 def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str, Any]:
@@ -520,6 +588,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                   "stopped); it is ignored and that run is run again on resume.", ""]
     lines += ["## Verdicts", "", *_markdown_table(_VERDICT_HEADER,
                                                    _verdict_rows(summary, config)), ""]
+    lines += _claim_lines(summary["entries"])
     counterexamples = [e for e in summary["entries"] if e["counterexample"] is not None]
     if counterexamples:
         lines += ["## Counterexamples", ""]
@@ -594,6 +663,23 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     else:
         lines.append("No runs yet.")
     return "\n".join(lines) + "\n"
+
+
+def _claim_lines(entries: Sequence[Mapping[str, Any]]) -> list[str]:
+    """``## Claims``: each Verified's claim, and what the validation gate withheld."""
+    lines: list[str] = []
+    for entry in entries:
+        claim = entry["claim"]
+        if claim is not None:
+            lines += [f"- **{entry['case']} / {entry['requirement']}: VERIFIED.** "
+                      f"{claim['statement']}",
+                      f"  Validation check: {claim['validation']}.",
+                      f"  Not covered: {claim['not_covered']}."]
+        for event in entry["gate"]:
+            lines.append(f"- {entry['case']} / {entry['requirement']}: after "
+                         f"{event['after_observations']} observations the validation gate "
+                         f"withheld a Verified ({event['check']}); it {event['action']}.")
+    return ["## Claims", "", *lines, ""] if lines else []
 
 
 def _provenance_rows(provenance: Mapping[str, Any] | None) -> list[list[str]]:
