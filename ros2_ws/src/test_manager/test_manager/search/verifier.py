@@ -57,9 +57,15 @@ observations, and its pending points are cancelled (their runs are of no
 use to it any more). The std is latent or of a new observation per
 ``variance`` (see :mod:`test_manager.search.gp`). With
 ``fit_hyperparameters`` the GP's σ, constant mean and length scales are
-refitted (bounded, regularised: :mod:`test_manager.search.gp`) after every
-observation and the posterior rebuilt; the pending-conditioned std then
-comes from the refitted model (the pending rows are rebuilt on the next ask).
+refitted (bounded, regularised: :mod:`test_manager.search.gp`) and the
+posterior rebuilt after every one of the first :data:`REFIT_ALWAYS`
+observations, then whenever the observations have grown by
+:data:`REFIT_GROWTH` since the last fit (in between, the new observation
+extends the posterior under the last fit's hyperparameters): a fit and a
+rebuild cost O(n³ + n²·|P|), so refitting after every observation would
+make the search quadratic in cost per step, while a few more observations
+barely move a maximum-likelihood fit. The pending-conditioned std comes
+from the current model (its pending rows are rebuilt on the next ask).
 
 The budget counts *asked* runs: ``ask()`` asks nothing more (returns None)
 while the valid observations plus the pending points fill it, and it
@@ -139,6 +145,10 @@ class VerifierError(ValueError):
 
 #: The paper's n_conf (Table 4), used when neither n_conf nor delta is given.
 TABLE4_N_CONF = 3.0
+#: With fit_hyperparameters: refit after each of the first REFIT_ALWAYS observations,
+#: then when n_obs >= REFIT_GROWTH x the observations of the last fit.
+REFIT_ALWAYS = 50
+REFIT_GROWTH = 1.1
 
 
 @dataclass(frozen=True)
@@ -366,6 +376,7 @@ class Verifier:
         self._gate: list[GateEvent] = []
         self._validation: certificate.SurrogateCheck | None = None
         self._model = self._new_model()
+        self._fitted_at = 0  # observations of the last hyperparameter fit
         self._posterior = self._model.grid_posterior(case.grid, capacity=self._capacity)
         self._seeds = latin_hypercube_seeds(case, self.settings.n_seed,
                                             np.random.default_rng(self.seed))
@@ -507,6 +518,7 @@ class Verifier:
     def _rebuild_posterior(self) -> None:
         """Refit the model to every observation and rebuild the grid posterior
         (its pending rows are rebuilt by the next proposal)."""
+        self._fitted_at = self.n_obs
         self._model.fit(*self.observed())
         self._posterior = self._model.grid_posterior(self.case.grid, capacity=self._capacity)
 
@@ -567,7 +579,8 @@ class Verifier:
                         float(acquisition[index] / self.settings.sigma))
 
     def _update_posterior(self, observation: Observation) -> None:
-        if self.settings.fit_hyperparameters:
+        if self.settings.fit_hyperparameters and (
+                self.n_obs <= REFIT_ALWAYS or self.n_obs >= REFIT_GROWTH * self._fitted_at):
             # New hyperparameters change every covariance: rebuild from all observations.
             self._rebuild_posterior()
         else:

@@ -1,0 +1,91 @@
+"""The certificate-defaults study (test_manager.analysis.certificate_study) and its script.
+
+Synthetic ground truths with known failure widths on θ = -40:1:40 (81 points,
+ℓ = 5 deg, so the resolution 1.5 ℓ is a box of 7 grid points), and the
+script's quick mode on a coarse sub-grid of the committed Case-1 ground truth.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from campaign_util import load_script
+from test_manager.analysis import certificate_study as cs
+from test_manager.analysis import ground_truth as gt
+from test_manager.search.case import CaseDefinition, ParameterRange
+from test_manager.search.verifier import GPSettings
+
+CASE = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -40, 40, 1, 5, "deg"),), {},
+                      ("safety",))
+
+
+def truth_with_failure(points: int) -> gt.GroundTruth:
+    """0.6 everywhere but ``points`` consecutive grid points from θ = 10 deg at -0.3."""
+    theta = CASE.grid[:, 0]
+    values = np.where((theta >= 10) & (theta < 10 + points), -0.3, 0.6)
+    truth = gt.GroundTruth.empty(CASE, ("safety",), {"code": {"source_digest": "sha256:test"}})
+    truth.robustness[:] = values[None, :]
+    truth.valid[:] = True
+    truth.done[:] = True
+    truth.end_reason[:] = 0
+    truth.samples[:] = 601
+    return truth
+
+
+@pytest.mark.parametrize("points, wide", [(0, False), (1, False), (6, False), (7, True),
+                                          (20, True)])
+def test_a_failure_is_wide_when_it_holds_a_box_as_wide_as_the_resolution(points, wide):
+    assert cs.wide_failure(truth_with_failure(points), "safety") is wide
+
+
+def test_configurations_set_the_multiplier_gate_and_fit_on_the_campaigns_settings():
+    base = GPSettings(kappa=1.5)
+    assert cs.settings_for("table4", base) == base
+    delta = cs.settings_for("delta+gate+fit", base)
+    assert (delta.delta, delta.n_conf, delta.validation_gate, delta.fit_hyperparameters,
+            delta.kappa) == (cs.DELTA, None, True, True, 1.5)
+    with pytest.raises(ValueError, match=r"unknown configuration 'delta\+magic'"):
+        cs.settings_for("delta+magic", base)
+
+
+def test_a_verified_over_a_wide_failure_is_counted_false_and_a_narrow_one_apart():
+    narrow = cs.study_cell(truth_with_failure(1), "safety", "table4", GPSettings(),
+                           seeds=(0, 1, 2), budget=81)
+    assert narrow.truth == "FALSIFIED" and not narrow.wide_failure
+    assert narrow.narrow_verified == narrow.verdicts.get("VERIFIED", 0) >= 1
+    assert narrow.false_verified == 0
+    wide = cs.study_cell(truth_with_failure(20), "safety", "table4", GPSettings(),
+                         seeds=(0, 1, 2), budget=81)
+    assert wide.wide_failure and wide.verdicts == {"FALSIFIED": 3} and wide.false_verified == 0
+    assert 0 < wide.median_simulations < 81
+    totals = cs.totals([narrow, wide])["table4"]
+    assert totals["narrow_verified"] == narrow.narrow_verified and totals["false_verified"] == 0
+
+
+@pytest.fixture(scope="module")
+def script():
+    return load_script("certificate_study")
+
+
+def test_the_script_quick_mode_writes_its_tables(script, tmp_path):
+    output = tmp_path / "certificate.md"
+    assert script.main(["--quick", "--stride", "8", "--seeds", "1", "--centres", "1",
+                        "--truths", "case1", "--configurations", "table4", "delta+gate",
+                        "--output", str(output)]) == 0
+    text = output.read_text(encoding="utf-8")
+    assert "### Per configuration" in text and "### Resolution on spike landscapes" in text
+    for requirement in ("safety", "mission", "colreg"):
+        assert f"| case1 | {requirement} |" in text
+    assert "| delta+gate |" in text and "**case1 grid, table4**" in text
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--configurations", "delta+magic"], "unknown configuration(s) delta+magic"),
+    (["--seeds", "0"], "--seeds, --centres, --stride and --budget must be >= 1"),
+    (["--truths", "case9"], "no ground truth"),
+])
+def test_the_script_refuses_bad_arguments_with_status_2(script, tmp_path, capsys, arguments,
+                                                         message):
+    output = tmp_path / "x.md"
+    assert script.main(["--quick", *arguments, "--output", str(output)]) == 2
+    assert message in capsys.readouterr().err
+    assert not output.exists()
