@@ -376,7 +376,7 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     else:
         model = (f"Matérn 5/2 GP with σ = {sigma:.3g}, length scales ({scales_text}), zero "
                  f"prior mean, σ_ε = {settings.sigma_n:g}")
-    source = (f"δ = {delta:g} as stated (c = Φ⁻¹(1 − δ/|P|) = {c:.3g})"
+    source = (f"δ = {delta:g} as stated (c = Φ⁻¹(1 − δ/|P|) = {c:.2f})"
               if settings.delta is not None else
               f"δ = {delta:.3g} (n_conf = {c:g}: the union bound |P|·Φ(−c) over the grid"
               + (", capped at 1: no guarantee" if delta >= 1.0 else "") + ")")
