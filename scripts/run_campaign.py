@@ -10,9 +10,11 @@ at the end a verdict table, and the run folder holds the journal, one MCAP
 file per run, summary.json, figures and report.md.
 
 Ctrl-C stops the campaign cleanly; ``--resume RUN_DIR`` continues it
-without repeating a finished run. ``--ca external`` tests your own CA node
-(see docs/interface.md): the bench prints the ROS domain to use and waits
-for it. ``--backend direct`` runs the same campaign in-process, without DDS
+without repeating a finished run, with the same CA system. ``--ca external``
+tests your own CA node (see docs/interface.md): the bench prints the ROS
+domain to use and waits for it. ``--ca bcmpc:VARIANT`` tests a BC-MPC with a
+known flaw (docs/flaws.md), to check that the bench catches it.
+``--backend direct`` runs the same campaign in-process, without DDS
 and without MCAP files, for speed; with ``--workers N`` it runs N
 simulations at once on Ray (a local Ray by default, an existing cluster
 with ``--ray-address``). For a given N and seed, the asked points, the
@@ -56,6 +58,8 @@ from test_manager.analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT,  # noqa
                                         exit_code, format_fail_on, parse_fail_on)
 from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
 from test_manager.orchestration.console import CampaignConsole  # noqa: E402
+from test_manager.orchestration.ca import (BCMPC, EXTERNAL, CAChoiceError,  # noqa: E402
+                                           check_ca, known_choices, recorded_ca)
 from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
 from test_manager.orchestration.live_view import LiveView, LiveViewError  # noqa: E402
@@ -77,7 +81,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="run_campaign.py", description=__doc__.split("\n\n")[1],
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="Outputs: RUN_DIR/journal.jsonl, RUN_DIR/runs/<case>/<run_id>.mcap, "
+        epilog="Outputs: RUN_DIR/provenance.json (the CA system under test), "
+               "RUN_DIR/journal.jsonl, "
+               "RUN_DIR/runs/<case>/<run_id>.mcap, "
                "RUN_DIR/summary.json, RUN_DIR/report.md, RUN_DIR/figures/, RUN_DIR/logs/.")
     parser.add_argument("--campaign", type=Path, default=None,
                         help="campaign YAML file (default: campaigns/default.yaml; with "
@@ -88,9 +94,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                         help="where new run folders are created (default: runs/)")
     parser.add_argument("--backend", choices=("dds", "direct"), default="dds",
                         help="dds: ROS 2 node processes (default); direct: in-process cores")
-    parser.add_argument("--ca", choices=("bcmpc", "external"), default="bcmpc",
-                        help="bcmpc: start the built-in BC-MPC node (default); external: "
-                             "start none and wait for yours")
+    parser.add_argument("--ca", default=None, metavar="CA",
+                        help="bcmpc: start the built-in BC-MPC node (default); bcmpc:VARIANT: "
+                             "it with a known flaw (" + ", ".join(known_choices()[1:-1])
+                             + "); external: start none and wait for yours. With --resume: "
+                               "the run folder's")
     parser.add_argument("--ca-wait-timeout", type=float, default=300.0, metavar="S",
                         help="with --ca external: how long to wait for your node (default 300)")
     parser.add_argument("--stall-timeout", type=float, default=180.0, metavar="S",
@@ -138,7 +146,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         parser.error(str(error))
     if args.junit is not None and args.junit.is_dir():
         parser.error(f"--junit {args.junit}: is a directory; name the XML file to write")
-    if args.backend == "direct" and args.ca == "external":
+    if args.backend == "direct" and args.ca == EXTERNAL:
         parser.error("--ca external needs --backend dds")
     if args.workers is not None and args.workers < 1:
         parser.error("--workers must be >= 1")
@@ -173,12 +181,17 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     output behind. For ``--resume``, the run folder's own campaign copy is
     the campaign, and the folder's journal must be that campaign's, replay
     without error and have been written with ``--workers`` workers. Fills in
-    ``args.workers`` (default 1, on resume the journal's) and
-    ``args.journal_warnings`` (the replay's warnings, to be shown).
+    ``args.workers`` (default 1, on resume the journal's),
+    ``args.journal_warnings`` (the replay's warnings, to be shown) and
+    ``args.ca`` (default ``bcmpc``; on resume the CA system recorded in the
+    run folder, which never mixes two).
     """
     args.journal_warnings = ()
+    if args.ca is not None:
+        check_ca(args.ca)
     if args.resume is None:
         args.workers = args.workers or 1
+        args.ca = args.ca or BCMPC
         return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
@@ -197,7 +210,17 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     if args.backend == "dds" and check.workers > 1:
         raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
                            "workers; resume it with --backend direct")
-    args.workers, args.journal_warnings = check.workers, check.warnings
+    recorded = recorded_ca(run_dir)
+    if recorded is None:  # a folder from before CA records: the built-in BC-MPC or external
+        recorded = args.ca or BCMPC
+        say(f"{run_dir} has no record of its CA system; taking --ca {recorded}")
+    elif args.ca is not None and args.ca != recorded:
+        raise SessionError(f"{run_dir} holds runs of CA system {recorded!r}, not {args.ca!r}; "
+                           "a run folder cannot mix CA systems: resume without --ca, or start "
+                           "a new folder")
+    if args.backend == "direct" and recorded == EXTERNAL:
+        raise SessionError(f"{run_dir} tests an external CA node; resume it with --backend dds")
+    args.workers, args.journal_warnings, args.ca = check.workers, check.warnings, recorded
     return stored
 
 
@@ -320,7 +343,7 @@ def main(argv: list[str]) -> int:
         run_dir, campaign_file = prepare_run_dir(args, config, origin)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
-            f"{args.backend} backend) in {run_dir}")
+            f"{args.backend} backend, CA {args.ca}) in {run_dir}")
         for warning in args.journal_warnings:
             say(f"warning: {warning}")
         if origin.warm_start:
@@ -342,7 +365,7 @@ def main(argv: list[str]) -> int:
                         lease, live=live).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, DomainAllocationError,
-            WarmStartError, LiveViewError) as error:
+            WarmStartError, LiveViewError, CAChoiceError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except CampaignFailed as error:
@@ -389,7 +412,8 @@ def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *
     from test_manager.analysis.report import (ReportError, load_summary, print_verdicts,
                                               write_report)
     try:
-        report = write_report(run_dir, backend=args.backend, wall_time_s=wall, stopped=stopped)
+        report = write_report(run_dir, backend=args.backend, ca=args.ca, wall_time_s=wall,
+                              stopped=stopped)
         summary = load_summary(run_dir)
         if args.junit is not None:
             document = junit_xml(summary, load_bench_campaign(run_dir / CAMPAIGN_COPY),

@@ -2,7 +2,8 @@
 
 Every campaign here runs in a ROS domain that run_campaign.py locks for
 itself, with localhost-only discovery, and is checked with independent
-readers (rosbags for the MCAP files, plain JSON for the journal).
+readers (rosbags for the MCAP files' messages, the mcap library for their
+metadata records, plain JSON for the journal).
 """
 from __future__ import annotations
 
@@ -16,15 +17,21 @@ import xml.etree.ElementTree as ET
 
 import pytest
 import xmlschema
+from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
 import compare_runs
+from test_manager.analysis.replay import rescore
+
 from campaign_util import (E2E_CAMPAIGN, GATE_FAILED, ROOT, campaign_args, domain_of, journal,
                            node_pids, run_dir_of)
 
 FINE_CAMPAIGN = ROOT / "tests" / "data" / "e2e_fine.yaml"
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
+# A flawed variant whose three e2e runs all differ from the unflawed BC-MPC's,
+# one of them a collision.
+FLAWED = "bcmpc:stationary_targets"
 
 JUNIT_XSD = ROOT / "tests" / "data" / "junit" / "junit-10.xsd"
 
@@ -35,15 +42,31 @@ def _run(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     return result
 
 
+def _campaign(out, *extra: str, code: int = 0) -> tuple:
+    """The e2e campaign run with ``extra`` options, exiting with ``code``: its run
+    folder and output."""
+    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(out), *extra)
+    assert result.returncode == code, result.stdout + result.stderr
+    return run_dir_of(result.stdout), result.stdout
+
+
+def _runs(run_dir) -> list[tuple]:
+    """What must be bit-identical between backends: point, robustness, samples per run."""
+    return [(r["parameters"], r["robustness"], r["samples"]) for r in journal(run_dir)]
+
+
 @pytest.fixture(scope="module")
 def dds_campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("dds")
-    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(out), "--junit",
-                  str(out / "junit.xml"))
     # wide_berth is FALSIFIED: the CA system fails the default gate (exit 1, not 3).
-    assert result.returncode == GATE_FAILED, result.stdout + result.stderr
-    assert "gate --fail-on falsified: FAILED" in result.stdout
-    return run_dir_of(result.stdout), result.stdout
+    run_dir, output = _campaign(out, "--junit", str(out / "junit.xml"), code=GATE_FAILED)
+    assert "gate --fail-on falsified: FAILED" in output
+    return run_dir, output
+
+
+@pytest.fixture(scope="module")
+def flawed_dds_campaign(tmp_path_factory):
+    return _campaign(tmp_path_factory.mktemp("dds_flawed"), "--ca", FLAWED, "--fail-on", "none")
 
 
 def test_campaign_reaches_verdicts_and_journals_every_run(dds_campaign):
@@ -142,13 +165,40 @@ def test_summary_and_figures_match_the_journal(dds_campaign):
 
 def test_direct_backend_gives_identical_robustness(dds_campaign, tmp_path):
     run_dir, _ = dds_campaign
-    result = _run("--campaign", str(E2E_CAMPAIGN), "--out", str(tmp_path), "--backend", "direct",
-                  "--fail-on", "none")
-    assert result.returncode == 0, result.stdout + result.stderr  # no gate, no failure
-    direct = journal(run_dir_of(result.stdout))
-    dds = journal(run_dir)
-    assert [(r["parameters"], r["robustness"], r["samples"]) for r in direct] == \
-           [(r["parameters"], r["robustness"], r["samples"]) for r in dds]
+    direct, _ = _campaign(tmp_path, "--backend", "direct", "--fail-on", "none")
+    assert _runs(direct) == _runs(run_dir)
+
+
+def test_flawed_variant_over_dds_equals_the_direct_backend(flawed_dds_campaign, dds_campaign,
+                                                          tmp_path):
+    run_dir, output = flawed_dds_campaign
+    assert f"CA {FLAWED})" in output
+    direct, _ = _campaign(tmp_path, "--backend", "direct", "--ca", FLAWED,
+                          "--fail-on", "none")
+    assert _runs(direct) == _runs(run_dir)
+    # Without MCAP files the report re-simulates its counterexamples with the variant.
+    notes = [e["counterexample"]["time_lapse"]["note"] for e in
+             json.loads((direct / "summary.json").read_text())["entries"] if e["counterexample"]]
+    assert notes and all(f"CA system {FLAWED}; it reproduces the journaled robustness exactly"
+                         in note for note in notes)
+    # The CA node really ran the variant: no run has the unflawed planner's robustness.
+    unflawed = {json.dumps(point): value for point, value, _ in _runs(dds_campaign[0])}
+    assert all(unflawed.get(json.dumps(point)) != value for point, value, _ in _runs(run_dir))
+
+
+def test_flawed_variant_is_recorded_where_a_reader_looks(flawed_dds_campaign):
+    run_dir, _ = flawed_dds_campaign
+    assert json.loads((run_dir / "provenance.json").read_text())["ca"].startswith(
+        f"{FLAWED}@sha256:")
+    assert json.loads((run_dir / "summary.json").read_text())["ca"] == FLAWED
+    assert f"| CA system under test | {FLAWED}: the built-in BC-MPC with a known flaw" in \
+        (run_dir / "report.md").read_text()
+    for record in journal(run_dir):
+        with (run_dir / record["mcap"]).open("rb") as stream:
+            metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+        assert metadata["autosim.run"]["ca"] == FLAWED, record["mcap"]
+    replayed = rescore(run_dir / record["mcap"])
+    assert replayed.ca == FLAWED and replayed.reproduced
 
 
 def test_direct_backend_gives_identical_robustness_at_a_tenth_of_a_second(tmp_path):

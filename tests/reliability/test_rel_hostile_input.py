@@ -21,6 +21,7 @@ import run_campaign
 from campaign_util import GATE_FAILED, run_dir_of
 from rel_util import OTHER_CAMPAIGN, REL_CAMPAIGN, REPLAY, assert_refused, run_script
 from rel_util import run_campaign as cli
+from bcmpc_ca.core.variants import VARIANTS
 from test_manager.analysis.gate import EXIT_BENCH_ERROR
 from test_manager.orchestration.isolation import allocate_domain
 
@@ -214,6 +215,47 @@ def test_resume_with_a_different_campaign_file_is_refused(finished_run, tmp_path
     assert code == 2
     assert f"run_campaign: {OTHER_CAMPAIGN} is not the campaign of {run_dir} (rel)" in error
     assert snapshot(run_dir) == before
+
+
+def test_unknown_ca_system_is_refused_listing_the_known_ones(tmp_path, capsys):
+    for backend in ("dds", "direct"):
+        code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
+                                              str(tmp_path / "o"), "--backend", backend,
+                                              "--ca", "bcmpc:late"], capsys)
+        assert code == 2
+        assert error == ("run_campaign: unknown CA system 'bcmpc:late'; known: bcmpc, "
+                         + ", ".join(f"bcmpc:{name}" for name in VARIANTS) + ", external\n")
+    assert not (tmp_path / "o").exists()
+
+
+def test_resume_with_another_ca_system_is_refused(finished_run, tmp_path, capsys):
+    run_dir = copy_of(finished_run, tmp_path)
+    before = snapshot(run_dir)
+    code, error = run_main(run_campaign, ["--resume", str(run_dir), "--backend", "direct",
+                                          "--ca", "bcmpc:late_reaction"], capsys)
+    assert code == 2
+    assert error == (f"run_campaign: {run_dir} holds runs of CA system 'bcmpc', not "
+                     "'bcmpc:late_reaction'; a run folder cannot mix CA systems: resume "
+                     "without --ca, or start a new folder\n")
+    # Without --ca a resume takes the folder's CA system, whatever it is.
+    provenance = run_dir / "provenance.json"
+    recorded = json.loads(provenance.read_text())
+
+    def record_ca(identity: str) -> bytes:
+        provenance.write_text(json.dumps({**recorded, "ca": identity}))
+        return provenance.read_bytes()
+
+    record_ca("bcmpc:late_reaction@sha256:0")
+    args = run_campaign.parse_args(["--resume", str(run_dir)])
+    run_campaign.check_inputs(args)
+    assert args.ca == "bcmpc:late_reaction"
+    written = record_ca("bcmpc:nope@sha256:0")
+    code, error = run_main(run_campaign, ["--resume", str(run_dir), "--backend", "direct"],
+                           capsys)
+    assert code == 2
+    assert error.startswith(f"run_campaign: {provenance}: unknown CA system "
+                            "'bcmpc:nope'; known: bcmpc, ")
+    assert snapshot(run_dir) == {**before, "provenance.json": written}
 
 
 def test_resume_with_a_corrupt_journal_is_refused(finished_run, tmp_path, capsys):

@@ -1,7 +1,8 @@
 """Run a campaign: the DDS node graph as supervised processes, or the direct backend.
 
-DDS backend: the test manager, the STL monitor, the CA node (unless the
-user brings their own, ``ca="external"``) and the simulator each run as
+DDS backend: the test manager, the STL monitor, the CA node (the built-in
+BC-MPC or one of its flawed variants, ``ca="bcmpc:<variant>"``, unless the
+user brings their own, ``ca="external"``; see ``ca.py``) and the simulator each run as
 their own OS process, in a ROS domain of their own with localhost-only
 discovery. The orchestrator listens to ``test_manager/status`` for progress
 and watches the processes:
@@ -24,7 +25,7 @@ With a :class:`~.live_view.LiveView` (``--live``) the same listener also
 forwards the graph's topics to it, for Foxglove.
 
 Direct backend: the same ``CampaignSession`` drives ``direct.simulate``
-without DDS and without MCAP files: in this process with one worker, or
+(with the same CA choice) without DDS and without MCAP files: in this process with one worker, or
 ``workers`` at once on Ray (``test_manager.orchestration.pool``; a local Ray
 by default, an existing cluster with ``ray_address``), deterministic for a
 given number of workers (``test_manager.runs.schedule``). On Ctrl-C or
@@ -46,6 +47,7 @@ from vessel_sim.core import EndReason
 
 from .bench import complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
+from .ca import BCMPC, EXTERNAL, bcmpc_variant
 from .console import CampaignConsole
 from .isolation import DomainLease
 from .live_view import STATUS_TOPIC, STATUS_TYPE, WORKER_TOPICS, LiveView
@@ -81,7 +83,8 @@ def _raise_interrupted(_signum: int, _frame: object) -> None:
 class Options:
     run_dir: Path
     resume: bool
-    ca: str = "bcmpc"
+    ca: str = BCMPC
+    """The CA system under test (``ca.py``)."""
     ca_wait_timeout: float = 300.0
     stall_timeout: float = 180.0
     max_restarts: int = 2
@@ -96,7 +99,7 @@ def run_direct(config: CampaignConfig, options: Options, console: CampaignConsol
     cluster. Warnings of the journal's replay are left to the caller, which
     reports them when it checks the run folder (``session.check_journal``)."""
     settings = SimSettings(tuple(requirement_specs(config)), config.sim.sample_period,
-                           config.sim.ca_period)
+                           config.sim.ca_period, options.ca)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", JournalWarning)
         session = CampaignSession(config, options.run_dir, complete_parameters,
@@ -357,13 +360,14 @@ class DDSCampaign:
         sim = self.config.sim
         supervisor.start("test_manager", "test_manager.manager_node", {
             "campaign": str(self.campaign_file), "run_dir": str(self.options.run_dir),
-            "resume": resume})
+            "resume": resume, "ca": self.options.ca})
         supervisor.start("stl_monitor", "stl_monitor.monitor_node", {
             "requirements": json.dumps(requirement_specs(self.config))})
-        if self.options.ca == "bcmpc":
-            supervisor.start("bcmpc_ca", "bcmpc_ca.ca_node")
-        else:
+        if self.options.ca == EXTERNAL:
             self._wait_for_external_ca(supervisor, listener)
+        else:
+            supervisor.start("bcmpc_ca", "bcmpc_ca.ca_node",
+                             {"variant": bcmpc_variant(self.options.ca)})
         if self.live is not None:
             self._wait_for_status(supervisor, listener)
         supervisor.start("vessel_sim", "vessel_sim.sim_node", {

@@ -46,6 +46,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from .ca import BCMPC
 from .direct import simulate
 
 #: Environment variable of the fault-injection hook (module docstring).
@@ -67,11 +68,13 @@ class PoolError(RuntimeError):
 @dataclass(frozen=True)
 class SimSettings:
     """What every job of a campaign shares: the requirements (the monitor's JSON
-    spec, see ``bench.requirement_specs``) and the sample and CA periods [s]."""
+    spec, see ``bench.requirement_specs``), the sample and CA periods [s] and
+    the CA system under test (``ca.py``; built-in ones only)."""
 
     requirement_specs: tuple[object, ...]
     sample_period: float
     ca_period: float
+    ca: str = BCMPC
 
 
 @dataclass(frozen=True)
@@ -128,7 +131,7 @@ def run_job(settings: SimSettings, job: Job) -> JobResult:
     result = simulate(job.scenario, job.parameters,
                       _requirements(json.dumps(settings.requirement_specs)),
                       sample_period=settings.sample_period, ca_period=settings.ca_period,
-                      run_id=job.run_id)
+                      run_id=job.run_id, ca=settings.ca)
     seconds = time.monotonic() - started
     time.sleep(injected_delay(job.run_id, os.environ.get(INJECT_DELAY)))
     return JobResult(dict(result.robustness), result.valid, result.reason,
