@@ -78,9 +78,9 @@ class GroundTruthScriptError(Exception):
 _WORKER: dict[str, object] = {}
 
 
-def _init_worker(scenario: str, specs: list[object], sample_period: float,
+def _init_worker(scenario: str, source: str | None, specs: list[object], sample_period: float,
                  ca_period: float) -> None:
-    _WORKER.update(scenario=scenario, requirements=requirements_from_spec(specs),
+    _WORKER.update(scenario=scenario, source=source, requirements=requirements_from_spec(specs),
                    sample_period=sample_period, ca_period=ca_period)
 
 
@@ -88,20 +88,21 @@ def _run_point(job: tuple[int, dict[str, float]]) -> tuple[int, dict[str, float]
     index, parameters = job
     result = simulate(_WORKER["scenario"], parameters, _WORKER["requirements"],
                       sample_period=_WORKER["sample_period"], ca_period=_WORKER["ca_period"],
-                      run_id=f"ground_truth_{index}")
+                      run_id=f"ground_truth_{index}", scenario_source=_WORKER["source"])
     return index, dict(result.robustness), result.valid, int(result.end_reason), result.samples
 
 
 # --- main side -------------------------------------------------------------------------
 
-def code_version() -> dict[str, object]:
-    """The commit, whether the work tree is dirty, and the cores' source digest."""
+def code_version(case: CaseDefinition) -> dict[str, object]:
+    """The commit, whether the work tree is dirty, and the digest of the cores'
+    sources and ``case``'s scenario file."""
     def git(*args: str) -> str:
         completed = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
         return completed.stdout.strip() if completed.returncode == 0 else ""
     commit = git("rev-parse", "HEAD")
     return {"commit": commit or "unknown", "dirty": bool(git("status", "--porcelain")),
-            "source_digest": gt.source_digest(ROOT / "ros2_ws" / "src")}
+            "source_digest": gt.source_digest(ROOT / "ros2_ws" / "src", case.scenario_text)}
 
 
 def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path) -> CaseDefinition:
@@ -132,7 +133,7 @@ def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path) -> Ca
         parameters.append(ParameterRange(parameter.name, low, high, (high - low) / (count - 1),
                                          parameter.length_scale, parameter.unit))
     return CaseDefinition(f"{case.name}_zoom", case.scenario, tuple(parameters),
-                          dict(case.fixed), case.requirements)
+                          dict(case.fixed), case.requirements, case.scenario_source)
 
 
 def _resume_key(metadata: dict[str, object]) -> dict[str, object]:
@@ -175,15 +176,15 @@ def compute(case: CaseDefinition, config: CampaignConfig, out: Path, workers: in
                         "ca_period": config.sim.ca_period},
                 "campaign": {"name": config.name, "fingerprint": config.fingerprint()},
                 "fixed_parameters": {name: value for name, value in complete_parameters(
-                    case.scenario, case.scenario_parameters(case.point(0))).items()
+                    case, case.scenario_parameters(case.point(0))).items()
                     if name not in case.names},
-                "code": code_version(), "info": {}}
+                "code": code_version(case), "info": {}}
     truth = start_or_resume(case, requirements, metadata, partial, fresh)
     pending = np.flatnonzero(~truth.done)
     total, already = case.n_points, case.n_points - pending.size
     print(f"ground truth {case.name}: {total} points, {already} already done, {pending.size} to "
           f"simulate with {workers} worker(s) -> {final}", file=sys.stderr, flush=True)
-    jobs = [(int(i), complete_parameters(case.scenario, case.scenario_parameters(case.point(int(i)))))
+    jobs = [(int(i), complete_parameters(case, case.scenario_parameters(case.point(int(i)))))
             for i in pending]
     started = time.monotonic()
     spent = float(truth.metadata["info"].get("wall_seconds", 0.0))
@@ -191,7 +192,7 @@ def compute(case: CaseDefinition, config: CampaignConfig, out: Path, workers: in
     terminal = sys.stderr.isatty()
     context = multiprocessing.get_context("fork")
     with context.Pool(workers, initializer=_init_worker,
-                      initargs=(case.scenario, specs, config.sim.sample_period,
+                      initargs=(case.scenario, case.scenario_text, specs, config.sim.sample_period,
                                 config.sim.ca_period)) as pool:
         for index, robustness, valid, end_reason, samples in pool.imap_unordered(_run_point, jobs):
             truth.record(index, robustness, valid, end_reason, samples)

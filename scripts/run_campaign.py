@@ -13,7 +13,14 @@ Ctrl-C stops the campaign cleanly; ``--resume RUN_DIR`` continues it
 without repeating a finished run. ``--ca external`` tests your own CA node
 (see docs/interface.md): the bench prints the ROS domain to use and waits
 for it. ``--backend direct`` runs the same campaign in-process, without DDS
-and without MCAP files, for speed.
+and without MCAP files, for speed. ``--scenario FILE`` runs a quick
+single-case campaign on one scenario file, without a campaign file
+(``--sweep NAME[=LOW:STEP:HIGH]``, ``--budget N``; the defaults are in
+``test_manager/orchestration/quick.py`` and docs/scenarios.md).
+
+A case's scenario is part of the campaign: the run folder keeps a copy of
+every scenario file it uses (``scenarios/<case>.yaml``), resume and report
+read that copy, and each run is simulated from its text.
 
 Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
@@ -36,8 +43,10 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
-from test_manager.search.campaign import CampaignConfig  # noqa: E402
+from test_manager.orchestration.bench import (load_bench_campaign, load_run_campaign,  # noqa: E402
+                                              write_scenario_copies)
+from test_manager.orchestration.quick import quick_campaign  # noqa: E402
+from test_manager.search.campaign import CampaignConfig, campaign_differences  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
 from test_manager.runs.journal import JournalError  # noqa: E402
 from test_manager.runs.session import SessionError, check_journal  # noqa: E402
@@ -60,6 +69,14 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "--resume, the run folder's own copy)")
     parser.add_argument("--resume", type=Path, metavar="RUN_DIR", default=None,
                         help="continue the campaign in RUN_DIR from its journal")
+    parser.add_argument("--scenario", type=Path, metavar="FILE", default=None,
+                        help="a quick single-case campaign on the scenario file FILE (the "
+                             "three built-in requirements, shared mode, Table-4 GP settings)")
+    parser.add_argument("--sweep", action="append", default=[], metavar="NAME[=LOW:STEP:HIGH]",
+                        help="with --scenario: a parameter to sweep (repeatable; NAME alone: "
+                             "its declared range in 40 steps; default: the first parameter)")
+    parser.add_argument("--budget", type=int, default=None, metavar="N",
+                        help="with --scenario: at most N simulations (default 100)")
     parser.add_argument("--out", type=Path, default=ROOT / "runs",
                         help="where new run folders are created (default: runs/)")
     parser.add_argument("--backend", choices=("dds", "direct"), default="dds",
@@ -84,7 +101,26 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
     if args.max_restarts < 0:
         parser.error("--max-restarts must be >= 0")
+    if args.scenario is not None and (args.campaign is not None or args.resume is not None):
+        parser.error("--scenario makes its own campaign: it cannot go with --campaign or "
+                     "--resume (resume a quick campaign with --resume RUN_DIR alone)")
+    if args.scenario is None and (args.sweep or args.budget is not None):
+        parser.error("--sweep and --budget only apply with --scenario")
     return args
+
+
+def campaign_text(args: argparse.Namespace) -> str | None:
+    """The YAML of a campaign that is not in a file (``--scenario``), else None."""
+    if args.scenario is None:
+        return None
+    return quick_campaign(args.scenario, args.sweep, args.budget)
+
+
+def campaign_path(args: argparse.Namespace) -> Path:
+    """The campaign file (for ``--scenario``: where its generated text is said to be)."""
+    if args.scenario is not None:
+        return Path.cwd() / "quick-campaign.yaml"
+    return args.campaign or ROOT / "campaigns" / "default.yaml"
 
 
 def check_inputs(args: argparse.Namespace) -> CampaignConfig:
@@ -95,16 +131,18 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     the campaign, and the folder's journal must be that campaign's.
     """
     if args.resume is None:
-        return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
+        return load_bench_campaign(campaign_path(args), text=campaign_text(args))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
     if not copy.is_file():
         raise SessionError(f"{run_dir} is not a campaign run folder (no {CAMPAIGN_COPY})")
-    stored = load_bench_campaign(copy)
-    if args.campaign is not None and load_bench_campaign(args.campaign).fingerprint() \
-            != stored.fingerprint():
-        raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
-                           f"({stored.name}); resume without --campaign")
+    stored = load_run_campaign(run_dir)
+    if args.campaign is not None:
+        differences = campaign_differences(stored, load_bench_campaign(args.campaign))
+        if differences:
+            raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
+                               f"({stored.name}): it differs in {'; '.join(differences)}; "
+                               "resume without --campaign")
     check_journal(run_dir, stored)
     return stored
 
@@ -119,7 +157,8 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[P
     if args.resume is not None:
         run_dir = args.resume.resolve()
         return run_dir, run_dir / CAMPAIGN_COPY
-    source = (args.campaign or ROOT / "campaigns" / "default.yaml").resolve()
+    source = campaign_path(args).resolve()
+    text = campaign_text(args)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     run_dir = (args.out / f"{config.name}-{stamp}").resolve()
     k = 1
@@ -133,8 +172,14 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[P
                            f"{error.strerror or error}") from None
     copy = run_dir / CAMPAIGN_COPY
     try:
-        shutil.copyfile(source, copy.with_name(CAMPAIGN_COPY + ".partial"))
-        os.replace(copy.with_name(CAMPAIGN_COPY + ".partial"), copy)
+        # The scenarios first: a folder with its campaign copy is a complete one.
+        write_scenario_copies(run_dir, config)
+        partial = copy.with_name(CAMPAIGN_COPY + ".partial")
+        if text is None:
+            shutil.copyfile(source, partial)
+        else:
+            partial.write_text(text, encoding="utf-8")
+        os.replace(partial, copy)
     except OSError as error:
         shutil.rmtree(run_dir, ignore_errors=True)
         raise SessionError(f"--out {args.out}: cannot write {copy}: "

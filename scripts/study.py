@@ -103,11 +103,11 @@ def write_figures(studies: list[study.CaseStudy], truths: dict[str, gt.GroundTru
                 index = (pair.headline.counterexample if pair.headline.counterexample is not None
                          else pair.truth.argmin)
                 point = case.point(index)
-                parameters = complete_parameters(case.scenario, case.scenario_parameters(point))
+                parameters = complete_parameters(case, case.scenario_parameters(point))
                 data, _ = resimulate(case.scenario, parameters, requirements,
                                      sample_period=config.sim.sample_period,
                                      ca_period=config.sim.ca_period, run_id=f"replay_{name}",
-                                     case=case.name)
+                                     case=case.name, scenario_source=case.scenario_text)
                 what = ("GP counterexample" if pair.headline.counterexample is not None
                         else "lowest robustness on the ground truth (no counterexample)")
                 falsified = ((pair.truth.requirement,)

@@ -9,8 +9,8 @@ from __future__ import annotations
 import pytest
 
 from stl_monitor.core.requirements import requirements_from_spec
-from test_manager.orchestration.bench import complete_parameters
 from test_manager.orchestration.direct import simulate
+from vessel_sim.core import SCENARIOS
 
 pytestmark = pytest.mark.slow
 
@@ -18,7 +18,7 @@ REQUIREMENTS = requirements_from_spec(["safety", "mission", "colreg"])
 
 
 def robustness(theta: float) -> dict[str, float]:
-    result = simulate("case1_radial", complete_parameters("case1_radial", {"theta": theta}),
+    result = simulate("case1_radial", SCENARIOS["case1_radial"].with_defaults({"theta": theta}),
                       REQUIREMENTS)
     assert result.valid, result.reason
     return dict(result.robustness)

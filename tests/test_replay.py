@@ -35,7 +35,7 @@ from test_manager.runs.session import CampaignSession
 from test_manager.manager_node import RECORDED, offered, type_name
 from test_manager.analysis.replay import ReplayError, rescore, resimulate
 from test_manager.analysis.report import write_report
-from vessel_sim.core import VesselState, make_scenario
+from vessel_sim.core import SCENARIOS, VesselState, make_scenario
 from vessel_sim.sim_node import odometry_enu, to_time, vessel_msg
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -47,8 +47,8 @@ SPEC = ["safety", "mission",
          "per_obstacle": True}]
 SCENARIO = "case1_radial"
 # Short runs (121 samples) keep the tests fast; theta -120 passes close.
-PARAMETERS = complete_parameters(SCENARIO, {"theta": -120.0, "duration": 60.0,
-                                            "time_to_collision": 40.0})
+PARAMETERS = SCENARIOS[SCENARIO].with_defaults({"theta": -120.0, "duration": 60.0,
+                                                "time_to_collision": 40.0})
 
 CAMPAIGN = """\
 campaign: replay-test

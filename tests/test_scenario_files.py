@@ -15,10 +15,10 @@ from stl_monitor.core.requirements import requirements_from_spec
 from test_manager.analysis import ground_truth as gt
 from test_manager.orchestration.bench import check_scenario, complete_parameters
 from test_manager.orchestration.direct import simulate
-from test_manager.search.case import CaseDefinition, ParameterRange
+from test_manager.search.case import CampaignError, CaseDefinition, ParameterRange
 from vessel_sim.core import (LIBRARY_ENV, SCENARIOS, ConstantVelocity, EndReason,
                              ManoeuvreChange, Obstacle, RangeBelow, Route, Scenario,
-                             ScenarioError, ScriptedManoeuvre, VesselParams, VesselState,
+                             ScriptedManoeuvre, VesselParams, VesselState,
                              wrap_angle)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -84,7 +84,7 @@ def truths() -> dict[str, gt.GroundTruth]:
 def grid_parameters(truth: gt.GroundTruth, index: int) -> dict[str, float]:
     case = truth.case
     point = {name: float(value) for name, value in zip(case.names, case.grid[index])}
-    return complete_parameters(case.scenario, {**case.fixed, **point})
+    return complete_parameters(case, {**case.fixed, **point})
 
 
 def test_paper_case_files_build_the_python_cases_at_every_ground_truth_point(truths):
@@ -160,9 +160,10 @@ def test_the_campaign_check_builds_the_scenario_at_every_corner(tmp_path, monkey
     # The target starts 200 m east at all-low (a = b = 0) and at all-high (a = b = 100),
     # the two corners checked before; only the corner a = 0, b = 100 puts it on the own ship.
     check_scenario(case_over(["a"]))
-    with pytest.raises(ScenarioError) as error:
+    with pytest.raises(CampaignError) as error:
         check_scenario(case_over(["a", "b"]))
-    assert str(error.value).startswith("at the corner a = 0, b = 100 of the swept box: ")
+    assert error.value.path == "scenario"
+    assert error.value.problem.startswith("at the corner a = 0, b = 100 of the swept box: ")
     assert "targets[0]: starts with its hull touching ownship's" in str(error.value)
 
 
@@ -174,8 +175,9 @@ def test_more_swept_parameters_than_the_corner_cap_are_refused(tmp_path, monkeyp
     monkeypatch.setenv(LIBRARY_ENV, str(tmp_path))
     case = CaseDefinition("c", "corner", tuple(ParameterRange(f"p{k}", 0.0, 1.0, 1.0, 1.0, "-")
                                                for k in range(11)), {}, ("safety",))
-    with pytest.raises(ScenarioError, match=r"sweeps 11 parameters; .* 2\^11 = 2,048 of them, "
-                                            r"and at most 10 parameters \(1,024 corners\)"):
+    with pytest.raises(CampaignError, match=r"parameters: the case sweeps 11 parameters; .* "
+                                            r"2\^11 = 2,048 of them, and at most 10 parameters "
+                                            r"\(1,024 corners\)"):
         check_scenario(case)
 
 

@@ -68,25 +68,26 @@ BAD_CAMPAIGNS = {
                        ["sim.ca_period: must be a whole multiple of sample_period (0.5 s), "
                         "got 0.7 s"]),
     "duplicate key": (edited("budget: 3", "budget: 3\nbudget: 4"),
-                      ["duplicate key 'budget' at line"]),
+                      ["duplicate key 'budget' (first at line"]),
     "not YAML": ("campaign: [unclosed\n  : : :\n", ["is not valid YAML"]),
     "binary": ("\x00\x01\x02 not text", ["is not valid YAML", "special characters"]),
     "a bare string": ("just some words\n",
                       ["the campaign must be a mapping, got str 'just some words'"]),
     "empty file": ("", ["the campaign must be a mapping, got NoneType None"]),
-    "deeply nested YAML": ("[" * 50_000, ["is nested too deeply to be a campaign"]),
+    "deeply nested YAML": ("[" * 50_000, ["is nested too deeply"]),
     "unknown scenario": (edited("scenario: case1_radial", "scenario: case9"),
-                         ["cases[0].scenario: ScenarioError: unknown scenario 'case9'"]),
+                         ["cases[0].scenario: unknown scenario 'case9'; known scenarios: "]),
     "swept parameter out of range": (
         edited(THETA, THETA.replace("-160", "-200").replace("high: 160", "high: 200")),
-        ["cases[0].scenario: ScenarioError: parameter 'theta' sweeps [-200, 200] but scenario "
-         "'case1_radial' allows [-160, 160] deg"]),
+        ["cases[0].parameters.theta: sweeps [-200, 200] but scenario 'case1_radial' (",
+         "case1_radial.yaml) allows [-160, 160] deg"]),
     "fixed parameter out of range": (
         edited("duration: 150", "duration: -5"),
-        ["cases[0].scenario: ScenarioError: parameter 'duration' = -5.0 of scenario "
-         "'case1_radial' is not allowed: it must be a finite number in [10, 3600] s"]),
+        ["cases[0].fixed.duration: = -5 is outside the range [10, 3600] s that scenario "
+         "'case1_radial' ("]),
     "unknown fixed parameter": (edited("duration: 150", "durration: 150"),
-                                ["scenario 'case1_radial' has no parameter(s) 'durration'"]),
+                                ["cases[0].fixed.durration: is not a parameter of scenario "
+                                 "'case1_radial' (", "its parameters: theta [-160, 160] deg"]),
     "STL syntax error": (user_formula("always (d >= "),
                          ["requirements[1]: STLSyntaxError: expected a formula or an expression, "
                           "found end of input (line 1, column 14)"]),
@@ -274,7 +275,7 @@ def test_the_command_line_refuses_without_traceback(tmp_path):
     campaign = tmp_path / "campaign.yaml"
     campaign.write_text("[" * 50_000)
     assert_refused(cli("--campaign", str(campaign), "--out", str(tmp_path / "out")),
-                   f"{campaign}: is nested too deeply to be a campaign")
+                   f"{campaign}: is nested too deeply")
     (tmp_path / "empty").mkdir()
     assert_refused(cli("--resume", str(tmp_path / "empty")), "is not a campaign run folder")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["campaign.yaml", "empty"]

@@ -170,7 +170,7 @@ def test_the_base_of_the_bad_input_table_is_valid():
 
 
 @pytest.mark.parametrize("text, message", [
-    ("campaign: x\nbudget: 3\nbudget: 4\n", "duplicate key 'budget' at line 3"),
+    ("campaign: x\nbudget: 3\nbudget: 4\n", "bad.yaml:3: duplicate key 'budget' (first at line 2)"),
     ("campaign: [unclosed\n", "is not valid YAML"),
     ("- just\n- a list\n", "the campaign must be a mapping"),
     ("campaign: t\nbudget: 3\nrequirements: [safety]\ncases:\n  - name: c\n    scenario: s\n"

@@ -17,14 +17,24 @@ not journaled either: the node ends with ``STORAGE_ERROR_EXIT``. After
 hung: the node ends with ``CA_STALLED_EXIT``, for the orchestrator to
 restart the graph (exit codes: ``test_manager.orchestration.supervisor``).
 
+Every RUN answer carries the text of the case's scenario file
+(``scenario_source``), so a simulator needs no scenario files of its own,
+and every run file holds it too (``autosim.scenario`` metadata), with the
+parameters, requirements and simulator timing: a run file alone can be
+re-scored and re-simulated.
+
 Parameters: ``campaign`` (path of the campaign YAML), ``run_dir``,
-``resume`` (replay the run folder's journal first), ``record`` (write MCAP).
+``scenario_copies`` (a folder with each case's scenario as ``<case>.yaml``,
+read instead of the files the campaign names: the run folder's copies;
+default: resolve the campaign's references), ``resume`` (replay the run
+folder's journal first), ``record`` (write MCAP).
 """
 from __future__ import annotations
 
 import json
 import sys
 import time
+from pathlib import Path
 
 import rclpy
 from autosim_contract import (CLOCK, NEXT_RUN, ODOMETRY, ROBUSTNESS, ROUTE, RUN_EVENT,
@@ -95,9 +105,11 @@ class ManagerNode(Node):
         campaign_path = p("campaign", "").value
         self.run_dir = p("run_dir", "").value
         self.record = p("record", True).value
+        copies = p("scenario_copies", "").value
         if not campaign_path or not self.run_dir:
             raise SessionError("parameters 'campaign' and 'run_dir' are required")
-        self.config = load_bench_campaign(campaign_path)
+        self.config = load_bench_campaign(campaign_path,
+                                          scenario_copies=Path(copies) if copies else None)
         self.session = CampaignSession(self.config, self.run_dir, complete_parameters,
                                        resume=p("resume", False).value)
         self.current: RunInProgress | None = None
@@ -169,6 +181,7 @@ class ManagerNode(Node):
         response.run_id = run.run_id
         response.case_name = run.case
         response.scenario = run.scenario
+        response.scenario_source = run.scenario_source or ""
         response.parameter_names = list(run.scenario_parameters)
         response.parameter_values = [float(v) for v in run.scenario_parameters.values()]
         return response
@@ -182,6 +195,10 @@ class ManagerNode(Node):
                             "attempt": str(run.ask.attempt)},
             "autosim.parameters": {k: repr(float(v))
                                    for k, v in run.scenario_parameters.items()},
+            # The scenario file's text: the run file alone can be simulated again.
+            "autosim.scenario": {"name": run.scenario, "source": run.scenario_source or ""},
+            "autosim.sim": {"sample_period": repr(self.config.sim.sample_period),
+                            "ca_period": repr(self.config.sim.ca_period)},
             "autosim.requirements": {"spec": json.dumps(requirement_specs(self.config))}})
         for topic, msg_type in RECORDED.items():
             recorder.add_channel(self.resolve_topic_name(topic), type_name(msg_type),

@@ -1,7 +1,9 @@
 """vessel_sim node: the clock master and lock-step loop of the AutoSim graph.
 
 For every run it asks ``test_manager/next_run``, builds the scenario with
-the pure core (``vessel_sim.core``), publishes the route and ``START``,
+the pure core (``vessel_sim.core``) from the scenario text the answer
+carries (``scenario_source``; empty: the library scenario of that name),
+publishes the route and ``START``,
 waits until its peers have matched, then steps the world: each sample is
 published on ``clock`` and ``sim/traffic`` (and own-ship odometry in ENU);
 at every CA decision sample it blocks until the ``ca/setpoint`` carrying
@@ -199,8 +201,9 @@ class SimNode(Node):
     def simulate(self) -> Observation:
         """Simulate the current run to its end; returns the final observation."""
         try:
-            scenario = make_scenario(self.run.scenario, dict(zip(self.run.parameter_names,
-                                                                 self.run.parameter_values)))
+            scenario = make_scenario(self.run.scenario,
+                                     dict(zip(self.run.parameter_names, self.run.parameter_values)),
+                                     source=self.run.scenario_source or None)
         except ScenarioError as error:
             self.get_logger().error(f"run {self.run.run_id}: {error}")
             return None

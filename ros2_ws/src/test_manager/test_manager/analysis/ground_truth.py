@@ -50,7 +50,8 @@ from ..search.case import CaseDefinition, ParameterRange
 #: simulator, the CA system and the monitor, and the direct backend that
 #: runs them (folders are taken whole, relative to ``ros2_ws/src``). Nodes
 #: and the rest of the test manager are left out so that their edits do not
-#: make a ground truth look stale.
+#: make a ground truth look stale. The scenario file decides them too: its
+#: text is hashed with them (:func:`source_digest`).
 SOURCE_TREES = ("vessel_sim/vessel_sim/core", "bcmpc_ca/bcmpc_ca/core",
                 "stl_monitor/stl_monitor/core", "test_manager/test_manager/orchestration/direct.py")
 
@@ -77,12 +78,15 @@ def case_from_dict(data: Mapping[str, Any]) -> CaseDefinition:
                                f"name, scenario, parameters, fixed and requirements") from error
 
 
-def source_digest(src_root: str | Path) -> str:
+def source_digest(src_root: str | Path, scenario_text: str | None) -> str:
     """``sha256:<hex>`` over the path and bytes of every ``*.py`` of :data:`SOURCE_TREES`
-    under ``src_root`` (``ros2_ws/src``): identifies the code that made the values,
-    more precisely than a commit of a tree with uncommitted changes."""
+    under ``src_root`` (``ros2_ws/src``) and the text of the case's scenario file
+    (None: a case without one, which names a library scenario): identifies what
+    made the values, more precisely than a commit of a tree with uncommitted changes."""
     root = Path(src_root)
     digest = hashlib.sha256()
+    if scenario_text is not None:
+        digest.update(b"scenario\0" + scenario_text.encode("utf-8") + b"\0")
     for tree in SOURCE_TREES:
         source = root / tree
         if not source.exists():

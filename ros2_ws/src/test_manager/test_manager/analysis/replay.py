@@ -357,17 +357,20 @@ def _compare_verdict(log: RunLog, verdict: Any, names: tuple[str, ...],
 
 def resimulate(scenario: str, parameters: Mapping[str, float],
                requirements: Sequence[Requirement], *, sample_period: float,
-               ca_period: float, run_id: str, case: str = "") -> tuple[TimeLapse, bool]:
+               ca_period: float, run_id: str, case: str = "",
+               scenario_source: str | None = None) -> tuple[TimeLapse, bool]:
     """The time-lapse of a run simulated again with the direct backend.
 
     ``parameters`` are every scenario parameter (units of the scenario);
-    the periods [s] must be the campaign's. Also returns whether the run is
-    valid (the direct backend's rule).
+    the periods [s] must be the campaign's; ``scenario_source`` the text of
+    the scenario file the run was built from (None: the library scenario
+    ``scenario``). Also returns whether the run is valid (the direct
+    backend's rule).
     """
     result = simulate(scenario, parameters, requirements, sample_period=sample_period,
-                      ca_period=ca_period, run_id=run_id)
+                      ca_period=ca_period, run_id=run_id, scenario_source=scenario_source)
     trace = result.trace
-    route = make_scenario(scenario, parameters).route
+    route = make_scenario(scenario, parameters, source=scenario_source).route
     names = tuple(r.name for r in requirements)
     online, times, final = _score(
         requirements, route.waypoints_north, route.waypoints_east,

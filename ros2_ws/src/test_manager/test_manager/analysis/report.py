@@ -55,7 +55,8 @@ import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
-from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from ..orchestration.bench import (CAMPAIGN_FILE, complete_parameters, load_run_campaign,
+                                   requirement_specs)
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition
 from ..runs.journal import JournalContents, RunRecord, read_journal, replay
@@ -67,7 +68,6 @@ from ..search.verifier import Ask, CampaignSearch, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
-CAMPAIGN_FILE = "campaign.yaml"
 SUMMARY_FILE = "summary.json"
 REPORT_FILE = "report.md"
 FIGURES_DIR = "figures"
@@ -136,7 +136,7 @@ def _load(run_dir: Path) -> _Run:
         if not path.is_file():
             raise ReportError(f"{run_dir} is not a campaign run folder: its {what} {path.name} "
                               "is missing")
-    config = load_bench_campaign(campaign_file)
+    config = load_run_campaign(run_dir)
     journal = read_journal(journal_file)
     if journal.fingerprint != config.fingerprint():
         raise ReportError(f"{journal_file} belongs to campaign {journal.campaign!r} "
@@ -258,10 +258,10 @@ def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement
     case = run.case(record.case)
     sim = run.config.sim
     data, valid = resimulate(case.scenario,
-                             complete_parameters(case.scenario,
-                                                 case.scenario_parameters(record.parameters)),
+                             complete_parameters(case, case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
-                             ca_period=sim.ca_period, run_id=record.run_id, case=case.name)
+                             ca_period=sim.ca_period, run_id=record.run_id, case=case.name,
+                             scenario_source=case.scenario_text)
     differing = sorted(name for name, value in record.robustness.items()
                        if data.final.get(name) != value)
     if differing:
@@ -580,8 +580,7 @@ def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
     if not summary_file.is_file():
         raise ReportError(f"{summary_file} does not exist; write the report first")
     summary = json.loads(summary_file.read_text(encoding="utf-8"))
-    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_bench_campaign(run_dir /
-                                                                          CAMPAIGN_FILE))]
+    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_run_campaign(run_dir))]
     widths = [max(len(row[i]) for row in rows) for i in range(len(_VERDICT_HEADER))]
     out = file if file is not None else sys.stdout
     for row in rows:

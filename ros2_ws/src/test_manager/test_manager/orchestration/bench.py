@@ -1,11 +1,23 @@
 """The campaign loader and scenario parameters of *this* bench.
 
 ``campaign.py`` validates a campaign's structure without knowing the
-simulator or the monitor. Here the two are plugged in: a case's scenario
-must be registered in ``vessel_sim.core.SCENARIOS`` with every swept and
-fixed parameter declared and inside its range, and every requirement must
-be a built-in of ``stl_monitor`` or a user formula that parses over the
-monitor's signals. Errors name the key path of the campaign file.
+simulator or the monitor. Here the two are plugged in:
+
+- a case's ``scenario`` is resolved (``resolve_scenario``): a library name
+  (``imazu_05``) or the path of a scenario file, relative to the campaign
+  file's folder (absolute allowed), so a user's own file needs no library.
+  The file's text becomes the case's ``ScenarioSource``: the campaign runs
+  that text, whatever happens to the file later. A run folder keeps a copy
+  of every case's scenario (``scenarios/<case>.yaml``); loading the run
+  folder (``load_run_campaign``) reads those copies instead;
+- every swept and fixed parameter must be declared by the scenario, in its
+  unit, and inside its range;
+- every requirement must be a built-in of ``stl_monitor`` or a user
+  formula that parses over the monitor's signals.
+
+Errors name the key path of the campaign file and, for a bad scenario
+file, that file's line and key path:
+``cases[0].scenario: my.yaml:17: targets[1].initial.bearing: unknown parameter 'thetta'``.
 
 The scenario is built at every corner of the swept box (2^k corners for k
 swept parameters, at most ``MAX_CORNER_PARAMETERS`` of them), so its own
@@ -14,44 +26,97 @@ checks (start geometry, consistency rules) run before any simulation.
 from __future__ import annotations
 
 import itertools
+import os
 from collections.abc import Mapping
 from pathlib import Path
 
 from stl_monitor.core.requirements import requirement_from_spec
-from vessel_sim.core import SCENARIOS, ScenarioError
+from vessel_sim.core import (SCENARIOS, ScenarioError, ScenarioSpec, read_scenario_text,
+                             scenario_path, spec_from_source)
 
-from ..search.campaign import CampaignConfig, RequirementSpec, load_campaign
-from ..search.case import CampaignError, CaseDefinition
+from ..search.campaign import CampaignConfig, RequirementSpec, ScenarioResolver, load_campaign
+from ..search.case import CampaignError, CaseDefinition, ScenarioSource
 
 #: Most swept parameters whose 2^k box corners are all built before a campaign.
 MAX_CORNER_PARAMETERS = 10
+#: A run folder's campaign copy, and its folder of per-case scenario copies.
+CAMPAIGN_FILE = "campaign.yaml"
+SCENARIOS_DIR = "scenarios"
+
+
+def resolve_scenario(case: str, reference: str, *, base: Path | None,
+                     copies: Path | None = None) -> tuple[str, ScenarioSource]:
+    """The scenario name and source of case ``case``, whose campaign wrote
+    ``reference``; read from ``copies/<case>.yaml`` when ``copies`` is given
+    (a run folder), else from the file ``reference`` names (relative to
+    ``base``). Raises CampaignError (path relative to the case's ``scenario``)."""
+    try:
+        if copies is not None:
+            path = copies / f"{case}.yaml"
+            if not path.is_file():
+                raise ScenarioError(f"the run folder has no copy of this case's scenario "
+                                    f"({path}); it cannot be resumed or reported")
+        else:
+            path = scenario_path(reference, base)
+        text = read_scenario_text(path)
+        spec = spec_from_source(text, str(path))
+    except ScenarioError as error:
+        raise CampaignError("", str(error)) from None
+    return spec.name, ScenarioSource(reference=reference, origin=str(path), text=text)
+
+
+def scenario_spec(case: CaseDefinition) -> ScenarioSpec:
+    """The compiled scenario of ``case``: its source text, or the library
+    scenario it names when it has none (a case made in Python)."""
+    source = case.scenario_source
+    if source is not None:
+        return spec_from_source(source.text, source.origin)
+    try:
+        return SCENARIOS[case.scenario]
+    except KeyError:
+        SCENARIOS.path(case.scenario)  # raises ScenarioError, listing the known names
+        raise
 
 
 def check_scenario(case: CaseDefinition) -> None:
-    """Raise ScenarioError unless the case's scenario and parameters exist and fit."""
-    spec = SCENARIOS.get(case.scenario)
-    if spec is None:
-        raise ScenarioError(f"unknown scenario {case.scenario!r}; known scenarios: "
-                            f"{', '.join(sorted(SCENARIOS))}")
-    for parameter in case.parameters:
-        if parameter.name in case.fixed:
-            raise ScenarioError(f"parameter {parameter.name!r} is both swept and fixed")
+    """Raise CampaignError unless the case's parameters exist in its scenario and fit.
+
+    Paths are relative to the case: ``parameters.<name>``, ``fixed.<name>``,
+    ``scenario`` for the scenario's own rules at a corner of the swept box.
+    """
+    try:
+        spec = scenario_spec(case)
+    except ScenarioError as error:
+        raise CampaignError("scenario", str(error)) from None
     declared = {p.name: p for p in spec.parameters}
-    lowest = spec.with_defaults({**case.fixed, **{p.name: p.low for p in case.parameters}})
+    listing = ", ".join(f"{p.name} {p.allowed()}" for p in spec.parameters) or "none"
+    where = f"scenario {spec.name!r}" + (f" ({case.scenario_source.origin})"
+                                         if case.scenario_source else "")
     for parameter in case.parameters:
-        allowed = declared[parameter.name]
+        path = f"parameters.{parameter.name}"
+        allowed = declared.get(parameter.name)
+        if allowed is None:
+            raise CampaignError(path, f"is not a parameter of {where}; its parameters: {listing}")
+        if parameter.unit != allowed.unit:
+            raise CampaignError(f"{path}.unit", f"must be {allowed.unit!r}, the unit {where} "
+                                                f"declares, got {parameter.unit!r}")
         if not allowed.minimum <= parameter.low <= parameter.high <= allowed.maximum:
-            raise ScenarioError(
-                f"parameter {parameter.name!r} sweeps [{parameter.low:g}, "
-                f"{parameter.high:g}] but scenario {case.scenario!r} allows "
-                f"{allowed.allowed()}")
+            raise CampaignError(path, f"sweeps [{parameter.low:g}, {parameter.high:g}] but "
+                                      f"{where} allows {allowed.allowed()}")
+    for name, value in case.fixed.items():
+        allowed = declared.get(name)
+        if allowed is None:
+            raise CampaignError(f"fixed.{name}", f"is not a parameter of {where}; its "
+                                                 f"parameters: {listing}")
+        if not allowed.minimum <= value <= allowed.maximum:
+            raise CampaignError(f"fixed.{name}", f"= {value:g} is outside the range "
+                                                 f"{allowed.allowed()} that {where} allows")
     if len(case.parameters) > MAX_CORNER_PARAMETERS:
-        raise ScenarioError(
-            f"the case sweeps {len(case.parameters)} parameters; the scenario is checked at "
-            f"every corner of the swept box, 2^{len(case.parameters)} = "
+        raise CampaignError(
+            "parameters", f"the case sweeps {len(case.parameters)} parameters; the scenario is "
+            f"checked at every corner of the swept box, 2^{len(case.parameters)} = "
             f"{2 ** len(case.parameters):,} of them, and at most {MAX_CORNER_PARAMETERS} "
             f"parameters ({2 ** MAX_CORNER_PARAMETERS:,} corners) are allowed; fix the others")
-    spec.validate(lowest)  # the fixed values' ranges
     names = [p.name for p in case.parameters]
     for corner in itertools.product(*((p.low, p.high) for p in case.parameters)):
         swept = dict(zip(names, corner))
@@ -59,7 +124,8 @@ def check_scenario(case: CaseDefinition) -> None:
             spec.make(spec.with_defaults({**case.fixed, **swept}))  # the scenario's own rules
         except ScenarioError as error:
             at = ", ".join(f"{name} = {value:g}" for name, value in swept.items())
-            raise ScenarioError(f"at the corner {at} of the swept box: {error}") from None
+            raise CampaignError("scenario", f"at the corner {at} of the swept box: "
+                                            f"{error}") from None
 
 
 def check_requirement(spec: RequirementSpec) -> None:
@@ -67,20 +133,58 @@ def check_requirement(spec: RequirementSpec) -> None:
     requirement_from_spec(spec.name, spec.formula, dict(spec.normalization), spec.per_obstacle)
 
 
-def load_bench_campaign(path: str | Path) -> CampaignConfig:
-    """Load and fully validate a campaign file for this bench."""
+def load_bench_campaign(path: str | Path, *, scenario_copies: Path | None = None,
+                        text: str | None = None) -> CampaignConfig:
+    """Load and fully validate a campaign file for this bench.
+
+    Scenario paths are relative to the campaign file's folder; with
+    ``scenario_copies`` (a run folder's ``scenarios/``), every case's
+    scenario is read from its copy there instead. ``text``: the campaign's
+    YAML when it is not in a file yet (``path`` then only names it).
+    """
+    path = Path(path)
+    resolver: ScenarioResolver = lambda case, reference: resolve_scenario(  # noqa: E731
+        case, reference, base=path.parent, copies=scenario_copies)
     try:
-        return load_campaign(path, scenario_validator=check_scenario,
+        return load_campaign(path, text=text, scenario_resolver=resolver,
+                             scenario_validator=check_scenario,
                              requirement_validator=check_requirement)
     except RecursionError:
-        # PyYAML's parser and constructor recurse once per nesting level.
-        raise CampaignError(str(path), "is nested too deeply to be a campaign (YAML "
-                                       "nesting beyond Python's recursion limit)") from None
+        # The campaign's own structure is shallow; this is a deep user formula or value.
+        raise CampaignError(str(path), "is nested too deeply to be a campaign (beyond "
+                                       "Python's recursion limit)") from None
 
 
-def complete_parameters(scenario: str, parameters: Mapping[str, float]) -> dict[str, float]:
-    """Every parameter of ``scenario``: ``parameters`` over the declared defaults."""
-    return SCENARIOS[scenario].with_defaults(parameters)
+def load_run_campaign(run_dir: str | Path) -> CampaignConfig:
+    """The campaign of a run folder: its ``campaign.yaml`` with every case's
+    scenario from the folder's own copies (``scenarios/<case>.yaml``). A run
+    folder made before scenario copies existed has no ``scenarios/`` folder;
+    its cases then name library scenarios, and the journal's fingerprint
+    tells whether those are still the ones it ran."""
+    run_dir = Path(run_dir)
+    copies = run_dir / SCENARIOS_DIR
+    return load_bench_campaign(run_dir / CAMPAIGN_FILE,
+                               scenario_copies=copies if copies.is_dir() else None)
+
+
+def write_scenario_copies(run_dir: Path, config: CampaignConfig) -> None:
+    """Write every case's scenario text to ``run_dir/scenarios/<case>.yaml``,
+    each under a temporary name first, so a copy is whole or absent."""
+    folder = Path(run_dir) / SCENARIOS_DIR
+    folder.mkdir(exist_ok=True)
+    for case in config.cases:
+        if case.scenario_source is None:
+            raise CampaignError(f"case {case.name!r}", "has no scenario text to keep")
+        copy = folder / f"{case.name}.yaml"
+        partial = copy.with_name(copy.name + ".partial")
+        partial.write_text(case.scenario_source.text, encoding="utf-8")
+        os.replace(partial, copy)
+
+
+def complete_parameters(case: CaseDefinition, parameters: Mapping[str, float]) -> dict[str, float]:
+    """Every parameter of ``case``'s scenario: ``parameters`` (swept and fixed
+    values) over the scenario's declared defaults."""
+    return scenario_spec(case).with_defaults(parameters)
 
 
 def requirement_specs(config: CampaignConfig) -> list[object]:

@@ -35,13 +35,19 @@ class DirectResult:
 
 def simulate(scenario: str, parameters: Mapping[str, float],
              requirements: Sequence[Requirement], *, sample_period: float = 0.5,
-             ca_period: float = 1.0, run_id: str = "direct") -> DirectResult:
+             ca_period: float = 1.0, run_id: str = "direct",
+             scenario_source: str | None = None) -> DirectResult:
     """Simulate one run with the built-in BC-MPC and score it.
 
     ``parameters`` must give every scenario parameter (see
-    ``bench.complete_parameters``), in the scenario's units.
+    ``bench.complete_parameters``), in the scenario's units;
+    ``scenario_source`` is the scenario file's text the run is built from,
+    as the simulator node gets it with each run (None: the library scenario
+    ``scenario``). BC-MPC plans with its own model of the default vessel,
+    whatever ``ownship.vessel`` the scenario simulates: the CA system under
+    test brings its own model, like any other CA node.
     """
-    world = make_scenario(scenario, parameters)
+    world = make_scenario(scenario, parameters, source=scenario_source)
     env = SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period))
     planner = BCMPCPlanner()
     route = world.route

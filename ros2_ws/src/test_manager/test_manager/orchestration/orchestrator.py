@@ -32,7 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from .bench import complete_parameters, requirement_specs
+from .bench import SCENARIOS_DIR, complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
 from .direct import simulate
 from .isolation import DomainLease
@@ -89,7 +89,8 @@ def run_direct(config: CampaignConfig, options: Options,
             started = time.monotonic()
             result = simulate(run.scenario, run.scenario_parameters, requirements,
                               sample_period=config.sim.sample_period,
-                              ca_period=config.sim.ca_period, run_id=run.run_id)
+                              ca_period=config.sim.ca_period, run_id=run.run_id,
+                              scenario_source=run.scenario_source)
             session.complete(run.run_id, valid=result.valid, robustness=result.robustness,
                              reason=result.reason, end_reason=result.end_reason.name.lower(),
                              samples=result.samples,
@@ -202,9 +203,10 @@ class DDSCampaign:
                    resume: bool) -> str | None:
         """Start the graph and watch it; None when the campaign is done, else the problem."""
         sim = self.config.sim
+        copies = self.options.run_dir / SCENARIOS_DIR
         supervisor.start("test_manager", "test_manager.manager_node", {
             "campaign": str(self.campaign_file), "run_dir": str(self.options.run_dir),
-            "resume": resume})
+            "scenario_copies": str(copies) if copies.is_dir() else "", "resume": resume})
         supervisor.start("stl_monitor", "stl_monitor.monitor_node", {
             "requirements": json.dumps(requirement_specs(self.config))})
         if self.options.ca == "bcmpc":

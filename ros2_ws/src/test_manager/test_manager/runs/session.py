@@ -29,10 +29,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..search.campaign import CampaignConfig
+from ..search.case import CaseDefinition
 from .journal import Journal, JournalMismatchError, RunRecord, read_journal, replay
 from ..search.verifier import Ask, Verdict, VerifierState
 
-ScenarioCompleter = Callable[[str, Mapping[str, float]], dict[str, float]]
+#: Every scenario parameter of a case's run: (case, swept and fixed values) -> all values.
+ScenarioCompleter = Callable[[CaseDefinition, Mapping[str, float]], dict[str, float]]
 
 
 class SessionError(RuntimeError):
@@ -41,13 +43,18 @@ class SessionError(RuntimeError):
 
 @dataclass(frozen=True)
 class PlannedRun:
-    """One run handed to a simulator: what to simulate and where to record it."""
+    """One run handed to a simulator: what to simulate and where to record it.
+
+    ``scenario_source`` is the text of the case's scenario file, which the
+    simulator builds the run from (None: the library scenario of that name).
+    """
 
     run_id: str
     ask: Ask
     scenario_parameters: Mapping[str, float]
     mcap_path: Path
     issued_at: float = field(compare=False)
+    scenario_source: str | None = None
 
     @property
     def case(self) -> str:
@@ -104,10 +111,12 @@ class CampaignSession:
         run_id = f"{ask.case}-{len(self.journal.records) + 1:04d}"
         mcap_path = self.run_dir / "runs" / ask.case / f"{run_id}.mcap"
         set_aside_interrupted(mcap_path)
+        case = self.config.case(ask.case)
         self.outstanding = PlannedRun(
             run_id=run_id, ask=ask,
-            scenario_parameters=self.complete_parameters(ask.scenario, ask.parameters),
-            mcap_path=mcap_path, issued_at=time.monotonic())
+            scenario_parameters=self.complete_parameters(case, ask.parameters),
+            mcap_path=mcap_path, issued_at=time.monotonic(),
+            scenario_source=case.scenario_text)
         return self.outstanding
 
     def complete(self, run_id: str, *, valid: bool, robustness: Mapping[str, float],
@@ -168,7 +177,9 @@ def check_journal(run_dir: Path, config: CampaignConfig) -> None:
             f"{path} is the journal of campaign {contents.campaign!r} (fingerprint "
             f"{contents.fingerprint}), not of the campaign in this run folder, "
             f"{config.name!r} (fingerprint {config.fingerprint()}); a journal cannot be "
-            "resumed under another campaign")
+            "resumed under another campaign (the fingerprint covers every setting of "
+            "campaign.yaml and the text of every scenario copy in scenarios/: was one of "
+            "them edited?)")
 
 
 def set_aside_interrupted(path: Path) -> None:

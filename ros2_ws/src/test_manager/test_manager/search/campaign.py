@@ -29,7 +29,8 @@ are complete examples)::
       ca_timeout: 10.0         #   > 0, wall-clock wait for a CA setpoint
     cases:                     # required, non-empty; run in this order; names unique
       - name: case1            #   required
-        scenario: case1_radial #   required
+        scenario: case1_radial #   required: a library scenario's name, or the path of a
+                               #   scenario file (relative to this file, or absolute)
         parameters:            #   required, non-empty; grid axes in this order
           theta: {low: -160, high: 160, step: 1, length_scale: 10, unit: deg}
         fixed: {}              #   other scenario parameters -> value (default {})
@@ -43,15 +44,17 @@ Every problem raises :class:`~test_manager.search.case.CampaignError` naming
 the key path, e.g. ``cases[1].parameters.theta.step: must be > 0, got -1``:
 unknown keys, missing keys, wrong types (bool is not a number; integers
 must be integers), NaN/inf, impossible values, empty lists or mappings,
-duplicate names and duplicate YAML keys (PyYAML would silently keep the
-last; the loader is a ``yaml.SafeLoader`` that refuses them), and grids
-too large for memory. Scenario and requirement checks come from callables
-passed in, so this module knows neither the simulator nor the monitor;
-their exceptions are re-raised as CampaignError with the key path.
+duplicate names and duplicate YAML keys, aliases and merge keys (the YAML
+is read by ``vessel_sim.core.strict_yaml``, the bench's one strict loader),
+and grids too large for memory. Scenario and requirement checks come from
+callables passed in, so this module knows neither the simulator nor the
+monitor; their exceptions are re-raised as CampaignError with the key path.
 
 :meth:`CampaignConfig.fingerprint` hashes the normalised configuration
-(defaults filled in, numbers as floats or ints by field), so formatting,
-comments and key order inside mappings do not change it but any setting does.
+(defaults filled in, numbers as floats or ints by field) and the digest of
+every case's scenario text, so formatting, comments and key order inside
+mappings of the campaign file do not change it, but any setting or any
+change to a scenario file does.
 """
 from __future__ import annotations
 
@@ -63,12 +66,13 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import yaml
+from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml
 
-from .case import (CampaignError, CaseDefinition, ParameterRange, check_bool, check_choice,
-                   check_int, check_name, check_number)
+from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
+                   check_choice, check_int, check_name, check_number)
 from .verifier import MODES, CampaignSearch, CampaignVerifier, GPSettings, Mode
 
+ScenarioResolver = Callable[[str, str], tuple[str, ScenarioSource]]
 ScenarioValidator = Callable[[CaseDefinition], None]
 
 
@@ -130,6 +134,7 @@ class CampaignConfig:
                               "per_obstacle": r.per_obstacle} for r in self.requirements],
             "sim": asdict(self.sim),
             "cases": [{"name": c.name, "scenario": c.scenario,
+                       "scenario_digest": c.scenario_source.digest if c.scenario_source else None,
                        "parameters": [asdict(p) for p in c.parameters],
                        "fixed": dict(sorted(c.fixed.items())),
                        "requirements": list(c.requirements)} for c in self.cases],
@@ -139,6 +144,14 @@ class CampaignConfig:
         """A stable hash of :meth:`to_dict`, ``sha256:<hex>``."""
         text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"), allow_nan=False)
         return "sha256:" + hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    def case(self, name: str) -> CaseDefinition:
+        """The case called ``name``."""
+        for case in self.cases:
+            if case.name == name:
+                return case
+        raise KeyError(f"campaign {self.name!r} has no case {name!r}; "
+                       f"it has {[c.name for c in self.cases]}")
 
     def requirement(self, name: str) -> RequirementSpec:
         """The requirement called ``name``."""
@@ -155,46 +168,67 @@ class CampaignConfig:
                                for case in self.cases])
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate mapping keys instead of keeping the last."""
+def campaign_differences(old: CampaignConfig, new: CampaignConfig) -> list[str]:
+    """What makes ``new`` another campaign than ``old``, one phrase each (empty
+    when their fingerprints agree): a changed setting by key path, a changed
+    scenario text by case and file."""
+    before, after = old.to_dict(), new.to_dict()
+    found = [key for key in before if key != "cases" and before[key] != after[key]]
+    old_cases = {case["name"]: case for case in before["cases"]}
+    new_cases = {case["name"]: case for case in after["cases"]}
+    if list(old_cases) != list(new_cases):
+        found.append(f"cases (names or order: {list(old_cases)} -> {list(new_cases)})")
+    for name in (name for name in old_cases if name in new_cases):
+        for key, value in old_cases[name].items():
+            if new_cases[name][key] == value:
+                continue
+            if key == "scenario_digest":
+                was, now = old.case(name).scenario_source, new.case(name).scenario_source
+                found.append(f"the scenario of case {name!r}: {now.origin if now else 'none'} "
+                             f"is not the text the campaign ran "
+                             f"({was.origin if was else 'none'})")
+            else:
+                found.append(f"cases.{name}.{key}")
+    return found
 
 
-def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen: set[object] = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        if isinstance(key, (list, dict)):
-            continue  # construct_mapping below reports unhashable keys
-        if key in seen:
-            raise CampaignError("", f"duplicate key {key!r} at line {key_node.start_mark.line + 1}")
-        seen.add(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
-def load_campaign(path: str | Path, *, scenario_validator: ScenarioValidator | None = None,
+def load_campaign(path: str | Path, *, text: str | None = None,
+                  scenario_resolver: ScenarioResolver | None = None,
+                  scenario_validator: ScenarioValidator | None = None,
                   requirement_validator: RequirementValidator | None = None) -> CampaignConfig:
-    """Read and validate a YAML campaign file (see the module docstring)."""
+    """Read and validate a YAML campaign file (see the module docstring).
+
+    ``text`` is the campaign's YAML when it is not in a file yet (a
+    generated campaign); ``path`` then only names it in messages. The YAML
+    is read by ``vessel_sim``'s strict loader, the one every hand-written
+    input file of the bench goes through.
+    """
     path = Path(path)
+    if text is None:
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            raise CampaignError(str(path), f"cannot read the campaign file: {error}") from error
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise CampaignError(str(path), f"cannot read the campaign file: {error}") from error
-    try:
-        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.YAMLError as error:
-        raise CampaignError(str(path), f"is not valid YAML: {error}") from error
-    except CampaignError as error:
-        raise error.within(str(path)) from None
-    return parse_campaign(data, scenario_validator=scenario_validator,
+        data = load_strict_yaml(text)
+    except StrictYamlError as error:
+        location = f"{path}:{error.line}" if error.line else str(path)
+        raise CampaignError(location, error.problem) from None
+    return parse_campaign(data, scenario_resolver=scenario_resolver,
+                          scenario_validator=scenario_validator,
                           requirement_validator=requirement_validator)
 
 
-def parse_campaign(data: object, *, scenario_validator: ScenarioValidator | None = None,
+def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None = None,
+                   scenario_validator: ScenarioValidator | None = None,
                    requirement_validator: RequirementValidator | None = None) -> CampaignConfig:
-    """Validate an already loaded campaign mapping (see the module docstring)."""
+    """Validate an already loaded campaign mapping (see the module docstring).
+
+    ``scenario_resolver(case, reference)`` turns a case's ``scenario`` (a
+    library name or a file path) into the scenario's name and its source;
+    without one, ``scenario`` must be a name and the case has no source.
+    ``scenario_validator(case)`` then checks the case against its scenario.
+    """
     top = _mapping(data, "", required=("campaign", "budget", "requirements", "cases"),
                    optional=("mode", "seed", "gp", "sim"))
     name = check_name(top["campaign"], "campaign")
@@ -206,7 +240,7 @@ def parse_campaign(data: object, *, scenario_validator: ScenarioValidator | None
     requirements = _requirements(top["requirements"], requirement_validator)
     names = tuple(r.name for r in requirements)
     cases_data = _list(top["cases"], "cases")
-    cases = tuple(_case(item, f"cases[{i}]", names, scenario_validator)
+    cases = tuple(_case(item, f"cases[{i}]", names, scenario_resolver, scenario_validator)
                   for i, item in enumerate(cases_data))
     _unique([c.name for c in cases], "cases", "case")
     for i, case in enumerate(cases):
@@ -302,11 +336,21 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
 
 
 def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
-          validator: ScenarioValidator | None) -> CaseDefinition:
+          resolver: ScenarioResolver | None, validator: ScenarioValidator | None
+          ) -> CaseDefinition:
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
                     optional=("fixed", "requirements"))
     name = check_name(data["name"], f"{path}.name")
-    scenario = check_name(data["scenario"], f"{path}.scenario")
+    reference = data["scenario"]
+    source = None
+    if resolver is None:
+        scenario = check_name(reference, f"{path}.scenario")
+    else:
+        if not isinstance(reference, str) or not reference.strip():
+            raise CampaignError(f"{path}.scenario", f"must be a scenario name or the path of a "
+                                                    f"scenario file, got {reference!r}")
+        scenario, source = _call_validator(lambda ref: resolver(name, ref), reference,
+                                           f"{path}.scenario")
     parameters_data = data["parameters"]
     if not isinstance(parameters_data, Mapping) or not parameters_data:
         raise CampaignError(f"{path}.parameters", f"must be a non-empty mapping of parameter "
@@ -333,11 +377,14 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
                                 f"defined: {', '.join(campaign_requirements)}")
     try:
         case = CaseDefinition(name=name, scenario=scenario, parameters=tuple(parameters),
-                              fixed=fixed, requirements=tuple(requirements))
+                              fixed=fixed, requirements=tuple(requirements),
+                              scenario_source=source)
     except CampaignError as error:
         raise error.within(path) from None
     if validator is not None:
-        _call_validator(validator, case, f"{path}.scenario")
+        # Its own CampaignErrors name items of the case (parameters.theta, fixed.x);
+        # anything else is about the scenario.
+        _call_validator(validator, case, f"{path}.scenario", within=path)
     return case
 
 
@@ -352,10 +399,13 @@ def _check_search_fits(case: CaseDefinition, budget: int, gp: GPSettings, path: 
         raise error.within(path) from None
 
 
-def _call_validator(validator: Callable[[Any], None], item: object, path: str) -> None:
+def _call_validator(validator: Callable[[Any], Any], item: object, path: str, *,
+                    within: str | None = None) -> Any:
+    """``validator(item)``; its CampaignError placed under ``within`` (default
+    ``path``), any other exception a CampaignError at ``path``."""
     try:
-        validator(item)
+        return validator(item)
     except CampaignError as error:
-        raise error.within(path) from None
+        raise error.within(within or path) from None
     except Exception as error:  # the validator's own exception types are unknown here
         raise CampaignError(path, f"{type(error).__name__}: {error}") from error

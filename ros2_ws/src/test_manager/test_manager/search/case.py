@@ -21,6 +21,7 @@ one bad value is always reported the same way, with the path of the item.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 from collections.abc import Mapping
@@ -200,12 +201,35 @@ def search_memory_bytes(n_points: int, n_dims: int, n_observations: int) -> int:
 
 
 @dataclass(frozen=True)
+class ScenarioSource:
+    """A case's scenario file as the campaign uses it.
+
+    ``text`` is the file's YAML, the scenario itself: the simulator builds
+    every run from it, it is sent with each run, recorded in each run file,
+    copied into the run folder and part of the campaign's fingerprint.
+    ``reference`` is what the campaign wrote (a library name or a path) and
+    ``origin`` the file that was read, both for messages only.
+    """
+
+    reference: str
+    origin: str
+    text: str
+
+    @property
+    def digest(self) -> str:
+        """``sha256:<hex>`` of :attr:`text` (UTF-8)."""
+        return "sha256:" + hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
+
+@dataclass(frozen=True)
 class CaseDefinition:
     """A parametric test case Σ: a scenario, its swept and fixed parameters.
 
-    ``parameters`` span the candidate grid P; ``fixed`` are further scenario
-    parameters held constant (in their own units); ``requirements`` names
-    the requirements this case is tested against.
+    ``scenario`` is the scenario's name; ``scenario_source`` its file's text
+    when the campaign read one (a case made in Python without it names a
+    library scenario). ``parameters`` span the candidate grid P; ``fixed``
+    are further scenario parameters held constant (in their own units);
+    ``requirements`` names the requirements this case is tested against.
     """
 
     name: str
@@ -213,6 +237,7 @@ class CaseDefinition:
     parameters: tuple[ParameterRange, ...]
     fixed: Mapping[str, float]
     requirements: tuple[str, ...]
+    scenario_source: ScenarioSource | None = None
 
     def __post_init__(self) -> None:
         check_name(self.name, "name")
@@ -241,6 +266,10 @@ class CaseDefinition:
             check_name(requirement, f"requirements[{position}]")
         if len(set(requirements)) != len(requirements):
             raise CampaignError("requirements", f"names a requirement twice: {list(requirements)}")
+        if self.scenario_source is not None and not isinstance(self.scenario_source,
+                                                               ScenarioSource):
+            raise CampaignError("scenario_source", f"must be a ScenarioSource or None, got "
+                                                   f"{self.scenario_source!r}")
         n_points = math.prod(p.count for p in parameters)
         if n_points > MAX_GRID_POINTS:
             raise CampaignError("parameters", f"the grid has {n_points:,} points; the limit is "
@@ -249,6 +278,12 @@ class CaseDefinition:
         object.__setattr__(self, "parameters", parameters)
         object.__setattr__(self, "fixed", MappingProxyType(fixed))
         object.__setattr__(self, "requirements", requirements)
+
+    @property
+    def scenario_text(self) -> str | None:
+        """The scenario file's text the runs are built from; None: the library
+        scenario named :attr:`scenario`."""
+        return self.scenario_source.text if self.scenario_source is not None else None
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -13,14 +13,16 @@ from .errors import (BehaviourError, InvalidSetpointError, LockStepError, Params
                      ScenarioError, VesselSimError)
 from .expressions import ExpressionError, compile_expression
 from .kinematics import advance_pose
-from .library import LIBRARY_ENV, SCENARIOS, ScenarioLibrary, library_root, make_scenario
+from .library import (LIBRARY_ENV, SCENARIOS, ScenarioLibrary, is_path_reference, library_root,
+                      make_scenario, scenario_path, spec_from_source)
 from .model import autopilot_command, step_ownship
 from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange,
                         ManoeuvreProgress, ObstacleBehaviour, RangeBelow, ScriptedManoeuvre,
                         TcpaBelow, WaypointFollower)
 from .params import VesselParams
 from .scenario import EarlyStop, Obstacle, Route, Scenario, check_vessel_state
-from .scenario_file import ScenarioFileError, load_scenario_file, parse_scenario
+from .scenario_file import (ScenarioFileError, load_scenario_file, parse_scenario,
+                            read_scenario_text)
 from .scenarios import ParameterSpec, ScenarioSpec
 from .setpoint import Setpoint, SupportsCourseSpeed, validate_setpoint
 from .state import STATE_FIELDS, VesselState, wrap_angle
@@ -34,6 +36,7 @@ __all__ = [
     "ScriptedManoeuvre", "Setpoint", "SimConfig", "SimEnv", "SupportsCourseSpeed", "TcpaBelow",
     "Trace", "VesselParams", "VesselSimError", "VesselState", "WaypointFollower",
     "advance_pose", "autopilot_command", "check_vessel_state", "closest_approach",
-    "compile_expression", "hulls_in_contact", "library_root", "load_scenario_file",
-    "make_scenario", "parse_scenario", "step_ownship", "validate_setpoint", "wrap_angle",
+    "compile_expression", "hulls_in_contact", "is_path_reference", "library_root",
+    "load_scenario_file", "make_scenario", "parse_scenario", "read_scenario_text",
+    "scenario_path", "spec_from_source", "step_ownship", "validate_setpoint", "wrap_angle",
 ]

@@ -3,9 +3,15 @@
 ``SCENARIOS`` maps a scenario name to its ``ScenarioSpec``; the names are
 the file names (without ``.yaml``) of every scenario file under the library
 folder, in any subfolder (``paper/case1_radial.yaml`` is
-``case1_radial``). ``make_scenario(name, params)`` builds one. A file is
-read when its name is first looked up and again only when it changes, so
-importing the core never reads or fails on a file.
+``case1_radial``). ``make_scenario(name, params)`` builds one, and
+``make_scenario(name, params, source=text)`` builds it from a scenario
+file's text instead (what the test manager sends with every run), so a
+scenario need not be in any library. A file is read when its name is first
+looked up and again only when it changes, so importing the core never reads
+or fails on a file; a text is compiled once (``spec_from_source``).
+
+``scenario_path(reference, base)`` is how an input file names a scenario:
+a library name, or a path to a scenario file (relative to ``base``).
 
 The library folder is, in this order:
 
@@ -18,13 +24,14 @@ The library folder is, in this order:
 """
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 from .errors import ScenarioError
 from .scenario import Scenario
-from .scenario_file import load_scenario_file
+from .scenario_file import load_scenario_file, parse_scenario
 from .scenarios import ScenarioSpec
 
 #: Environment variable naming the library folder.
@@ -127,10 +134,52 @@ class ScenarioLibrary(Mapping[str, ScenarioSpec]):
 SCENARIOS = ScenarioLibrary()
 
 
-def make_scenario(name: str, params: Mapping[str, float]) -> Scenario:
-    """Build the library scenario ``name`` from ``params`` (every declared
-    parameter, user units). Raises ScenarioError for an unknown scenario or a
-    bad parameter, naming it and listing what is allowed."""
+#: Distinct scenario texts kept compiled (a campaign uses one per case).
+_COMPILED_TEXTS = 64
+
+
+@functools.lru_cache(maxsize=_COMPILED_TEXTS)
+def spec_from_source(text: str, source: str) -> ScenarioSpec:
+    """``parse_scenario(text, source)``, compiled once per distinct text and
+    source (a run sends the same text again and again). Raises ScenarioFileError."""
+    return parse_scenario(text, source)
+
+
+def is_path_reference(reference: str) -> bool:
+    """Whether ``reference`` names a file (it has a folder part or a YAML suffix)
+    rather than a library scenario."""
+    return "/" in reference or os.sep in reference or reference.endswith((".yaml", ".yml"))
+
+
+def scenario_path(reference: str, base: str | Path | None = None) -> Path:
+    """The scenario file ``reference`` names: a path (``is_path_reference``;
+    relative to ``base``, default the working directory; absolute allowed) or
+    the name of a library scenario. Raises ScenarioError naming what is missing."""
+    if not is_path_reference(reference):
+        return SCENARIOS.path(reference)
+    given = Path(reference).expanduser()
+    path = given if given.is_absolute() or base is None else Path(base) / given
+    if not path.is_file():
+        where = "" if given.is_absolute() or base is None else \
+            f" (relative to {Path(base)})"
+        problem = "is a directory" if path.is_dir() else "does not exist"
+        raise ScenarioError(f"scenario file {reference!r}{where} {problem}: {path}")
+    return path
+
+
+def make_scenario(name: str, params: Mapping[str, float], *, source: str | None = None
+                  ) -> Scenario:
+    """Build scenario ``name`` from ``params`` (every declared parameter, user
+    units): from ``source``, the text of its scenario file, when given (the
+    text must declare ``name``), else from the library file of that name.
+    Raises ScenarioError for an unknown scenario, a bad file or a bad
+    parameter, naming it and listing what is allowed."""
+    if source is not None:
+        spec = spec_from_source(source, f"{name}.yaml")
+        if spec.name != name:
+            raise ScenarioError(f"the scenario text given for {name!r} declares name "
+                                f"{spec.name!r}")
+        return spec.make(params)
     try:
         spec = SCENARIOS[name]
     except KeyError:

@@ -596,6 +596,12 @@ def parse_scenario(text: str, source: str) -> ScenarioSpec:
 
 def load_scenario_file(path: str | Path) -> ScenarioSpec:
     """Read and compile the scenario file at ``path`` (see ``parse_scenario``)."""
+    return parse_scenario(read_scenario_text(path), str(path))
+
+
+def read_scenario_text(path: str | Path) -> str:
+    """The text of the scenario file at ``path``: a readable file of at most
+    ``MAX_FILE_BYTES`` of UTF-8, else ScenarioFileError naming it."""
     path = Path(path)
     source = str(path)
     try:
@@ -613,7 +619,7 @@ def load_scenario_file(path: str | Path) -> ScenarioSpec:
     except UnicodeDecodeError as error:
         raise ScenarioFileError(source, None, "", f"is not UTF-8 text (byte {error.start})") \
             from None
-    return parse_scenario(text, source)
+    return text
 
 
 def _parse(data: object, source: str) -> ScenarioDefinition:
