@@ -9,6 +9,11 @@ per-obstacle requirement. A per-obstacle requirement's result is the minimum
 over obstacles (value, lower and upper each), or ``VACUOUS_ROBUSTNESS`` for a
 run without obstacles (see :mod:`requirements`).
 
+:meth:`RunScorer.finish_by_obstacle` and :func:`score_trace_by_obstacle`
+give the final robustness per obstacle too, and :func:`minimum_obstacle`
+names the obstacle that made a requirement's minimum (the target vessel a
+report blames for a counterexample).
+
 :func:`score_trace` scores a whole recorded trace offline (vectorised
 signals, offline robustness) and gives exactly the floats of the stream:
 the signals are bit-identical by construction, the FSM is the same code,
@@ -149,13 +154,37 @@ class RunScorer:
 
     def finish(self) -> dict[str, float]:
         """End the run; final robustness per requirement name, each in [-1, 1]."""
+        return overall_robustness(self.finish_by_obstacle())
+
+    def finish_by_obstacle(self) -> dict[str, tuple[float, ...]]:
+        """End the run; final robustness per requirement name, per obstacle (in
+        the samples' obstacle order) for a per-obstacle requirement, else one
+        value. :func:`overall_robustness` of it is :meth:`finish`'s result."""
         if not self._times:
             raise ScoringError("finish() without samples: a run needs at least one sample to be scored")
         self._finished = True
         return {
-            requirement.name: min((m.finish() for m in monitors), default=VACUOUS_ROBUSTNESS)
+            requirement.name: tuple(m.finish() for m in monitors)
             for requirement, monitors in zip(self.requirements, self._monitors)
         }
+
+
+def overall_robustness(by_obstacle: Mapping[str, Sequence[float]]) -> dict[str, float]:
+    """A run's robustness per requirement from its per-obstacle values: the
+    minimum, ``VACUOUS_ROBUSTNESS`` for a per-obstacle requirement without obstacles."""
+    return {name: min(values, default=VACUOUS_ROBUSTNESS) for name, values in by_obstacle.items()}
+
+
+def minimum_obstacle(requirement: Requirement, values: Sequence[float],
+                     obstacle_ids: Sequence[str]) -> str | None:
+    """The id of the obstacle whose robustness is ``requirement``'s minimum (the
+    first of ties), or None for an own-ship requirement or a run without obstacles."""
+    if not requirement.per_obstacle or not values:
+        return None
+    if len(values) != len(obstacle_ids):
+        raise ScoringError(f"{len(values)} per-obstacle values of {requirement.name!r} for "
+                           f"{len(obstacle_ids)} obstacle ids")
+    return obstacle_ids[min(range(len(values)), key=values.__getitem__)]
 
 
 class TraceSignals(NamedTuple):
@@ -228,6 +257,18 @@ def score_trace(
     ``times`` [s] strictly increasing, one per sample; vessel arrays as for
     :func:`trace_signals`.
     """
+    return overall_robustness(score_trace_by_obstacle(requirements, times, ownship_arrays,
+                                                      obstacle_arrays, route))
+
+
+def score_trace_by_obstacle(
+    requirements: Sequence[Requirement],
+    times: ArrayLike,
+    ownship_arrays: Mapping[str, ArrayLike],
+    obstacle_arrays: Sequence[Mapping[str, ArrayLike]],
+    route: PlannedRoute,
+) -> dict[str, tuple[float, ...]]:
+    """:func:`score_trace` per obstacle, as :meth:`RunScorer.finish_by_obstacle`."""
     checked = check_requirement_set(requirements)
     signals = trace_signals(ownship_arrays, obstacle_arrays, route)
     if signals.e.size == 0:
@@ -239,11 +280,10 @@ def score_trace(
     scores = {}
     for requirement in checked:
         if requirement.per_obstacle:
-            scores[requirement.name] = min(
-                (rho0(requirement.formula, times, {**values, **own_values}, requirement.normalization)
-                 for values in signals.obstacles),
-                default=VACUOUS_ROBUSTNESS,
+            scores[requirement.name] = tuple(
+                rho0(requirement.formula, times, {**values, **own_values}, requirement.normalization)
+                for values in signals.obstacles
             )
         else:
-            scores[requirement.name] = rho0(requirement.formula, times, own_values, requirement.normalization)
+            scores[requirement.name] = (rho0(requirement.formula, times, own_values, requirement.normalization),)
     return scores

@@ -34,7 +34,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
-from stl_monitor.core.scoring import RunScorer
+from stl_monitor.core.scoring import RunScorer, minimum_obstacle, overall_robustness
 from vessel_sim.core import make_scenario
 
 from ..orchestration.direct import simulate
@@ -81,8 +81,12 @@ class TimeLapse:
     planned route's waypoints [m]. ``robustness``, ``lower`` and ``upper``
     (N, R) are the online robustness after each sample and its interval
     per requirement, in the order of ``requirements`` [-]; ``final`` the
-    run's final robustness per requirement [-]. ``source`` is ``mcap`` or
-    ``resimulated``.
+    run's final robustness per requirement [-] and ``final_by_obstacle`` the
+    same per obstacle (in ``obstacle_ids`` order) for a per-obstacle
+    requirement, one value for an own-ship one;
+    ``minimum_vessel`` names, per requirement, the obstacle whose robustness
+    is the run's (None for an own-ship requirement). ``source`` is ``mcap``
+    or ``resimulated``.
     """
 
     run_id: str
@@ -101,6 +105,8 @@ class TimeLapse:
     lower: np.ndarray
     upper: np.ndarray
     final: Mapping[str, float]
+    final_by_obstacle: Mapping[str, tuple[float, ...]]
+    minimum_vessel: Mapping[str, str | None]
 
     @property
     def samples(self) -> int:
@@ -168,11 +174,31 @@ def _row(vessel: Any) -> tuple[float, float, float, float, float]:
     return (vessel.north, vessel.east, vessel.course, vessel.speed, vessel.yaw_rate)
 
 
+class _Scored(NamedTuple):
+    """What :func:`_score` gives: online results (N, R, 3: value, lower, upper)
+    [-], sample times [s], and the final robustness overall and per obstacle."""
+
+    online: np.ndarray
+    times: np.ndarray
+    final: dict[str, float]
+    by_obstacle: dict[str, tuple[float, ...]]
+
+    def time_lapse_fields(self, requirements: Sequence[Requirement],
+                          obstacle_ids: Sequence[str]) -> dict[str, Any]:
+        """The TimeLapse fields of the scored run."""
+        return {"t": self.times, "requirements": tuple(r.name for r in requirements),
+                "robustness": self.online[:, :, 0], "lower": self.online[:, :, 1],
+                "upper": self.online[:, :, 2], "final": MappingProxyType(dict(self.final)),
+                "final_by_obstacle": MappingProxyType(dict(self.by_obstacle)),
+                "minimum_vessel": MappingProxyType({
+                    r.name: minimum_obstacle(r, self.by_obstacle[r.name], obstacle_ids)
+                    for r in requirements})}
+
+
 def _score(requirements: Sequence[Requirement], route_north: Sequence[float],
            route_east: Sequence[float], samples: Iterable[tuple[float, Any, Sequence[Any]]]
-           ) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
-    """Online results (N, R, 3: value, lower, upper) [-], sample times [s] and the
-    final robustness of ``samples`` ``(t, ownship, obstacles)``, in order."""
+           ) -> _Scored:
+    """``samples`` ``(t, ownship, obstacles)``, in order, through one RunScorer."""
     scorer = RunScorer(requirements, route_north, route_east)
     names = [r.name for r in requirements]
     online, times = [], []
@@ -180,9 +206,9 @@ def _score(requirements: Sequence[Requirement], route_north: Sequence[float],
         results = scorer.update(t, ownship, obstacles)
         online.append([tuple(results[name]) for name in names])
         times.append(t)
-    final = scorer.finish()
-    return np.array(online, dtype=float).reshape(len(times), len(names), 3), \
-        np.array(times, dtype=float), final
+    by_obstacle = scorer.finish_by_obstacle()
+    return _Scored(np.array(online, dtype=float).reshape(len(times), len(names), 3),
+                   np.array(times, dtype=float), overall_robustness(by_obstacle), by_obstacle)
 
 
 def _requirements(log: RunLog) -> list[Requirement]:
@@ -262,30 +288,30 @@ def rescore(path: str | Path) -> RescoreResult:
         raise ReplayError(f"{log.path}: no {ROUTE_TYPE} for run {run_id!r}; the route is "
                           "needed to score the mission requirement")
     try:
-        online, times, final = _score(
+        scored = _score(
             requirements, route.waypoints_north, route.waypoints_east,
             ((_stamp_seconds(msg.header.stamp), msg.ownship, msg.obstacles) for msg in traffic))
     except ValueError as error:  # ScoringError, SignalInputError, RouteError
         raise ReplayError(f"{log.path}: the recorded traffic of run {run_id!r} cannot be "
                           f"scored: {error}") from None
     names = tuple(r.name for r in requirements)
-    compared, mismatches = _compare_stream(streamed.get(run_id, {}), online, names)
+    compared, mismatches = _compare_stream(streamed.get(run_id, {}), scored.online, names)
     verdict = next((msg for msg in verdicts if msg.run_id == run_id), None)
-    status, reason, samples, checks, problems = _compare_verdict(log, verdict, names, final,
-                                                                 len(traffic))
+    status, reason, samples, checks, problems = _compare_verdict(log, verdict, names,
+                                                                 scored.final, len(traffic))
     parameters = {key: _metadata_float(log, PARAMETERS_METADATA, key)
                   for key in log.metadata.get(PARAMETERS_METADATA, {})}
+    obstacle_ids = tuple(o.id for o in traffic[0].obstacles)
     time_lapse = TimeLapse(
         run_id=run_id, case=run.get("case", ""), scenario=run.get("scenario", ""),
-        parameters=MappingProxyType(parameters), source="mcap", t=times,
+        parameters=MappingProxyType(parameters), source="mcap",
         ownship=np.array([_row(msg.ownship) for msg in traffic], dtype=float),
         obstacles=np.array([[_row(o) for o in msg.obstacles] for msg in traffic],
                            dtype=float).reshape(len(traffic), len(traffic[0].obstacles), 5),
-        obstacle_ids=tuple(o.id for o in traffic[0].obstacles),
+        obstacle_ids=obstacle_ids,
         route_north=np.array(route.waypoints_north, dtype=float),
-        route_east=np.array(route.waypoints_east, dtype=float), requirements=names,
-        robustness=online[:, :, 0], lower=online[:, :, 1], upper=online[:, :, 2],
-        final=MappingProxyType(dict(final)))
+        route_east=np.array(route.waypoints_east, dtype=float),
+        **scored.time_lapse_fields(requirements, obstacle_ids))
     return RescoreResult(path=log.path, run_id=run_id, status=status, reason=reason,
                          recording_status=log.recording_status, recorded_samples=samples,
                          checks=checks, online_compared=compared,
@@ -371,20 +397,18 @@ def resimulate(scenario: str, parameters: Mapping[str, float],
                       ca_period=ca_period, run_id=run_id, scenario_source=scenario_source)
     trace = result.trace
     route = make_scenario(scenario, parameters, source=scenario_source).route
-    names = tuple(r.name for r in requirements)
-    online, times, final = _score(
+    scored = _score(
         requirements, route.waypoints_north, route.waypoints_east,
         ((float(t), _Vessel(*own), [_Vessel(*o) for o in obstacles])
          for t, own, obstacles in zip(trace.t, trace.ownship.tolist(), trace.obstacles.tolist())))
     time_lapse = TimeLapse(
         run_id=run_id, case=case, scenario=scenario,
         parameters=MappingProxyType({k: float(v) for k, v in parameters.items()}),
-        source="resimulated", t=times, ownship=trace.ownship.copy(),
+        source="resimulated", ownship=trace.ownship.copy(),
         obstacles=trace.obstacles.copy(), obstacle_ids=tuple(trace.obstacle_ids),
         route_north=np.array(route.waypoints_north, dtype=float),
-        route_east=np.array(route.waypoints_east, dtype=float), requirements=names,
-        robustness=online[:, :, 0], lower=online[:, :, 1], upper=online[:, :, 2],
-        final=MappingProxyType(dict(final)))
+        route_east=np.array(route.waypoints_east, dtype=float),
+        **scored.time_lapse_fields(requirements, tuple(trace.obstacle_ids)))
     return time_lapse, result.valid
 
 

@@ -28,8 +28,9 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
-                  "counterexample": {"point", "robustness", "run_id", "mcap",
-                                     "mcap_exists", "time_lapse"} | null,
+                  "counterexample": {"point", "robustness", "run_id", "vessel",
+                                     "robustness_by_vessel", "mcap", "mcap_exists",
+                                     "time_lapse"} | null,
                   "excluded": [{"point", "reason"}],
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
@@ -298,10 +299,11 @@ def _record_of(run: _Run, state: VerifierState, point: Mapping[str, float]) -> R
 
 def _counterexample(run: _Run, state: VerifierState,
                     states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-                    time_lapses: dict[str, tuple[str, dict[str, Any]]],
+                    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
                     requirements: Sequence[Requirement]) -> dict[str, Any]:
     """The counterexample of a FALSIFIED requirement, with its run's time-lapse
-    (drawn once per run: in shared mode one run may falsify several)."""
+    (drawn once per run: in shared mode one run may falsify several) and the
+    target vessel whose robustness is the requirement's minimum in that run."""
     assert state.counterexample is not None
     record = _record_of(run, state, state.counterexample.point)
     case = run.case(record.case)
@@ -311,14 +313,23 @@ def _counterexample(run: _Run, state: VerifierState,
                           if c == case.name and other.counterexample is not None
                           and _record_of(run, other, other.counterexample.point) is record)
         source = "MCAP file" if info["source"] == "mcap" else "re-simulated"
+        blamed = ", ".join(f"{name} by {data.minimum_vessel[name]}" for name in falsified
+                           if data.minimum_vessel.get(name))
         title = (f"{record.run_id}: {case.name} at {format_point(record.parameters, case)}"
-                 f" — counterexample of {', '.join(falsified)} ({source})")
+                 f" — counterexample of {', '.join(falsified)}"
+                 + (f" ({blamed})" if blamed else "") + f" [{source}]")
         figure = writer.save(figures.time_lapse(data, title=title, falsified=falsified),
                              f"{record.run_id}_timelapse")
-        time_lapses[record.run_id] = (figure, info)
-    figure, info = time_lapses[record.run_id]
+        time_lapses[record.run_id] = (figure, info, data)
+    figure, info, data = time_lapses[record.run_id]
+    by_obstacle = data.final_by_obstacle.get(state.requirement, ())
+    per_vessel = (dict(zip(data.obstacle_ids, by_obstacle))
+                  if len(by_obstacle) == len(data.obstacle_ids) and data.minimum_vessel.get(
+                      state.requirement) else None)
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
+            "vessel": data.minimum_vessel.get(state.requirement),
+            "robustness_by_vessel": per_vessel,
             "mcap": record.mcap or None,
             "mcap_exists": bool(record.mcap) and (run.run_dir / record.mcap).is_file(),
             "time_lapse": {"figure": figure, **info}}
@@ -342,7 +353,8 @@ def _reference_validation(state: VerifierState, truth: np.ndarray, writer: _Figu
 
 def _entry(run: _Run, case_index: int, state: VerifierState,
            states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-           truth: np.ndarray | None, time_lapses: dict[str, tuple[str, dict[str, Any]]],
+           truth: np.ndarray | None,
+           time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
            requirements: Sequence[Requirement]) -> dict[str, Any]:
     case = run.config.cases[case_index]
     entry_figures: list[str] = []
@@ -399,7 +411,7 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
     truths = _references(reference, run)
     requirements = requirements_from_spec(requirement_specs(run.config))
     writer = _FigureWriter(run.run_dir)
-    time_lapses: dict[str, tuple[str, dict[str, Any]]] = {}
+    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]] = {}
     case_index = {case.case.name: i for i, case in enumerate(run.search.cases)}
     states = run.search.states
     entries = [_entry(run, case_index[case], state, states, writer,
@@ -461,7 +473,9 @@ def _verdict_rows(summary: Mapping[str, Any], config: CampaignConfig) -> list[li
             "—" if lowest is None else
             f"{lowest['robustness']:+.3f} at {format_point(lowest['point'], case)}",
             "—" if counterexample is None else
-            f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']})"])
+            f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']}"
+            + (f", by {counterexample['vessel']}" if counterexample.get("vessel") else "")
+            + ")"])
     return rows
 
 
@@ -511,7 +525,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             case = cases[entry["case"]]
             lines.append(f"- **{entry['case']} / {entry['requirement']}**: run "
                          f"`{ce['run_id']}` at {format_point(ce['point'], case)}, "
-                         f"ρ = {ce['robustness']:+.4f}; time-lapse "
+                         f"ρ = {ce['robustness']:+.4f}{_vessel_phrase(ce)}; time-lapse "
                          f"[{ce['time_lapse']['figure']}]({ce['time_lapse']['figure']}).")
             if ce["mcap_exists"]:
                 lines += [f"  MCAP file: [{ce['mcap']}]({ce['mcap']}). Re-score it, plot it or "
@@ -563,6 +577,18 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     else:
         lines.append("No runs yet.")
     return "\n".join(lines) + "\n"
+
+
+def _vessel_phrase(counterexample: Mapping[str, Any]) -> str:
+    """``, the minimum of target ts2 (ts1 +0.41, ts2 -0.12)``, or nothing for an
+    own-ship requirement."""
+    vessel = counterexample.get("vessel")
+    if not vessel:
+        return ""
+    values = counterexample.get("robustness_by_vessel") or {}
+    listing = ", ".join(f"{name} {value:+.3f}" for name, value in values.items())
+    return f", the minimum of target **{vessel}**" + (f" (per target: {listing})"
+                                                     if len(values) > 1 else "")
 
 
 def _validation_cell(result: Mapping[str, Any] | None) -> str:
