@@ -5,6 +5,9 @@
   given, the ground truth (Figs. 10, 11, 13).
 - :func:`robustness_surface`: a 2-parameter case: the GP mean as a heat map
   with the observations and the mean's zero contour (Fig. 15).
+- :func:`robustness_slices`: a case with more than two parameters: for every
+  pair of parameters, the GP mean and its lower confidence bound as heat
+  maps over that pair, the other parameters held at the worst point found.
 - :func:`time_lapse`: a run's tracks in NED (east to the right, north up,
   equal aspect) with time-labelled markers, and the online robustness of
   every requirement against time beside it (Fig. 18).
@@ -158,6 +161,65 @@ def robustness_surface(state: VerifierState, case: CaseDefinition) -> Figure:
     return figure
 
 
+def worst_point(state: VerifierState, case: CaseDefinition) -> dict[str, float]:
+    """The worst point found: the counterexample, else the lowest observation,
+    else (no observation yet) the grid point of the lowest GP mean [units]."""
+    found = state.counterexample or state.min_observed
+    if found is not None:
+        return {name: float(found.point[name]) for name in case.names}
+    return case.point(int(np.argmin(state.mean)))
+
+
+def robustness_slices(state: VerifierState, case: CaseDefinition, n_conf: float) -> Figure:
+    """GP mean and LCB (mean − n_conf·std) [-] over every pair of a case's
+    parameters, through :func:`worst_point` (the other parameters held at its
+    values): one row per pair, mean left, LCB right, each with the mean's
+    (resp. the LCB's) zero contour, the observations that lie on the slice
+    and the worst point (star)."""
+    k = len(case.parameters)
+    if k < 3:
+        raise FigureError(f"slices are for cases with more than two parameters; {case.name!r} "
+                          f"has {k}")
+    through = worst_point(state, case)
+    at = [p.axis_index(through[p.name]) for p in case.parameters]
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    mean = state.mean.reshape(case.shape)
+    lcb = (state.mean - n_conf * state.std).reshape(case.shape)
+    observed = _points(state, case, "observations")
+    figure = Figure(figsize=(11.0, 3.6 * len(pairs) + 0.8))
+    axes = figure.subplots(len(pairs), 2, squeeze=False)
+    norm = TwoSlopeNorm(vmin=-1.0, vcenter=0.0, vmax=1.0)
+    for row, (i, j) in enumerate(pairs):
+        index = tuple(slice(None) if axis in (i, j) else at[axis] for axis in range(k))
+        x, y = case.parameters[i].values, case.parameters[j].values
+        others = [axis for axis in range(k) if axis not in (i, j)]
+        on_slice = np.all(np.isclose(observed[:, others], [through[case.names[a]] for a in others]),
+                          axis=1) if observed.size else np.zeros(0, dtype=bool)
+        for column, (values, label) in enumerate(((mean, "GP mean"),
+                                                  (lcb, f"LCB (mean − {n_conf:g}·std)"))):
+            ax = axes[row, column]
+            surface = values[index].T  # rows follow y
+            mesh = ax.pcolormesh(x, y, np.clip(surface, -1.0, 1.0), shading="nearest",
+                                 cmap="RdBu", norm=norm)
+            if min(surface.shape) >= 2 and surface.min() < 0.0 < surface.max():
+                ax.contour(x, y, surface, levels=[0.0], colors="black", linewidths=1.0)
+            if on_slice.any():
+                ax.plot(observed[on_slice, i], observed[on_slice, j], "o",
+                        markerfacecolor="black", markeredgecolor="white", markersize=4)
+            ax.plot([through[case.names[i]]], [through[case.names[j]]], "*", color="yellow",
+                    markeredgecolor="black", markersize=14)
+            ax.set_xlabel(_axis_label(case, i))
+            ax.set_ylabel(_axis_label(case, j))
+            fixed = ", ".join(f"{case.names[a]} = {through[case.names[a]]:g}" for a in others)
+            ax.set_title(f"{label}; {fixed}", fontsize=9)
+            figure.colorbar(mesh, ax=ax, label="ρ [-] (clipped to ±1)")
+    lcb_text = "n/a" if np.isnan(state.min_lcb) else f"{state.min_lcb:+.3f}"
+    figure.suptitle(f"{verdict_title(state)}  (min LCB {lcb_text}): slices through the worst "
+                    "point (star); dots: observations on the slice", fontsize=11)
+    figure.tight_layout()
+    return figure
+
+
 def marker_spacing(duration: float) -> float:
     """Seconds between time-lapse markers for a run of ``duration`` [s]."""
     for spacing in _MARKER_SPACINGS:
@@ -193,6 +255,8 @@ def time_lapse(data: TimeLapse, *, title: str, falsified: tuple[str, ...] = ()) 
         tracks.plot(states[:, 1], states[:, 0], color=colour, linewidth=1.8, label=label)
         tracks.plot(states[marks, 1], states[marks, 0], "o", color=colour, markersize=4)
         tracks.plot(states[0, 1], states[0, 0], "s", color=colour, markersize=6)
+        tracks.annotate(label, (states[0, 1], states[0, 0]), textcoords="offset points",
+                        xytext=(6, 6), fontsize=8, fontweight="bold", color=colour)
     for k in range(len(data.obstacle_ids)):
         for i in marks:
             tracks.plot([data.ownship[i, 1], data.obstacles[i, k, 1]],
@@ -288,4 +352,5 @@ def validation(errors: NormalizedErrors, *, title: str) -> Figure:
 
 
 __all__ = ["DPI", "FigureError", "marker_spacing", "png_bytes", "robustness_curve",
-           "robustness_surface", "time_lapse", "validation", "verdict_title"]
+           "robustness_slices", "robustness_surface", "time_lapse", "validation",
+           "verdict_title", "worst_point"]

@@ -25,9 +25,13 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
 
     {"summary": 1, "campaign", "fingerprint", "mode", "backend", "done",
      "journal_partial_line", "requirements": [names],
+     "cases": [{"case", "scenario", "targets", "verdicts": {requirement: verdict},
+                "simulations", "worst": {"point", "robustness", "run_id", "requirement"}
+                | null, "geometry": figure}] (campaigns of more than one case),
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
+                  "worst_points": [{"point", "robustness", "run_id"}] (lowest first),
                   "counterexample": {"point", "robustness", "run_id", "vessel",
                                      "robustness_by_vessel", "mcap", "mcap_exists",
                                      "time_lapse"} | null,
@@ -57,7 +61,7 @@ from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
 from ..orchestration.bench import (CAMPAIGN_FILE, complete_parameters, load_run_campaign,
-                                   requirement_specs)
+                                   requirement_specs, scenario_spec)
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition
 from ..runs.journal import JournalContents, RunRecord, read_journal, replay
@@ -76,6 +80,10 @@ BACKENDS = ("dds", "direct")
 #: k-fold cross-validation needs this many observations of a requirement.
 CV_MIN_OBSERVATIONS = 10
 CV_FOLDS = 5
+#: Lowest observations listed per case and requirement (report: cases with > 2 parameters).
+WORST_POINTS = 5
+#: Resolution of the per-case geometry thumbnails (an 8 in figure: 256 px).
+GEOMETRY_DPI = 32
 
 PointKey = tuple[tuple[str, float], ...]
 
@@ -235,8 +243,9 @@ class _FigureWriter:
 
 
 def format_point(point: Mapping[str, float], case: CaseDefinition) -> str:
-    """``theta=130 deg, speed=18 m/s``."""
-    return ", ".join(f"{p.name}={point[p.name]:g} {p.unit}" for p in case.parameters)
+    """``theta=130 deg, speed=18 m/s`` (a dimensionless ``-`` unit is left out)."""
+    return ", ".join(f"{p.name}={point[p.name]:g}" + (f" {p.unit}" if p.unit != "-" else "")
+                     for p in case.parameters)
 
 
 def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement]
@@ -366,6 +375,10 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
     elif len(case.parameters) == 2:
         entry_figures.append(writer.save(figures.robustness_surface(state, case),
                                          f"{stem}_surface"))
+    else:
+        entry_figures.append(writer.save(
+            figures.robustness_slices(state, case, run.config.gp.n_conf), f"{stem}_slices"))
+    worst = sorted(state.observations, key=lambda o: o.robustness)[:WORST_POINTS]
     min_observed = None
     if state.min_observed is not None:
         min_observed = {"point": dict(state.min_observed.point),
@@ -387,6 +400,8 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
         "detail": state.detail, "simulations": state.n_obs, "budget": state.budget,
         "decided_at": state.decided_at, "min_lcb": _number(state.min_lcb),
         "min_observed": min_observed, "counterexample": counterexample,
+        "worst_points": [{"point": dict(o.point), "robustness": o.robustness,
+                          "run_id": _record_of(run, state, o.point).run_id} for o in worst],
         "excluded": [{"point": dict(e.point), "reason": e.reason} for e in state.excluded],
         "contradictions": contradictions,
         "cross_validation": _cross_validation(run, case_index, state.requirement),
@@ -403,6 +418,35 @@ def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str
     return {"runs": len(records), "valid": valid, "invalid": len(records) - valid,
             "wall_time_s": _number(wall_time_s), "mean_run_wall_s": means.get("wall"),
             "mean_timings_s": means}
+
+
+def _case_rows(run: _Run, entries: Sequence[Mapping[str, Any]], writer: _FigureWriter
+               ) -> list[dict[str, Any]]:
+    """One row per case for a campaign over several (a library): its verdict per
+    requirement, its valid simulations, its worst point over all requirements
+    and a small picture of its scenario's initial geometry (at the case's fixed
+    values and the scenario's defaults)."""
+    from vessel_sim.preview import scenario_figure  # matplotlib's scenario picture
+
+    rows = []
+    for case in run.config.cases:
+        mine = [e for e in entries if e["case"] == case.name]
+        lowest = min((dict(e["min_observed"], requirement=e["requirement"]) for e in mine
+                      if e["min_observed"] is not None),
+                     key=lambda observed: observed["robustness"], default=None)
+        spec = scenario_spec(case)
+        scenario = spec.make(spec.with_defaults(dict(case.fixed)))
+        figure = scenario_figure(scenario, title=case.name)
+        relative = f"{FIGURES_DIR}/{case.name}_geometry.png"
+        _write_atomic(run.run_dir / relative, figures.png_bytes(figure, dpi=GEOMETRY_DPI))
+        writer.written.append(relative)
+        rows.append({"case": case.name, "scenario": case.scenario,
+                     "targets": len(scenario.obstacles),
+                     "verdicts": {e["requirement"]: e["verdict"] for e in mine},
+                     "simulations": sum(1 for r in run.journal.records
+                                        if r.case == case.name and r.status == "valid"),
+                     "worst": lowest, "geometry": relative})
+    return rows
 
 
 def _summarize(run: _Run, backend: str, wall_time_s: float | None,
@@ -424,6 +468,7 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
         "done": run.search.done, "journal_partial_line": run.journal.partial_line is not None,
         "requirements": [spec.name for spec in run.config.requirements],
         "entries": entries,
+        "cases": _case_rows(run, entries, writer) if len(run.config.cases) > 1 else [],
         "invalid_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
                           "reason": r.reason, "end_reason": r.end_reason,
                           "mcap": r.mcap or None}
@@ -515,6 +560,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     if summary["journal_partial_line"]:
         lines += ["The journal's last line was cut off (a run in flight when the campaign "
                   "stopped); it is ignored and that run is run again on resume.", ""]
+    lines += _cases_section(summary, cases)
     lines += ["## Verdicts", "", *_markdown_table(_VERDICT_HEADER,
                                                    _verdict_rows(summary, config)), ""]
     counterexamples = [e for e in summary["entries"] if e["counterexample"] is not None]
@@ -535,11 +581,13 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             else:
                 lines.append(f"  Nothing to replay: {ce['time_lapse']['note']}.")
         lines.append("")
+    lines += _worst_points_section(summary, cases)
     lines += ["## Figures", ""]
     many = [name for name, case in cases.items() if len(case.parameters) > 2]
     if many:
-        lines += [f"Cases with more than two parameters ({', '.join(many)}) have no "
-                  "robustness figure.", ""]
+        lines += [f"Cases with more than two parameters ({', '.join(many)}) are shown as "
+                  "slices: the GP mean and its lower confidence bound over every pair of "
+                  "parameters, the others held at the worst point found.", ""]
     for entry in summary["entries"]:
         for figure in entry["figures"]:
             if not figure.endswith("_timelapse.png"):
@@ -577,6 +625,49 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     else:
         lines.append("No runs yet.")
     return "\n".join(lines) + "\n"
+
+
+def _cases_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                   ) -> list[str]:
+    """The one-row-per-case table of a campaign over several cases."""
+    rows = summary.get("cases") or []
+    if not rows:
+        return []
+    requirements = summary["requirements"]
+    table = []
+    for row in rows:
+        worst = row["worst"]
+        table.append([f"![{row['case']}]({row['geometry']})", f"**{row['case']}** "
+                      f"({row['targets']} target{'s' if row['targets'] != 1 else ''})",
+                      *(row["verdicts"].get(name, "—") for name in requirements),
+                      str(row["simulations"]),
+                      "—" if worst is None else
+                      f"{worst['requirement']} {worst['robustness']:+.3f} at "
+                      f"{format_point(worst['point'], cases[row['case']])}"])
+    counts = {name: sum(1 for row in rows if row["verdicts"].get(name) == "FALSIFIED")
+              for name in requirements}
+    failing = ", ".join(f"{name} in {n}" for name, n in counts.items() if n) or "none"
+    return ["## Cases", "",
+            f"{len(rows)} cases; falsified: {failing}. Pictures: each scenario's initial "
+            "geometry and nominal (keep-course) tracks at its defaults.", "",
+            *_markdown_table(["geometry", "case", *requirements, "simulations",
+                              "worst point (lowest ρ)"], table), ""]
+
+
+def _worst_points_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                          ) -> list[str]:
+    """The lowest observations of every case with more than two parameters,
+    where no single figure shows the whole grid."""
+    rows = [[entry["case"], entry["requirement"], str(rank), f"{worst['robustness']:+.4f}",
+             format_point(worst["point"], cases[entry["case"]]), worst["run_id"]]
+            for entry in summary["entries"] if len(cases[entry["case"]].parameters) > 2
+            for rank, worst in enumerate(entry["worst_points"], start=1)]
+    if not rows:
+        return []
+    return ["## Worst points", "",
+            f"The {WORST_POINTS} lowest observed robustness values per requirement of every "
+            "case with more than two parameters.", "",
+            *_markdown_table(["case", "requirement", "#", "ρ", "point", "run"], rows), ""]
 
 
 def _vessel_phrase(counterexample: Mapping[str, Any]) -> str:
