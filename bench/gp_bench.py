@@ -1,4 +1,4 @@
-"""GP step cost: ask + tell on the 2501-point Case-2 grid.
+"""GP step cost: ask + tell on the 2501-point Case-2 grid, and on 3- and 4-parameter grids.
 
 Prints the median wall time of one ask+tell at 10, 100 and 300 observations
 for both variance modes (target <= 50 ms at 300), for a shared-mode case
@@ -6,12 +6,22 @@ with three requirements (three GPs per tell, plus the state snapshot the
 manager publishes after every run), and, for scale, one refit +
 predict of scikit-learn's GaussianProcessRegressor at 300 observations.
 
-    python3 bench/gp_bench.py
+Then, for an Imazu crossing swept over 3 parameters (course offset 31 x speed
+factor 21 x time to CPA 31 = 20,181 points) and 4 (x CPA offset 41 = 827,421
+points, near the 1,000,000-point limit), each in a fresh process: the
+shared-mode ask+tell time (3 GPs) at 10, 50 and 100 observations, the
+process's peak resident memory, and the estimate the campaign loader checks
+(``search_memory_bytes``, per GP) for comparison.
+
+    python3 bench/gp_bench.py            # everything (about 2 minutes)
+    python3 bench/gp_bench.py --grid 4   # one of the large grids only
 """
 from __future__ import annotations
 
 import math
+import resource
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -23,7 +33,7 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from test_manager.search.case import CaseDefinition, ParameterRange  # noqa: E402
+from test_manager.search.case import CaseDefinition, ParameterRange, search_memory_bytes  # noqa: E402
 from test_manager.search.gp import GaussianProcess  # noqa: E402
 from test_manager.search.verifier import CampaignVerifier, GPSettings, Verifier  # noqa: E402
 
@@ -36,9 +46,47 @@ CASE2 = CaseDefinition("case2", "case2_headon_maneuver",
                         ParameterRange("obstacle_speed", 0, 20, 0.5, 2, "m/s")), {}, REQUIREMENTS)
 
 
+#: The swept axes of the 3- and 4-parameter Imazu crossing (imazu_02's parameters).
+IMAZU_AXES = (ParameterRange("course_offset_1", -15, 15, 1, 3, "deg"),
+              ParameterRange("speed_factor_1", 0.5, 1.5, 0.05, 0.1, "-"),
+              ParameterRange("t_cpa", 90, 240, 5, 15, "s"),
+              ParameterRange("cpa_1", -200, 200, 10, 40, "m"))
+GRID_CHECKPOINTS = (10, 50, 100)
+
+
 def robustness(point: dict[str, float], offset: float = 0.0) -> float:
     """Positive but never verifiable with 300 observations, so the search runs on."""
     return 0.05 + offset + 0.02 * math.sin(point["theta"] / 9.0) + 0.001 * point["obstacle_speed"]
+
+
+def imazu_robustness(point: dict[str, float], offset: float) -> float:
+    """Like :func:`robustness`: positive, low, so the search runs to the last checkpoint."""
+    return 0.05 + offset + 0.02 * math.sin(point["course_offset_1"] / 3.0) \
+        + 0.01 * point["speed_factor_1"]
+
+
+def bench_grid(k: int) -> None:
+    """Shared-mode ask+tell on the k-parameter Imazu grid; prints one line."""
+    case = CaseDefinition(f"imazu_02_{k}d", "imazu_02", IMAZU_AXES[:k], {}, REQUIREMENTS)
+    campaign = CampaignVerifier(case, mode="shared", budget=max(GRID_CHECKPOINTS) + WINDOW,
+                                seed=1, settings=GPSettings())
+
+    def step() -> None:
+        ask = campaign.ask()
+        campaign.tell(ask.point, {r: imazu_robustness(ask.point, 0.01 * i)
+                                  for i, r in enumerate(REQUIREMENTS)})
+        campaign.states
+
+    times = time_steps(step, max(GRID_CHECKPOINTS) + WINDOW)
+    medians = {n: statistics.median(times[n - 1 - WINDOW // 2: n - 1 + WINDOW // 2 + 1])
+               for n in GRID_CHECKPOINTS}
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
+    estimate = search_memory_bytes(case.n_points, k, max(GRID_CHECKPOINTS))
+    print(f"{k} parameters, {case.n_points:>9,d} points: ask+tell "
+          + ", ".join(f"{medians[n]:8.1f} ms at {n}" for n in GRID_CHECKPOINTS)
+          + f" obs; peak RSS {peak / 2**20:7.0f} MiB; estimate {estimate / 2**20:6.0f} MiB "
+            f"per GP at {max(GRID_CHECKPOINTS)} obs (x{len(REQUIREMENTS)} GPs = "
+            f"{len(REQUIREMENTS) * estimate / 2**20:.0f} MiB)", flush=True)
 
 
 def time_steps(step, n_steps: int) -> list[float]:
@@ -91,6 +139,9 @@ def bench_sklearn_refit(n_obs: int = 300, repeats: int = 3) -> float:
 
 
 def main() -> None:
+    if sys.argv[1:2] == ["--grid"]:
+        bench_grid(int(sys.argv[2]))
+        return
     print(f"ask+tell on the {CASE2.n_points}-point Case-2 grid, median of {WINDOW} steps [ms]")
     print(f"{'configuration':34s}" + "".join(f"{n:>9d} obs" for n in CHECKPOINTS))
     rows = {f"Verifier variance={v}": bench_verifier(v) for v in ("latent", "observation")}
@@ -103,6 +154,9 @@ def main() -> None:
         at_300 = result[300]
         print(f"{name}: {at_300:.2f} ms at 300 obs = {at_300 / TARGET_MS:.3f} x the {TARGET_MS:.0f} ms target; "
               f"{sklearn_ms / at_300:.0f} x faster than a sklearn refit")
+    print(f"\nshared mode (3 GPs) on larger grids, each in a fresh process, median of {WINDOW} steps")
+    for k in (3, 4):
+        subprocess.run([sys.executable, __file__, "--grid", str(k)], check=True)
 
 
 if __name__ == "__main__":

@@ -62,8 +62,8 @@ BAD_CAMPAIGNS = {
                   ["cases[0].parameters: the grid has 3,200,001 points; the limit is 1,000,000"]),
     "search too big for memory": (
         edited("step: 40", "step: 0.001").replace("budget: 3", "budget: 1000"),
-        ["cases[0].parameters: a search of 1000 observations on 320,001 grid points needs "
-         "~2,580,808,040 bytes; the limit is 2,147,483,648"]),
+        ["cases[0].parameters: a search of 1000 observations on 320,001 grid points for 2 "
+         "requirement(s) (one GP each) needs ~5,161,616,080 bytes; the limit is 2,147,483,648"]),
     "sample periods": (edited("sim: {ca_timeout: 3.0}", "sim: {ca_timeout: 3.0, ca_period: 0.7}"),
                        ["sim.ca_period: must be a whole multiple of sample_period (0.5 s), "
                         "got 0.7 s"]),

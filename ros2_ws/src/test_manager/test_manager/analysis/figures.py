@@ -186,7 +186,7 @@ def robustness_slices(state: VerifierState, case: CaseDefinition, n_conf: float)
     mean = state.mean.reshape(case.shape)
     lcb = (state.mean - n_conf * state.std).reshape(case.shape)
     observed = _points(state, case, "observations")
-    figure = Figure(figsize=(11.0, 3.6 * len(pairs) + 0.8))
+    figure = Figure(figsize=(10.0, 3.3 * len(pairs) + 0.8), layout="constrained")
     axes = figure.subplots(len(pairs), 2, squeeze=False)
     norm = TwoSlopeNorm(vmin=-1.0, vcenter=0.0, vmax=1.0)
     for row, (i, j) in enumerate(pairs):
@@ -212,11 +212,10 @@ def robustness_slices(state: VerifierState, case: CaseDefinition, n_conf: float)
             ax.set_ylabel(_axis_label(case, j))
             fixed = ", ".join(f"{case.names[a]} = {through[case.names[a]]:g}" for a in others)
             ax.set_title(f"{label}; {fixed}", fontsize=9)
-            figure.colorbar(mesh, ax=ax, label="ρ [-] (clipped to ±1)")
+    figure.colorbar(mesh, ax=axes, label="ρ [-] (clipped to ±1)", shrink=0.6)
     lcb_text = "n/a" if np.isnan(state.min_lcb) else f"{state.min_lcb:+.3f}"
-    figure.suptitle(f"{verdict_title(state)}  (min LCB {lcb_text}): slices through the worst "
-                    "point (star); dots: observations on the slice", fontsize=11)
-    figure.tight_layout()
+    figure.suptitle(f"{verdict_title(state)}  (min LCB {lcb_text})\nslices through the worst "
+                    "point found (star); dots: the observations on each slice", fontsize=11)
     return figure
 
 

@@ -314,13 +314,16 @@ class CaseDefinition:
         return grid
 
     def check_memory(self, n_observations: int, *, limit_bytes: int = MAX_SEARCH_BYTES) -> None:
-        """Refuse a search of up to ``n_observations`` that would not fit in memory."""
-        needed = search_memory_bytes(self.n_points, len(self.parameters), n_observations)
+        """Refuse a search of up to ``n_observations`` that would not fit in memory:
+        one verifier (one GP posterior) per requirement of the case."""
+        gps = len(self.requirements)
+        needed = gps * search_memory_bytes(self.n_points, len(self.parameters), n_observations)
         if needed > limit_bytes:
             raise CampaignError("parameters", f"a search of {n_observations} observations on "
-                                              f"{self.n_points:,} grid points needs ~{needed:,} bytes; "
-                                              f"the limit is {limit_bytes:,}: use coarser steps or "
-                                              f"a smaller budget")
+                                              f"{self.n_points:,} grid points for {gps} "
+                                              f"requirement(s) (one GP each) needs ~{needed:,} "
+                                              f"bytes; the limit is {limit_bytes:,}: use coarser "
+                                              f"steps or a smaller budget")
 
     def index_of(self, point: Mapping[str, float]) -> int:
         """Flat grid index of ``point`` (swept parameter name -> value)."""

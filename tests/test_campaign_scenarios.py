@@ -1,0 +1,330 @@
+"""Scenarios in campaigns: a case names a library scenario or a user's own file; the
+file's text is part of the campaign (fingerprint, run-folder copy, DDS, run files);
+bad scenario input is refused with one line; cases of three and four parameters;
+the quick single-scenario campaign; a three-target Imazu situation over DDS.
+
+Most cases call run_campaign's ``main`` in-process with the direct backend (the
+code the command line runs, without the interpreter start-up); the DDS test goes
+through the real command line and reads the run files with rosbags.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from rosbags.highlevel import AnyReader
+
+import run_campaign
+from campaign_util import RUN_CAMPAIGN, ROOT, journal, run_dir_of
+from test_manager.analysis.replay import rescore
+
+SCENARIO = textwrap.dedent("""\
+    name: mine
+    parameters:
+      theta: {unit: deg, range: [-90, 90], default: 0, description: target course offset}
+      speed: {unit: m/s, range: [1, 15], default: 8, description: target speed}
+    duration: 60
+    ownship:
+      course: 0
+      speed: 10
+      route: {waypoints: [[0, 0], [2000, 0]]}
+    targets:
+      - id: a
+        initial: {type: collision, time: 40, course: 180 + theta, speed: speed, cpa: 100}
+    """)
+CAMPAIGN = textwrap.dedent("""\
+    campaign: mine
+    budget: 2
+    gp: {{n_seed: 2}}
+    requirements: [safety]
+    cases:
+      - name: c
+        scenario: {scenario}
+        parameters:
+          theta: {{low: -90, high: 90, step: 90, length_scale: 45, unit: deg}}
+        fixed: {fixed}
+    """)
+
+
+def write(folder: Path, scenario: str = SCENARIO, reference: str = "encounters/mine.yaml",
+          fixed: str = "{}") -> Path:
+    """A user's scenario file under ``folder/encounters`` and a campaign naming it."""
+    (folder / "encounters").mkdir(exist_ok=True)
+    (folder / "encounters" / "mine.yaml").write_text(scenario)
+    campaign = folder / "campaign.yaml"
+    campaign.write_text(CAMPAIGN.format(scenario=reference, fixed=fixed))
+    return campaign
+
+
+def cli(*args: str, timeout: float) -> subprocess.CompletedProcess:
+    """``run_campaign.py ARGS`` on the command line."""
+    return subprocess.run([sys.executable, RUN_CAMPAIGN, *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def run_main(argv: list[str], capsys) -> tuple[int, str, str]:
+    try:
+        code = run_campaign.main(argv)
+    except SystemExit as exit_:  # argparse refusals
+        code = exit_.code
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def refused(argv: list[str], out: Path, capsys) -> str:
+    """run_campaign refuses ``argv``: exit 2, one line, no traceback, no run folder."""
+    code, _, error = run_main([*argv, "--out", str(out), "--backend", "direct"], capsys)
+    assert code == 2, error
+    assert error.startswith("run_campaign: ") and error.count("\n") == 1, error
+    assert "Traceback" not in error
+    assert not out.exists()
+    return error
+
+
+# --- bad input -----------------------------------------------------------------------
+
+BAD_FILE = SCENARIO.replace("course: 180 + theta", "course: 180 + thetta")
+
+
+@pytest.mark.parametrize("what, scenario, reference, fixed, fragments", [
+    ("missing file", SCENARIO, "encounters/nowhere.yaml", "{}",
+     ["cases[0].scenario: scenario file 'encounters/nowhere.yaml' (relative to ",
+      "does not exist: ", "encounters/nowhere.yaml"]),
+    ("file with errors", BAD_FILE, "encounters/mine.yaml", "{}",
+     ["cases[0].scenario: ", "encounters/mine.yaml:12: targets[0].initial.course: unknown "
+      "parameter 'thetta'; declared: theta, speed"]),
+    ("unknown library name", SCENARIO, "imazu_99", "{}",
+     ["cases[0].scenario: unknown scenario 'imazu_99'; known scenarios: case1_radial, "]),
+    ("swept parameter not declared", SCENARIO.replace("theta", "phi"), "encounters/mine.yaml",
+     "{}", ["cases[0].parameters.theta: is not a parameter of scenario 'mine' (",
+            "its parameters: phi [-90, 90] deg, speed [1, 15] m/s"]),
+    ("fixed value out of range", SCENARIO, "encounters/mine.yaml", "{speed: 40}",
+     ["cases[0].fixed.speed: = 40 is outside the range [1, 15] m/s that scenario 'mine' ("]),
+    ("unit not the declared one", SCENARIO.replace("unit: deg", "unit: rad"),
+     "encounters/mine.yaml", "{}",
+     ["cases[0].parameters.theta.unit: must be 'rad', the unit scenario 'mine' ("]),
+])
+def test_bad_scenario_input_of_a_campaign_is_refused_in_one_line(
+        what, scenario, reference, fixed, fragments, tmp_path, capsys):
+    campaign = write(tmp_path, scenario, reference, fixed)
+    error = refused(["--campaign", str(campaign)], tmp_path / "out", capsys)
+    for fragment in fragments:
+        assert fragment in error, (what, error)
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    (["--sweep", "phi"], "--sweep 'phi': 'phi' is not a parameter of the scenario; its "
+                         "parameters: theta, speed"),
+    (["--sweep", "theta=-90:90"], "--sweep 'theta=-90:90': expected NAME=LOW:STEP:HIGH"),
+    (["--sweep", "theta=-90:x:90"], "--sweep 'theta=-90:x:90': 'x' is not a number"),
+    (["--sweep", "theta=-90:70:90"], "cases[0].parameters.theta.step: high - low = 180 must "
+                                     "be a whole number of steps"),
+    (["--budget", "0"], "--budget: must be >= 1, got 0"),
+])
+def test_bad_quick_campaign_input_is_refused_in_one_line(extra, fragment, tmp_path, capsys):
+    write(tmp_path)
+    error = refused(["--scenario", str(tmp_path / "encounters" / "mine.yaml"), *extra],
+                    tmp_path / "out", capsys)
+    assert fragment in error
+
+
+def test_quick_campaign_of_a_file_with_errors_names_its_line(tmp_path, capsys):
+    write(tmp_path, BAD_FILE)
+    error = refused(["--scenario", str(tmp_path / "encounters" / "mine.yaml")], tmp_path / "out",
+                    capsys)
+    assert "mine.yaml:12: targets[0].initial.course: unknown parameter 'thetta'" in error
+
+
+# --- the scenario is part of the campaign --------------------------------------------
+
+def test_a_users_file_runs_and_the_run_folder_keeps_its_text(tmp_path, capsys):
+    campaign = write(tmp_path)
+    out = tmp_path / "out"
+    code, output, error = run_main(["--campaign", str(campaign), "--out", str(out),
+                                    "--backend", "direct"], capsys)
+    assert code == 0, error
+    run_dir = run_dir_of(output)
+    assert (run_dir / "scenarios" / "c.yaml").read_text() == SCENARIO
+    first = journal(run_dir)
+    assert len(first) == 2 and all(r["status"] == "valid" for r in first)
+
+    # The campaign runs the text it started with, whatever happens to the file.
+    edited = SCENARIO.replace("cpa: 100", "cpa: 150")
+    (tmp_path / "encounters" / "mine.yaml").write_text(edited)
+    code, _, error = run_main(["--resume", str(run_dir), "--backend", "direct"], capsys)
+    assert code == 0, error
+    assert journal(run_dir) == first
+    # ... and a campaign over the changed file is another campaign.
+    code, _, error = run_main(["--resume", str(run_dir), "--campaign", str(campaign),
+                               "--backend", "direct"], capsys)
+    assert code == 2
+    assert f"{campaign} is not the campaign of {run_dir}" in error
+    assert "the scenario of case 'c': " in error and "is not the text the campaign ran" in error
+    # A copy edited in the run folder no longer matches the journal's fingerprint.
+    (run_dir / "scenarios" / "c.yaml").write_text(edited)
+    code, _, error = run_main(["--resume", str(run_dir), "--backend", "direct"], capsys)
+    assert code == 2 and "the text of every scenario copy in scenarios/" in error, error
+
+
+def test_quick_campaign_on_one_scenario_file(tmp_path, capsys):
+    write(tmp_path)
+    scenario = tmp_path / "encounters" / "mine.yaml"
+    code, output, error = run_main(["--scenario", str(scenario), "--sweep", "theta=-90:90:90",
+                                    "--sweep", "speed", "--budget", "2", "--out",
+                                    str(tmp_path / "out"), "--backend", "direct"], capsys)
+    assert code == 0, error
+    run_dir = run_dir_of(output)
+    assert run_dir.name.startswith("quick-mine-")
+    assert (run_dir / "scenarios" / "mine.yaml").read_text() == SCENARIO
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["requirements"] == ["safety", "mission", "colreg"]
+    assert summary["mode"] == "shared" and summary["totals"]["runs"] == 2
+    campaign = run_campaign.load_run_campaign(run_dir)
+    theta, speed = campaign.cases[0].parameters
+    assert (theta.low, theta.step, theta.high, theta.length_scale) == (-90, 90, 90, 9)
+    assert (speed.low, speed.high, speed.count, speed.length_scale) == (1, 15, 41, 0.7)
+    assert "mine" in output and "safety" in output
+
+
+# --- three and four parameters -------------------------------------------------------
+
+# A crossing like imazu_02's: course offset x speed x time to CPA (x CPA offset), short.
+CROSSING = textwrap.dedent("""\
+    name: crossing
+    parameters:
+      course_offset: {unit: deg, range: [-15, 15], default: 0, description: target course - 270}
+      speed: {unit: m/s, range: [5, 15], default: 10, description: target speed}
+      t_cpa: {unit: s, range: [30, 40], default: 35, description: time of the closest approach}
+      cpa: {unit: m, range: [-200, 200], default: 0, description: signed CPA distance}
+    duration: 60
+    ownship:
+      course: 0
+      speed: 10
+      route: {waypoints: [[0, 0], [2000, 0]]}
+    targets:
+      - id: ts1
+        initial: {type: collision, time: t_cpa, course: 270 + course_offset, speed: speed,
+                  cpa: cpa}
+    """)
+MANY = textwrap.dedent("""\
+    campaign: many
+    budget: 3
+    gp: {n_seed: 2}
+    requirements: [safety]
+    cases:
+      - name: three
+        scenario: crossing.yaml
+        parameters:
+          course_offset: {low: -15, high: 15, step: 30, length_scale: 10, unit: deg}
+          speed: {low: 5, high: 15, step: 10, length_scale: 5, unit: m/s}
+          t_cpa: {low: 30, high: 40, step: 10, length_scale: 10, unit: s}
+      - name: four
+        scenario: crossing.yaml
+        parameters:
+          course_offset: {low: -15, high: 15, step: 30, length_scale: 10, unit: deg}
+          speed: {low: 5, high: 15, step: 10, length_scale: 5, unit: m/s}
+          t_cpa: {low: 30, high: 40, step: 10, length_scale: 10, unit: s}
+          cpa: {low: -200, high: 200, step: 400, length_scale: 200, unit: m}
+    """)
+
+
+def test_cases_of_three_and_four_parameters_report_slices_and_worst_points(tmp_path, capsys):
+    campaign = tmp_path / "many.yaml"
+    campaign.write_text(MANY)
+    (tmp_path / "crossing.yaml").write_text(CROSSING)
+    code, output, error = run_main(["--campaign", str(campaign), "--out", str(tmp_path / "out"),
+                                    "--backend", "direct"], capsys)
+    assert code == 0, error
+    run_dir = run_dir_of(output)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    records = journal(run_dir)
+    for entry in summary["entries"]:
+        slices = f"figures/{entry['case']}_safety_slices.png"
+        assert slices in entry["figures"]
+        assert (run_dir / slices).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        mine = sorted((r for r in records if r["case"] == entry["case"]),
+                      key=lambda r: r["robustness"]["safety"])
+        assert [w["run_id"] for w in entry["worst_points"]] == [r["run_id"] for r in mine]
+        assert [w["point"] for w in entry["worst_points"]] == [r["parameters"] for r in mine]
+    assert {len(r["parameters"]) for r in records} == {3, 4}
+    report = (run_dir / "report.md").read_text()
+    assert "## Worst points" in report and "| four | safety | 3 |" in report
+    # A campaign over several cases: one row each, with a picture of its geometry.
+    assert [row["case"] for row in summary["cases"]] == ["three", "four"]
+    for row in summary["cases"]:
+        assert row["targets"] == 1 and row["simulations"] == 3
+        assert (run_dir / row["geometry"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert f"![{row['case']}]({row['geometry']})" in report
+
+
+# --- a three-target Imazu situation over DDS -----------------------------------------
+
+def _imazu_copy(folder: Path) -> tuple[Path, str]:
+    """imazu_14 (three targets) as a user's file outside the library, so the simulator
+    node can only build it from the text the test manager sends with each run."""
+    text = (ROOT / "scenarios" / "imazu" / "imazu_14.yaml").read_text()
+    text = text.replace("name: imazu_14", "name: my_three_targets")
+    path = folder / "my_three_targets.yaml"
+    path.write_text(text)
+    campaign = folder / "three.yaml"
+    campaign.write_text(textwrap.dedent("""\
+        campaign: three
+        budget: 2
+        gp: {n_seed: 2}
+        requirements: [safety, mission, colreg]
+        cases:
+          - name: imazu14
+            scenario: my_three_targets.yaml
+            parameters:
+              course_offset_1: {low: -15, high: 15, step: 30, length_scale: 10, unit: deg}
+            fixed: {t_cpa: 90}
+        """))
+    return campaign, text
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_three_targets_over_dds_every_target_recorded_and_scored(tmp_path, capsys):
+    campaign, text = _imazu_copy(tmp_path)
+    result = cli("--campaign", str(campaign), "--out", str(tmp_path / "dds"), timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    run_dir = run_dir_of(result.stdout)
+    records = journal(run_dir)
+    assert len(records) == 2 and all(r["status"] == "valid" for r in records)
+    for record in records:
+        path = run_dir / record["mcap"]
+        distances = []
+        with AnyReader([path]) as reader:
+            traffic = [c for c in reader.connections if c.topic == "/sim/traffic"]
+            for connection, _t, raw in reader.messages(connections=traffic):
+                msg = reader.deserialize(raw, connection.msgtype)
+                assert [o.id for o in msg.obstacles] == ["ts1", "ts2", "ts3"]
+                distances.append([np.hypot(o.north - msg.ownship.north,
+                                           o.east - msg.ownship.east) for o in msg.obstacles])
+        assert len(distances) == record["samples"]
+        # The monitor scored every target: safety (always d > 50 m, nu = 100 m) per
+        # target is that target's closest approach, and the run's value their minimum.
+        closest = np.min(distances, axis=0)
+        expected = np.clip((closest - 50.0) / 100.0, -1.0, 1.0)
+        replayed = rescore(path)
+        assert replayed.reproduced
+        assert replayed.time_lapse.final_by_obstacle["safety"] == pytest.approx(expected, abs=1e-9)
+        assert record["robustness"]["safety"] == pytest.approx(expected.min(), abs=1e-9)
+        blamed = replayed.time_lapse.minimum_vessel["safety"]
+        assert blamed == ("ts1", "ts2", "ts3")[int(np.argmin(closest))]
+        # The run file holds the scenario text it was simulated from.
+        with path.open("rb") as f:
+            metadata = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+        assert metadata["autosim.scenario"] == {"name": "my_three_targets", "source": text}
+    code, output, error = run_main(["--campaign", str(campaign), "--out",
+                                    str(tmp_path / "direct"), "--backend", "direct"], capsys)
+    assert code == 0, error
+    assert [(r["parameters"], r["robustness"], r["samples"])
+            for r in journal(run_dir_of(output))] == \
+        [(r["parameters"], r["robustness"], r["samples"]) for r in records]
