@@ -25,7 +25,7 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from vessel_sim.core import ScenarioError, load_scenario_file  # noqa: E402
+from vessel_sim.core import ScenarioError, VesselParams, load_scenario_file  # noqa: E402
 from vessel_sim.core.nominal import nominal_tracks  # noqa: E402
 from vessel_sim.core.scenario import Scenario  # noqa: E402
 from vessel_sim.core.scenarios import ScenarioSpec  # noqa: E402
@@ -79,6 +79,10 @@ def describe(spec: ScenarioSpec, scenario: Scenario, given: dict[str, float]) ->
     own = scenario.ownship
     lines.append(f"own ship {own.id}: ({own.north:g}, {own.east:g}) m, course "
                  f"{round(math.degrees(own.course), 6) % 360:.1f} deg, {own.speed:g} m/s")
+    if scenario.vessel != VesselParams():
+        lines.append("note: ownship.vessel changes the simulated own ship only; the CA system "
+                     "under test keeps its own model (the built-in BC-MPC plans with the "
+                     "default vessel)")
     tracks = nominal_tracks(scenario)
     for obstacle, (index, distance) in zip(scenario.obstacles, tracks.closest_points()):
         o = obstacle.initial

@@ -9,6 +9,12 @@ INVALID, so there is nothing to reproduce), 1 on any mismatch, 2 when the
 file cannot be replayed (missing, not an MCAP file, truncated, no traffic,
 no verdict), with one line on stderr naming the file and the problem.
 
+``--resimulate`` also simulates the run again from the file alone (the
+scenario text, parameter values, timing and requirements it records) with
+the direct backend and the built-in BC-MPC, and compares its robustness with
+the recorded one (exit 1 if they differ: another CA system was under test,
+or the code changed).
+
 ``--plot OUT.png`` also draws the run's time-lapse (tracks and online
 robustness, like the paper's Fig. 18). ``--publish`` also publishes every
 recorded topic again over DDS, in the current ROS domain
@@ -34,7 +40,8 @@ autosim_env.ensure_environment()
 import yaml  # noqa: E402
 
 from test_manager.runs.mcap_log import McapLogError, RunLog, open_run  # noqa: E402
-from test_manager.analysis.replay import ReplayError, RescoreResult, rescore  # noqa: E402
+from test_manager.analysis.replay import (ReplayError, RescoreResult, rescore,  # noqa: E402
+                                          resimulate_run_file)
 
 EXIT_REPRODUCED = 0
 EXIT_MISMATCH = 1
@@ -59,6 +66,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("mcap", type=Path, help="a run file, runs/<case>/<run_id>.mcap")
     parser.add_argument("--plot", type=Path, metavar="OUT.png",
                         help="write the run's time-lapse figure to OUT.png")
+    parser.add_argument("--resimulate", action="store_true",
+                        help="also simulate the run again from the file alone (built-in "
+                             "BC-MPC) and compare the robustness")
     parser.add_argument("--publish", action="store_true",
                         help="publish every recorded topic again over DDS")
     parser.add_argument("--rate", type=_positive,
@@ -119,6 +129,22 @@ def report(result: RescoreResult) -> int:
         return EXIT_REPRODUCED
     print("verdict NOT reproduced")
     return EXIT_MISMATCH
+
+
+def compare_resimulated(result: RescoreResult, path: Path) -> int:
+    """Simulate the run again from its file; print the comparison; the exit status."""
+    again, valid = resimulate_run_file(path)
+    recorded = {check.name: check.in_verdict if check.in_verdict is not None
+                else check.in_metadata for check in result.checks}
+    print(f"simulated again from the file's scenario ({again.samples} samples, "
+          f"{'valid' if valid else 'INVALID'}):")
+    same = valid and bool(recorded)
+    for name, value in again.final.items():
+        equal = recorded.get(name) == value
+        same = same and equal
+        print(f"  {name:<14} {value!r}  {'equal' if equal else 'DIFFERS from ' + repr(recorded.get(name))}")
+    print("simulation reproduced exactly" if same else "simulation NOT reproduced")
+    return EXIT_REPRODUCED if same else EXIT_MISMATCH
 
 
 def plot(result: RescoreResult, out: Path) -> None:
@@ -207,6 +233,8 @@ def main(argv: list[str]) -> int:
     try:
         result = rescore(args.mcap)
         status = report(result)
+        if args.resimulate:
+            status = max(status, compare_resimulated(result, args.mcap))
         if args.plot is not None:
             plot(result, args.plot)
         if args.publish:

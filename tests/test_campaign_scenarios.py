@@ -22,7 +22,7 @@ from rosbags.highlevel import AnyReader
 
 import run_campaign
 from campaign_util import RUN_CAMPAIGN, ROOT, journal, run_dir_of
-from test_manager.analysis.replay import rescore
+from test_manager.analysis.replay import rescore, resimulate_run_file
 
 SCENARIO = textwrap.dedent("""\
     name: mine
@@ -322,6 +322,9 @@ def test_three_targets_over_dds_every_target_recorded_and_scored(tmp_path, capsy
         with path.open("rb") as f:
             metadata = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
         assert metadata["autosim.scenario"] == {"name": "my_three_targets", "source": text}
+    # ... so the file alone is enough to simulate the run again.
+    again, valid = resimulate_run_file(run_dir / records[0]["mcap"])
+    assert valid and dict(again.final) == records[0]["robustness"]
     code, output, error = run_main(["--campaign", str(campaign), "--out",
                                     str(tmp_path / "direct"), "--backend", "direct"], capsys)
     assert code == 0, error

@@ -14,7 +14,9 @@ no robustness to compare; it is reported as such.
 Topics are found by message type, not by name, so a run recorded under a
 namespace (``/worker_1/sim/traffic``) replays as well.
 
-:func:`resimulate` gives the same time-lapse data for a run that has no
+:func:`resimulate_run_file` simulates a run file's run again from the file
+alone (its scenario text, parameters, timing and requirements are in its
+metadata). :func:`resimulate` gives the same time-lapse data for a run that has no
 MCAP file (the direct backend records none): the run is simulated again
 with the direct backend (deterministic, so it is the same run as long as
 the built-in BC-MPC was the CA system under test) and scored sample by
@@ -35,7 +37,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from stl_monitor.core.scoring import RunScorer, minimum_obstacle, overall_robustness
-from vessel_sim.core import make_scenario
+from vessel_sim.core import ScenarioError, make_scenario
 
 from ..orchestration.direct import simulate
 from ..runs.mcap_log import McapLogError, RunLog, open_run
@@ -47,6 +49,8 @@ VERDICT_TYPE = "autosim_msgs/msg/RunVerdict"
 
 RUN_METADATA = "autosim.run"
 PARAMETERS_METADATA = "autosim.parameters"
+SCENARIO_METADATA = "autosim.scenario"
+SIM_METADATA = "autosim.sim"
 REQUIREMENTS_METADATA = "autosim.requirements"
 VERDICT_METADATA = "autosim.verdict"
 
@@ -412,5 +416,34 @@ def resimulate(scenario: str, parameters: Mapping[str, float],
     return time_lapse, result.valid
 
 
+def resimulate_run_file(path: str | Path) -> tuple[TimeLapse, bool]:
+    """The run of the file ``path`` simulated again from what the file holds
+    alone: its scenario text, parameter values, simulator timing and
+    requirements (metadata), with the direct backend and the built-in BC-MPC.
+
+    Raises ReplayError naming the file when it lacks any of them (a file
+    recorded before run files held their scenario).
+    """
+    log = open_run(path)
+    missing = [name for name in (SCENARIO_METADATA, PARAMETERS_METADATA, SIM_METADATA)
+               if name not in log.metadata]
+    if missing or not log.metadata[SCENARIO_METADATA].get("source"):
+        raise ReplayError(f"{log.path}: holds no {', '.join(missing) or SCENARIO_METADATA + ' source'}"
+                          " metadata; only run files that record their scenario can be "
+                          "simulated again")
+    scenario = log.metadata[SCENARIO_METADATA]
+    run = log.metadata.get(RUN_METADATA, {})
+    parameters = {key: _metadata_float(log, PARAMETERS_METADATA, key)
+                  for key in log.metadata[PARAMETERS_METADATA]}
+    try:
+        return resimulate(scenario.get("name", ""), parameters, _requirements(log),
+                          sample_period=_metadata_float(log, SIM_METADATA, "sample_period"),
+                          ca_period=_metadata_float(log, SIM_METADATA, "ca_period"),
+                          run_id=run.get("run_id", log.path.stem), case=run.get("case", ""),
+                          scenario_source=scenario["source"])
+    except ScenarioError as error:
+        raise ReplayError(f"{log.path}: its scenario cannot be built: {error}") from None
+
+
 __all__ = ["McapLogError", "ReplayError", "RequirementCheck", "RescoreResult", "TimeLapse",
-           "rescore", "resimulate"]
+           "rescore", "resimulate", "resimulate_run_file"]
