@@ -11,7 +11,9 @@ from hypothesis import strategies as st
 from stl_monitor.core.colreg import Situation
 from stl_monitor.core.online import OnlineResult
 from stl_monitor.core.requirements import BUILTIN_REQUIREMENTS, RequirementError, requirement_from_text
-from stl_monitor.core.scoring import RunScorer, ScoringError, score_trace, trace_signals
+from stl_monitor.core.scoring import (RunScorer, ScoringError, minimum_obstacle,
+                                      overall_robustness, score_trace, score_trace_by_obstacle,
+                                      trace_signals)
 from stl_monitor.core.signals import PlannedRoute, SignalInputError
 
 REQUIREMENTS = list(BUILTIN_REQUIREMENTS.values()) + [
@@ -89,6 +91,36 @@ def test_streamed_equals_offline_on_a_three_obstacle_encounter():
     # The encounter exercises the FSM, so the colreg score is not vacuous.
     assert {Situation.HEAD_ON, Situation.GIVE_WAY, Situation.OVERTAKING} <= set(sum(scorer.situations, []))
     assert streamed["colreg"] < 1.0
+
+
+def test_per_obstacle_values_streamed_and_offline_and_the_obstacle_that_made_the_minimum():
+    scenario = HEAD_ON_AND_CROSSING
+    scorer = RunScorer(REQUIREMENTS, *ROUTE)
+    for k, (t, own) in enumerate(zip(scenario.times, scenario.own)):
+        scorer.update(t, own, [trace[k] for trace in scenario.obstacles])
+    streamed = scorer.finish_by_obstacle()
+    offline = score_trace_by_obstacle(
+        REQUIREMENTS, scenario.times, scenario.arrays(scenario.own),
+        [scenario.arrays(trace) for trace in scenario.obstacles], PlannedRoute(*ROUTE))
+    assert streamed == offline
+    assert overall_robustness(streamed) == scenario.offline()
+    ids = ("head_on", "crossing", "slow")
+    for requirement in REQUIREMENTS:
+        values = streamed[requirement.name]
+        assert len(values) == (3 if requirement.per_obstacle else 1)
+        blamed = minimum_obstacle(requirement, values, ids)
+        if requirement.per_obstacle:
+            # Scored alone, the blamed obstacle gives the run's value.
+            k = ids.index(blamed)
+            alone = score_trace([requirement], scenario.times, scenario.arrays(scenario.own),
+                                [scenario.arrays(scenario.obstacles[k])], PlannedRoute(*ROUTE))
+            assert alone[requirement.name] == min(values)
+        else:
+            assert blamed is None
+    # The three obstacles come closest at different depths, so the blame is not trivial.
+    assert len(set(streamed["safety"])) == 3
+    with pytest.raises(ScoringError, match="3 per-obstacle values of 'safety' for 2 obstacle ids"):
+        minimum_obstacle(REQUIREMENTS[0], streamed["safety"], ids[:2])
 
 
 def test_online_value_is_the_offline_score_of_the_prefix():
