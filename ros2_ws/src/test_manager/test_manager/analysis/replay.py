@@ -35,6 +35,7 @@ from types import MappingProxyType
 from typing import Any, NamedTuple
 
 import numpy as np
+from autosim_time import seconds, stamp_nanoseconds
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from stl_monitor.core.scoring import RunScorer, minimum_obstacle, overall_robustness
 from vessel_sim.core import ScenarioError, make_scenario
@@ -84,10 +85,11 @@ class TimeLapse:
     rate [rad/s] per sample (NED); ``route_north``/``route_east`` the
     planned route's waypoints [m]. ``robustness``, ``lower`` and ``upper``
     (N, R) are the online robustness after each sample and its interval
-    per requirement, in the order of ``requirements`` [-]; ``final`` the
-    run's final robustness per requirement [-] and ``final_by_obstacle`` the
-    same per obstacle (in ``obstacle_ids`` order) for a per-obstacle
-    requirement, one value for an own-ship one;
+    per requirement, in the order of ``requirements`` [-], except at the
+    last sample: there the run has ended, its final value is known, and all
+    three are ``final``, the run's final robustness per requirement [-];
+    ``final_by_obstacle`` the same per obstacle (in ``obstacle_ids`` order)
+    for a per-obstacle requirement, one value for an own-ship one;
     ``minimum_vessel`` names, per requirement, the obstacle whose robustness
     is the run's (None for an own-ship requirement). ``source`` is ``mcap``
     or ``resimulated``.
@@ -171,7 +173,7 @@ class RescoreResult:
 
 def _stamp_seconds(stamp: Any) -> float:
     """builtin_interfaces/Time -> seconds, exactly as the monitor node converts it."""
-    return stamp.sec + stamp.nanosec / 1e9
+    return seconds(stamp_nanoseconds(stamp.sec, stamp.nanosec))
 
 
 def _row(vessel: Any) -> tuple[float, float, float, float, float]:
@@ -189,10 +191,12 @@ class _Scored(NamedTuple):
 
     def time_lapse_fields(self, requirements: Sequence[Requirement],
                           obstacle_ids: Sequence[str]) -> dict[str, Any]:
-        """The TimeLapse fields of the scored run."""
-        return {"t": self.times, "requirements": tuple(r.name for r in requirements),
-                "robustness": self.online[:, :, 0], "lower": self.online[:, :, 1],
-                "upper": self.online[:, :, 2], "final": MappingProxyType(dict(self.final)),
+        """The TimeLapse fields of the scored run (its last sample closed: :func:`_after_the_end`)."""
+        names = tuple(r.name for r in requirements)
+        ended = _after_the_end(self.online, names, self.final)
+        return {"t": self.times, "requirements": names,
+                "robustness": ended[:, :, 0], "lower": ended[:, :, 1],
+                "upper": ended[:, :, 2], "final": MappingProxyType(dict(self.final)),
                 "final_by_obstacle": MappingProxyType(dict(self.by_obstacle)),
                 "minimum_vessel": MappingProxyType({
                     r.name: minimum_obstacle(r, self.by_obstacle[r.name], obstacle_ids)
@@ -213,6 +217,15 @@ def _score(requirements: Sequence[Requirement], route_north: Sequence[float],
     by_obstacle = scorer.finish_by_obstacle()
     return _Scored(np.array(online, dtype=float).reshape(len(times), len(names), 3),
                    np.array(times, dtype=float), overall_robustness(by_obstacle), by_obstacle)
+
+
+def _after_the_end(online: np.ndarray, names: Sequence[str],
+                   final: Mapping[str, float]) -> np.ndarray:
+    """``online`` (N, R, 3) with the last sample's value and interval the final
+    robustness: once the run has ended, nothing is left open."""
+    ended = online.copy()
+    ended[-1] = [[final[name]] * 3 for name in names]
+    return ended
 
 
 def _requirements(log: RunLog) -> list[Requirement]:

@@ -13,7 +13,11 @@ simulator or the monitor. Here the two are plugged in:
 - every swept and fixed parameter must be declared by the scenario, in its
   unit, and inside its range;
 - every requirement must be a built-in of ``stl_monitor`` or a user
-  formula that parses over the monitor's signals.
+  formula that parses over the monitor's signals;
+- the ``sim`` block must make the engine's own ``SimConfig``;
+- no case may test a requirement whose temporal horizon
+  (``stl_monitor.core.formula.temporal_horizon``) is longer than the case's
+  runs, whose windows would then be empty.
 
 Errors name the key path of the campaign file and, for a bad scenario
 file, that file's line and key path:
@@ -30,11 +34,13 @@ import os
 from collections.abc import Mapping
 from pathlib import Path
 
-from stl_monitor.core.requirements import requirement_from_spec
-from vessel_sim.core import (SCENARIOS, ScenarioError, ScenarioSpec, read_scenario_text,
-                             scenario_path, spec_from_source)
+from stl_monitor.core.formula import temporal_horizon
+from stl_monitor.core.requirements import Requirement, requirement_from_spec
+from vessel_sim.core import (SCENARIOS, ParamsError, Scenario, ScenarioError, ScenarioSpec,
+                             SimConfig, read_scenario_text, scenario_path, spec_from_source)
 
-from ..search.campaign import CampaignConfig, RequirementSpec, ScenarioResolver, load_campaign
+from ..search.campaign import (CampaignConfig, RequirementSpec, ScenarioResolver, SimSettings,
+                               load_campaign)
 from ..search.case import CampaignError, CaseDefinition, ScenarioSource
 
 #: Most swept parameters whose 2^k box corners are all built before a campaign.
@@ -78,8 +84,9 @@ def scenario_spec(case: CaseDefinition) -> ScenarioSpec:
         raise
 
 
-def check_scenario(case: CaseDefinition) -> None:
-    """Raise CampaignError unless the case's parameters exist in its scenario and fit.
+def _corner_scenarios(case: CaseDefinition) -> list[Scenario]:
+    """The case's scenarios at every corner of its swept box; raises
+    CampaignError unless the case's parameters exist in its scenario and fit.
 
     Paths are relative to the case: ``parameters.<name>``, ``fixed.<name>``,
     ``scenario`` for the scenario's own rules at a corner of the swept box.
@@ -118,19 +125,56 @@ def check_scenario(case: CaseDefinition) -> None:
             f"{2 ** len(case.parameters):,} of them, and at most {MAX_CORNER_PARAMETERS} "
             f"parameters ({2 ** MAX_CORNER_PARAMETERS:,} corners) are allowed; fix the others")
     names = [p.name for p in case.parameters]
+    scenarios = []
     for corner in itertools.product(*((p.low, p.high) for p in case.parameters)):
         swept = dict(zip(names, corner))
         try:
-            spec.make(spec.with_defaults({**case.fixed, **swept}))  # the scenario's own rules
-        except ScenarioError as error:
+            scenarios.append(spec.make(spec.with_defaults({**case.fixed, **swept})))
+        except ScenarioError as error:  # the scenario's own rules
             at = ", ".join(f"{name} = {value:g}" for name, value in swept.items())
             raise CampaignError("scenario", f"at the corner {at} of the swept box: "
                                             f"{error}") from None
+    return scenarios
+
+
+def check_scenario(case: CaseDefinition) -> None:
+    """Raise CampaignError unless the case's parameters exist in its scenario and fit
+    (paths as for :func:`_corner_scenarios`)."""
+    _corner_scenarios(case)
+
+
+def _requirement(spec: RequirementSpec) -> Requirement:
+    return requirement_from_spec(spec.name, spec.formula, dict(spec.normalization),
+                                 spec.per_obstacle)
 
 
 def check_requirement(spec: RequirementSpec) -> None:
     """Raise unless the requirement is a built-in or a valid user formula."""
-    requirement_from_spec(spec.name, spec.formula, dict(spec.normalization), spec.per_obstacle)
+    _requirement(spec)
+
+
+def check_sim(settings: SimSettings) -> None:
+    """Raise CampaignError (path: the offending key) unless the engine accepts the timing."""
+    try:
+        SimConfig(sample_period=settings.sample_period, ca_period=settings.ca_period)
+    except ParamsError as error:
+        raise CampaignError(error.field or "", str(error)) from None
+
+
+def check_horizons(config: CampaignConfig) -> None:
+    """Raise CampaignError for a case whose runs are shorter than the temporal
+    horizon of a requirement it tests (the shortest corner of the box counts)."""
+    for index, case in enumerate(config.cases):
+        shortest = min(_corner_scenarios(case), key=lambda scenario: scenario.duration)
+        for name in case.requirements:
+            horizon = temporal_horizon(_requirement(config.requirement(name)).formula)
+            if horizon > shortest.duration:
+                raise CampaignError(
+                    f"cases[{index}]",
+                    f"requirement {name!r} looks {horizon:g} s ahead (its temporal horizon), "
+                    f"but case {case.name!r} runs only {shortest.duration:g} s, so a window "
+                    "would be empty in every run; shorten the requirement's windows or give "
+                    "the case a longer duration")
 
 
 def load_bench_campaign(path: str | Path, *, scenario_copies: Path | None = None,
@@ -146,13 +190,15 @@ def load_bench_campaign(path: str | Path, *, scenario_copies: Path | None = None
     resolver: ScenarioResolver = lambda case, reference: resolve_scenario(  # noqa: E731
         case, reference, base=path.parent, copies=scenario_copies)
     try:
-        return load_campaign(path, text=text, scenario_resolver=resolver,
-                             scenario_validator=check_scenario,
-                             requirement_validator=check_requirement)
+        config = load_campaign(path, text=text, scenario_resolver=resolver,
+                               scenario_validator=check_scenario,
+                               requirement_validator=check_requirement, sim_validator=check_sim)
     except RecursionError:
         # The campaign's own structure is shallow; this is a deep user formula or value.
         raise CampaignError(str(path), "is nested too deeply to be a campaign (beyond "
                                        "Python's recursion limit)") from None
+    check_horizons(config)
+    return config
 
 
 def load_run_campaign(run_dir: str | Path) -> CampaignConfig:

@@ -93,7 +93,7 @@ def run_direct(config: CampaignConfig, options: Options,
                               scenario_source=run.scenario_source)
             session.complete(run.run_id, valid=result.valid, robustness=result.robustness,
                              reason=result.reason, end_reason=result.end_reason.name.lower(),
-                             samples=result.samples,
+                             samples=result.samples, fallbacks=result.fallbacks,
                              timings={"simulate": time.monotonic() - started})
             say(f"{run.run_id}: {format_progress(session.progress())}")
     except KeyboardInterrupt:

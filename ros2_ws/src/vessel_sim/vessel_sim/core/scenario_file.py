@@ -31,6 +31,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from autosim_route import first_short_segment
+
 from .contact import hulls_in_contact
 from .cpa import velocity
 from .engine import DEFAULT_DT
@@ -449,18 +451,18 @@ class _Target:
 
 def _route_points(points: Sequence[tuple[_Field, _Field]],
                   env: Mapping[str, float]) -> tuple[list[float], list[float]]:
-    """Waypoint coordinates [m]; a waypoint equal to the one before is refused."""
-    north: list[float] = []
-    east: list[float] = []
-    for index, (north_field, east_field) in enumerate(points):
-        point = (north_field.value(env), east_field.value(env))
-        if index and point == (north[-1], east[-1]):
-            path = north_field.path.rsplit("[", 1)[0]
-            raise _Problem(north_field.line, path, f"waypoint ({point[0]:g}, {point[1]:g}) m "
-                                                   f"repeats the one before it; consecutive "
-                                                   "waypoints must differ")
-        north.append(point[0])
-        east.append(point[1])
+    """Waypoint coordinates [m]; a waypoint that repeats the one before (closer than
+    ``autosim_route.MIN_SEGMENT_LENGTH``, the rule of every route) is refused here,
+    where its line is known."""
+    north = [north_field.value(env) for north_field, _ in points]
+    east = [east_field.value(env) for _, east_field in points]
+    short = first_short_segment(north, east)
+    if short is not None:
+        north_field = points[short + 1][0]
+        path = north_field.path.rsplit("[", 1)[0]
+        raise _Problem(north_field.line, path, f"waypoint ({north[short + 1]:g}, "
+                                               f"{east[short + 1]:g}) m repeats the one before "
+                                               "it; consecutive waypoints must differ")
     return north, east
 
 
