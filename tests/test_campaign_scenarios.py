@@ -37,12 +37,18 @@ SCENARIO = textwrap.dedent("""\
     targets:
       - id: a
         initial: {type: collision, time: 40, course: 180 + theta, speed: speed, cpa: 100}
+      - id: b
+        initial: {type: relative, bearing: 90, range: 3000, course: 0, speed: 1}
     """)
 CAMPAIGN = textwrap.dedent("""\
     campaign: mine
     budget: 2
     gp: {{n_seed: 2}}
-    requirements: [safety]
+    requirements:
+      - safety
+      - name: wide_berth            # every run falsifies it; target a comes closest
+        formula: "always (d >= 5000)"
+        normalization: {{d: 5000}}
     cases:
       - name: c
         scenario: {scenario}
@@ -153,6 +159,17 @@ def test_a_users_file_runs_and_the_run_folder_keeps_its_text(tmp_path, capsys):
     assert (run_dir / "scenarios" / "c.yaml").read_text() == SCENARIO
     first = journal(run_dir)
     assert len(first) == 2 and all(r["status"] == "valid" for r in first)
+    # The report names the target whose robustness made the counterexample's minimum.
+    summary = json.loads((run_dir / "summary.json").read_text())
+    berth = next(e for e in summary["entries"] if e["requirement"] == "wide_berth")
+    counterexample = berth["counterexample"]
+    assert counterexample["vessel"] == "a"
+    by_vessel = counterexample["robustness_by_vessel"]
+    assert set(by_vessel) == {"a", "b"} and by_vessel["a"] < by_vessel["b"]
+    assert by_vessel["a"] == counterexample["robustness"]
+    report = (run_dir / "report.md").read_text()
+    assert "the minimum of target **a** (per target: a " in report
+    assert f"(run {counterexample['run_id']}, by a)" in report
 
     # The campaign runs the text it started with, whatever happens to the file.
     edited = SCENARIO.replace("cpa: 100", "cpa: 150")
@@ -185,6 +202,7 @@ def test_quick_campaign_on_one_scenario_file(tmp_path, capsys):
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["requirements"] == ["safety", "mission", "colreg"]
     assert summary["mode"] == "shared" and summary["totals"]["runs"] == 2
+    assert summary["cases"] == []  # one case: no table of cases
     campaign = run_campaign.load_run_campaign(run_dir)
     theta, speed = campaign.cases[0].parameters
     assert (theta.low, theta.step, theta.high, theta.length_scale) == (-90, 90, 90, 9)

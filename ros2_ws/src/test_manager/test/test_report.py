@@ -223,6 +223,8 @@ def test_every_listed_figure_exists_and_is_a_png_of_the_expected_size(direct_run
             assert (width, height) == (880, 495)
         elif figure.endswith("_surface.png"):
             assert (width, height) == (880, 605)
+        elif figure.endswith("_geometry.png"):  # a case's thumbnail, 8 x 8 in at 32 dpi
+            assert (width, height) == (256, 256)
         else:
             assert (width, height) == (1430, 770)  # 13 x 7 in for three requirements
 

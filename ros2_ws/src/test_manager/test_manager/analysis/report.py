@@ -528,8 +528,9 @@ def _verdict_rows(summary: Mapping[str, Any], config: CampaignConfig) -> list[li
             f"{lowest['robustness']:+.3f} at {format_point(lowest['point'], case)}",
             "—" if counterexample is None else
             f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']}"
-            + (f", by {counterexample['vessel']}" if counterexample.get("vessel") else "")
-            + (", CA fallback" if counterexample["fallbacks"] else "") + ")"])
+            + (", CA fallback" if counterexample["fallbacks"] else "")
+            + (f", by {counterexample['vessel']}"
+               if len(counterexample.get("robustness_by_vessel") or ()) > 1 else "") + ")"])
     return rows
 
 
@@ -694,15 +695,13 @@ def _worst_points_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDe
 
 
 def _vessel_phrase(counterexample: Mapping[str, Any]) -> str:
-    """``, the minimum of target ts2 (ts1 +0.41, ts2 -0.12)``, or nothing for an
-    own-ship requirement."""
-    vessel = counterexample.get("vessel")
-    if not vessel:
-        return ""
+    """``, the minimum of target ts2 (per target: ts1 +0.41, ts2 -0.12)`` for a
+    per-obstacle requirement of a run with several targets, else nothing."""
     values = counterexample.get("robustness_by_vessel") or {}
+    if len(values) < 2:
+        return ""
     listing = ", ".join(f"{name} {value:+.3f}" for name, value in values.items())
-    return f", the minimum of target **{vessel}**" + (f" (per target: {listing})"
-                                                     if len(values) > 1 else "")
+    return f", the minimum of target **{counterexample['vessel']}** (per target: {listing})"
 
 
 def _validation_cell(result: Mapping[str, Any] | None) -> str:
