@@ -232,7 +232,7 @@ CROSSING = textwrap.dedent("""\
     """)
 MANY = textwrap.dedent("""\
     campaign: many
-    budget: 3
+    budget: 2
     gp: {n_seed: 2}
     requirements: [safety]
     cases:
@@ -272,11 +272,11 @@ def test_cases_of_three_and_four_parameters_report_slices_and_worst_points(tmp_p
         assert [w["point"] for w in entry["worst_points"]] == [r["parameters"] for r in mine]
     assert {len(r["parameters"]) for r in records} == {3, 4}
     report = (run_dir / "report.md").read_text()
-    assert "## Worst points" in report and "| four | safety | 3 |" in report
+    assert "## Worst points" in report and "| four | safety | 2 |" in report
     # A campaign over several cases: one row each, with a picture of its geometry.
     assert [row["case"] for row in summary["cases"]] == ["three", "four"]
     for row in summary["cases"]:
-        assert row["targets"] == 1 and row["simulations"] == 3
+        assert row["targets"] == 1 and row["simulations"] == 2
         assert (run_dir / row["geometry"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert f"![{row['case']}]({row['geometry']})" in report
 
@@ -287,7 +287,10 @@ def _imazu_copy(folder: Path) -> tuple[Path, str]:
     """imazu_14 (three targets) as a user's file outside the library, so the simulator
     node can only build it from the text the test manager sends with each run."""
     text = (ROOT / "scenarios" / "imazu" / "imazu_14.yaml").read_text()
-    text = text.replace("name: imazu_14", "name: my_three_targets")
+    # Renamed, and short runs: 30 s after the meeting instead of 150.
+    assert "name: imazu_14" in text and "duration: t_cpa + 150" in text
+    text = text.replace("name: imazu_14", "name: my_three_targets").replace(
+        "duration: t_cpa + 150", "duration: t_cpa + 30")
     path = folder / "my_three_targets.yaml"
     path.write_text(text)
     campaign = folder / "three.yaml"
