@@ -13,10 +13,15 @@ Ctrl-C stops the campaign cleanly; ``--resume RUN_DIR`` continues it
 without repeating a finished run. ``--ca external`` tests your own CA node
 (see docs/interface.md): the bench prints the ROS domain to use and waits
 for it. ``--backend direct`` runs the same campaign in-process, without DDS
-and without MCAP files, for speed. ``--scenario FILE`` runs a quick
-single-case campaign on one scenario file, without a campaign file
-(``--sweep NAME[=LOW:STEP:HIGH]``, ``--budget N``; the defaults are in
-``test_manager/orchestration/quick.py`` and docs/scenarios.md).
+and without MCAP files, for speed; with ``--workers N`` it runs N
+simulations at once on Ray (a local Ray by default, an existing cluster
+with ``--ray-address``). For a given N and seed, the asked points, the
+verdicts and the journal are the same on every run, whatever the timing
+(N = 2 may ask other points than N = 1). ``--resume`` uses the N of the
+journal. ``--scenario FILE`` runs a quick single-case campaign on one
+scenario file, without a campaign file (``--sweep NAME[=LOW:STEP:HIGH]``,
+``--budget N``; the defaults are in ``test_manager/orchestration/quick.py``
+and docs/scenarios.md).
 
 A case's scenario is part of the campaign: the run folder keeps a copy of
 every scenario file it uses (``scenarios/<case>.yaml``), resume and report
@@ -34,6 +39,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -93,9 +99,22 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "to meet a CA node in another container")
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="simulations at once (default 1; with --resume, the journal's); "
+                             "N > 1 needs --backend direct, which runs them on Ray")
+    parser.add_argument("--ray-address", default=None, metavar="ADDR",
+                        help="with --backend direct: join the Ray cluster at ADDR (e.g. "
+                             "HOST:6379) instead of starting a local Ray")
     args = parser.parse_args(argv)
     if args.backend == "direct" and args.ca == "external":
         parser.error("--ca external needs --backend dds")
+    if args.workers is not None and args.workers < 1:
+        parser.error("--workers must be >= 1")
+    if args.backend == "dds" and (args.workers or 1) > 1:
+        parser.error("--workers N > 1 needs --backend direct (worker graphs over DDS are "
+                     "not there yet)")
+    if args.ray_address is not None and args.backend != "direct":
+        parser.error("--ray-address needs --backend direct")
     for name in ("ca_wait_timeout", "stall_timeout"):
         if not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
@@ -128,9 +147,14 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
 
     Nothing is created before this passes, so a refused input leaves no
     output behind. For ``--resume``, the run folder's own campaign copy is
-    the campaign, and the folder's journal must be that campaign's.
+    the campaign, and the folder's journal must be that campaign's, replay
+    without error and have been written with ``--workers`` workers. Fills in
+    ``args.workers`` (default 1, on resume the journal's) and
+    ``args.journal_warnings`` (the replay's warnings, to be shown).
     """
+    args.journal_warnings = ()
     if args.resume is None:
+        args.workers = args.workers or 1
         return load_bench_campaign(campaign_path(args), text=campaign_text(args))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
@@ -143,7 +167,15 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
             raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
                                f"({stored.name}): it differs in {'; '.join(differences)}; "
                                "resume without --campaign")
-    check_journal(run_dir, stored)
+    check = check_journal(run_dir, stored)
+    if args.workers is not None and args.workers != check.workers:
+        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
+                           f"worker(s), not --workers {args.workers}; the order of its runs "
+                           f"depends on that number, so resume without --workers")
+    if args.backend == "dds" and check.workers > 1:
+        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
+                           "workers; resume it with --backend direct")
+    args.workers, args.journal_warnings = check.workers, check.warnings
     return stored
 
 
@@ -192,6 +224,10 @@ def say(line: str) -> None:
 
 
 def main(argv: list[str]) -> int:
+    # Ctrl-C (SIGINT) must stop the campaign cleanly even when this process was
+    # started with SIGINT ignored (Python then keeps it ignored; seen when the
+    # test suite's process had come to ignore it): every finished run journaled.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     args = parse_args(argv)
     lease = None
     run_dir = None
@@ -203,12 +239,15 @@ def main(argv: list[str]) -> int:
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
             f"{args.backend} backend) in {run_dir}")
+        for warning in args.journal_warnings:
+            say(f"warning: {warning}")
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
-                          stall_timeout=args.stall_timeout, max_restarts=args.max_restarts)
+                          stall_timeout=args.stall_timeout, max_restarts=args.max_restarts,
+                          workers=args.workers, ray_address=args.ray_address)
         started = time.monotonic()
         if args.backend == "direct":
-            run_direct(config, options, say)
+            run_direct(config, options, say, autosim_env.runtime_env())
         else:
             DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), say,
                         lease).run()

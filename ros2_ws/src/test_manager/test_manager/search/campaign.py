@@ -7,7 +7,8 @@ are complete examples)::
     mode: shared               # shared | separate            (default shared)
     seed: 1                    # integer >= 0, seeds the LHS  (default 0)
     budget: 300                # required; integer >= 1: max valid simulations
-                               #   per case (shared) or per case x requirement (separate)
+                               #   per case (shared) or per case x requirement (separate);
+                               #   with N workers, runs asked count (see verifier.py)
     gp:                        # Algorithm 1 hyperparameters (defaults: paper Table 4)
       n_seed: 1                #   integer >= 1 LHS seed points
       n_conf: 3                #   > 0, std of the verification bound (eq. 20)
@@ -140,8 +141,11 @@ class CampaignConfig:
                               "normalization": dict(sorted(r.normalization.items())),
                               "per_obstacle": r.per_obstacle} for r in self.requirements],
             "sim": asdict(self.sim),
+            # A case without a scenario text (one named in Python) keeps the
+            # fingerprint campaigns had before scenario texts were part of them.
             "cases": [{"name": c.name, "scenario": c.scenario,
-                       "scenario_digest": c.scenario_source.digest if c.scenario_source else None,
+                       **({"scenario_digest": c.scenario_source.digest}
+                          if c.scenario_source else {}),
                        "parameters": [asdict(p) for p in c.parameters],
                        "fixed": dict(sorted(c.fixed.items())),
                        "requirements": list(c.requirements)} for c in self.cases],
@@ -186,8 +190,8 @@ def campaign_differences(old: CampaignConfig, new: CampaignConfig) -> list[str]:
     if list(old_cases) != list(new_cases):
         found.append(f"cases (names or order: {list(old_cases)} -> {list(new_cases)})")
     for name in (name for name in old_cases if name in new_cases):
-        for key, value in old_cases[name].items():
-            if new_cases[name][key] == value:
+        for key in sorted(old_cases[name].keys() | new_cases[name].keys()):
+            if old_cases[name].get(key) == new_cases[name].get(key):
                 continue
             if key == "scenario_digest":
                 was, now = old.case(name).scenario_source, new.case(name).scenario_source
