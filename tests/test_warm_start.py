@@ -96,8 +96,8 @@ def test_a_changed_requirement_definition_is_not_warm_started(earlier, tmp_path,
     assert wide["verdict"] == "FALSIFIED" and wide["counterexample"]["run_id"] == "case1-0001"
 
 
-def test_a_changed_scenario_file_is_not_warm_started_nor_resumed(earlier, tmp_path, capsys,
-                                                                   monkeypatch):
+def test_a_changed_scenario_file_is_not_warm_started_and_a_resume_keeps_its_copy(
+        earlier, tmp_path, capsys, monkeypatch):
     library = tmp_path / "scenarios"
     shutil.copytree(ROOT / "scenarios", library)
     (radial,) = library.rglob("case1_radial.yaml")
@@ -108,8 +108,13 @@ def test_a_changed_scenario_file_is_not_warm_started_nor_resumed(earlier, tmp_pa
     assert code == 2 and "unchanged scenario file" in err
     copy = tmp_path / "copy"
     shutil.copytree(earlier, copy)
+    before = (copy / "provenance.json").read_text()
     code, _out, err = _run(capsys, "--resume", str(copy))
-    assert code == 2 and "the scenario file(s) case1_radial changed" in err
+    # A run folder holds its own scenario copies: a resume runs those, never the
+    # edited library file, so it cannot mix two scenarios and is accepted.
+    assert code != 2 and "changed" not in err, err
+    assert "# edited" not in (copy / "scenarios" / "case1.yaml").read_text()
+    assert (copy / "provenance.json").read_text() == before
 
 
 def test_a_warm_start_needs_a_known_and_equal_ca_version(earlier, tmp_path, capsys):

@@ -4,7 +4,7 @@ from __future__ import annotations
 from bcmpc_ca.core.planner import BCMPCPlanner
 from stl_monitor.core.requirements import requirements_from_spec
 
-from test_manager.orchestration.bench import complete_parameters
+from vessel_sim.core import SCENARIOS
 from test_manager.orchestration.direct import simulate
 
 
@@ -23,8 +23,8 @@ class FailingPlanner(BCMPCPlanner):
 
 
 def test_fallback_decisions_are_counted_and_the_run_is_still_scored():
-    parameters = complete_parameters("case1_radial", {"theta": 40.0, "duration": 40.0,
-                                                      "time_to_collision": 30.0})
+    parameters = SCENARIOS["case1_radial"].with_defaults({"theta": 40.0, "duration": 40.0,
+                                                          "time_to_collision": 30.0})
     requirements = requirements_from_spec(["safety"])
     planner = FailingPlanner()
     failing = simulate("case1_radial", parameters, requirements, planner=planner)

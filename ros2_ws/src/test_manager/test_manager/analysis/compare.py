@@ -31,7 +31,7 @@ from typing import Any
 
 from stl_monitor.core.requirements import requirements_from_spec
 
-from ..orchestration.bench import load_bench_campaign, requirement_specs
+from ..orchestration.bench import load_run_campaign, requirement_specs
 from ..orchestration.provenance import read_provenance
 from ..runs.journal import RunRecord, read_journal
 from ..runs.mcap_log import McapLogError
@@ -65,7 +65,7 @@ def _folder(run_dir: Path) -> _Folder:
         summary = json.loads((run_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
     except ValueError as error:
         raise CompareError(f"{run_dir / SUMMARY_FILE}: is not a summary ({error})") from None
-    return _Folder(run_dir, summary, load_bench_campaign(run_dir / CAMPAIGN_FILE),
+    return _Folder(run_dir, summary, load_run_campaign(run_dir),
                    read_journal(run_dir / "journal.jsonl").records)
 
 

@@ -14,7 +14,9 @@ no robustness to compare; it is reported as such.
 Topics are found by message type, not by name, so a run recorded under a
 namespace (``/worker_1/sim/traffic``) replays as well.
 
-:func:`resimulate` gives the same time-lapse data for a run that has no
+:func:`resimulate_run_file` simulates a run file's run again from the file
+alone (its scenario text, parameters, timing and requirements are in its
+metadata). :func:`resimulate` gives the same time-lapse data for a run that has no
 MCAP file (the direct backend records none): the run is simulated again
 with the direct backend (deterministic, so it is the same run as long as
 the built-in BC-MPC was the CA system under test) and scored sample by
@@ -35,8 +37,8 @@ from typing import Any, NamedTuple
 import numpy as np
 from autosim_time import seconds, stamp_nanoseconds
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
-from stl_monitor.core.scoring import RunScorer
-from vessel_sim.core import make_scenario
+from stl_monitor.core.scoring import RunScorer, minimum_obstacle, overall_robustness
+from vessel_sim.core import ScenarioError, make_scenario
 
 from ..orchestration.ca import BCMPC
 from ..orchestration.direct import simulate
@@ -49,6 +51,8 @@ VERDICT_TYPE = "autosim_msgs/msg/RunVerdict"
 
 RUN_METADATA = "autosim.run"
 PARAMETERS_METADATA = "autosim.parameters"
+SCENARIO_METADATA = "autosim.scenario"
+SIM_METADATA = "autosim.sim"
 REQUIREMENTS_METADATA = "autosim.requirements"
 VERDICT_METADATA = "autosim.verdict"
 
@@ -84,8 +88,12 @@ class TimeLapse:
     (N, R) are the online robustness after each sample and its interval
     per requirement, in the order of ``requirements`` [-], except at the
     last sample: there the run has ended, its final value is known, and all
-    three are ``final``, the run's final robustness per requirement [-].
-    ``source`` is ``mcap`` or ``resimulated``.
+    three are ``final``, the run's final robustness per requirement [-];
+    ``final_by_obstacle`` the same per obstacle (in ``obstacle_ids`` order)
+    for a per-obstacle requirement, one value for an own-ship one;
+    ``minimum_vessel`` names, per requirement, the obstacle whose robustness
+    is the run's (None for an own-ship requirement). ``source`` is ``mcap``
+    or ``resimulated``.
     """
 
     run_id: str
@@ -104,6 +112,8 @@ class TimeLapse:
     lower: np.ndarray
     upper: np.ndarray
     final: Mapping[str, float]
+    final_by_obstacle: Mapping[str, tuple[float, ...]]
+    minimum_vessel: Mapping[str, str | None]
 
     @property
     def samples(self) -> int:
@@ -173,11 +183,33 @@ def _row(vessel: Any) -> tuple[float, float, float, float, float]:
     return (vessel.north, vessel.east, vessel.course, vessel.speed, vessel.yaw_rate)
 
 
+class _Scored(NamedTuple):
+    """What :func:`_score` gives: online results (N, R, 3: value, lower, upper)
+    [-], sample times [s], and the final robustness overall and per obstacle."""
+
+    online: np.ndarray
+    times: np.ndarray
+    final: dict[str, float]
+    by_obstacle: dict[str, tuple[float, ...]]
+
+    def time_lapse_fields(self, requirements: Sequence[Requirement],
+                          obstacle_ids: Sequence[str]) -> dict[str, Any]:
+        """The TimeLapse fields of the scored run (its last sample closed: :func:`_after_the_end`)."""
+        names = tuple(r.name for r in requirements)
+        ended = _after_the_end(self.online, names, self.final)
+        return {"t": self.times, "requirements": names,
+                "robustness": ended[:, :, 0], "lower": ended[:, :, 1],
+                "upper": ended[:, :, 2], "final": MappingProxyType(dict(self.final)),
+                "final_by_obstacle": MappingProxyType(dict(self.by_obstacle)),
+                "minimum_vessel": MappingProxyType({
+                    r.name: minimum_obstacle(r, self.by_obstacle[r.name], obstacle_ids)
+                    for r in requirements})}
+
+
 def _score(requirements: Sequence[Requirement], route_north: Sequence[float],
            route_east: Sequence[float], samples: Iterable[tuple[float, Any, Sequence[Any]]]
-           ) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
-    """Online results (N, R, 3: value, lower, upper) [-], sample times [s] and the
-    final robustness of ``samples`` ``(t, ownship, obstacles)``, in order."""
+           ) -> _Scored:
+    """``samples`` ``(t, ownship, obstacles)``, in order, through one RunScorer."""
     scorer = RunScorer(requirements, route_north, route_east)
     names = [r.name for r in requirements]
     online, times = [], []
@@ -185,9 +217,9 @@ def _score(requirements: Sequence[Requirement], route_north: Sequence[float],
         results = scorer.update(t, ownship, obstacles)
         online.append([tuple(results[name]) for name in names])
         times.append(t)
-    final = scorer.finish()
-    return np.array(online, dtype=float).reshape(len(times), len(names), 3), \
-        np.array(times, dtype=float), final
+    by_obstacle = scorer.finish_by_obstacle()
+    return _Scored(np.array(online, dtype=float).reshape(len(times), len(names), 3),
+                   np.array(times, dtype=float), overall_robustness(by_obstacle), by_obstacle)
 
 
 def _after_the_end(online: np.ndarray, names: Sequence[str],
@@ -281,31 +313,30 @@ def rescore(path: str | Path, requirements: Sequence[Requirement] | None = None
         raise ReplayError(f"{log.path}: no {ROUTE_TYPE} for run {run_id!r}; the route is "
                           "needed to score the mission requirement")
     try:
-        online, times, final = _score(
+        scored = _score(
             requirements, route.waypoints_north, route.waypoints_east,
             ((_stamp_seconds(msg.header.stamp), msg.ownship, msg.obstacles) for msg in traffic))
     except ValueError as error:  # ScoringError, SignalInputError, RouteError
         raise ReplayError(f"{log.path}: the recorded traffic of run {run_id!r} cannot be "
                           f"scored: {error}") from None
     names = tuple(r.name for r in requirements)
-    compared, mismatches = _compare_stream(streamed.get(run_id, {}), online, names)
-    ended = _after_the_end(online, names, final)
+    compared, mismatches = _compare_stream(streamed.get(run_id, {}), scored.online, names)
     verdict = next((msg for msg in verdicts if msg.run_id == run_id), None)
-    status, reason, samples, checks, problems = _compare_verdict(log, verdict, names, final,
-                                                                 len(traffic))
+    status, reason, samples, checks, problems = _compare_verdict(log, verdict, names,
+                                                                 scored.final, len(traffic))
     parameters = {key: _metadata_float(log, PARAMETERS_METADATA, key)
                   for key in log.metadata.get(PARAMETERS_METADATA, {})}
+    obstacle_ids = tuple(o.id for o in traffic[0].obstacles)
     time_lapse = TimeLapse(
         run_id=run_id, case=run.get("case", ""), scenario=run.get("scenario", ""),
-        parameters=MappingProxyType(parameters), source="mcap", t=times,
+        parameters=MappingProxyType(parameters), source="mcap",
         ownship=np.array([_row(msg.ownship) for msg in traffic], dtype=float),
         obstacles=np.array([[_row(o) for o in msg.obstacles] for msg in traffic],
                            dtype=float).reshape(len(traffic), len(traffic[0].obstacles), 5),
-        obstacle_ids=tuple(o.id for o in traffic[0].obstacles),
+        obstacle_ids=obstacle_ids,
         route_north=np.array(route.waypoints_north, dtype=float),
-        route_east=np.array(route.waypoints_east, dtype=float), requirements=names,
-        robustness=ended[:, :, 0], lower=ended[:, :, 1], upper=ended[:, :, 2],
-        final=MappingProxyType(dict(final)))
+        route_east=np.array(route.waypoints_east, dtype=float),
+        **scored.time_lapse_fields(requirements, obstacle_ids))
     return RescoreResult(path=log.path, run_id=run_id, status=status, reason=reason,
                          recording_status=log.recording_status, recorded_samples=samples,
                          checks=checks, online_compared=compared,
@@ -378,34 +409,64 @@ def _compare_verdict(log: RunLog, verdict: Any, names: tuple[str, ...],
 def resimulate(scenario: str, parameters: Mapping[str, float],
                requirements: Sequence[Requirement], *, sample_period: float,
                ca_period: float, run_id: str, case: str = "",
-               ca: str = BCMPC) -> tuple[TimeLapse, bool]:
+               ca: str = BCMPC, scenario_source: str | None = None
+               ) -> tuple[TimeLapse, bool]:
     """The time-lapse of a run simulated again with the direct backend and CA system ``ca``.
 
     ``parameters`` are every scenario parameter (units of the scenario);
-    the periods [s] must be the campaign's. Also returns whether the run is
-    valid (the direct backend's rule).
+    the periods [s] must be the campaign's; ``scenario_source`` the text of
+    the scenario file the run was built from (None: the library scenario
+    ``scenario``). Also returns whether the run is valid (the direct
+    backend's rule).
     """
     result = simulate(scenario, parameters, requirements, sample_period=sample_period,
-                      ca_period=ca_period, run_id=run_id, ca=ca)
+                      ca_period=ca_period, run_id=run_id, ca=ca,
+                      scenario_source=scenario_source)
     trace = result.trace
-    route = make_scenario(scenario, parameters).route
-    names = tuple(r.name for r in requirements)
-    online, times, final = _score(
+    route = make_scenario(scenario, parameters, source=scenario_source).route
+    scored = _score(
         requirements, route.waypoints_north, route.waypoints_east,
         ((float(t), _Vessel(*own), [_Vessel(*o) for o in obstacles])
          for t, own, obstacles in zip(trace.t, trace.ownship.tolist(), trace.obstacles.tolist())))
-    ended = _after_the_end(online, names, final)
     time_lapse = TimeLapse(
         run_id=run_id, case=case, scenario=scenario,
         parameters=MappingProxyType({k: float(v) for k, v in parameters.items()}),
-        source="resimulated", t=times, ownship=trace.ownship.copy(),
+        source="resimulated", ownship=trace.ownship.copy(),
         obstacles=trace.obstacles.copy(), obstacle_ids=tuple(trace.obstacle_ids),
         route_north=np.array(route.waypoints_north, dtype=float),
-        route_east=np.array(route.waypoints_east, dtype=float), requirements=names,
-        robustness=ended[:, :, 0], lower=ended[:, :, 1], upper=ended[:, :, 2],
-        final=MappingProxyType(dict(final)))
+        route_east=np.array(route.waypoints_east, dtype=float),
+        **scored.time_lapse_fields(requirements, tuple(trace.obstacle_ids)))
     return time_lapse, result.valid
 
 
+def resimulate_run_file(path: str | Path) -> tuple[TimeLapse, bool]:
+    """The run of the file ``path`` simulated again from what the file holds
+    alone: its scenario text, parameter values, simulator timing and
+    requirements (metadata), with the direct backend and the built-in BC-MPC.
+
+    Raises ReplayError naming the file when it lacks any of them (a file
+    recorded before run files held their scenario).
+    """
+    log = open_run(path)
+    missing = [name for name in (SCENARIO_METADATA, PARAMETERS_METADATA, SIM_METADATA)
+               if name not in log.metadata]
+    if missing or not log.metadata[SCENARIO_METADATA].get("source"):
+        raise ReplayError(f"{log.path}: holds no {', '.join(missing) or SCENARIO_METADATA + ' source'}"
+                          " metadata; only run files that record their scenario can be "
+                          "simulated again")
+    scenario = log.metadata[SCENARIO_METADATA]
+    run = log.metadata.get(RUN_METADATA, {})
+    parameters = {key: _metadata_float(log, PARAMETERS_METADATA, key)
+                  for key in log.metadata[PARAMETERS_METADATA]}
+    try:
+        return resimulate(scenario.get("name", ""), parameters, _requirements(log),
+                          sample_period=_metadata_float(log, SIM_METADATA, "sample_period"),
+                          ca_period=_metadata_float(log, SIM_METADATA, "ca_period"),
+                          run_id=run.get("run_id", log.path.stem), case=run.get("case", ""),
+                          scenario_source=scenario["source"])
+    except ScenarioError as error:
+        raise ReplayError(f"{log.path}: its scenario cannot be built: {error}") from None
+
+
 __all__ = ["McapLogError", "ReplayError", "RequirementCheck", "RescoreResult", "TimeLapse",
-           "rescore", "resimulate"]
+           "rescore", "resimulate", "resimulate_run_file"]

@@ -34,11 +34,16 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
      "partial", "stopped", "journal_partial_line",
      "provenance": {"ca", "bench", "warm_start": {"source", "runs", "ca"} | null} | null,
      "requirements": [names],
+     "cases": [{"case", "scenario", "targets", "verdicts": {requirement: verdict},
+                "simulations", "worst": {"point", "robustness", "run_id", "requirement"}
+                | null, "geometry": figure}] (campaigns of more than one case),
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
-                  "counterexample": {"point", "robustness", "run_id", "fallbacks",
-                                     "mcap", "mcap_exists", "time_lapse"} | null,
+                  "worst_points": [{"point", "robustness", "run_id"}] (lowest first),
+                  "counterexample": {"point", "robustness", "run_id", "vessel",
+                                     "robustness_by_vessel", "fallbacks", "mcap",
+                                     "mcap_exists", "time_lapse"} | null,
                   "excluded": [{"point", "reason"}],
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
@@ -70,7 +75,8 @@ import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
-from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from ..orchestration.bench import (CAMPAIGN_FILE, complete_parameters, load_run_campaign,
+                                   requirement_specs, scenario_spec)
 from ..orchestration.provenance import read_provenance
 from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca, describe
 from ..search.campaign import CampaignConfig
@@ -86,7 +92,6 @@ from ..search.verifier import CampaignSearch, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
-CAMPAIGN_FILE = "campaign.yaml"
 SUMMARY_FILE = "summary.json"
 REPORT_FILE = "report.md"
 FIGURES_DIR = "figures"
@@ -94,6 +99,10 @@ BACKENDS = ("dds", "direct")
 #: k-fold cross-validation needs this many observations of a requirement.
 CV_MIN_OBSERVATIONS = 10
 CV_FOLDS = 5
+#: Lowest observations listed per case and requirement (report: cases with > 2 parameters).
+WORST_POINTS = 5
+#: Resolution of the per-case geometry thumbnails (an 8 in figure: 256 px).
+GEOMETRY_DPI = 32
 
 PointKey = tuple[tuple[str, float], ...]
 
@@ -129,7 +138,7 @@ def _load(run_dir: Path, ca: str) -> _Run:
         if not path.is_file():
             raise ReportError(f"{run_dir} is not a campaign run folder: its {what} {path.name} "
                               "is missing")
-    config = load_bench_campaign(campaign_file)
+    config = load_run_campaign(run_dir)
     journal = read_journal(journal_file)
     if journal.fingerprint != config.fingerprint():
         raise ReportError(f"{journal_file} belongs to campaign {journal.campaign!r} "
@@ -236,8 +245,9 @@ class _FigureWriter:
 
 
 def format_point(point: Mapping[str, float], case: CaseDefinition) -> str:
-    """``theta=130 deg, speed=18 m/s``."""
-    return ", ".join(f"{p.name}={point[p.name]:g} {p.unit}" for p in case.parameters)
+    """``theta=130 deg, speed=18 m/s`` (a dimensionless ``-`` unit is left out)."""
+    return ", ".join(f"{p.name}={point[p.name]:g}" + (f" {p.unit}" if p.unit != "-" else "")
+                     for p in case.parameters)
 
 
 def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement]
@@ -263,11 +273,10 @@ def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement
     sim = run.config.sim
     stand_in = BCMPC if ca == EXTERNAL else ca
     data, valid = resimulate(case.scenario,
-                             complete_parameters(case.scenario,
-                                                 case.scenario_parameters(record.parameters)),
+                             complete_parameters(case, case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
                              ca_period=sim.ca_period, run_id=record.run_id, case=case.name,
-                             ca=stand_in)
+                             ca=stand_in, scenario_source=case.scenario_text)
     differing = sorted(name for name, value in record.robustness.items()
                        if data.final.get(name) != value)
     if differing:
@@ -306,10 +315,11 @@ def _record_of(run: _Run, state: VerifierState, point: Mapping[str, float]) -> R
 
 def _counterexample(run: _Run, state: VerifierState,
                     states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-                    time_lapses: dict[str, tuple[str, dict[str, Any]]],
+                    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
                     requirements: Sequence[Requirement]) -> dict[str, Any]:
     """The counterexample of a FALSIFIED requirement, with its run's time-lapse
-    (drawn once per run: in shared mode one run may falsify several)."""
+    (drawn once per run: in shared mode one run may falsify several) and the
+    target vessel whose robustness is the requirement's minimum in that run."""
     assert state.counterexample is not None
     record = _record_of(run, state, state.counterexample.point)
     case = run.case(record.case)
@@ -319,14 +329,23 @@ def _counterexample(run: _Run, state: VerifierState,
                           if c == case.name and other.counterexample is not None
                           and _record_of(run, other, other.counterexample.point) is record)
         source = "MCAP file" if info["source"] == "mcap" else "re-simulated"
+        blamed = ", ".join(f"{name} by {data.minimum_vessel[name]}" for name in falsified
+                           if data.minimum_vessel.get(name))
         title = (f"{record.run_id}: {case.name} at {format_point(record.parameters, case)}"
-                 f" — counterexample of {', '.join(falsified)} ({source})")
+                 f" — counterexample of {', '.join(falsified)}"
+                 + (f" ({blamed})" if blamed else "") + f" [{source}]")
         figure = writer.save(figures.time_lapse(data, title=title, falsified=falsified),
                              f"{record.run_id}_timelapse")
-        time_lapses[record.run_id] = (figure, info)
-    figure, info = time_lapses[record.run_id]
+        time_lapses[record.run_id] = (figure, info, data)
+    figure, info, data = time_lapses[record.run_id]
+    by_obstacle = data.final_by_obstacle.get(state.requirement, ())
+    per_vessel = (dict(zip(data.obstacle_ids, by_obstacle))
+                  if len(by_obstacle) == len(data.obstacle_ids) and data.minimum_vessel.get(
+                      state.requirement) else None)
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
+            "vessel": data.minimum_vessel.get(state.requirement),
+            "robustness_by_vessel": per_vessel,
             "fallbacks": record.fallbacks, "mcap": record.mcap or None,
             "mcap_exists": bool(record.mcap) and (run.run_dir / record.mcap).is_file(),
             "time_lapse": {"figure": figure, **info}}
@@ -350,7 +369,8 @@ def _reference_validation(state: VerifierState, truth: np.ndarray, writer: _Figu
 
 def _entry(run: _Run, case_index: int, state: VerifierState,
            states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-           truth: np.ndarray | None, time_lapses: dict[str, tuple[str, dict[str, Any]]],
+           truth: np.ndarray | None,
+           time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
            requirements: Sequence[Requirement]) -> dict[str, Any]:
     case = run.config.cases[case_index]
     entry_figures: list[str] = []
@@ -362,6 +382,10 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
     elif len(case.parameters) == 2:
         entry_figures.append(writer.save(figures.robustness_surface(state, case),
                                          f"{stem}_surface"))
+    else:
+        entry_figures.append(writer.save(
+            figures.robustness_slices(state, case, run.config.gp.n_conf), f"{stem}_slices"))
+    worst = sorted(state.observations, key=lambda o: o.robustness)[:WORST_POINTS]
     min_observed = None
     if state.min_observed is not None:
         min_observed = {"point": dict(state.min_observed.point),
@@ -383,6 +407,8 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
         "detail": state.detail, "simulations": state.n_obs, "budget": state.budget,
         "decided_at": state.decided_at, "min_lcb": _number(state.min_lcb),
         "min_observed": min_observed, "counterexample": counterexample,
+        "worst_points": [{"point": dict(o.point), "robustness": o.robustness,
+                          "run_id": _record_of(run, state, o.point).run_id} for o in worst],
         "excluded": [{"point": dict(e.point), "reason": e.reason} for e in state.excluded],
         "contradictions": contradictions,
         "cross_validation": _cross_validation(run, case_index, state.requirement),
@@ -402,13 +428,42 @@ def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str
             "mean_timings_s": means}
 
 
+def _case_rows(run: _Run, entries: Sequence[Mapping[str, Any]], writer: _FigureWriter
+               ) -> list[dict[str, Any]]:
+    """One row per case for a campaign over several (a library): its verdict per
+    requirement, its valid simulations, its worst point over all requirements
+    and a small picture of its scenario's initial geometry (at the case's fixed
+    values and the scenario's defaults)."""
+    from vessel_sim.preview import scenario_figure  # matplotlib's scenario picture
+
+    rows = []
+    for case in run.config.cases:
+        mine = [e for e in entries if e["case"] == case.name]
+        lowest = min((dict(e["min_observed"], requirement=e["requirement"]) for e in mine
+                      if e["min_observed"] is not None),
+                     key=lambda observed: observed["robustness"], default=None)
+        spec = scenario_spec(case)
+        scenario = spec.make(spec.with_defaults(dict(case.fixed)))
+        figure = scenario_figure(scenario, title=case.name)
+        relative = f"{FIGURES_DIR}/{case.name}_geometry.png"
+        _write_atomic(run.run_dir / relative, figures.png_bytes(figure, dpi=GEOMETRY_DPI))
+        writer.written.append(relative)
+        rows.append({"case": case.name, "scenario": case.scenario,
+                     "targets": len(scenario.obstacles),
+                     "verdicts": {e["requirement"]: e["verdict"] for e in mine},
+                     "simulations": sum(1 for r in run.journal.records
+                                        if r.case == case.name and r.status == "valid"),
+                     "worst": lowest, "geometry": relative})
+    return rows
+
+
 def _summarize(run: _Run, backend: str, wall_time_s: float | None,
                reference: Mapping[str, Any] | None, stopped: str | None) -> dict[str, Any]:
     """Write the run folder's figures and return its summary (not yet saved)."""
     truths = _references(reference, run)
     requirements = requirements_from_spec(requirement_specs(run.config))
     writer = _FigureWriter(run.run_dir)
-    time_lapses: dict[str, tuple[str, dict[str, Any]]] = {}
+    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]] = {}
     case_index = {case.case.name: i for i, case in enumerate(run.search.cases)}
     states = run.search.states
     entries = [_entry(run, case_index[case], state, states, writer,
@@ -425,6 +480,7 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
         "provenance": _provenance(run.run_dir),
         "requirements": [spec.name for spec in run.config.requirements],
         "entries": entries,
+        "cases": _case_rows(run, entries, writer) if len(run.config.cases) > 1 else [],
         "invalid_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
                           "reason": r.reason, "end_reason": r.end_reason,
                           "mcap": r.mcap or None}
@@ -489,7 +545,9 @@ def _verdict_rows(summary: Mapping[str, Any], config: CampaignConfig) -> list[li
             f"{lowest['robustness']:+.3f} at {format_point(lowest['point'], case)}",
             "—" if counterexample is None else
             f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']}"
-            + (", CA fallback" if counterexample["fallbacks"] else "") + ")"])
+            + (", CA fallback" if counterexample["fallbacks"] else "")
+            + (f", by {counterexample['vessel']}"
+               if len(counterexample.get("robustness_by_vessel") or ()) > 1 else "") + ")"])
     return rows
 
 
@@ -537,6 +595,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     if summary["journal_partial_line"]:
         lines += ["The journal's last line was cut off (a run in flight when the campaign "
                   "stopped); it is ignored and that run is run again on resume.", ""]
+    lines += _cases_section(summary, cases)
     lines += ["## Verdicts", "", *_markdown_table(_VERDICT_HEADER,
                                                    _verdict_rows(summary, config)), ""]
     counterexamples = [e for e in summary["entries"] if e["counterexample"] is not None]
@@ -547,7 +606,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             case = cases[entry["case"]]
             lines.append(f"- **{entry['case']} / {entry['requirement']}**: run "
                          f"`{ce['run_id']}` at {format_point(ce['point'], case)}, "
-                         f"ρ = {ce['robustness']:+.4f}; time-lapse "
+                         f"ρ = {ce['robustness']:+.4f}{_vessel_phrase(ce)}; time-lapse "
                          f"[{ce['time_lapse']['figure']}]({ce['time_lapse']['figure']}).")
             if ce["fallbacks"]:
                 lines.append(f"  **From a run with CA fallbacks**: in {ce['fallbacks']} "
@@ -562,11 +621,13 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             else:
                 lines.append(f"  Nothing to replay: {ce['time_lapse']['note']}.")
         lines.append("")
+    lines += _worst_points_section(summary, cases)
     lines += ["## Figures", ""]
     many = [name for name, case in cases.items() if len(case.parameters) > 2]
     if many:
-        lines += [f"Cases with more than two parameters ({', '.join(many)}) have no "
-                  "robustness figure.", ""]
+        lines += [f"Cases with more than two parameters ({', '.join(many)}) are shown as "
+                  "slices: the GP mean and its lower confidence bound over every pair of "
+                  "parameters, the others held at the worst point found.", ""]
     for entry in summary["entries"]:
         for figure in entry["figures"]:
             if not figure.endswith("_timelapse.png"):
@@ -627,6 +688,59 @@ def _provenance_rows(provenance: Mapping[str, Any] | None) -> list[list[str]]:
     return rows
 
 
+def _cases_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                   ) -> list[str]:
+    """The one-row-per-case table of a campaign over several cases."""
+    rows = summary.get("cases") or []
+    if not rows:
+        return []
+    requirements = summary["requirements"]
+    table = []
+    for row in rows:
+        worst = row["worst"]
+        table.append([f"![{row['case']}]({row['geometry']})", f"**{row['case']}** "
+                      f"({row['targets']} target{'s' if row['targets'] != 1 else ''})",
+                      *(row["verdicts"].get(name, "—") for name in requirements),
+                      str(row["simulations"]),
+                      "—" if worst is None else
+                      f"{worst['requirement']} {worst['robustness']:+.3f} at "
+                      f"{format_point(worst['point'], cases[row['case']])}"])
+    counts = {name: sum(1 for row in rows if row["verdicts"].get(name) == "FALSIFIED")
+              for name in requirements}
+    failing = ", ".join(f"{name} in {n}" for name, n in counts.items() if n) or "none"
+    return ["## Cases", "",
+            f"{len(rows)} cases; falsified: {failing}. Pictures: each scenario's initial "
+            "geometry and nominal (keep-course) tracks at its defaults.", "",
+            *_markdown_table(["geometry", "case", *requirements, "simulations",
+                              "worst point (lowest ρ)"], table), ""]
+
+
+def _worst_points_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                          ) -> list[str]:
+    """The lowest observations of every case with more than two parameters,
+    where no single figure shows the whole grid."""
+    rows = [[entry["case"], entry["requirement"], str(rank), f"{worst['robustness']:+.4f}",
+             format_point(worst["point"], cases[entry["case"]]), worst["run_id"]]
+            for entry in summary["entries"] if len(cases[entry["case"]].parameters) > 2
+            for rank, worst in enumerate(entry["worst_points"], start=1)]
+    if not rows:
+        return []
+    return ["## Worst points", "",
+            f"The {WORST_POINTS} lowest observed robustness values per requirement of every "
+            "case with more than two parameters.", "",
+            *_markdown_table(["case", "requirement", "#", "ρ", "point", "run"], rows), ""]
+
+
+def _vessel_phrase(counterexample: Mapping[str, Any]) -> str:
+    """``, the minimum of target ts2 (per target: ts1 +0.41, ts2 -0.12)`` for a
+    per-obstacle requirement of a run with several targets, else nothing."""
+    values = counterexample.get("robustness_by_vessel") or {}
+    if len(values) < 2:
+        return ""
+    listing = ", ".join(f"{name} {value:+.3f}" for name, value in values.items())
+    return f", the minimum of target **{counterexample['vessel']}** (per target: {listing})"
+
+
 def _validation_cell(result: Mapping[str, Any] | None) -> str:
     if result is None:
         return "—"
@@ -647,8 +761,7 @@ def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
     """Print the verdict table of ``run_dir/summary.json`` as aligned text."""
     run_dir = Path(run_dir)
     summary = load_summary(run_dir)
-    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_bench_campaign(run_dir /
-                                                                          CAMPAIGN_FILE))]
+    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_run_campaign(run_dir))]
     widths = [max(len(row[i]) for row in rows) for i in range(len(_VERDICT_HEADER))]
     out = file if file is not None else sys.stdout
     for row in rows:

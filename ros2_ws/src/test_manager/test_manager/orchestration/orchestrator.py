@@ -45,7 +45,7 @@ from pathlib import Path
 
 from vessel_sim.core import EndReason
 
-from .bench import complete_parameters, requirement_specs
+from .bench import SCENARIOS_DIR, complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
 from .ca import BCMPC, EXTERNAL, bcmpc_variant
 from .console import CampaignConsole
@@ -153,7 +153,7 @@ class _DirectRunner:
                 if run is None:
                     break
                 self.pool.submit(run.run_id, Job(run.scenario, dict(run.scenario_parameters),
-                                                 run.run_id))
+                                                 run.run_id, run.scenario_source))
                 self.busy[run.run_id] = worker
             if not self.busy:
                 if self.session.done:
@@ -358,9 +358,11 @@ class DDSCampaign:
                    resume: bool) -> str | None:
         """Start the graph and watch it; None when the campaign is done, else the problem."""
         sim = self.config.sim
+        copies = self.options.run_dir / SCENARIOS_DIR
         supervisor.start("test_manager", "test_manager.manager_node", {
             "campaign": str(self.campaign_file), "run_dir": str(self.options.run_dir),
-            "resume": resume, "ca": self.options.ca})
+            "scenario_copies": str(copies) if copies.is_dir() else "", "resume": resume,
+            "ca": self.options.ca})
         supervisor.start("stl_monitor", "stl_monitor.monitor_node", {
             "requirements": json.dumps(requirement_specs(self.config))})
         if self.options.ca == EXTERNAL:

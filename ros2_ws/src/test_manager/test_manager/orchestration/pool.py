@@ -79,11 +79,15 @@ class SimSettings:
 
 @dataclass(frozen=True)
 class Job:
-    """One simulation: ``parameters`` gives every scenario parameter."""
+    """One simulation: ``parameters`` gives every scenario parameter;
+    ``scenario_source`` is the text of the scenario file the run is built
+    from (None: the library scenario ``scenario``), so a worker on another
+    host needs no scenario files."""
 
     scenario: str
     parameters: Mapping[str, float]
     run_id: str
+    scenario_source: str | None = None
 
 
 @dataclass(frozen=True)
@@ -131,7 +135,7 @@ def run_job(settings: SimSettings, job: Job) -> JobResult:
     result = simulate(job.scenario, job.parameters,
                       _requirements(json.dumps(settings.requirement_specs)),
                       sample_period=settings.sample_period, ca_period=settings.ca_period,
-                      run_id=job.run_id, ca=settings.ca)
+                      run_id=job.run_id, ca=settings.ca, scenario_source=job.scenario_source)
     seconds = time.monotonic() - started
     time.sleep(injected_delay(job.run_id, os.environ.get(INJECT_DELAY)))
     return JobResult(dict(result.robustness), result.valid, result.reason,
