@@ -10,15 +10,24 @@ at the end a verdict table, and the run folder holds the journal, one MCAP
 file per run, summary.json, figures and report.md.
 
 Ctrl-C stops the campaign cleanly; ``--resume RUN_DIR`` continues it
-without repeating a finished run. ``--ca external`` tests your own CA node
-(see docs/interface.md): the bench prints the ROS domain to use and waits
-for it. ``--backend direct`` runs the same campaign in-process, without DDS
+without repeating a finished run, with the same CA system. ``--ca external``
+tests your own CA node (see docs/interface.md): the bench prints the ROS
+domain to use and waits for it. ``--ca bcmpc:VARIANT`` tests a BC-MPC with a
+known flaw (docs/flaws.md), to check that the bench catches it.
+``--backend direct`` runs the same campaign in-process, without DDS
 and without MCAP files, for speed; with ``--workers N`` it runs N
 simulations at once on Ray (a local Ray by default, an existing cluster
 with ``--ray-address``). For a given N and seed, the asked points, the
 verdicts and the journal are the same on every run, whatever the timing
 (N = 2 may ask other points than N = 1). ``--resume`` uses the N of the
-journal.
+journal. ``--scenario FILE`` runs a quick single-case campaign on one
+scenario file, without a campaign file (``--sweep NAME[=LOW:STEP:HIGH]``,
+``--budget N``; the defaults are in ``test_manager/orchestration/quick.py``
+and docs/scenarios.md).
+
+A case's scenario is part of the campaign: the run folder keeps a copy of
+every scenario file it uses (``scenarios/<case>.yaml``), resume and report
+read that copy, and each run is simulated from its text.
 
 Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
@@ -54,9 +63,13 @@ autosim_env.ensure_environment()
 from test_manager.analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT,  # noqa: E402
                                         EXIT_BENCH_ERROR, EXIT_INTERRUPTED, GateError,
                                         exit_code, format_fail_on, parse_fail_on)
-from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
+from test_manager.orchestration.bench import (load_bench_campaign, load_run_campaign,  # noqa: E402
+                                              write_scenario_copies)
 from test_manager.orchestration.console import CampaignConsole  # noqa: E402
-from test_manager.search.campaign import CampaignConfig  # noqa: E402
+from test_manager.orchestration.ca import (BCMPC, EXTERNAL, CAChoiceError,  # noqa: E402
+                                           check_ca, known_choices, recorded_ca)
+from test_manager.orchestration.quick import quick_campaign  # noqa: E402
+from test_manager.search.campaign import CampaignConfig, campaign_differences  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
 from test_manager.orchestration.live_view import LiveView, LiveViewError  # noqa: E402
 from test_manager.orchestration.provenance import (Provenance, WarmStartError,  # noqa: E402
@@ -77,20 +90,32 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="run_campaign.py", description=__doc__.split("\n\n")[1],
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="Outputs: RUN_DIR/journal.jsonl, RUN_DIR/runs/<case>/<run_id>.mcap, "
+        epilog="Outputs: RUN_DIR/provenance.json (the CA system under test), "
+               "RUN_DIR/journal.jsonl, "
+               "RUN_DIR/runs/<case>/<run_id>.mcap, "
                "RUN_DIR/summary.json, RUN_DIR/report.md, RUN_DIR/figures/, RUN_DIR/logs/.")
     parser.add_argument("--campaign", type=Path, default=None,
                         help="campaign YAML file (default: campaigns/default.yaml; with "
                              "--resume, the run folder's own copy)")
     parser.add_argument("--resume", type=Path, metavar="RUN_DIR", default=None,
                         help="continue the campaign in RUN_DIR from its journal")
+    parser.add_argument("--scenario", type=Path, metavar="FILE", default=None,
+                        help="a quick single-case campaign on the scenario file FILE (the "
+                             "three built-in requirements, shared mode, Table-4 GP settings)")
+    parser.add_argument("--sweep", action="append", default=[], metavar="NAME[=LOW:STEP:HIGH]",
+                        help="with --scenario: a parameter to sweep (repeatable; NAME alone: "
+                             "its declared range in 40 steps; default: the first parameter)")
+    parser.add_argument("--budget", type=int, default=None, metavar="N",
+                        help="with --scenario: at most N simulations (default 100)")
     parser.add_argument("--out", type=Path, default=ROOT / "runs",
                         help="where new run folders are created (default: runs/)")
     parser.add_argument("--backend", choices=("dds", "direct"), default="dds",
                         help="dds: ROS 2 node processes (default); direct: in-process cores")
-    parser.add_argument("--ca", choices=("bcmpc", "external"), default="bcmpc",
-                        help="bcmpc: start the built-in BC-MPC node (default); external: "
-                             "start none and wait for yours")
+    parser.add_argument("--ca", default=None, metavar="CA",
+                        help="bcmpc: start the built-in BC-MPC node (default); bcmpc:VARIANT: "
+                             "it with a known flaw (" + ", ".join(known_choices()[1:-1])
+                             + "); external: start none and wait for yours. With --resume: "
+                               "the run folder's")
     parser.add_argument("--ca-wait-timeout", type=float, default=300.0, metavar="S",
                         help="with --ca external: how long to wait for your node (default 300)")
     parser.add_argument("--stall-timeout", type=float, default=180.0, metavar="S",
@@ -138,7 +163,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         parser.error(str(error))
     if args.junit is not None and args.junit.is_dir():
         parser.error(f"--junit {args.junit}: is a directory; name the XML file to write")
-    if args.backend == "direct" and args.ca == "external":
+    if args.backend == "direct" and args.ca == EXTERNAL:
         parser.error("--ca external needs --backend dds")
     if args.workers is not None and args.workers < 1:
         parser.error("--workers must be >= 1")
@@ -163,7 +188,26 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
     if args.max_restarts < 0:
         parser.error("--max-restarts must be >= 0")
+    if args.scenario is not None and (args.campaign is not None or args.resume is not None):
+        parser.error("--scenario makes its own campaign: it cannot go with --campaign or "
+                     "--resume (resume a quick campaign with --resume RUN_DIR alone)")
+    if args.scenario is None and (args.sweep or args.budget is not None):
+        parser.error("--sweep and --budget only apply with --scenario")
     return args
+
+
+def campaign_text(args: argparse.Namespace) -> str | None:
+    """The YAML of a campaign that is not in a file (``--scenario``), else None."""
+    if args.scenario is None:
+        return None
+    return quick_campaign(args.scenario, args.sweep, args.budget)
+
+
+def campaign_path(args: argparse.Namespace) -> Path:
+    """The campaign file (for ``--scenario``: where its generated text is said to be)."""
+    if args.scenario is not None:
+        return Path.cwd() / "quick-campaign.yaml"
+    return args.campaign or ROOT / "campaigns" / "default.yaml"
 
 
 def check_inputs(args: argparse.Namespace) -> CampaignConfig:
@@ -173,22 +217,29 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     output behind. For ``--resume``, the run folder's own campaign copy is
     the campaign, and the folder's journal must be that campaign's, replay
     without error and have been written with ``--workers`` workers. Fills in
-    ``args.workers`` (default 1, on resume the journal's) and
-    ``args.journal_warnings`` (the replay's warnings, to be shown).
+    ``args.workers`` (default 1, on resume the journal's),
+    ``args.journal_warnings`` (the replay's warnings, to be shown) and
+    ``args.ca`` (default ``bcmpc``; on resume the CA system recorded in the
+    run folder, which never mixes two).
     """
     args.journal_warnings = ()
+    if args.ca is not None:
+        check_ca(args.ca)
     if args.resume is None:
         args.workers = args.workers or 1
-        return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
+        args.ca = args.ca or BCMPC
+        return load_bench_campaign(campaign_path(args), text=campaign_text(args))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
     if not copy.is_file():
         raise SessionError(f"{run_dir} is not a campaign run folder (no {CAMPAIGN_COPY})")
-    stored = load_bench_campaign(copy)
-    if args.campaign is not None and load_bench_campaign(args.campaign).fingerprint() \
-            != stored.fingerprint():
-        raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
-                           f"({stored.name}); resume without --campaign")
+    stored = load_run_campaign(run_dir)
+    if args.campaign is not None:
+        differences = campaign_differences(stored, load_bench_campaign(args.campaign))
+        if differences:
+            raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
+                               f"({stored.name}): it differs in {'; '.join(differences)}; "
+                               "resume without --campaign")
     check = check_journal(run_dir, stored)
     if args.workers is not None and args.workers != check.workers:
         raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
@@ -197,7 +248,17 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     if args.backend == "dds" and check.workers > 1:
         raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
                            "workers; resume it with --backend direct")
-    args.workers, args.journal_warnings = check.workers, check.warnings
+    recorded = recorded_ca(run_dir)
+    if recorded is None:  # a folder from before CA records: the built-in BC-MPC or external
+        recorded = args.ca or BCMPC
+        say(f"{run_dir} has no record of its CA system; taking --ca {recorded}")
+    elif args.ca is not None and args.ca != recorded:
+        raise SessionError(f"{run_dir} holds runs of CA system {recorded!r}, not {args.ca!r}; "
+                           "a run folder cannot mix CA systems: resume without --ca, or start "
+                           "a new folder")
+    if args.backend == "direct" and recorded == EXTERNAL:
+        raise SessionError(f"{run_dir} tests an external CA node; resume it with --backend dds")
+    args.workers, args.journal_warnings, args.ca = check.workers, check.warnings, recorded
     return stored
 
 
@@ -234,7 +295,7 @@ def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
     if not (source_dir / CAMPAIGN_COPY).is_file():
         raise SessionError(f"--warm-start {source_dir}: is not a campaign run folder "
                            f"(no {CAMPAIGN_COPY})")
-    source = load_bench_campaign(source_dir / CAMPAIGN_COPY)
+    source = load_run_campaign(source_dir)
     same_scenarios = check_warm_start(source_dir, source, config, provenance)
     journal_file = source_dir / "journal.jsonl"
     records = warm_start.select(read_journal(journal_file).records if journal_file.is_file()
@@ -260,7 +321,8 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
     if args.resume is not None:
         run_dir = args.resume.resolve()
         return run_dir, run_dir / CAMPAIGN_COPY
-    source = (args.campaign or ROOT / "campaigns" / "default.yaml").resolve()
+    source = campaign_path(args).resolve()
+    text = campaign_text(args)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     run_dir = (args.out / f"{config.name}-{stamp}").resolve()
     k = 1
@@ -277,8 +339,14 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
         write_provenance(run_dir, origin.provenance)
         if origin.warm_start:
             warm_start.write(run_dir, origin.warm_start, origin.source)
-        shutil.copyfile(source, copy.with_name(CAMPAIGN_COPY + ".partial"))
-        os.replace(copy.with_name(CAMPAIGN_COPY + ".partial"), copy)
+        # The scenarios first: a folder with its campaign copy is a complete one.
+        write_scenario_copies(run_dir, config)
+        partial = copy.with_name(CAMPAIGN_COPY + ".partial")
+        if text is None:
+            shutil.copyfile(source, partial)
+        else:
+            partial.write_text(text, encoding="utf-8")
+        os.replace(partial, copy)
     except OSError as error:
         shutil.rmtree(run_dir, ignore_errors=True)
         raise SessionError(f"--out {args.out}: cannot write {copy}: "
@@ -320,7 +388,7 @@ def main(argv: list[str]) -> int:
         run_dir, campaign_file = prepare_run_dir(args, config, origin)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
-            f"{args.backend} backend) in {run_dir}")
+            f"{args.backend} backend, CA {args.ca}) in {run_dir}")
         for warning in args.journal_warnings:
             say(f"warning: {warning}")
         if origin.warm_start:
@@ -342,7 +410,7 @@ def main(argv: list[str]) -> int:
                         lease, live=live).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, DomainAllocationError,
-            WarmStartError, LiveViewError) as error:
+            WarmStartError, LiveViewError, CAChoiceError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except CampaignFailed as error:
@@ -389,10 +457,11 @@ def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *
     from test_manager.analysis.report import (ReportError, load_summary, print_verdicts,
                                               write_report)
     try:
-        report = write_report(run_dir, backend=args.backend, wall_time_s=wall, stopped=stopped)
+        report = write_report(run_dir, backend=args.backend, ca=args.ca, wall_time_s=wall,
+                              stopped=stopped)
         summary = load_summary(run_dir)
         if args.junit is not None:
-            document = junit_xml(summary, load_bench_campaign(run_dir / CAMPAIGN_COPY),
+            document = junit_xml(summary, load_run_campaign(run_dir),
                                  run_dir, args.fail_on, stopped=stopped or "")
             args.junit.parent.mkdir(parents=True, exist_ok=True)
             partial = args.junit.with_name(args.junit.name + ".partial")

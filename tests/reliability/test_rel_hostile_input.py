@@ -21,6 +21,7 @@ import run_campaign
 from campaign_util import GATE_FAILED, run_dir_of
 from rel_util import OTHER_CAMPAIGN, REL_CAMPAIGN, REPLAY, assert_refused, run_script
 from rel_util import run_campaign as cli
+from bcmpc_ca.core.variants import VARIANTS
 from test_manager.analysis.gate import EXIT_BENCH_ERROR
 from test_manager.orchestration.isolation import allocate_domain
 
@@ -63,8 +64,8 @@ BAD_CAMPAIGNS = {
                   ["cases[0].parameters: the grid has 3,200,001 points; the limit is 1,000,000"]),
     "search too big for memory": (
         edited("step: 40", "step: 0.001").replace("budget: 3", "budget: 1000"),
-        ["cases[0].parameters: a search of 1000 observations on 320,001 grid points needs "
-         "~2,580,808,040 bytes; the limit is 2,147,483,648"]),
+        ["cases[0].parameters: a search of 1000 observations on 320,001 grid points for 2 "
+         "requirement(s) (one GP each) needs ~5,161,616,080 bytes; the limit is 2,147,483,648"]),
     "sample periods": (edited("sim: {ca_timeout: 3.0}", "sim: {ca_timeout: 3.0, ca_period: 0.7}"),
                        ["sim.ca_period: SimConfig.ca_period / sample_period = 0.7 / 0.5 (ratio "
                         "1.4) is not allowed: it must be a positive integer"]),
@@ -79,25 +80,26 @@ BAD_CAMPAIGNS = {
         ["cases[0]: requirement 'wide_berth' looks 200 s ahead (its temporal horizon), but "
          "case 'case1' runs only 150 s"]),
     "duplicate key": (edited("budget: 3", "budget: 3\nbudget: 4"),
-                      ["duplicate key 'budget' at line"]),
+                      ["duplicate key 'budget' (first at line"]),
     "not YAML": ("campaign: [unclosed\n  : : :\n", ["is not valid YAML"]),
     "binary": ("\x00\x01\x02 not text", ["is not valid YAML", "special characters"]),
     "a bare string": ("just some words\n",
                       ["the campaign must be a mapping, got str 'just some words'"]),
     "empty file": ("", ["the campaign must be a mapping, got NoneType None"]),
-    "deeply nested YAML": ("[" * 50_000, ["is nested too deeply to be a campaign"]),
+    "deeply nested YAML": ("[" * 50_000, ["is nested too deeply"]),
     "unknown scenario": (edited("scenario: case1_radial", "scenario: case9"),
-                         ["cases[0].scenario: ScenarioError: unknown scenario 'case9'"]),
+                         ["cases[0].scenario: unknown scenario 'case9'; known scenarios: "]),
     "swept parameter out of range": (
         edited(THETA, THETA.replace("-160", "-200").replace("high: 160", "high: 200")),
-        ["cases[0].scenario: ScenarioError: parameter 'theta' sweeps [-200, 200] but scenario "
-         "'case1_radial' allows [-160, 160] deg"]),
+        ["cases[0].parameters.theta: sweeps [-200, 200] but scenario 'case1_radial' (",
+         "case1_radial.yaml) allows [-160, 160] deg"]),
     "fixed parameter out of range": (
         edited("duration: 150", "duration: -5"),
-        ["cases[0].scenario: ScenarioError: parameter 'duration' = -5.0 of scenario "
-         "'case1_radial' is not allowed: it must be a finite number in [10, 3600] s"]),
+        ["cases[0].fixed.duration: = -5 is outside the range [10, 3600] s that scenario "
+         "'case1_radial' ("]),
     "unknown fixed parameter": (edited("duration: 150", "durration: 150"),
-                                ["scenario 'case1_radial' has no parameter(s) 'durration'"]),
+                                ["cases[0].fixed.durration: is not a parameter of scenario "
+                                 "'case1_radial' (", "its parameters: theta [-160, 160] deg"]),
     "STL syntax error": (user_formula("always (d >= "),
                          ["requirements[1]: STLSyntaxError: expected a formula or an expression, "
                           "found end of input (line 1, column 14)"]),
@@ -216,6 +218,47 @@ def test_resume_with_a_different_campaign_file_is_refused(finished_run, tmp_path
     assert snapshot(run_dir) == before
 
 
+def test_unknown_ca_system_is_refused_listing_the_known_ones(tmp_path, capsys):
+    for backend in ("dds", "direct"):
+        code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
+                                              str(tmp_path / "o"), "--backend", backend,
+                                              "--ca", "bcmpc:late"], capsys)
+        assert code == 2
+        assert error == ("run_campaign: unknown CA system 'bcmpc:late'; known: bcmpc, "
+                         + ", ".join(f"bcmpc:{name}" for name in VARIANTS) + ", external\n")
+    assert not (tmp_path / "o").exists()
+
+
+def test_resume_with_another_ca_system_is_refused(finished_run, tmp_path, capsys):
+    run_dir = copy_of(finished_run, tmp_path)
+    before = snapshot(run_dir)
+    code, error = run_main(run_campaign, ["--resume", str(run_dir), "--backend", "direct",
+                                          "--ca", "bcmpc:late_reaction"], capsys)
+    assert code == 2
+    assert error == (f"run_campaign: {run_dir} holds runs of CA system 'bcmpc', not "
+                     "'bcmpc:late_reaction'; a run folder cannot mix CA systems: resume "
+                     "without --ca, or start a new folder\n")
+    # Without --ca a resume takes the folder's CA system, whatever it is.
+    provenance = run_dir / "provenance.json"
+    recorded = json.loads(provenance.read_text())
+
+    def record_ca(identity: str) -> bytes:
+        provenance.write_text(json.dumps({**recorded, "ca": identity}))
+        return provenance.read_bytes()
+
+    record_ca("bcmpc:late_reaction@sha256:0")
+    args = run_campaign.parse_args(["--resume", str(run_dir)])
+    run_campaign.check_inputs(args)
+    assert args.ca == "bcmpc:late_reaction"
+    written = record_ca("bcmpc:nope@sha256:0")
+    code, error = run_main(run_campaign, ["--resume", str(run_dir), "--backend", "direct"],
+                           capsys)
+    assert code == 2
+    assert error.startswith(f"run_campaign: {provenance}: unknown CA system "
+                            "'bcmpc:nope'; known: bcmpc, ")
+    assert snapshot(run_dir) == {**before, "provenance.json": written}
+
+
 def test_resume_with_a_corrupt_journal_is_refused(finished_run, tmp_path, capsys):
     run_dir = copy_of(finished_run, tmp_path)
     journal = run_dir / "journal.jsonl"
@@ -285,7 +328,7 @@ def test_the_command_line_refuses_without_traceback(tmp_path):
     campaign = tmp_path / "campaign.yaml"
     campaign.write_text("[" * 50_000)
     assert_refused(cli("--campaign", str(campaign), "--out", str(tmp_path / "out")),
-                   f"{campaign}: is nested too deeply to be a campaign")
+                   f"{campaign}: is nested too deeply")
     (tmp_path / "empty").mkdir()
     assert_refused(cli("--resume", str(tmp_path / "empty")), "is not a campaign run folder")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["campaign.yaml", "empty"]

@@ -225,6 +225,8 @@ def test_every_listed_figure_exists_and_is_a_png_of_the_expected_size(direct_run
             assert (width, height) == (880, 495)
         elif figure.endswith("_surface.png"):
             assert (width, height) == (880, 605)
+        elif figure.endswith("_geometry.png"):  # a case's thumbnail, 8 x 8 in at 32 dpi
+            assert (width, height) == (256, 256)
         else:
             assert (width, height) == (1430, 770)  # 13 x 7 in for three requirements
 
@@ -444,6 +446,9 @@ def test_a_bare_requirement_name_is_ambiguous_with_two_cases(direct_run):
 def test_bad_arguments_and_folders_are_refused(direct_run, tmp_path):
     with pytest.raises(ReportError, match="backend must be one of dds, direct, got 'ros'"):
         write_report(direct_run, backend="ros")
+    assert summary_of(direct_run)["ca"] == "bcmpc"  # the default: the built-in BC-MPC
+    with pytest.raises(ReportError, match="unknown CA system 'bcmpc:late'; known: bcmpc, "):
+        write_report(direct_run, backend="direct", ca="bcmpc:late")
     with pytest.raises(ReportError, match="wall_time_s must be None or a finite number"):
         write_report(direct_run, backend="dds", wall_time_s=-1.0)
     with pytest.raises(ReportError, match="its campaign file campaign.yaml is missing"):

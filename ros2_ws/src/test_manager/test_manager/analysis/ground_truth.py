@@ -24,8 +24,12 @@ File format (``numpy.savez_compressed``, no pickles):
   (names, in row order), ``sim`` (sample_period, ca_period [s]),
   ``fixed_parameters`` (every scenario parameter that is not swept, defaults
   included, in the scenario's units), ``campaign`` (name, fingerprint),
-  ``code`` (commit, dirty, source_digest: :func:`source_digest`) and
-  free-form ``info`` (workers, wall_seconds).
+  ``code`` (commit, dirty, source_digest: :func:`source_digest`), ``ca``
+  (the CA system under test, e.g. ``bcmpc:late_reaction``; see
+  :func:`truth_ca`) and free-form ``info`` (workers, wall_seconds).
+
+A case's file is ``<case>.npz`` for the built-in BC-MPC and
+``<case>-<variant>.npz`` for a flawed variant (:func:`file_name`).
 
 :func:`save` writes atomically (a temporary file, fsync, ``os.replace``),
 so a crash never leaves a half-written file under the final name.
@@ -44,6 +48,7 @@ import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
+from ..orchestration.ca import BCMPC, bcmpc_variant
 from ..search.case import CaseDefinition, ParameterRange
 
 #: Sources whose code decides a ground truth's values: the cores of the
@@ -51,7 +56,8 @@ from ..search.case import CaseDefinition, ParameterRange
 #: (time base, route) and the direct backend that runs them (folders are
 #: taken whole, relative to ``ros2_ws/src``). Nodes and the rest of the test
 #: manager are left out so that their edits do not make a ground truth look
-#: stale.
+#: stale. The scenario file decides them too: its text is hashed with them
+#: (:func:`source_digest`).
 SOURCE_TREES = ("vessel_sim/vessel_sim/core", "bcmpc_ca/bcmpc_ca/core",
                 "stl_monitor/stl_monitor/core", "autosim_msgs/autosim_time.py",
                 "autosim_msgs/autosim_route.py",
@@ -80,12 +86,27 @@ def case_from_dict(data: Mapping[str, Any]) -> CaseDefinition:
                                f"name, scenario, parameters, fixed and requirements") from error
 
 
-def source_digest(src_root: str | Path) -> str:
+def file_name(case: str, ca: str, suffix: str = ".npz") -> str:
+    """The ground-truth file name of ``case`` for CA system ``ca`` (built-in only)."""
+    variant = bcmpc_variant(ca)
+    return f"{case}{'-' + variant if variant else ''}{suffix}"
+
+
+def truth_ca(truth: "GroundTruth") -> str:
+    """The CA system a ground truth was computed with. Files without a record
+    predate the flawed variants, when the built-in BC-MPC was the only choice."""
+    return str(truth.metadata.get("ca", BCMPC))
+
+
+def source_digest(src_root: str | Path, scenario_text: str | None) -> str:
     """``sha256:<hex>`` over the path and bytes of every ``*.py`` of :data:`SOURCE_TREES`
-    under ``src_root`` (``ros2_ws/src``): identifies the code that made the values,
-    more precisely than a commit of a tree with uncommitted changes."""
+    under ``src_root`` (``ros2_ws/src``) and the text of the case's scenario file
+    (None: a case without one, which names a library scenario): identifies what
+    made the values, more precisely than a commit of a tree with uncommitted changes."""
     root = Path(src_root)
     digest = hashlib.sha256()
+    if scenario_text is not None:
+        digest.update(b"scenario\0" + scenario_text.encode("utf-8") + b"\0")
     for tree in SOURCE_TREES:
         source = root / tree
         if not source.exists():

@@ -30,14 +30,20 @@ and replaces both.
 ``summary.json`` (version :data:`SUMMARY_VERSION`; numbers that do not
 exist, e.g. a min LCB before the first observation, are ``null``)::
 
-    {"summary": 1, "campaign", "fingerprint", "mode", "backend", "done",
+    {"summary": 1, "campaign", "fingerprint", "mode", "backend", "ca", "done",
      "partial", "stopped", "journal_partial_line",
-     "provenance": {"ca", "bench", "warm_start": {"source", "runs", "ca"} | null} | null, "requirements": [names],
+     "provenance": {"ca", "bench", "warm_start": {"source", "runs", "ca"} | null} | null,
+     "requirements": [names],
+     "cases": [{"case", "scenario", "targets", "verdicts": {requirement: verdict},
+                "simulations", "worst": {"point", "robustness", "run_id", "requirement"}
+                | null, "geometry": figure}] (campaigns of more than one case),
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
-                  "counterexample": {"point", "robustness", "run_id", "fallbacks",
-                                     "mcap", "mcap_exists", "time_lapse"} | null,
+                  "worst_points": [{"point", "robustness", "run_id"}] (lowest first),
+                  "counterexample": {"point", "robustness", "run_id", "vessel",
+                                     "robustness_by_vessel", "fallbacks", "mcap",
+                                     "mcap_exists", "time_lapse"} | null,
                   "excluded": [{"point", "reason"}],
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
@@ -79,8 +85,10 @@ import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
-from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from ..orchestration.bench import (CAMPAIGN_FILE, complete_parameters, load_run_campaign,
+                                   requirement_specs, scenario_spec)
 from ..orchestration.provenance import read_provenance
+from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca, describe
 from ..search.campaign import CampaignConfig
 from ..search import certificate
 from ..search.case import CaseDefinition
@@ -95,7 +103,6 @@ from ..search.verifier import CampaignSearch, Verdict, Verifier, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
-CAMPAIGN_FILE = "campaign.yaml"
 SUMMARY_FILE = "summary.json"
 REPORT_FILE = "report.md"
 FIGURES_DIR = "figures"
@@ -103,6 +110,10 @@ BACKENDS = ("dds", "direct")
 #: k-fold cross-validation needs this many observations of a requirement.
 CV_MIN_OBSERVATIONS = 10
 CV_FOLDS = 5
+#: Lowest observations listed per case and requirement (report: cases with > 2 parameters).
+WORST_POINTS = 5
+#: Resolution of the per-case geometry thumbnails (an 8 in figure: 256 px).
+GEOMETRY_DPI = 32
 
 PointKey = tuple[tuple[str, float], ...]
 
@@ -124,19 +135,21 @@ class _Run:
     journal: JournalContents
     search: CampaignSearch
     sources: dict[tuple[str, str, PointKey], RunRecord]
+    ca: str
+    """The CA system under test (``orchestration.ca``)."""
 
     def case(self, name: str) -> CaseDefinition:
         return next(c for c in self.config.cases if c.name == name)
 
 
-def _load(run_dir: Path) -> _Run:
+def _load(run_dir: Path, ca: str) -> _Run:
     campaign_file = run_dir / CAMPAIGN_FILE
     journal_file = run_dir / CampaignSession.JOURNAL
     for path, what in ((campaign_file, "campaign file"), (journal_file, "journal")):
         if not path.is_file():
             raise ReportError(f"{run_dir} is not a campaign run folder: its {what} {path.name} "
                               "is missing")
-    config = load_bench_campaign(campaign_file)
+    config = load_run_campaign(run_dir)
     journal = read_journal(journal_file)
     if journal.fingerprint != config.fingerprint():
         raise ReportError(f"{journal_file} belongs to campaign {journal.campaign!r} "
@@ -149,7 +162,7 @@ def _load(run_dir: Path) -> _Run:
     sources.update({(slot.ask.case, requirement, _key(slot.ask.point)): record
                     for record, slot in replay(search, journal.records, workers=journal.workers)
                     if record.status == "valid" for requirement in slot.ask.requirements})
-    return _Run(run_dir, config, journal, search, sources)
+    return _Run(run_dir, config, journal, search, sources, ca)
 
 
 def _number(value: float | None) -> float | None:
@@ -157,9 +170,13 @@ def _number(value: float | None) -> float | None:
     return None if value is None or math.isnan(value) else float(value)
 
 
-def _check_arguments(backend: object, wall_time_s: object) -> None:
+def _check_arguments(backend: object, ca: object, wall_time_s: object) -> None:
     if backend not in BACKENDS:
         raise ReportError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    try:
+        check_ca(ca)
+    except CAChoiceError as error:
+        raise ReportError(str(error)) from None
     if wall_time_s is not None and (isinstance(wall_time_s, bool)
                                     or not isinstance(wall_time_s, (int, float))
                                     or not math.isfinite(wall_time_s) or wall_time_s < 0):
@@ -239,14 +256,17 @@ class _FigureWriter:
 
 
 def format_point(point: Mapping[str, float], case: CaseDefinition) -> str:
-    """``theta=130 deg, speed=18 m/s``."""
-    return ", ".join(f"{p.name}={point[p.name]:g} {p.unit}" for p in case.parameters)
+    """``theta=130 deg, speed=18 m/s`` (a dimensionless ``-`` unit is left out)."""
+    return ", ".join(f"{p.name}={point[p.name]:g}" + (f" {p.unit}" if p.unit != "-" else "")
+                     for p in case.parameters)
 
 
 def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement]
                 ) -> tuple[TimeLapse, dict[str, Any]]:
     """The counterexample run's time-lapse data: from its MCAP file if readable,
-    else re-simulated; and how it was obtained."""
+    else re-simulated with the run folder's CA system (the built-in BC-MPC for
+    an external one, which cannot run here); and how it was obtained."""
+    ca = run.ca
     note = "the run has no MCAP file (the direct backend records none)"
     if record.mcap:
         path = run.run_dir / record.mcap
@@ -262,21 +282,24 @@ def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement
             note = f"its MCAP file {record.mcap} is missing"
     case = run.case(record.case)
     sim = run.config.sim
+    stand_in = BCMPC if ca == EXTERNAL else ca
     data, valid = resimulate(case.scenario,
-                             complete_parameters(case.scenario,
-                                                 case.scenario_parameters(record.parameters)),
+                             complete_parameters(case, case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
-                             ca_period=sim.ca_period, run_id=record.run_id, case=case.name)
+                             ca_period=sim.ca_period, run_id=record.run_id, case=case.name,
+                             ca=stand_in, scenario_source=case.scenario_text)
     differing = sorted(name for name, value in record.robustness.items()
                        if data.final.get(name) != value)
     if differing:
         outcome = ("it does NOT reproduce the journaled robustness of " + ", ".join(differing)
-                   + " (was another CA system under test?)")
+                   + (" (the CA system under test was your own)" if ca == EXTERNAL else ""))
     else:
         outcome = "it reproduces the journaled robustness exactly"
+    system = ("the built-in BC-MPC in place of the external CA system" if ca == EXTERNAL
+              else f"CA system {ca}")
     return data, {"source": "resimulated",
                   "note": f"{note}, so the run was simulated again with the direct backend "
-                          f"and the built-in BC-MPC; {outcome}",
+                          f"and {system}; {outcome}",
                   "reproduces_journal": valid and not differing}
 
 
@@ -303,10 +326,11 @@ def _record_of(run: _Run, state: VerifierState, point: Mapping[str, float]) -> R
 
 def _counterexample(run: _Run, state: VerifierState,
                     states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-                    time_lapses: dict[str, tuple[str, dict[str, Any]]],
+                    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
                     requirements: Sequence[Requirement]) -> dict[str, Any]:
     """The counterexample of a FALSIFIED requirement, with its run's time-lapse
-    (drawn once per run: in shared mode one run may falsify several)."""
+    (drawn once per run: in shared mode one run may falsify several) and the
+    target vessel whose robustness is the requirement's minimum in that run."""
     assert state.counterexample is not None
     record = _record_of(run, state, state.counterexample.point)
     case = run.case(record.case)
@@ -316,14 +340,23 @@ def _counterexample(run: _Run, state: VerifierState,
                           if c == case.name and other.counterexample is not None
                           and _record_of(run, other, other.counterexample.point) is record)
         source = "MCAP file" if info["source"] == "mcap" else "re-simulated"
+        blamed = ", ".join(f"{name} by {data.minimum_vessel[name]}" for name in falsified
+                           if data.minimum_vessel.get(name))
         title = (f"{record.run_id}: {case.name} at {format_point(record.parameters, case)}"
-                 f" — counterexample of {', '.join(falsified)} ({source})")
+                 f" — counterexample of {', '.join(falsified)}"
+                 + (f" ({blamed})" if blamed else "") + f" [{source}]")
         figure = writer.save(figures.time_lapse(data, title=title, falsified=falsified),
                              f"{record.run_id}_timelapse")
-        time_lapses[record.run_id] = (figure, info)
-    figure, info = time_lapses[record.run_id]
+        time_lapses[record.run_id] = (figure, info, data)
+    figure, info, data = time_lapses[record.run_id]
+    by_obstacle = data.final_by_obstacle.get(state.requirement, ())
+    per_vessel = (dict(zip(data.obstacle_ids, by_obstacle))
+                  if len(by_obstacle) == len(data.obstacle_ids) and data.minimum_vessel.get(
+                      state.requirement) else None)
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
+            "vessel": data.minimum_vessel.get(state.requirement),
+            "robustness_by_vessel": per_vessel,
             "fallbacks": record.fallbacks, "mcap": record.mcap or None,
             "mcap_exists": bool(record.mcap) and (run.run_dir / record.mcap).is_file(),
             "time_lapse": {"figure": figure, **info}}
@@ -403,7 +436,8 @@ def _gate(state: VerifierState) -> list[dict[str, Any]]:
 
 def _entry(run: _Run, case_index: int, state: VerifierState,
            states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-           truth: np.ndarray | None, time_lapses: dict[str, tuple[str, dict[str, Any]]],
+           truth: np.ndarray | None,
+           time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
            requirements: Sequence[Requirement]) -> dict[str, Any]:
     case = run.config.cases[case_index]
     entry_figures: list[str] = []
@@ -415,6 +449,10 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
     elif len(case.parameters) == 2:
         entry_figures.append(writer.save(figures.robustness_surface(state, case),
                                          f"{stem}_surface"))
+    else:
+        entry_figures.append(writer.save(
+            figures.robustness_slices(state, case, state.n_conf), f"{stem}_slices"))
+    worst = sorted(state.observations, key=lambda o: o.robustness)[:WORST_POINTS]
     min_observed = None
     if state.min_observed is not None:
         min_observed = {"point": dict(state.min_observed.point),
@@ -436,6 +474,8 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
         "detail": state.detail, "simulations": state.n_obs, "budget": state.budget,
         "decided_at": state.decided_at, "min_lcb": _number(state.min_lcb),
         "min_observed": min_observed, "counterexample": counterexample,
+        "worst_points": [{"point": dict(o.point), "robustness": o.robustness,
+                          "run_id": _record_of(run, state, o.point).run_id} for o in worst],
         "excluded": [{"point": dict(e.point), "reason": e.reason} for e in state.excluded],
         "contradictions": contradictions,
         "cross_validation": _cross_validation(run, case_index, state.requirement),
@@ -456,13 +496,42 @@ def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str
             "mean_timings_s": means}
 
 
+def _case_rows(run: _Run, entries: Sequence[Mapping[str, Any]], writer: _FigureWriter
+               ) -> list[dict[str, Any]]:
+    """One row per case for a campaign over several (a library): its verdict per
+    requirement, its valid simulations, its worst point over all requirements
+    and a small picture of its scenario's initial geometry (at the case's fixed
+    values and the scenario's defaults)."""
+    from vessel_sim.preview import scenario_figure  # matplotlib's scenario picture
+
+    rows = []
+    for case in run.config.cases:
+        mine = [e for e in entries if e["case"] == case.name]
+        lowest = min((dict(e["min_observed"], requirement=e["requirement"]) for e in mine
+                      if e["min_observed"] is not None),
+                     key=lambda observed: observed["robustness"], default=None)
+        spec = scenario_spec(case)
+        scenario = spec.make(spec.with_defaults(dict(case.fixed)))
+        figure = scenario_figure(scenario, title=case.name)
+        relative = f"{FIGURES_DIR}/{case.name}_geometry.png"
+        _write_atomic(run.run_dir / relative, figures.png_bytes(figure, dpi=GEOMETRY_DPI))
+        writer.written.append(relative)
+        rows.append({"case": case.name, "scenario": case.scenario,
+                     "targets": len(scenario.obstacles),
+                     "verdicts": {e["requirement"]: e["verdict"] for e in mine},
+                     "simulations": sum(1 for r in run.journal.records
+                                        if r.case == case.name and r.status == "valid"),
+                     "worst": lowest, "geometry": relative})
+    return rows
+
+
 def _summarize(run: _Run, backend: str, wall_time_s: float | None,
                reference: Mapping[str, Any] | None, stopped: str | None) -> dict[str, Any]:
     """Write the run folder's figures and return its summary (not yet saved)."""
     truths = _references(reference, run)
     requirements = requirements_from_spec(requirement_specs(run.config))
     writer = _FigureWriter(run.run_dir)
-    time_lapses: dict[str, tuple[str, dict[str, Any]]] = {}
+    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]] = {}
     case_index = {case.case.name: i for i, case in enumerate(run.search.cases)}
     states = run.search.states
     entries = [_entry(run, case_index[case], state, states, writer,
@@ -472,12 +541,14 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
     return {
         "summary": SUMMARY_VERSION, "campaign": run.config.name,
         "fingerprint": run.config.fingerprint(), "mode": run.config.mode, "backend": backend,
+        "ca": run.ca,
         "done": run.search.done, "partial": not run.search.done,
         "stopped": None if run.search.done else (stopped or "not finished"),
         "journal_partial_line": run.journal.partial_line is not None,
         "provenance": _provenance(run.run_dir),
         "requirements": [spec.name for spec in run.config.requirements],
         "entries": entries,
+        "cases": _case_rows(run, entries, writer) if len(run.config.cases) > 1 else [],
         "invalid_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
                           "reason": r.reason, "end_reason": r.end_reason,
                           "mcap": r.mcap or None}
@@ -494,20 +565,23 @@ def _provenance(run_dir: Path) -> dict[str, Any] | None:
                                             "warm_start": provenance.warm_start}
 
 
-def write_report(run_dir: Path, *, backend: str, wall_time_s: float | None = None,
+def write_report(run_dir: Path, *, backend: str, ca: str = BCMPC,
+                 wall_time_s: float | None = None,
                  reference: Mapping[str, Any] | None = None,
                  stopped: str | None = None) -> Path:
     """Write figures, ``summary.json`` and ``report.md`` into ``run_dir``; returns
     the path of ``report.md``.
 
-    ``backend`` is how the campaign ran (``dds`` or ``direct``);
+    ``backend`` is how the campaign ran (``dds`` or ``direct``); ``ca`` the
+    CA system under test (``orchestration.ca``; counterexamples without an
+    MCAP file are re-simulated with it);
     ``wall_time_s`` its total wall-clock time [s] if measured; ``reference``
     optional ground truth per requirement on the case grid (see
     :func:`_references`); ``stopped`` why an unfinished campaign stopped
     (e.g. ``interrupted``), stated in its partial report.
     """
-    _check_arguments(backend, wall_time_s)
-    run = _load(Path(run_dir))
+    _check_arguments(backend, ca, wall_time_s)
+    run = _load(Path(run_dir), ca)
     summary = _summarize(run, backend, wall_time_s, reference, stopped)
     text = json.dumps(summary, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
     _write_atomic(run.run_dir / SUMMARY_FILE, text.encode("utf-8"))
@@ -539,7 +613,9 @@ def _verdict_rows(summary: Mapping[str, Any], config: CampaignConfig) -> list[li
             f"{lowest['robustness']:+.3f} at {format_point(lowest['point'], case)}",
             "—" if counterexample is None else
             f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']}"
-            + (", CA fallback" if counterexample["fallbacks"] else "") + ")"])
+            + (", CA fallback" if counterexample["fallbacks"] else "")
+            + (f", by {counterexample['vessel']}"
+               if len(counterexample.get("robustness_by_vessel") or ()) > 1 else "") + ")"])
     return rows
 
 
@@ -576,6 +652,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
         lines = [f"# Campaign report: `{summary['campaign']}`", ""]
     lines += [*_markdown_table(["", ""], [
         ["fingerprint", f"`{summary['fingerprint']}`"],
+        ["CA system under test", describe(summary["ca"])],
         ["mode", summary["mode"]], ["backend", summary["backend"]],
         *_provenance_rows(summary["provenance"]),
         ["state", state],
@@ -586,6 +663,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     if summary["journal_partial_line"]:
         lines += ["The journal's last line was cut off (a run in flight when the campaign "
                   "stopped); it is ignored and that run is run again on resume.", ""]
+    lines += _cases_section(summary, cases)
     lines += ["## Verdicts", "", *_markdown_table(_VERDICT_HEADER,
                                                    _verdict_rows(summary, config)), ""]
     lines += _claim_lines(summary["entries"])
@@ -597,7 +675,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             case = cases[entry["case"]]
             lines.append(f"- **{entry['case']} / {entry['requirement']}**: run "
                          f"`{ce['run_id']}` at {format_point(ce['point'], case)}, "
-                         f"ρ = {ce['robustness']:+.4f}; time-lapse "
+                         f"ρ = {ce['robustness']:+.4f}{_vessel_phrase(ce)}; time-lapse "
                          f"[{ce['time_lapse']['figure']}]({ce['time_lapse']['figure']}).")
             if ce["fallbacks"]:
                 lines.append(f"  **From a run with CA fallbacks**: in {ce['fallbacks']} "
@@ -612,11 +690,13 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             else:
                 lines.append(f"  Nothing to replay: {ce['time_lapse']['note']}.")
         lines.append("")
+    lines += _worst_points_section(summary, cases)
     lines += ["## Figures", ""]
     many = [name for name, case in cases.items() if len(case.parameters) > 2]
     if many:
-        lines += [f"Cases with more than two parameters ({', '.join(many)}) have no "
-                  "robustness figure.", ""]
+        lines += [f"Cases with more than two parameters ({', '.join(many)}) are shown as "
+                  "slices: the GP mean and its lower confidence bound over every pair of "
+                  "parameters, the others held at the worst point found.", ""]
     for entry in summary["entries"]:
         for figure in entry["figures"]:
             if not figure.endswith("_timelapse.png"):
@@ -684,14 +764,67 @@ def _claim_lines(entries: Sequence[Mapping[str, Any]]) -> list[str]:
 
 def _provenance_rows(provenance: Mapping[str, Any] | None) -> list[list[str]]:
     if provenance is None:
-        return [["CA system", "not recorded"]]
-    rows = [["CA system", f"`{provenance['ca'] or 'unknown (external, no --ca-version)'}`"]]
+        return [["CA version", "not recorded"]]
+    rows = [["CA version", f"`{provenance['ca'] or 'unknown (external, no --ca-version)'}`"]]
     warm = provenance["warm_start"]
     if warm is not None:
         rows.append(["warm start", f"{warm['runs']} earlier runs of `{warm['source']}` (same "
                                    "CA, bench, simulator settings; they count towards the "
                                    "budget)"])
     return rows
+
+
+def _cases_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                   ) -> list[str]:
+    """The one-row-per-case table of a campaign over several cases."""
+    rows = summary.get("cases") or []
+    if not rows:
+        return []
+    requirements = summary["requirements"]
+    table = []
+    for row in rows:
+        worst = row["worst"]
+        table.append([f"![{row['case']}]({row['geometry']})", f"**{row['case']}** "
+                      f"({row['targets']} target{'s' if row['targets'] != 1 else ''})",
+                      *(row["verdicts"].get(name, "—") for name in requirements),
+                      str(row["simulations"]),
+                      "—" if worst is None else
+                      f"{worst['requirement']} {worst['robustness']:+.3f} at "
+                      f"{format_point(worst['point'], cases[row['case']])}"])
+    counts = {name: sum(1 for row in rows if row["verdicts"].get(name) == "FALSIFIED")
+              for name in requirements}
+    failing = ", ".join(f"{name} in {n}" for name, n in counts.items() if n) or "none"
+    return ["## Cases", "",
+            f"{len(rows)} cases; falsified: {failing}. Pictures: each scenario's initial "
+            "geometry and nominal (keep-course) tracks at its defaults.", "",
+            *_markdown_table(["geometry", "case", *requirements, "simulations",
+                              "worst point (lowest ρ)"], table), ""]
+
+
+def _worst_points_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                          ) -> list[str]:
+    """The lowest observations of every case with more than two parameters,
+    where no single figure shows the whole grid."""
+    rows = [[entry["case"], entry["requirement"], str(rank), f"{worst['robustness']:+.4f}",
+             format_point(worst["point"], cases[entry["case"]]), worst["run_id"]]
+            for entry in summary["entries"] if len(cases[entry["case"]].parameters) > 2
+            for rank, worst in enumerate(entry["worst_points"], start=1)]
+    if not rows:
+        return []
+    return ["## Worst points", "",
+            f"The {WORST_POINTS} lowest observed robustness values per requirement of every "
+            "case with more than two parameters.", "",
+            *_markdown_table(["case", "requirement", "#", "ρ", "point", "run"], rows), ""]
+
+
+def _vessel_phrase(counterexample: Mapping[str, Any]) -> str:
+    """``, the minimum of target ts2 (per target: ts1 +0.41, ts2 -0.12)`` for a
+    per-obstacle requirement of a run with several targets, else nothing."""
+    values = counterexample.get("robustness_by_vessel") or {}
+    if len(values) < 2:
+        return ""
+    listing = ", ".join(f"{name} {value:+.3f}" for name, value in values.items())
+    return f", the minimum of target **{counterexample['vessel']}** (per target: {listing})"
 
 
 def _validation_cell(result: Mapping[str, Any] | None) -> str:
@@ -714,8 +847,7 @@ def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
     """Print the verdict table of ``run_dir/summary.json`` as aligned text."""
     run_dir = Path(run_dir)
     summary = load_summary(run_dir)
-    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_bench_campaign(run_dir /
-                                                                          CAMPAIGN_FILE))]
+    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_run_campaign(run_dir))]
     widths = [max(len(row[i]) for row in rows) for i in range(len(_VERDICT_HEADER))]
     out = file if file is not None else sys.stdout
     for row in rows:

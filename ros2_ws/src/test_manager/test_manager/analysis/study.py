@@ -544,8 +544,9 @@ def render(studies: Sequence[CaseStudy], cases: Mapping[str, CaseDefinition],
     """The study's tables as Markdown; ``what_if`` studies of derived (stricter)
     requirements get a section of their own."""
     s = config.settings
+    bound = f"δ {s.delta:g}" if s.delta is not None else f"n_conf {s.multiplier(1):g}"
     parts = [
-        f"GP: n_seed {s.n_seed}, n_conf {s.n_conf:g}, κ {s.kappa:g}, σ {s.sigma:g}, "
+        f"GP: n_seed {s.n_seed}, {bound}, κ {s.kappa:g}, σ {s.sigma:g}, "
         f"σ_n {s.sigma_n:g}, {s.variance} variance, fixed hyperparameters "
         f"{'no' if s.fit_hyperparameters else 'yes'}; headline seed {config.seed}; "
         f"{len(config.seeds)} seeds ({config.seeds[0]}…{config.seeds[-1]}) for everything "

@@ -12,10 +12,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from bcmpc_ca.core.planner import BCMPCPlanner
+from bcmpc_ca.core.variants import make_planner
 from stl_monitor.core.requirements import Requirement
 from stl_monitor.core.scoring import RunScorer
 from vessel_sim.core import EndReason, SimConfig, SimEnv, Trace, make_scenario
 from vessel_sim.core.setpoint import Setpoint
+
+from .ca import BCMPC, bcmpc_variant
 
 # The end reasons whose trace is a valid observation (the monitor node's rule).
 VALID_ENDS = (EndReason.COMPLETED, EndReason.COLLISION)
@@ -37,17 +40,24 @@ class DirectResult:
 
 def simulate(scenario: str, parameters: Mapping[str, float],
              requirements: Sequence[Requirement], *, sample_period: float = 0.5,
-             ca_period: float = 1.0, run_id: str = "direct",
+             ca_period: float = 1.0, run_id: str = "direct", ca: str = BCMPC,
+             scenario_source: str | None = None,
              planner: BCMPCPlanner | None = None) -> DirectResult:
-    """Simulate one run with the built-in BC-MPC (a fresh ``BCMPCPlanner()``
-    unless ``planner``, one that has not planned yet, is given) and score it.
+    """Simulate one run with CA system ``ca`` (the built-in BC-MPC or one of its
+    flawed variants, see ``ca.py``), or with ``planner`` if given (one that has
+    not planned yet), and score it.
 
     ``parameters`` must give every scenario parameter (see
-    ``bench.complete_parameters``), in the scenario's units.
+    ``bench.complete_parameters``), in the scenario's units;
+    ``scenario_source`` is the scenario file's text the run is built from,
+    as the simulator node gets it with each run (None: the library scenario
+    ``scenario``). BC-MPC plans with its own model of the default vessel,
+    whatever ``ownship.vessel`` the scenario simulates: the CA system under
+    test brings its own model, like any other CA node.
     """
-    world = make_scenario(scenario, parameters)
+    planner = make_planner(bcmpc_variant(ca)) if planner is None else planner
+    world = make_scenario(scenario, parameters, source=scenario_source)
     env = SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period))
-    planner = BCMPCPlanner() if planner is None else planner
     fallbacks = 0
     route = world.route
     scorer = RunScorer(requirements, route.waypoints_north, route.waypoints_east)

@@ -16,7 +16,8 @@ Every new run folder gets ``provenance.json``::
   sources (``vessel_sim``, ``stl_monitor``): the code that turns a
   scenario and a requirement into robustness;
 - ``scenarios`` the SHA-256 of each scenario file the campaign's cases use
-  (the scenario library's ``scenarios/…/<name>.yaml``).
+  (a file the campaign names, or the scenario library's
+  ``scenarios/…/<name>.yaml``).
 
 A warm start (``run_campaign.py --warm-start RUN_DIR``) reuses an earlier
 campaign's observations. That is valid only when they are the observations
@@ -84,7 +85,8 @@ def current(ca: str, version: str | None, config: CampaignConfig) -> Provenance:
     from vessel_sim.core import SCENARIOS
 
     scenarios = {case.scenario: "sha256:" + hashlib.sha256(
-        SCENARIOS.path(case.scenario).read_bytes()).hexdigest() for case in config.cases}
+        SCENARIOS.path(case.scenario).read_bytes() if case.scenario_text is None
+        else case.scenario_text.encode("utf-8")).hexdigest() for case in config.cases}
     return Provenance(ca=ca_identity(ca, version),
                       bench=source_digest("vessel_sim", "stl_monitor"), scenarios=scenarios)
 

@@ -60,13 +60,14 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..search.campaign import CampaignConfig
-from ..search.case import check_int
+from ..search.case import CaseDefinition, check_int
 from ..search.verifier import Ask, Verdict, VerifierState
 from . import warm_start
 from .journal import Journal, JournalMismatchError, JournalWarning, RunRecord, read_journal
 from .schedule import AskSchedule, Outcome, Slot
 
-ScenarioCompleter = Callable[[str, Mapping[str, float]], dict[str, float]]
+#: Every scenario parameter of a case's run: (case, swept and fixed values) -> all values.
+ScenarioCompleter = Callable[[CaseDefinition, Mapping[str, float]], dict[str, float]]
 
 
 class SessionError(RuntimeError):
@@ -78,7 +79,9 @@ class SessionError(RuntimeError):
 class PlannedRun:
     """One run handed to a simulator: what to simulate and where to record it.
 
-    ``issued_at`` is the monotonic time [s] it was handed to its worker.
+    ``issued_at`` is the monotonic time [s] it was handed to its worker;
+    ``scenario_source`` the text of the case's scenario file, which the
+    simulator builds the run from (None: the library scenario of that name).
     """
 
     run_id: str
@@ -86,6 +89,7 @@ class PlannedRun:
     scenario_parameters: Mapping[str, float]
     mcap_path: Path
     issued_at: float = field(compare=False)
+    scenario_source: str | None = None
 
     @property
     def case(self) -> str:
@@ -257,11 +261,12 @@ class CampaignSession:
             run_id = self._run_id(slot)
             mcap_path = self.run_dir / "runs" / slot.ask.case / f"{run_id}.mcap"
             set_aside_interrupted(mcap_path)
+            case = self.config.case(slot.ask.case)
             self._runs[position] = PlannedRun(
                 run_id=run_id, ask=slot.ask,
-                scenario_parameters=self.complete_parameters(slot.ask.scenario,
-                                                             slot.ask.parameters),
-                mcap_path=mcap_path, issued_at=time.monotonic())
+                scenario_parameters=self.complete_parameters(case, slot.ask.parameters),
+                mcap_path=mcap_path, issued_at=time.monotonic(),
+                scenario_source=case.scenario_text)
 
     @staticmethod
     def _run_id(slot: Slot) -> str:
@@ -295,7 +300,9 @@ def check_journal(run_dir: Path, config: CampaignConfig) -> JournalCheck:
             f"{path} is the journal of campaign {contents.campaign!r} (fingerprint "
             f"{contents.fingerprint}), not of the campaign in this run folder, "
             f"{config.name!r} (fingerprint {config.fingerprint()}); a journal cannot be "
-            "resumed under another campaign")
+            "resumed under another campaign (the fingerprint covers every setting of "
+            "campaign.yaml and the text of every scenario copy in scenarios/: was one of "
+            "them edited?)")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", JournalWarning)
         AskSchedule(config.build_search(), contents.workers).replay(contents.records)
