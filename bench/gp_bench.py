@@ -180,7 +180,7 @@ def bench_surrogate_check(repeats: int = 3) -> float:
     X, y = observations_300()
     for x, value in zip(X, y):
         verifier.tell(dict(zip(CASE2.names, x)), float(value))
-    return statistics.median(time_steps(verifier._surrogate_check, repeats))
+    return statistics.median(time_steps(verifier.surrogate_check, repeats))
 
 
 def bench_simulation() -> float:

@@ -545,5 +545,6 @@ def test_a_fixed_n_conf_claim_states_the_delta_the_union_bound_gives(tmp_path):
     claim = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["safety"]["claim"]
     assert not claim["delta_given"]
     assert claim["delta"] == pytest.approx(33 * 0.0013499, rel=1e-4)  # 33·Φ(−3)
-    assert claim["validation"] == "not run (validation_gate is off)"
+    assert claim["validation"].startswith("validation_gate is off; at the verdict: "
+                                          "leave-one-out errors of ")
     assert "δ = 0.0445 (n_conf = 3: the union bound" in (run_dir / "report.md").read_text()

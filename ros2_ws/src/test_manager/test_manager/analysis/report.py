@@ -413,8 +413,15 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
               if settings.delta is not None else
               f"δ = {delta:.3g} (n_conf = {c:g}: the union bound |P|·Φ(−c) over the grid"
               + (", capped at 1: no guarantee" if delta >= 1.0 else "") + ")")
-    validation = ("not run (validation_gate is off)" if state.validation is None
-                  else state.validation.describe())
+    if state.validation is not None:
+        validation = state.validation.describe()
+    elif state.n_obs >= 2 and not settings.validation_gate:
+        # Not gating, but the reader still learns whether the model holds.
+        validation = (f"validation_gate is off; at the verdict: "
+                      f"{verifier.surrogate_check().describe()}")
+    else:
+        validation = "not run (every grid point observed)" if state.n_obs >= 2 else \
+            "not run (fewer than 2 observations)"
     statement = (f"Under the model ({model}), every one of the {n_points} grid points of "
                  f"{case.name} ({_region(case)}) satisfies {state.requirement} (robustness "
                  f"> 0), except with probability at most {source}. Resolution {width} "

@@ -597,7 +597,7 @@ class Verifier:
         over-confident, record it, shorten the length scales and return False."""
         if not self.settings.validation_gate or self._observed.all():
             return True
-        check = self._surrogate_check()
+        check = self.surrogate_check()
         if check.passed:
             self._validation = check
             return True
@@ -613,7 +613,9 @@ class Verifier:
         self._gate.append(GateEvent(self.n_obs, check, tuple(before), tuple(after)))
         return False
 
-    def _surrogate_check(self) -> certificate.SurrogateCheck:
+    def surrogate_check(self) -> certificate.SurrogateCheck:
+        """The validation gate's check of the current model against its observations
+        (needs >= 2; see the module docstring), whether or not the gate is on."""
         errors, _ = self._posterior.leave_one_out()
         sigma, scales, mean_std = self._model.kernel_parts()
         shortened = fixed_kernel(sigma, [certificate.SHORTEN * s for s in scales], mean_std)
