@@ -6,9 +6,12 @@ mode: shared
 seed: 1
 budget: 300              # simulations of the case; the paper needed <= 27 per requirement
 
-gp:                      # paper, Table 4 (Case 1)
+gp:                      # paper, Table 4 (Case 1), except the verification bound:
   n_seed: 1              # as in the published scripts
-  n_conf: 3
+  confidence: {delta: 0.01}  # instead of Table 4's n_conf: 3; a Verified is wrong with
+                         # probability <= 0.01 under the model (c = 4.00 on 321 points)
+  validation_gate: true  # check the GP on its observations before any Verified
+                         # (both chosen by the study: docs/RESULTS.md, "Certificate defaults")
   kappa: 2
   sigma: 0.5
   sigma_n: 0.02
