@@ -38,8 +38,9 @@ def test_a_failure_is_wide_when_it_holds_a_box_as_wide_as_the_resolution(points,
 
 
 def test_configurations_set_the_multiplier_gate_and_fit_on_the_campaigns_settings():
-    base = GPSettings(kappa=1.5)
-    assert cs.settings_for("table4", base) == base
+    base = GPSettings(kappa=1.5, delta=0.05, validation_gate=True)
+    assert cs.settings_for("table4", base) == GPSettings(kappa=1.5)
+    assert cs.settings_for("table4", base).multiplier(321) == 3.0
     delta = cs.settings_for("delta+gate+fit", base)
     assert (delta.delta, delta.n_conf, delta.validation_gate, delta.fit_hyperparameters,
             delta.kappa) == (cs.DELTA, None, True, True, 1.5)

@@ -55,12 +55,14 @@ CONFIGURATIONS: Mapping[str, tuple[float | None, bool, bool]] = {
 
 
 def settings_for(name: str, base: GPSettings) -> GPSettings:
-    """``base`` (the campaign's Table 4 settings) with configuration ``name``."""
+    """``base`` (the campaign's settings: κ, σ, σ_ε, n_seed, variance) with the
+    verification bound, gate and fit of configuration ``name``."""
     if name not in CONFIGURATIONS:
         raise study.StudyError(f"unknown configuration {name!r}; known: {', '.join(CONFIGURATIONS)}")
     delta, gate, fit = CONFIGURATIONS[name]
-    return dataclasses.replace(base, n_conf=None if delta is not None else base.n_conf,
-                               delta=delta, validation_gate=gate, fit_hyperparameters=fit)
+    # n_conf None with delta None is Table 4's n_conf, whatever the base states.
+    return dataclasses.replace(base, n_conf=None, delta=delta, validation_gate=gate,
+                               fit_hyperparameters=fit)
 
 
 def wide_failure(truth: GroundTruth, requirement: str) -> bool:
