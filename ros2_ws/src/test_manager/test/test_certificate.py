@@ -6,7 +6,8 @@ from scipy import stats
 
 from test_manager.search import certificate
 from test_manager.search.case import CaseDefinition, ParameterRange
-from test_manager.search.verifier import Verdict, Verifier
+from test_manager.search.gp import GaussianProcess
+from test_manager.search.verifier import REFIT_ALWAYS, REFIT_GROWTH, Verdict, Verifier
 
 # 81 points, 4 deg apart, length scale 20 deg.
 CASE = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -160, 160, 4, 20, "deg"),),
@@ -93,3 +94,22 @@ def test_the_gate_lets_a_model_that_holds_verify():
 def test_the_limits_are_three_standard_errors_and_a_bonferroni_band():
     assert certificate.std_limit(51) == pytest.approx(1 + 3 / math.sqrt(100))
     assert certificate.outlier_limit(50) == pytest.approx(stats.norm.isf(0.01 / 100))
+
+
+def test_fitted_hyperparameters_are_refitted_on_10_percent_growth_after_50_observations():
+    case = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -160, 160, 2, 10, "deg"),),
+                          {}, ("safety",))
+    verifier = Verifier(case, "safety", budget=100, seed=0, fit_hyperparameters=True)
+    thetas = [float(t) for t in range(-160, 161, 4)][:60]
+    values = [0.05 + 0.03 * math.sin(t / 7.0) for t in thetas]  # too close to 0 to verify
+    for theta, value in zip(thetas, values):
+        verifier.tell({"theta": theta}, value)
+    assert verifier.verdict is Verdict.RUNNING and verifier.n_obs == 60
+    last_fit = math.ceil(REFIT_GROWTH * REFIT_ALWAYS)  # 55: the fit the posterior is under
+    model = GaussianProcess(case.length_scales, fit_hyperparameters=True)
+    model.fit([[t] for t in thetas[:last_fit]], values[:last_fit])
+    expected = model.grid_posterior(case.grid)
+    expected.extend([[t] for t in thetas[last_fit:]], values[last_fit:])
+    state = verifier.state
+    assert state.mean == pytest.approx(expected.mean, abs=1e-9)
+    assert state.std == pytest.approx(expected.std, abs=1e-9)
