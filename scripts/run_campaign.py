@@ -12,13 +12,17 @@ file per run, summary.json, figures and report.md.
 Ctrl-C stops the campaign cleanly; ``--resume RUN_DIR`` continues it
 without repeating a finished run. ``--ca external`` tests your own CA node
 (see docs/interface.md): the bench prints the ROS domain to use and waits
-for it. ``--backend direct`` runs the same campaign in-process, without DDS
-and without MCAP files, for speed; with ``--workers N`` it runs N
-simulations at once on Ray (a local Ray by default, an existing cluster
-with ``--ray-address``). For a given N and seed, the asked points, the
-verdicts and the journal are the same on every run, whatever the timing
-(N = 2 may ask other points than N = 1). ``--resume`` uses the N of the
-journal.
+for it. ``--workers N`` runs N simulations at once: over DDS, N worker
+graphs (simulator, CA node, monitor) under the namespaces /w0 ... /wN-1,
+served and recorded by one test manager; ``--remote-workers K`` leaves the
+last K of them to other hosts (``scripts/run_worker.py``, with
+``--interface``/``--peers`` for DDS beyond localhost). ``--backend direct``
+runs the same campaign in-process, without DDS and without MCAP files, for
+speed; with ``--workers N`` on Ray (a local Ray by default, an existing
+cluster with ``--ray-address``). For a given N and seed, the asked points,
+the verdicts and the journal are the same on every run and on both
+backends, whatever the timing (N = 2 may ask other points than N = 1).
+``--resume`` uses the N of the journal.
 
 Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
@@ -47,7 +51,9 @@ from test_manager.search.campaign import CampaignConfig  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
 from test_manager.runs.journal import JournalError  # noqa: E402
 from test_manager.runs.session import SessionError, check_journal  # noqa: E402
-from test_manager.orchestration.isolation import DomainAllocationError, allocate_domain  # noqa: E402
+from test_manager.orchestration.isolation import (LOCALHOST, DomainAllocationError,  # noqa: E402
+                                                  NetworkError, allocate_domain, network_mode,
+                                                  participant_range)
 from test_manager.orchestration.orchestrator import (CampaignFailed, DDSCampaign, Interrupted,  # noqa: E402
                                        Options, run_direct)
 
@@ -83,8 +89,21 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
-                        help="simulations at once (default 1; with --resume, the journal's); "
-                             "N > 1 needs --backend direct, which runs them on Ray")
+                        help="simulations at once (default 1; with --resume, the journal's): "
+                             "over DDS, N worker graphs under the namespaces /w0 ... /wN-1; "
+                             "with --backend direct, N Ray workers")
+    parser.add_argument("--remote-workers", type=int, default=0, metavar="K",
+                        help="of the N workers, K (the last ones) run on other hosts, started "
+                             "there with scripts/run_worker.py; the bench prints the command "
+                             "and waits for them (default 0)")
+    parser.add_argument("--remote-wait-timeout", type=float, default=300.0, metavar="S",
+                        help="with --remote-workers: how long to wait for them (default 300)")
+    parser.add_argument("--interface", default=None, metavar="IF_OR_ADDR",
+                        help="network mode: DDS on this network interface (name or IPv4 "
+                             "address) instead of localhost only, for workers on other hosts")
+    parser.add_argument("--peers", default=None, metavar="HOST,...",
+                        help="network mode: other hosts to discover by unicast (worker hosts "
+                             "name this host in theirs; this host needs none)")
     parser.add_argument("--ray-address", default=None, metavar="ADDR",
                         help="with --backend direct: join the Ray cluster at ADDR (e.g. "
                              "HOST:6379) instead of starting a local Ray")
@@ -93,12 +112,17 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         parser.error("--ca external needs --backend dds")
     if args.workers is not None and args.workers < 1:
         parser.error("--workers must be >= 1")
-    if args.backend == "dds" and (args.workers or 1) > 1:
-        parser.error("--workers N > 1 needs --backend direct (worker graphs over DDS are "
-                     "not there yet)")
+    if args.remote_workers < 0:
+        parser.error("--remote-workers must be >= 0")
+    if args.remote_workers and args.backend != "dds":
+        parser.error("--remote-workers needs --backend dds")
+    if args.remote_workers and args.workers is not None and args.remote_workers > args.workers:
+        parser.error(f"--remote-workers {args.remote_workers} exceeds --workers {args.workers}")
+    if (args.interface is not None or args.peers is not None) and args.backend != "dds":
+        parser.error("--interface and --peers need --backend dds")
     if args.ray_address is not None and args.backend != "direct":
         parser.error("--ray-address needs --backend direct")
-    for name in ("ca_wait_timeout", "stall_timeout"):
+    for name in ("ca_wait_timeout", "stall_timeout", "remote_wait_timeout"):
         if not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
     if args.max_restarts < 0:
@@ -117,8 +141,13 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     ``args.journal_warnings`` (the replay's warnings, to be shown).
     """
     args.journal_warnings = ()
+    args.network = None
+    if args.interface is not None or args.peers is not None:
+        peers = [p for p in (args.peers or "").split(",") if p]
+        args.network = network_mode(args.interface, peers)
     if args.resume is None:
         args.workers = args.workers or 1
+        check_remote_workers(args)
         return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
@@ -134,11 +163,15 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
         raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
                            f"worker(s), not --workers {args.workers}; the order of its runs "
                            f"depends on that number, so resume without --workers")
-    if args.backend == "dds" and check.workers > 1:
-        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
-                           "workers; resume it with --backend direct")
     args.workers, args.journal_warnings = check.workers, check.warnings
+    check_remote_workers(args)
     return stored
+
+
+def check_remote_workers(args: argparse.Namespace) -> None:
+    if args.remote_workers > args.workers:
+        raise SessionError(f"--remote-workers {args.remote_workers} exceeds the campaign's "
+                           f"{args.workers} worker(s)")
 
 
 def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[Path, Path]:
@@ -188,8 +221,9 @@ def main(argv: list[str]) -> int:
     run_dir = None
     try:
         config = check_inputs(args)
-        if args.backend == "dds":
-            lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
+        if args.backend == "dds":  # before the run folder: it may be refused
+            lease = allocate_domain(args.domain_id, network=args.network or LOCALHOST,
+                                    peers_range=participant_range(args.workers))
         run_dir, campaign_file = prepare_run_dir(args, config)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
@@ -199,7 +233,9 @@ def main(argv: list[str]) -> int:
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts,
-                          workers=args.workers, ray_address=args.ray_address)
+                          workers=args.workers, ray_address=args.ray_address,
+                          remote_workers=args.remote_workers,
+                          remote_wait_timeout=args.remote_wait_timeout)
         started = time.monotonic()
         if args.backend == "direct":
             run_direct(config, options, say, autosim_env.runtime_env())
@@ -208,7 +244,7 @@ def main(argv: list[str]) -> int:
                         lease).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, CampaignFailed,
-            DomainAllocationError) as error:
+            DomainAllocationError, NetworkError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return 2 if not isinstance(error, CampaignFailed) else 1
     except OSError as error:  # e.g. the direct backend's journal on a full disk

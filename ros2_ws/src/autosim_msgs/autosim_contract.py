@@ -3,7 +3,11 @@
 Installed with ``autosim_msgs`` so that every node (ours, or a third
 party's written in Python) uses the very same names and QoS; nodes written
 in other languages follow ``docs/interface.md``, which states the same.
-All names are relative, so a worker can run under a namespace.
+
+The names of a worker graph (simulator, CA node, monitor) are relative, so
+that N worker graphs run side by side under namespaces ``/w0``, ``/w1``, …
+The test manager's names are absolute: one manager per campaign serves the
+simulators of every namespace.
 """
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -21,8 +25,11 @@ RUN_EVENT = "sim/run_event"
 ODOMETRY = "sim/ownship/odom"
 ROBUSTNESS = "monitor/robustness"
 VERDICT = "monitor/verdict"
-NEXT_RUN = "test_manager/next_run"
-STATUS = "test_manager/status"
+NEXT_RUN = "/test_manager/next_run"
+STATUS = "/test_manager/status"
+# std_msgs/String (JSON) published by the bench for worker graphs that run on
+# other hosts (scripts/run_worker.py): which nodes to start, with which parameters.
+WORKER_CONFIG = "/autosim/worker_config"
 
 # Every sample must arrive: reliable + KEEP_LAST drops unacknowledged samples
 # from the writer's history when a reader is slow, KEEP_ALL does not.
@@ -45,6 +52,7 @@ TOPIC_QOS = {
     ROBUSTNESS: STREAM_QOS,
     VERDICT: STREAM_QOS,
     STATUS: LATCHED_QOS,
+    WORKER_CONFIG: LATCHED_QOS,
 }
 
 

@@ -16,3 +16,6 @@ uint8[] verdicts                    # VERDICT_* of each entry
 uint32 total_simulations            # simulations run in the campaign so far (valid runs)
 uint32 invalid_runs                 # runs that ended INVALID (never fed to a GP)
 bool done                           # true when every entry has a verdict other than RUNNING
+string[] workers                    # namespace of each worker graph ("/" for one at the root, "/w0", ...)
+string[] worker_runs                # run id each worker simulates ("" when it has none)
+string[] held_runs                  # finished runs waiting for an earlier run to be journaled (ask order)

@@ -1,24 +1,34 @@
 """Run a campaign: the DDS node graph as supervised processes, or the direct backend.
 
-DDS backend: the test manager, the STL monitor, the CA node (unless the
-user brings their own, ``ca="external"``) and the simulator each run as
-their own OS process, in a ROS domain of their own with localhost-only
-discovery. The orchestrator listens to ``test_manager/status`` for progress
-and watches the processes:
+DDS backend: the test manager and N worker graphs (``workers``: simulator,
+STL monitor and CA node, unless the user brings their own CA,
+``ca="external"``), each node its own OS process, in a ROS domain of their
+own (localhost-only discovery unless the lease names a network,
+``isolation.network_mode``). One worker graph runs at the root namespace;
+N run under ``/w0`` … ``/w{N-1}`` (``test_manager.orchestration.workers``),
+the last ``remote_workers`` of them on other hosts (``scripts/run_worker.py``;
+the bench prints the command and waits for them). The orchestrator listens
+to ``/test_manager/status`` for progress and watches the processes:
 
-- a node that exits, or a campaign that makes no progress for
-  ``stall_timeout`` seconds, is reported by name with the tail of its log;
-  the whole graph is then stopped and started again on the same run folder,
-  which resumes from the journal, so the interrupted run is simply run
-  again (at most ``max_restarts`` times);
-- the test manager ends with ``CA_STALLED_EXIT`` when runs in a row got no
-  CA setpoint in time (a hung CA node): handled like a node that exited;
-  with ``STORAGE_ERROR_EXIT`` when the run folder cannot take a run's file or
-  journal line (e.g. a full disk): the campaign stops, as a restart cannot
-  help, and says how to resume once there is space;
-- Ctrl-C / SIGTERM stops every node in order (simulator first, test manager
-  last, so the journal and every MCAP file are finished) and tells the user
-  how to resume.
+- a node of a worker graph that exits is reported by name with the tail of
+  its log, and that worker graph is stopped and started again (at most
+  ``max_restarts`` times per graph; then the other workers go on without
+  it); the test manager keeps running and gives the dead worker's run to
+  the next worker that asks, so the campaign goes on;
+- the test manager exiting, or a campaign that makes no progress for
+  ``stall_timeout`` seconds, stops everything and starts it again on the
+  same run folder, which resumes from the journal (at most ``max_restarts``
+  times);
+- the test manager ends with ``CA_STALLED_EXIT`` when runs in a row of one
+  worker got no CA setpoint in time (a hung CA node): handled like a node
+  that exited; with ``STORAGE_ERROR_EXIT`` when the run folder cannot take a
+  run's file or journal line (e.g. a full disk): the campaign stops, as a
+  restart cannot help, and says how to resume once there is space;
+- Ctrl-C / SIGTERM: the test manager is asked (SIGINT) to finish the runs in
+  flight that finished runs wait for, so that every finished run is
+  journaled in ask order (a second Ctrl-C abandons them); then every node
+  is stopped, simulators first, and the user told how to resume. The
+  manager finishes every MCAP file, those of unfinished runs as aborted.
 
 Direct backend: the same ``CampaignSession`` drives ``direct.simulate``
 without DDS and without MCAP files: in this process with one worker, or
@@ -35,7 +45,7 @@ import json
 import signal
 import time
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,14 +56,17 @@ from ..search.campaign import CampaignConfig
 from .isolation import DomainLease
 from .pool import Job, JobResult, PoolError, SimSettings, SimulationPool, open_pool
 from ..runs.journal import JournalWarning
+from ..runs.manager import worker_namespaces, worker_topic
 from ..runs.session import CampaignSession, Progress
 from ..search.verifier import Verdict
 from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT, Exit,
                          Supervisor)
+from .workers import SIMULATOR, WORKER_STOP_ORDER, WorkerGraph, stop_order, worker_config
 
-# Stop order: the simulator ends its run (ABORTED), the manager goes last and
-# finishes the journal and the run's MCAP file.
-STOP_ORDER = ("vessel_sim", "bcmpc_ca", "stl_monitor", "test_manager")
+# Stop order of a one-worker graph: the simulator ends its run (ABORTED), the
+# manager goes last and finishes the journal and the run's MCAP file
+# (workers.stop_order for N workers).
+STOP_ORDER = (*WORKER_STOP_ORDER, "test_manager")
 
 
 class CampaignFailed(RuntimeError):
@@ -78,6 +91,8 @@ class Options:
     max_restarts: int = 2
     workers: int = 1
     ray_address: str | None = None
+    remote_workers: int = 0
+    remote_wait_timeout: float = 300.0
 
 
 def format_progress(entries: list[Progress]) -> str:
@@ -199,14 +214,17 @@ class _DirectRunner:
 
 
 class StatusListener:
-    """An rclpy node in the campaign's domain that follows ``test_manager/status``."""
+    """An rclpy node in the campaign's domain: it follows ``/test_manager/status``,
+    watches the ROS graph and publishes the worker configuration (``offer``)."""
 
     def __init__(self, domain_id: int) -> None:
         import rclpy
-        from autosim_contract import SETPOINT, STATUS, TOPIC_QOS, TRAFFIC
+        from autosim_contract import STATUS, TOPIC_QOS, WORKER_CONFIG
         from autosim_msgs.msg import CampaignStatus
+        from std_msgs.msg import String
 
         self._rclpy = rclpy
+        self._string = String
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id,
                    signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
@@ -214,10 +232,13 @@ class StatusListener:
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.status: CampaignStatus | None = None
+        self.worker_config: str | None = None
         self.changed_at = time.monotonic()
-        self._topics = (TRAFFIC, SETPOINT)
         self.node.create_subscription(CampaignStatus, STATUS, self._on_status,
                                       TOPIC_QOS[STATUS])
+        self._config_qos = TOPIC_QOS[WORKER_CONFIG]
+        self._config_topic = WORKER_CONFIG
+        self._config_pub = None
 
     def _on_status(self, msg) -> None:
         self.status = msg
@@ -226,15 +247,38 @@ class StatusListener:
     def spin(self, seconds: float) -> None:
         self.executor.spin_once(timeout_sec=seconds)
 
-    def external_ca_present(self) -> bool:
-        """Something other than our nodes subscribes to traffic and publishes setpoints."""
-        traffic, setpoint = self._topics
-        ours = {"stl_monitor", "test_manager", "vessel_sim"}
+    def offer(self, worker_config: Mapping[str, object]) -> None:
+        """Publish ``worker_config`` (latched) for worker graphs on other hosts."""
+        if self._config_pub is None:
+            self._config_pub = self.node.create_publisher(self._string, self._config_topic,
+                                                          self._config_qos)
+        self._config_pub.publish(self._string(data=json.dumps(worker_config)))
+
+    def follow_worker_config(self) -> None:
+        """Subscribe to the bench's worker configuration (``worker_config``, its JSON)."""
+        def on_config(msg) -> None:
+            self.worker_config = msg.data
+        self.node.create_subscription(self._string, self._config_topic, on_config,
+                                      self._config_qos)
+
+    def external_ca_present(self, namespace: str) -> bool:
+        """Something other than our nodes subscribes to ``namespace``'s traffic and
+        publishes its setpoints."""
+        from autosim_contract import SETPOINT, TRAFFIC
+
+        ours = {"stl_monitor", "test_manager", "vessel_sim", "autosim_orchestrator"}
         subscribers = {i.node_name for i in self.node.get_subscriptions_info_by_topic(
-            self.node.resolve_topic_name(traffic))}
+            worker_topic(namespace, TRAFFIC))}
         publishers = {i.node_name for i in self.node.get_publishers_info_by_topic(
-            self.node.resolve_topic_name(setpoint))}
+            worker_topic(namespace, SETPOINT))}
         return bool(subscribers - ours) and bool(publishers - ours)
+
+    def simulator_present(self, namespace: str) -> bool:
+        """A simulator publishes ``namespace``'s run events (it may be one whose
+        process died, until its DDS lease expires, 20 s by default)."""
+        from autosim_contract import RUN_EVENT
+
+        return self.node.count_publishers(worker_topic(namespace, RUN_EVENT)) > 0
 
     def progress(self) -> str:
         msg = self.status
@@ -252,7 +296,8 @@ class StatusListener:
 
 
 class DDSCampaign:
-    """The campaign as a supervised graph of node processes (module docstring)."""
+    """The campaign as supervised node processes: the test manager and the
+    worker graphs of this host (module docstring)."""
 
     def __init__(self, config: CampaignConfig, campaign_file: Path, options: Options,
                  env: dict[str, str], say: Callable[[str], None], lease: DomainLease) -> None:
@@ -263,22 +308,31 @@ class DDSCampaign:
         self.base_env = env
         self.say = say
         self.lease = lease
+        self.namespaces = worker_namespaces(options.workers)
+        split = len(self.namespaces) - options.remote_workers
+        self.local, self.remote = self.namespaces[:split], self.namespaces[split:]
+        self.worker_config = worker_config(config, options.ca, self.namespaces, self.remote)
 
     def run(self) -> None:
         lease = self.lease
         env = lease.env(self.base_env)
-        self.say(f"ROS domain {lease.domain_id} (ROS_DOMAIN_ID={lease.domain_id}, discovery "
-                 "and transports on localhost only); node logs in "
-                 f"{self.options.run_dir / 'logs'}")
+        self.say(f"ROS domain {lease.domain_id} (ROS_DOMAIN_ID={lease.domain_id}, "
+                 f"{lease.network.describe()}); node logs in {self.options.run_dir / 'logs'}")
+        if len(self.namespaces) > 1:
+            self.say(f"{len(self.namespaces)} worker graphs: "
+                     + ", ".join(f"{ns} (remote)" if ns in self.remote else ns
+                                 for ns in self.namespaces))
         lease.isolate_this_process()  # the status listener below is a participant too
         listener = StatusListener(lease.domain_id)
+        listener.offer(self.worker_config)
         supervisor = Supervisor(env, self.options.run_dir / "logs")
+        graphs = [WorkerGraph(supervisor, ns, self.worker_config["nodes"]) for ns in self.local]
         previous = signal.signal(signal.SIGTERM, _raise_interrupted)
         resume = self.options.resume
         try:
             for attempt in range(self.options.max_restarts + 1):
-                problem = self._run_graph(supervisor, listener, resume)
-                supervisor.stop(STOP_ORDER)
+                problem = self._run_graph(supervisor, listener, graphs, resume)
+                supervisor.stop(stop_order(graphs, ["test_manager"]))
                 if problem is None:
                     return
                 self.say(problem)
@@ -287,29 +341,30 @@ class DDSCampaign:
                                          "node logs are in " + str(self.options.run_dir / "logs"))
                 self.say("restarting the node graph; the campaign resumes from its journal")
                 resume = True
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, Interrupted):
+            self._drain(supervisor, listener)
             raise Interrupted() from None
         finally:
             signal.signal(signal.SIGTERM, previous)
-            supervisor.stop(STOP_ORDER)
+            supervisor.stop(stop_order(graphs, ["test_manager"]))
             listener.close()
 
     def _run_graph(self, supervisor: Supervisor, listener: StatusListener,
-                   resume: bool) -> str | None:
-        """Start the graph and watch it; None when the campaign is done, else the problem."""
-        sim = self.config.sim
+                   graphs: list[WorkerGraph], resume: bool) -> str | None:
+        """Start the manager and this host's worker graphs and watch them; None when
+        the campaign is done, else the problem that calls for restarting everything."""
         supervisor.start("test_manager", "test_manager.manager_node", {
             "campaign": str(self.campaign_file), "run_dir": str(self.options.run_dir),
-            "resume": resume})
-        supervisor.start("stl_monitor", "stl_monitor.monitor_node", {
-            "requirements": json.dumps(requirement_specs(self.config))})
-        if self.options.ca == "bcmpc":
-            supervisor.start("bcmpc_ca", "bcmpc_ca.ca_node")
-        else:
-            self._wait_for_external_ca(supervisor, listener)
-        supervisor.start("vessel_sim", "vessel_sim.sim_node", {
-            "sample_period": sim.sample_period, "ca_period": sim.ca_period,
-            "ca_timeout": sim.ca_timeout})
+            "resume": resume, "workers": json.dumps(self.namespaces)})
+        for graph in graphs:
+            graph.finished = False
+            graph.start_peers()
+        if self.options.ca == "external":
+            self._wait_for_external_ca(supervisor, listener, self.local)
+        for graph in graphs:
+            graph.start_simulator()
+        missing = self._announce_remote()
+        waiting_since = time.monotonic()
         listener.changed_at = time.monotonic()
         shown = ""
         while True:
@@ -319,53 +374,145 @@ class DDSCampaign:
                 self.say(line)
                 shown = line
             for exit_ in supervisor.exited():
-                outcome = self._judge_exit(exit_, supervisor)
+                if not supervisor.has_exited(exit_.name):
+                    continue  # restarted meanwhile, with the rest of its worker graph
+                outcome = self._judge_exit(exit_, graphs)
                 if outcome != "running":
                     return outcome
-            if time.monotonic() - listener.changed_at > self.options.stall_timeout:
+            missing = self._follow_remote(listener, missing, waiting_since)
+            if missing:
+                listener.changed_at = time.monotonic()  # not stalled: waiting for workers
+            elif time.monotonic() - listener.changed_at > self.options.stall_timeout:
                 return (f"no run finished in {self.options.stall_timeout:g} s: the campaign "
                         "is stalled; last lines of each node:\n" + "\n".join(
                             f"--- {name}\n{node.tail(8)}"
                             for name, node in supervisor.nodes.items()))
 
-    def _judge_exit(self, exit_: Exit, supervisor: Supervisor) -> str | None:
-        if exit_.name == "test_manager" and exit_.code == 0:
+    def _judge_exit(self, exit_: Exit, graphs: list[WorkerGraph]) -> str | None:
+        """What a node's exit means: None (campaign finished), "running" (handled
+        here, the campaign goes on) or the problem that calls for a restart."""
+        graph = next((g for g in graphs if g.owns(exit_.name)), None)
+        if graph is not None:
+            if graph.finished or graph.gave_up:
+                return "running"  # its nodes are stopped at the end
+            if exit_.code != 0 or exit_.name != graph.name(SIMULATOR):
+                self.say(f"node {exit_.name} exited unexpectedly with code {exit_.code}; "
+                         f"last lines of its log:\n{exit_.tail}")
+            outcome = graph.judge(exit_, self.options.max_restarts)
+            if outcome == "restarted":
+                self.say(f"restarting {graph.title} (restart {graph.restarts} of "
+                         f"{self.options.max_restarts}); its run is simulated again")
+            elif outcome == "failed":
+                if not self.remote and all(g.finished or g.gave_up for g in graphs):
+                    raise CampaignFailed(
+                        f"{graph.title} died {graph.restarts + 1} times; gave up after "
+                        f"{graph.restarts} restarts; node logs are in "
+                        f"{self.options.run_dir / 'logs'}")
+                self.say(f"{graph.title} died {graph.restarts + 1} times; it is not restarted "
+                         "again, and the other workers go on")
+            return "running"
+        if exit_.code == 0:
             return None  # campaign finished
-        if exit_.name == "test_manager" and exit_.code == CONFIG_ERROR_EXIT:
+        if exit_.code == CONFIG_ERROR_EXIT:
             raise CampaignFailed(f"the test manager refused the campaign:\n{exit_.tail}")
-        if exit_.name == "test_manager" and exit_.code == STORAGE_ERROR_EXIT:
+        if exit_.code == STORAGE_ERROR_EXIT:
             # Restarting cannot help: the run folder itself cannot take more.
             raise CampaignFailed(
                 f"the test manager cannot write to the run folder {self.options.run_dir} "
-                "(disk full or not writable); the run in progress was not journaled. Last "
+                "(disk full or not writable); the runs in progress were not journaled. Last "
                 f"lines of its log:\n{exit_.tail}\nFree space, then continue with:\n"
                 f"    python3 scripts/run_campaign.py --resume {self.options.run_dir}")
-        if exit_.name == "test_manager" and exit_.code == CA_STALLED_EXIT:
-            # A hung CA node is a stalled node: restart the graph (our CA node too).
+        if exit_.code == CA_STALLED_EXIT:
+            # A hung CA node is a stalled node: restart the graph (our CA nodes too).
             return ("the CA node stopped answering; last lines of the test manager's "
                     f"log:\n{exit_.tail}")
-        if exit_.name == "vessel_sim" and exit_.code == 0:
-            supervisor.wait("test_manager", 30.0)  # the manager exits right after DONE
-            return "running"
         return (f"node {exit_.name} exited unexpectedly with code {exit_.code}; "
                 f"last lines of its log:\n{exit_.tail}")
 
-    def _wait_for_external_ca(self, supervisor: Supervisor, listener: StatusListener) -> None:
-        domain = supervisor.env["ROS_DOMAIN_ID"]
-        self.say("waiting for your CA node: start it with\n"
-                 f"    export ROS_DOMAIN_ID={domain} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST\n"
-                 "it must subscribe to sim/traffic and publish ca/setpoint "
-                 "(see docs/interface.md); waiting up to "
-                 f"{self.options.ca_wait_timeout:g} s")
-        deadline = time.monotonic() + self.options.ca_wait_timeout
-        while not listener.external_ca_present():
-            if time.monotonic() > deadline:
-                raise CampaignFailed(
-                    f"no CA node appeared in ROS domain {domain} within "
-                    f"{self.options.ca_wait_timeout:g} s (nothing outside the bench "
-                    "subscribes to sim/traffic and publishes ca/setpoint)")
-            for exit_ in supervisor.exited():
-                raise CampaignFailed(f"node {exit_.name} exited while waiting for the CA "
-                                     f"node:\n{exit_.tail}")
-            listener.spin(0.2)
-        self.say("CA node found; starting the simulator")
+    def _drain(self, supervisor: Supervisor, listener: StatusListener) -> None:
+        """After Ctrl-C: let the manager finish the runs in flight that finished runs
+        wait for (so that they are journaled); a second Ctrl-C abandons them."""
+        manager = supervisor.nodes.get("test_manager")
+        if manager is None or manager.poll() is not None:
+            return
+        held = list(listener.status.held_runs) if listener.status is not None else []
+        if held:
+            self.say(f"interrupted: finishing the run(s) in flight that {len(held)} finished "
+                     f"run(s) wait for ({', '.join(held)}), to journal them in ask order "
+                     "(Ctrl-C again to abandon them)")
+        manager.send(signal.SIGINT)
+        deadline = time.monotonic() + self.options.stall_timeout
+        try:
+            while manager.poll() is None and time.monotonic() < deadline:
+                listener.spin(0.2)
+        except (KeyboardInterrupt, Interrupted):
+            self.say("interrupted again: the runs in flight are not journaled")
+
+    def _announce_remote(self) -> set[str]:
+        """Tell the user how to start the remote workers; the ones still missing."""
+        if not self.remote:
+            return set()
+        lease = self.lease
+        peers = "" if lease.network.localhost else f" --peers {lease.network.address}"
+        self.say(f"waiting up to {self.options.remote_wait_timeout:g} s for "
+                 f"{len(self.remote)} remote worker(s); on each worker host, in this checkout:\n"
+                 + "\n".join(f"    python3 scripts/run_worker.py --namespace {ns} --domain-id "
+                             f"{lease.domain_id}{peers}" for ns in self.remote))
+        return set(self.remote)
+
+    def _follow_remote(self, listener: StatusListener, missing: set[str],
+                       since: float) -> set[str]:
+        """Report remote workers that joined; fail when one is missing too long."""
+        joined = {ns for ns in missing if listener.simulator_present(ns)}
+        for ns in sorted(joined):
+            self.say(f"remote worker {ns} joined")
+        missing = missing - joined
+        if missing and time.monotonic() - since > self.options.remote_wait_timeout:
+            raise CampaignFailed(
+                f"remote worker(s) {', '.join(sorted(missing))} did not join within "
+                f"{self.options.remote_wait_timeout:g} s (no simulator publishes their "
+                f"run events in ROS domain {self.lease.domain_id}); start them with "
+                "scripts/run_worker.py as shown above, and check --interface/--peers")
+        return missing
+
+    def _wait_for_external_ca(self, supervisor: Supervisor, listener: StatusListener,
+                              namespaces: Sequence[str]) -> None:
+        wait_for_external_ca(listener, namespaces, self.lease, self.options.ca_wait_timeout,
+                             self.say, supervisor.exited)
+
+
+def wait_for_external_ca(listener: StatusListener, namespaces: Sequence[str], lease: DomainLease,
+                         timeout: float, say: Callable[[str], None],
+                         exited: Callable[[], list[Exit]]) -> None:
+    """Wait until a CA node of the user's runs in every one of ``namespaces``; raise
+    CampaignFailed after ``timeout`` s naming those still missing one, or when one
+    of our nodes exits meanwhile (``exited``)."""
+    env = [f"ROS_DOMAIN_ID={lease.domain_id}"] + (
+        ["ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST"] if lease.network.localhost else
+        [f"FASTRTPS_DEFAULT_PROFILES_FILE={lease.env()['FASTRTPS_DEFAULT_PROFILES_FILE']}"])
+    where = "" if namespaces == ("/",) else \
+        " one per worker namespace:\n" + "\n".join(
+            f"    python3 your_ca_node.py --ros-args -r __ns:={ns}" for ns in namespaces) + \
+        "\nand"
+    say(f"waiting for your CA node: start it{where} with\n    export {' '.join(env)}\n"
+        "it must subscribe to sim/traffic and publish ca/setpoint "
+        f"(see docs/interface.md); waiting up to {timeout:g} s")
+    deadline = time.monotonic() + timeout
+    reported: list[str] | None = None
+    while missing := [ns for ns in namespaces if not listener.external_ca_present(ns)]:
+        if time.monotonic() > deadline:
+            raise CampaignFailed(
+                f"no CA node appeared in ROS domain {lease.domain_id} within {timeout:g} s "
+                + ("" if namespaces == ("/",) else f"in namespace(s) {', '.join(missing)} ")
+                + "(nothing outside the bench subscribes to sim/traffic and publishes "
+                "ca/setpoint there)")
+        if len(namespaces) > 1 and missing != reported and len(missing) < len(namespaces):
+            say(f"CA nodes found in {len(namespaces) - len(missing)} of {len(namespaces)} "
+                f"namespaces; still missing: {', '.join(missing)}")
+            reported = missing
+        for exit_ in exited():
+            raise CampaignFailed(f"node {exit_.name} exited while waiting for the CA "
+                                 f"node:\n{exit_.tail}")
+        listener.spin(0.2)
+    say("CA node found; starting the simulator" if len(namespaces) == 1 else
+        f"CA nodes found in all {len(namespaces)} namespaces; starting the simulators")

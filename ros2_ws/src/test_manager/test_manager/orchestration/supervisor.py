@@ -18,16 +18,27 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
+from ..runs.manager import CA_STALLED_EXIT, STORAGE_ERROR_EXIT
+
 # Exit codes by which a bench node says why it stopped (besides 0, done, and
-# 130, interrupted); the orchestrator acts on them.
+# 130, interrupted); the orchestrator acts on them. The test manager's own
+# (CA_STALLED_EXIT, STORAGE_ERROR_EXIT) are defined with its core.
 CONFIG_ERROR_EXIT = 2   # the node refused its configuration (e.g. the campaign file)
-CA_STALLED_EXIT = 3     # test manager: the CA node stopped answering (CA_TIMEOUT runs in a row)
-STORAGE_ERROR_EXIT = 4  # test manager: the run folder cannot be written (e.g. the disk is full)
+
+__all__ = ["CA_STALLED_EXIT", "CONFIG_ERROR_EXIT", "STORAGE_ERROR_EXIT", "Exit", "NodeProcess",
+           "Supervisor", "ros_args"]
 
 
-def ros_args(parameters: Mapping[str, object]) -> list[str]:
-    """``--ros-args -p name:=value ...`` for a node's parameters."""
+def ros_args(parameters: Mapping[str, object], namespace: str = "/") -> list[str]:
+    """``--ros-args -p name:=value ...`` for a node's parameters, in ``namespace``.
+
+    Under a namespace other than the root, ``/clock`` (absolute: the one name a
+    namespace does not move) is remapped to the namespace's ``clock``, so that a
+    node reading simulation time reads its own worker's simulator.
+    """
     args = ["--ros-args"]
+    if namespace != "/":
+        args += ["-r", f"__ns:={namespace}", "-r", "/clock:=clock"]
     for name, value in parameters.items():
         # Parameter values are parsed as YAML; JSON is YAML, and a JSON string
         # stays a string even when it looks like a list or a number.
@@ -100,10 +111,10 @@ class Supervisor:
         self.cwd = cwd
         self.nodes: dict[str, NodeProcess] = {}
 
-    def start(self, name: str, module: str, parameters: Mapping[str, object] | None = None
-              ) -> NodeProcess:
-        """Start ``python -m module`` as node ``name`` with ROS parameters."""
-        argv = [sys.executable, "-m", module, *ros_args(parameters or {})]
+    def start(self, name: str, module: str, parameters: Mapping[str, object] | None = None,
+              namespace: str = "/") -> NodeProcess:
+        """Start ``python -m module`` as node ``name`` with ROS parameters, in ``namespace``."""
+        argv = [sys.executable, "-m", module, *ros_args(parameters or {}, namespace)]
         env = dict(self.env, PYTHONUNBUFFERED="1")
         node = NodeProcess(name, argv, env, self.log_dir / f"{name}.log", self.cwd)
         self.nodes[name] = node
@@ -113,6 +124,11 @@ class Supervisor:
         """Nodes that have exited since they were started."""
         return [Exit(name, node.poll(), node.tail()) for name, node in self.nodes.items()
                 if node.poll() is not None]
+
+    def has_exited(self, name: str) -> bool:
+        """True while node ``name`` is known and its process has exited."""
+        node = self.nodes.get(name)
+        return node is not None and node.poll() is not None
 
     def wait(self, name: str, timeout: float) -> int | None:
         """Wait up to ``timeout`` s for node ``name`` to exit; its code or None."""
@@ -125,4 +141,8 @@ class Supervisor:
     def stop(self, order: Sequence[str] | None = None, grace: float = 10.0) -> dict[str, int]:
         """Stop every node, in ``order`` first (the rest after); returns exit codes."""
         names = list(order or []) + [n for n in self.nodes if n not in (order or [])]
+        return self.stop_only(names, grace)
+
+    def stop_only(self, names: Sequence[str], grace: float = 10.0) -> dict[str, int]:
+        """Stop the nodes ``names`` (those still known), in that order; returns exit codes."""
         return {name: self.nodes.pop(name).stop(grace) for name in names if name in self.nodes}
