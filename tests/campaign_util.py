@@ -5,6 +5,7 @@ import importlib.util
 import json
 import re
 import sys
+import time
 from pathlib import Path
 from types import ModuleType
 
@@ -30,8 +31,9 @@ def journal(run_dir: Path) -> list[dict]:
     return [json.loads(line) for line in lines[1:] if line.strip()]
 
 
-def node_pids(module: str, domain: int) -> list[int]:
-    """PIDs of ``python -m module`` processes running in ROS domain ``domain``."""
+def node_pids(module: str, domain: int, namespace: str | None = None) -> list[int]:
+    """PIDs of ``python -m module`` processes running in ROS domain ``domain`` (and,
+    if given, started in ``namespace``: ``--ros-args -r __ns:=namespace``)."""
     pids = []
     for proc in Path("/proc").iterdir():
         if not proc.name.isdigit():
@@ -41,14 +43,29 @@ def node_pids(module: str, domain: int) -> list[int]:
             environ = (proc / "environ").read_bytes().split(b"\0")
         except OSError:
             continue
-        if module.encode() in cmdline and f"ROS_DOMAIN_ID={domain}".encode() in environ:
+        if module.encode() in cmdline and f"ROS_DOMAIN_ID={domain}".encode() in environ \
+                and (namespace is None or f"__ns:={namespace}".encode() in cmdline):
             pids.append(int(proc.name))
     return pids
 
 
+def wait_for_text(path: Path, pattern: str, timeout: float) -> re.Match[str]:
+    """Wait until ``pattern`` (a regex) appears in the text file ``path`` (e.g. a node log)."""
+    deadline = time.monotonic() + timeout
+    regex = re.compile(pattern)
+    while True:
+        text = path.read_text(errors="replace") if path.is_file() else ""
+        match = regex.search(text)
+        if match:
+            return match
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{path} did not show {pattern!r} within {timeout} s; its "
+                                 f"end:\n{text[-3000:]}")
+        time.sleep(0.05)
+
+
 def campaign_args(*extra: str) -> list[str]:
     return [RUN_CAMPAIGN, *extra]
-
 
 
 def load_script(name: str) -> ModuleType:

@@ -128,15 +128,23 @@ def test_a_requirement_looking_beyond_the_runs_is_refused_before_any_node_starts
     assert result.stdout == "" and not out.exists()
 
 
-def test_external_ca_node(spawn, tmp_path):
+def test_external_ca_node_in_each_worker_namespace(spawn, tmp_path):
+    """Two worker graphs: the bench waits for one instance of the user's node per
+    namespace, says which one still misses it, then runs the campaign on both."""
     bench = spawn("run_campaign", *campaign_args("--campaign", str(E2E_CAMPAIGN), "--out",
                                                  str(tmp_path), "--ca", "external",
-                                                 "--ca-wait-timeout", "120"))
-    bench.wait_for("waiting for your CA node", timeout=120)
+                                                 "--workers", "2", "--ca-wait-timeout", "120"))
+    bench.wait_for("waiting for your CA node: start one in each worker namespace", timeout=120)
     domain = domain_of(bench.output())
-    spawn("simple_ca", str(ROOT / "examples" / "simple_ca_node.py"),
-          env={"ROS_DOMAIN_ID": str(domain)})
+    for namespace in ("/w0", "/w1"):
+        assert f"your_ca_node.py --ros-args -r __ns:={namespace}" in bench.output()
+    spawn("simple_ca_w0", str(ROOT / "examples" / "simple_ca_node.py"), "--ros-args", "-r",
+          "__ns:=/w0", env={"ROS_DOMAIN_ID": str(domain)})
+    bench.wait_for(r"CA nodes found in 1 of 2 namespaces; still missing: /w1", timeout=120)
+    spawn("simple_ca_w1", str(ROOT / "examples" / "simple_ca_node.py"), "--ros-args", "-r",
+          "__ns:=/w1", env={"ROS_DOMAIN_ID": str(domain)})
     assert bench.wait(timeout=300) == 0, bench.output()
+    assert "CA nodes found in all 2 namespaces; starting the simulators" in bench.output()
     records = journal(run_dir_of(bench.output()))
     assert len(records) == 3 and all(r["status"] == "valid" for r in records)
 

@@ -11,4 +11,4 @@ cases:
     scenario: case1_radial
     parameters:
       theta: {low: -160, high: 160, step: 20, length_scale: 40, unit: deg}
-    fixed: {duration: 90, time_to_collision: 60}
+    fixed: {duration: 60, time_to_collision: 40}

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -56,6 +57,14 @@ def assert_aborted_attempts_are_marked(run_dir: Path) -> None:
     assert not list(run_dir.rglob("*.partial"))
 
 
+def restart_message(node: str) -> str:
+    """What the bench says when ``node`` died: a node of the worker graph restarts
+    that graph alone (the manager keeps the campaign); the manager restarts all."""
+    if node == "test_manager":
+        return "restarting the node graph; the campaign resumes from its journal"
+    return "restarting the worker graph (restart"
+
+
 @pytest.mark.parametrize("first, second", [("vessel_sim", "stl_monitor"),
                                            ("bcmpc_ca", "test_manager")])
 def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn, tmp_path,
@@ -66,7 +75,7 @@ def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn
     rng = random.Random(f"sigkill {first} {second}")
     for node, run in ((first, 2), (second, 3)):
         if node == second:  # the graph that lost ``first`` is gone; wait for the new one
-            bench.wait_for("restarting the node graph", timeout=120)
+            bench.wait_for(re.escape(restart_message(first)), timeout=120)
         wait_for_path(recording(run_dir, run), timeout=180)
         time.sleep(rng.uniform(0.0, 1.0))
         pids = node_pids(NODES[node], domain)
@@ -76,7 +85,9 @@ def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn
     output = bench.output()
     for node in (first, second):
         assert f"node {node} exited unexpectedly with code -9" in output
-    assert output.count("restarting the node graph; the campaign resumes from its journal") == 2
+    restarts = [restart_message(node) for node in (first, second)]
+    for message in restarts:
+        assert output.count(message) == restarts.count(message), message
     # The killed attempts left no journal line: the journal is the undisturbed one.
     assert without_timings(journal(run_dir)) == without_timings(journal(reference))
     assert_same_verdicts(run_dir, reference)
@@ -187,31 +198,28 @@ def test_stopping_a_hung_node_does_not_wait_out_the_grace_period(tmp_path):
     assert time.monotonic() - started < 10  # well inside the grace period
 
 
-# Builds the real ManagerNode, gives it a finished run (verdict and END), and
+# Builds the real ManagerNode, gives its core a finished run (END and verdict), and
 # makes the journal's write fail as on a full disk.
 JOURNAL_FAILURE = textwrap.dedent("""
     import json, sys
     import rclpy
-    from autosim_msgs.msg import RunEvent, RunVerdict
     campaign, run_dir = sys.argv[1], sys.argv[2]
     rclpy.init(args=["--ros-args", "-p", f"campaign:={campaign}", "-p",
                      f"run_dir:={run_dir}", "-p", "record:=false"])
-    from test_manager.manager_node import ManagerNode, RunInProgress
-    node = ManagerNode()
-    run = node.session.next_run()
-    node.current = RunInProgress(run, None)
-    node.current.end = RunEvent(event=RunEvent.END, run_id=run.run_id,
-                                end_reason=RunEvent.REASON_COMPLETED, sample_count=0)
-    node.current.verdict = RunVerdict(run_id=run.run_id, status=RunVerdict.STATUS_VALID,
-                                      requirement_names=["safety", "wide_berth"],
-                                      robustness=[0.5, -1.0], samples=301)
+    from test_manager.manager_node import ManagerNode
+    from test_manager.runs.manager import MonitorVerdict, RunEnd
+    core = ManagerNode().core
+    run = core.serve("/").run
+    core.started("/", run.run_id)
+    core.ended("/", RunEnd(run.run_id, "completed", 301))
     def full_disk(*args, **kwargs):
         raise OSError(28, "No space left on device")
-    node.session.journal.append = full_disk
-    node.try_close()
-    print(json.dumps({"exit_code": node.exit_code, "finished": node.finished,
-                      "outstanding": node.session.outstanding is not None,
-                      "journaled": len(node.session.journal.records)}))
+    core.session.journal.append = full_disk
+    core.verdict("/", MonitorVerdict(run.run_id, True, {"safety": 0.5, "wide_berth": -1.0},
+                                     "", 301))
+    print(json.dumps({"exit_code": core.exit_code, "finished": core.finished,
+                      "outstanding": bool(core.session.outstanding),
+                      "journaled": len(core.session.journal.records)}))
 """)
 
 

@@ -96,7 +96,7 @@ class ManagerNode(Node):
             TOPIC_QOS[topic], raw=True)
             for worker in workers for topic, msg_type in RECORDED.items()}
         self.create_timer(0.2, self.check)
-        self.stop_now = False
+        self.stop_now = False  # SIGTERM or a second SIGINT: end at once
         if session.replayed:
             self.get_logger().info(f"resumed: replayed {session.replayed} journaled runs")
         self.publish_status(self.core.status())
@@ -178,13 +178,13 @@ def main(args: list[str] | None = None) -> None:
         rclpy.try_shutdown()
         sys.exit(CONFIG_ERROR_EXIT)
 
+    interrupts = []  # the handlers only take note: the core acts between callbacks
+
     def on_sigint(_signum: int, _frame: object) -> None:
-        if node.core.draining:
-            node.stop_now = True
-        node.core.drain()
+        interrupts.append("drain" if not interrupts else "stop")
 
     def on_sigterm(_signum: int, _frame: object) -> None:
-        node.stop_now = True
+        interrupts.append("stop")
 
     signal.signal(signal.SIGINT, on_sigint)
     signal.signal(signal.SIGTERM, on_sigterm)
@@ -192,6 +192,9 @@ def main(args: list[str] | None = None) -> None:
     try:
         while rclpy.ok() and not node.core.finished and not node.stop_now:
             rclpy.spin_once(node, timeout_sec=0.1)
+            if interrupts:
+                node.core.drain()
+                node.stop_now = "stop" in interrupts
         if not node.stop_now:
             code = node.core.exit_code or (130 if node.core.draining else 0)
         if code == 0:

@@ -36,7 +36,7 @@ import os
 import socket
 import struct
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
@@ -164,6 +164,48 @@ class DomainAllocationError(RuntimeError):
     """No free ROS domain id could be locked."""
 
 
+def domain_env(domain_id: int, where: Network = LOCALHOST, peers_range: int = MIN_PEERS_RANGE,
+               base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """``base`` (default: ``os.environ``) with ROS domain ``domain_id`` on ``where``
+    (without a lock: for a worker host joining another host's campaign)."""
+    env = dict(os.environ if base is None else base)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; conflicts with the range
+    if env.get("RMW_IMPLEMENTATION", FASTDDS_RMW) == FASTDDS_RMW:
+        env[PROFILE_VARIABLE] = str(profile_file(where, peers_range))
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"  # see module docstring
+    elif where.localhost:
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    else:
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SUBNET"
+        env["ROS_STATIC_PEERS"] = ";".join(where.peers)
+    return env
+
+
+def isolate_process(env: Mapping[str, str]) -> None:
+    """Put ``env``'s isolation into ``os.environ``, for rclpy contexts created in
+    this process (read when a process creates its first one)."""
+    os.environ.pop("ROS_LOCALHOST_ONLY", None)
+    os.environ.update(env)
+
+
+def user_exports(env: Mapping[str, str], where: Network) -> str:
+    """The ``export ...`` line a user's own node needs to meet a graph run in ``env``."""
+    if where.localhost:
+        return f"export ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST"
+    return " ".join(["export"] + [f"{name}={env[name]}" for name in (
+        "ROS_DOMAIN_ID", PROFILE_VARIABLE, "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS")
+        if name in env])
+
+
+def check_domain_id(domain_id: int) -> int:
+    """``domain_id`` if it is an allowed ROS domain id, else DomainAllocationError."""
+    if domain_id not in DOMAIN_IDS:
+        raise DomainAllocationError(f"ROS domain id {domain_id} is not allowed: it must be "
+                                    f"in {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1}")
+    return domain_id
+
+
 class DomainLease:
     """An exclusively held ROS domain id; release it with ``close()``.
 
@@ -180,25 +222,12 @@ class DomainLease:
 
     def env(self, base: dict[str, str] | None = None) -> dict[str, str]:
         """``base`` (default: ``os.environ``) with this domain and its network."""
-        env = dict(os.environ if base is None else base)
-        env["ROS_DOMAIN_ID"] = str(self.domain_id)
-        env.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; conflicts with the range
-        if env.get("RMW_IMPLEMENTATION", FASTDDS_RMW) == FASTDDS_RMW:
-            env[PROFILE_VARIABLE] = str(profile_file(self.network, self.peers_range))
-            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"  # see module docstring
-        elif self.network.localhost:
-            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        else:
-            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SUBNET"
-            env["ROS_STATIC_PEERS"] = ";".join(self.network.peers)
-        return env
+        return domain_env(self.domain_id, self.network, self.peers_range, base)
 
     def isolate_this_process(self) -> None:
         """Put this domain's isolation into ``os.environ``, for rclpy contexts
         created in this process (read when a process creates its first one)."""
-        isolated = self.env()
-        os.environ.pop("ROS_LOCALHOST_ONLY", None)
-        os.environ.update(isolated)
+        isolate_process(self.env())
 
     def close(self) -> None:
         if not self._lock_file.closed:
@@ -219,10 +248,7 @@ def allocate_domain(domain_id: int | None = None, *, network: Network = LOCALHOS
     LOCK_DIR.mkdir(parents=True, exist_ok=True)
     ids = list(DOMAIN_IDS)
     if domain_id is not None:
-        if domain_id not in DOMAIN_IDS:
-            raise DomainAllocationError(f"ROS domain id {domain_id} is not allowed: it must be "
-                                        f"in {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1}")
-        candidates = [domain_id]
+        candidates = [check_domain_id(domain_id)]
     else:
         offset = os.getpid() % len(ids)
         candidates = ids[offset:] + ids[:offset]

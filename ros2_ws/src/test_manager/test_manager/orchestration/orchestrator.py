@@ -53,7 +53,7 @@ from vessel_sim.core import EndReason
 
 from .bench import complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
-from .isolation import DomainLease
+from .isolation import DomainLease, Network, user_exports
 from .pool import Job, JobResult, PoolError, SimSettings, SimulationPool, open_pool
 from ..runs.journal import JournalWarning
 from ..runs.manager import worker_namespaces, worker_topic
@@ -61,7 +61,7 @@ from ..runs.session import CampaignSession, Progress
 from ..search.verifier import Verdict
 from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT, Exit,
                          Supervisor)
-from .workers import SIMULATOR, WORKER_STOP_ORDER, WorkerGraph, stop_order, worker_config
+from .workers import WORKER_STOP_ORDER, WorkerGraph, stop_order, worker_config
 
 # Stop order of a one-worker graph: the simulator ends its run (ABORTED), the
 # manager goes last and finishes the journal and the run's MCAP file
@@ -356,15 +356,15 @@ class DDSCampaign:
         supervisor.start("test_manager", "test_manager.manager_node", {
             "campaign": str(self.campaign_file), "run_dir": str(self.options.run_dir),
             "resume": resume, "workers": json.dumps(self.namespaces)})
-        for graph in graphs:
+        live = [graph for graph in graphs if not graph.gave_up]
+        for graph in live:
             graph.finished = False
             graph.start_peers()
         if self.options.ca == "external":
-            self._wait_for_external_ca(supervisor, listener, self.local)
-        for graph in graphs:
+            self._wait_for_external_ca(supervisor, listener, [g.namespace for g in live])
+        self._wait_for_remote(supervisor, listener)
+        for graph in live:
             graph.start_simulator()
-        missing = self._announce_remote()
-        waiting_since = time.monotonic()
         listener.changed_at = time.monotonic()
         shown = ""
         while True:
@@ -379,10 +379,7 @@ class DDSCampaign:
                 outcome = self._judge_exit(exit_, graphs)
                 if outcome != "running":
                     return outcome
-            missing = self._follow_remote(listener, missing, waiting_since)
-            if missing:
-                listener.changed_at = time.monotonic()  # not stalled: waiting for workers
-            elif time.monotonic() - listener.changed_at > self.options.stall_timeout:
+            if time.monotonic() - listener.changed_at > self.options.stall_timeout:
                 return (f"no run finished in {self.options.stall_timeout:g} s: the campaign "
                         "is stalled; last lines of each node:\n" + "\n".join(
                             f"--- {name}\n{node.tail(8)}"
@@ -393,23 +390,13 @@ class DDSCampaign:
         here, the campaign goes on) or the problem that calls for a restart."""
         graph = next((g for g in graphs if g.owns(exit_.name)), None)
         if graph is not None:
-            if graph.finished or graph.gave_up:
-                return "running"  # its nodes are stopped at the end
-            if exit_.code != 0 or exit_.name != graph.name(SIMULATOR):
-                self.say(f"node {exit_.name} exited unexpectedly with code {exit_.code}; "
-                         f"last lines of its log:\n{exit_.tail}")
-            outcome = graph.judge(exit_, self.options.max_restarts)
-            if outcome == "restarted":
-                self.say(f"restarting {graph.title} (restart {graph.restarts} of "
-                         f"{self.options.max_restarts}); its run is simulated again")
-            elif outcome == "failed":
+            if graph.handle(exit_, self.options.max_restarts, self.say) == "failed":
+                message = (f"{graph.title} died {graph.restarts + 1} times; gave up after "
+                           f"{graph.restarts} restarts")
                 if not self.remote and all(g.finished or g.gave_up for g in graphs):
-                    raise CampaignFailed(
-                        f"{graph.title} died {graph.restarts + 1} times; gave up after "
-                        f"{graph.restarts} restarts; node logs are in "
-                        f"{self.options.run_dir / 'logs'}")
-                self.say(f"{graph.title} died {graph.restarts + 1} times; it is not restarted "
-                         "again, and the other workers go on")
+                    raise CampaignFailed(f"{message}; node logs are in "
+                                         f"{self.options.run_dir / 'logs'}")
+                self.say(f"{message}; the other workers go on")
             return "running"
         if exit_.code == 0:
             return None  # campaign finished
@@ -435,75 +422,84 @@ class DDSCampaign:
         manager = supervisor.nodes.get("test_manager")
         if manager is None or manager.poll() is not None:
             return
-        held = list(listener.status.held_runs) if listener.status is not None else []
-        if held:
-            self.say(f"interrupted: finishing the run(s) in flight that {len(held)} finished "
-                     f"run(s) wait for ({', '.join(held)}), to journal them in ask order "
-                     "(Ctrl-C again to abandon them)")
+        before = listener.status
         manager.send(signal.SIGINT)
-        deadline = time.monotonic() + self.options.stall_timeout
         try:
+            deadline = time.monotonic() + 2.0  # the manager's status as it starts to drain
+            while listener.status is before and time.monotonic() < deadline:
+                listener.spin(0.05)
+            held = list(listener.status.held_runs) if listener.status is not None else []
+            if held:
+                self.say(f"interrupted: finishing the run(s) in flight that {len(held)} "
+                         f"finished run(s) wait for ({', '.join(held)}), to journal them in "
+                         "ask order (Ctrl-C again to abandon them)")
+            deadline = time.monotonic() + self.options.stall_timeout
             while manager.poll() is None and time.monotonic() < deadline:
                 listener.spin(0.2)
         except (KeyboardInterrupt, Interrupted):
             self.say("interrupted again: the runs in flight are not journaled")
 
-    def _announce_remote(self) -> set[str]:
-        """Tell the user how to start the remote workers; the ones still missing."""
-        if not self.remote:
-            return set()
+    def _wait_for_remote(self, supervisor: Supervisor, listener: StatusListener) -> None:
+        """Tell the user how to start the remote workers and wait until every one of
+        them is up, so that all workers start together; CampaignFailed after
+        ``remote_wait_timeout`` s, naming those missing."""
+        missing = [ns for ns in self.remote if not listener.simulator_present(ns)]
+        if not missing:
+            return
         lease = self.lease
         peers = "" if lease.network.localhost else f" --peers {lease.network.address}"
-        self.say(f"waiting up to {self.options.remote_wait_timeout:g} s for "
-                 f"{len(self.remote)} remote worker(s); on each worker host, in this checkout:\n"
-                 + "\n".join(f"    python3 scripts/run_worker.py --namespace {ns} --domain-id "
-                             f"{lease.domain_id}{peers}" for ns in self.remote))
-        return set(self.remote)
-
-    def _follow_remote(self, listener: StatusListener, missing: set[str],
-                       since: float) -> set[str]:
-        """Report remote workers that joined; fail when one is missing too long."""
-        joined = {ns for ns in missing if listener.simulator_present(ns)}
-        for ns in sorted(joined):
-            self.say(f"remote worker {ns} joined")
-        missing = missing - joined
-        if missing and time.monotonic() - since > self.options.remote_wait_timeout:
-            raise CampaignFailed(
-                f"remote worker(s) {', '.join(sorted(missing))} did not join within "
-                f"{self.options.remote_wait_timeout:g} s (no simulator publishes their "
-                f"run events in ROS domain {self.lease.domain_id}); start them with "
-                "scripts/run_worker.py as shown above, and check --interface/--peers")
-        return missing
+        self.say(f"waiting up to {self.options.remote_wait_timeout:g} s for {len(missing)} "
+                 "remote worker(s); on each worker host, in this checkout:\n" + "\n".join(
+                     f"    python3 scripts/run_worker.py --namespace {ns} --domain-id "
+                     f"{lease.domain_id}{peers}" for ns in missing))
+        deadline = time.monotonic() + self.options.remote_wait_timeout
+        while missing:
+            if time.monotonic() > deadline:
+                raise CampaignFailed(
+                    f"remote worker(s) {', '.join(missing)} did not join within "
+                    f"{self.options.remote_wait_timeout:g} s (no simulator publishes their run "
+                    f"events in ROS domain {lease.domain_id}); start them with "
+                    "scripts/run_worker.py as shown above, and check --interface/--peers")
+            for exit_ in supervisor.exited():
+                raise CampaignFailed(f"node {exit_.name} exited while waiting for the remote "
+                                     f"workers:\n{exit_.tail}")
+            listener.spin(0.2)
+            joined = [ns for ns in missing if listener.simulator_present(ns)]
+            for ns in joined:
+                self.say(f"remote worker {ns} joined")
+            missing = [ns for ns in missing if ns not in joined]
 
     def _wait_for_external_ca(self, supervisor: Supervisor, listener: StatusListener,
                               namespaces: Sequence[str]) -> None:
-        wait_for_external_ca(listener, namespaces, self.lease, self.options.ca_wait_timeout,
-                             self.say, supervisor.exited)
+        wait_for_external_ca(listener, namespaces, supervisor.env, self.lease.network,
+                             self.options.ca_wait_timeout, self.say, supervisor.exited)
 
 
-def wait_for_external_ca(listener: StatusListener, namespaces: Sequence[str], lease: DomainLease,
-                         timeout: float, say: Callable[[str], None],
-                         exited: Callable[[], list[Exit]]) -> None:
-    """Wait until a CA node of the user's runs in every one of ``namespaces``; raise
-    CampaignFailed after ``timeout`` s naming those still missing one, or when one
-    of our nodes exits meanwhile (``exited``)."""
-    env = [f"ROS_DOMAIN_ID={lease.domain_id}"] + (
-        ["ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST"] if lease.network.localhost else
-        [f"FASTRTPS_DEFAULT_PROFILES_FILE={lease.env()['FASTRTPS_DEFAULT_PROFILES_FILE']}"])
-    where = "" if namespaces == ("/",) else \
-        " one per worker namespace:\n" + "\n".join(
-            f"    python3 your_ca_node.py --ros-args -r __ns:={ns}" for ns in namespaces) + \
-        "\nand"
-    say(f"waiting for your CA node: start it{where} with\n    export {' '.join(env)}\n"
-        "it must subscribe to sim/traffic and publish ca/setpoint "
-        f"(see docs/interface.md); waiting up to {timeout:g} s")
+def wait_for_external_ca(listener: StatusListener, namespaces: Sequence[str],
+                         env: Mapping[str, str], network: Network, timeout: float,
+                         say: Callable[[str], None], exited: Callable[[], list[Exit]]) -> None:
+    """Wait until a CA node of the user's runs in every one of ``namespaces`` (the
+    bench's nodes run in ``env``, on ``network``); raise CampaignFailed after
+    ``timeout`` s naming those still missing one, or when one of our nodes exits
+    meanwhile (``exited``)."""
+    domain = env["ROS_DOMAIN_ID"]
+    if tuple(namespaces) == ("/",):
+        say(f"waiting for your CA node: start it with\n    {user_exports(env, network)}\n"
+            "it must subscribe to sim/traffic and publish ca/setpoint (see "
+            f"docs/interface.md); waiting up to {timeout:g} s")
+    else:
+        say("waiting for your CA node: start one in each worker namespace, in a shell with\n"
+            f"    {user_exports(env, network)}\n" + "".join(
+                f"    python3 your_ca_node.py --ros-args -r __ns:={ns}\n" for ns in namespaces)
+            + "each must subscribe to sim/traffic and publish ca/setpoint, relative names "
+            f"(see docs/interface.md); waiting up to {timeout:g} s")
     deadline = time.monotonic() + timeout
     reported: list[str] | None = None
     while missing := [ns for ns in namespaces if not listener.external_ca_present(ns)]:
         if time.monotonic() > deadline:
             raise CampaignFailed(
-                f"no CA node appeared in ROS domain {lease.domain_id} within {timeout:g} s "
-                + ("" if namespaces == ("/",) else f"in namespace(s) {', '.join(missing)} ")
+                f"no CA node appeared in ROS domain {domain} within {timeout:g} s "
+                + ("" if tuple(namespaces) == ("/",) else f"in namespace(s) {', '.join(missing)} ")
                 + "(nothing outside the bench subscribes to sim/traffic and publishes "
                 "ca/setpoint there)")
         if len(namespaces) > 1 and missing != reported and len(missing) < len(namespaces):

@@ -20,7 +20,7 @@ gives it to the next worker that asks.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 from ..search.campaign import CampaignConfig
 from .bench import requirement_specs
@@ -88,6 +88,7 @@ class WorkerGraph:
         self.restarts = 0
         self.finished = False  # its simulator was told DONE and exited
         self.gave_up = False  # it died more often than it may be restarted
+        self.gave_up = False  # it died more often than it may be restarted
 
     def name(self, node: str) -> str:
         """The supervisor's name of ``node``: ``w0/vessel_sim``, or ``vessel_sim`` at the root."""
@@ -117,18 +118,25 @@ class WorkerGraph:
     def stop(self) -> None:
         self.supervisor.stop_only(self.stop_order())
 
-    def judge(self, exit_: Exit, max_restarts: int) -> str:
-        """What ``exit_`` (one of this graph's nodes) means: "done" (its simulator
-        was told DONE), "restarted" (the graph was stopped and started again) or
-        "failed" (it died more than ``max_restarts`` times; it is stopped)."""
+    def handle(self, exit_: Exit, max_restarts: int, say: Callable[[str], None]) -> str:
+        """Act on ``exit_`` (one of this graph's nodes) and tell the user: "done"
+        (its simulator was told DONE), "restarted" (a node died: the graph was
+        stopped and started again), "failed" (it died more than ``max_restarts``
+        times; it is stopped) or "ignored" (the graph is done or given up)."""
+        if self.finished or self.gave_up:
+            return "ignored"  # its remaining nodes are stopped at the end
         if exit_.name == self.name(SIMULATOR) and exit_.code == 0:
             self.finished = True
             return "done"
+        say(f"node {exit_.name} exited unexpectedly with code {exit_.code}; last lines of "
+            f"its log:\n{exit_.tail}")
         self.stop()
         if self.restarts >= max_restarts:
             self.gave_up = True
             return "failed"
         self.restarts += 1
+        say(f"restarting {self.title} (restart {self.restarts} of {max_restarts}); its run "
+            "is simulated again")
         self.start_peers()
         self.start_simulator()
         return "restarted"

@@ -49,7 +49,7 @@ them. Its topics are the graph's relative names under that namespace
 - ``drain()`` (the first Ctrl-C): no new runs are handed out; the manager
   finishes once no run in flight is one that a finished run waits for (so
   every finished run is journaled, in ask order). ``close()`` ends every
-  run still in progress as aborted.
+  run still in progress as aborted, its file set aside like an abandoned one.
 - The manager is ``finished`` once every worker has been told DONE, or
   ``DONE_LINGER_S`` after the campaign was decided (a worker still
   simulating a cancelled run, or one that is gone, is not waited for).
@@ -60,7 +60,6 @@ import json
 import time
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Protocol
 
 from ..search.campaign import CampaignConfig
@@ -370,6 +369,7 @@ class ManagerCore:
             self.log.info(f"interrupted: finishing {len(blocking)} run(s) in flight that "
                           f"{len(self.session.held)} finished run(s) wait for, to journal them "
                           "in ask order")
+        self._status_changed()
 
     def blocking(self) -> list[str]:
         """Runs in flight that come before a finished run waiting for its turn."""
@@ -418,12 +418,7 @@ class ManagerCore:
     def close(self, why: str = "test manager shut down during the run") -> None:
         """End every run still in progress as aborted (not journaled), then the session."""
         for worker in list(self.runs):
-            current = self.runs.pop(worker)
-            if current.recorder is not None:
-                try:
-                    current.recorder.finish(status="aborted", detail=why)
-                except RecorderError as error:
-                    self.log.error(str(error))
+            self._set_aside(self.runs.pop(worker), why)
         self.session.close()
 
     def _try_close(self, worker: str) -> None:
@@ -431,12 +426,13 @@ class ManagerCore:
         current = self.runs.get(worker)
         if current is None or current.verdict is None:
             return
-        complete = current.end is not None and \
-            current.recorded.get(self.sample_topic, 0) >= current.end.samples
-        if not complete and self.now() - current.verdict_at < RECORDING_GRACE_S:
-            return
         if current.cancelled:
             del self.runs[worker]  # its file was set aside when it was cancelled
+            return
+        complete = not self.record_runs or (
+            current.end is not None
+            and current.recorded.get(self.sample_topic, 0) >= current.end.samples)
+        if not complete and self.now() - current.verdict_at < RECORDING_GRACE_S:
             return
         if self.record_runs and current.recorder is None:
             return  # its recording failed: never complete (stop_on_storage_error)
