@@ -1,20 +1,26 @@
-"""N simulations at once on the direct backend: Ray's start-up, throughput, simulations to verdict.
+"""N simulations at once, over DDS and on the direct backend: throughput and simulations to verdict.
 
 Prints the time to import Ray, to start a local Ray of N CPUs and to run
 its first N trivial tasks; then runs a campaign (default:
-``campaigns/default.yaml``) through the direct backend with each number of
-workers and prints its wall time (Ray's start included), simulations per
-minute, and per case and requirement the verdict and the simulations it
-took. The machine's load average is printed before and after: on a machine
-that other work keeps busy, N workers cannot run N times as fast.
+``campaigns/default.yaml``) on each backend with each number of workers and
+prints its wall time, simulations per minute, and per case and requirement
+the verdict and the simulations it took. Direct: ``run_direct`` in this
+process (Ray's start included for N > 1). DDS: ``scripts/run_campaign.py
+--workers N`` as a user runs it (N worker graphs and one test manager); the
+wall time is the campaign's own ("done in ... s": node start-up included,
+the report excluded). The machine's load average is printed before and
+after each campaign: on a machine that other work keeps busy, N workers
+cannot run N times as fast.
 
-    python3 bench/workers_bench.py [--campaign FILE] [--workers 1,2]
+    python3 bench/workers_bench.py [--campaign FILE] [--workers 1,2] [--backends dds,direct]
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import re
+import subprocess
 import sys
 import tempfile
 import time
@@ -50,22 +56,44 @@ def ray_start(workers: int) -> dict[str, float]:
 
 
 def campaign(path: Path, workers: int) -> dict[str, object]:
+    """``path`` through the direct backend with ``workers`` workers, in this process."""
     config = load_bench_campaign(path)
     with tempfile.TemporaryDirectory() as folder:
         run_dir = Path(folder)
         started = time.monotonic()
         run_direct(config, Options(run_dir=run_dir, resume=False, workers=workers),
                    lambda line: None, autosim_env.runtime_env())
-        wall = time.monotonic() - started
-        records = read_journal(run_dir / "journal.jsonl").records
-        # The verdicts, replayed from the journal.
-        session = CampaignSession(config, run_dir, complete_parameters, resume=True,
-                                  workers=workers)
-        states = session.states
-        session.close()
-    simulated = sum(r.status != "cancelled" for r in records)
-    return {"wall_s": wall, "simulations": simulated,
-            "per_minute": 60.0 * simulated / wall,
+        return outcome(config, run_dir, workers, time.monotonic() - started)
+
+
+def campaign_dds(path: Path, workers: int) -> dict[str, object]:
+    """``path`` through ``run_campaign.py --workers N`` over DDS."""
+    config = load_bench_campaign(path)
+    with tempfile.TemporaryDirectory() as folder:
+        result = subprocess.run(
+            [sys.executable, str(autosim_env.ROOT / "scripts" / "run_campaign.py"), "--campaign",
+             str(path), "--workers", str(workers), "--out", folder],
+            capture_output=True, text=True, check=False)
+        done = re.search(r"done in ([\d.]+) s", result.stdout)
+        if result.returncode != 0 or done is None:
+            raise SystemExit(f"the DDS campaign failed:\n{result.stdout}\n{result.stderr}")
+        run_dir = next(Path(folder).iterdir())
+        wall = float(done.group(1))
+        return outcome(config, run_dir, workers, wall)
+
+
+def outcome(config, run_dir: Path, workers: int, wall: float) -> dict[str, object]:
+    """Throughput and verdicts of the finished campaign in ``run_dir``."""
+    records = read_journal(run_dir / "journal.jsonl").records
+    # The verdicts, replayed from the journal.
+    session = CampaignSession(config, run_dir, complete_parameters, resume=True,
+                              workers=workers)
+    states = session.states
+    session.close()
+    simulated = [r for r in records if r.status != "cancelled"]
+    return {"wall_s": wall, "simulations": len(simulated),
+            "per_minute": 60.0 * len(simulated) / wall,
+            "run_s": sum(r.timings["wall"] for r in simulated) / len(simulated),
             "verdicts": {f"{case}/{requirement}": [s.verdict.name, s.decided_at]
                          for (case, requirement), s in states.items()}}
 
@@ -75,23 +103,30 @@ def main() -> None:
     parser.add_argument("--campaign", type=Path,
                         default=autosim_env.ROOT / "campaigns" / "default.yaml")
     parser.add_argument("--workers", default="1,2", help="comma-separated, e.g. 1,2,4")
+    parser.add_argument("--backends", default="dds,direct", help="comma-separated: dds, direct")
     args = parser.parse_args()
     counts = [int(n) for n in args.workers.split(",")]
+    backends = args.backends.split(",")
     print(f"load average before: {load()} ({os.cpu_count()} cores)")
-    for name, seconds in ray_start(max(counts)).items():
-        print(f"ray {name:12s} {seconds:6.2f} s")
-    results = {}
-    for workers in counts:
-        results[workers] = result = campaign(args.campaign, workers)
-        print(f"workers {workers}: {result['simulations']} simulations in "
-              f"{result['wall_s']:.1f} s = {result['per_minute']:.1f} per minute; "
-              f"verdicts {json.dumps(result['verdicts'])} (load {load()})")
-    base = results[counts[0]]
-    for workers in counts[1:]:
-        result = results[workers]
-        print(f"workers {workers} vs {counts[0]}: {result['per_minute'] / base['per_minute']:.2f} x "
-              f"the throughput, {result['simulations'] / base['simulations']:.2f} x the "
-              f"simulations, {base['wall_s'] / result['wall_s']:.2f} x as fast to the verdicts")
+    if "direct" in backends:
+        for name, seconds in ray_start(max(counts)).items():
+            print(f"ray {name:12s} {seconds:6.2f} s")
+    runners = {"dds": campaign_dds, "direct": campaign}
+    for backend in backends:
+        results = {}
+        for workers in counts:
+            results[workers] = result = runners[backend](args.campaign, workers)
+            print(f"{backend} workers {workers}: {result['simulations']} simulations in "
+                  f"{result['wall_s']:.1f} s = {result['per_minute']:.1f} per minute, "
+                  f"{result['run_s']:.2f} s per run (hand-out to journal); verdicts "
+                  f"{json.dumps(result['verdicts'])} (load {load()})", flush=True)
+        base = results[counts[0]]
+        for workers in counts[1:]:
+            result = results[workers]
+            print(f"{backend} workers {workers} vs {counts[0]}: "
+                  f"{result['per_minute'] / base['per_minute']:.2f} x the throughput, "
+                  f"{result['simulations'] / base['simulations']:.2f} x the simulations, "
+                  f"{base['wall_s'] / result['wall_s']:.2f} x as fast to the verdicts")
     print(f"load average after: {load()}")
 
 

@@ -17,6 +17,12 @@ Run it in the domain the bench prints for ``--ca external``::
 
     export ROS_DOMAIN_ID=<id> ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
     python3 examples/simple_ca_node.py
+
+and with ``--workers N`` once per worker namespace (its names are relative,
+so the ``__ns`` remap moves them all)::
+
+    python3 examples/simple_ca_node.py --ros-args -r __ns:=/w0
+    python3 examples/simple_ca_node.py --ros-args -r __ns:=/w1
 """
 import math
 
@@ -89,7 +95,7 @@ class SimpleCA(Node):
 
 
 def main():
-    rclpy.init()
+    rclpy.init()  # reads --ros-args (e.g. -r __ns:=/w0) from the command line
     node = SimpleCA()
     try:
         rclpy.spin(node)

@@ -32,6 +32,10 @@ from test_manager.analysis import ground_truth as gt
 from test_manager.orchestration.bench import load_bench_campaign
 from test_manager.runs.journal import Journal
 from test_manager.orchestration.pool import INJECT_DELAY, PoolError, init_ray, injected_delay
+from test_manager.orchestration.isolation import (LOCALHOST, Network, fastdds_profile,
+                                                  network_mode, participant_range, profile_file)
+from test_manager.orchestration.workers import (WorkerConfigError, check_worker_config,
+                                                worker_config)
 from test_manager.runs.mcap_log import open_run
 from conftest import Proc
 
@@ -185,6 +189,78 @@ def test_a_journal_of_two_workers_resumes_only_with_two(tmp_path, capsys):
     assert "written with 2 worker(s), not --workers 1" in capsys.readouterr().err
     assert script.main(["--resume", str(run_dir), "--remote-workers", "3"]) == 2
     assert "--remote-workers 3 exceeds the campaign's 2 worker(s)" in capsys.readouterr().err
+
+
+def test_network_mode_profile_binds_one_address_and_names_its_peers():
+    where = network_mode("lo", ["127.0.0.2", "localhost"])
+    assert where == Network("127.0.0.1", ("127.0.0.2",), "lo")  # itself is no peer
+    profile = fastdds_profile(where, participant_range(16))
+    assert profile.count("<address>127.0.0.1</address>") == 4  # bind, meta, default, peer
+    assert "<address>127.0.0.2</address>" in profile and "0.0.0.0" not in profile
+    assert "<maxInitialPeersRange>64</maxInitialPeersRange>" in profile
+    assert participant_range(2) == 32
+    assert profile_file(where, 64) != profile_file(LOCALHOST, 32)
+    assert network_mode(None, ["127.0.0.1"]).localhost  # the route to a peer picks lo
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--interface", "nosuchif0"], "run_campaign: --interface nosuchif0: no such network "
+                                   "interface (this host has: "),
+    (["--interface", "192.0.2.254"], "run_campaign: --interface 192.0.2.254: not an IPv4 "
+                                     "address of this host"),
+    (["--peers", "no-such-host.invalid"], "run_campaign: --peers no-such-host.invalid: not an "
+                                          "IPv4 address, and the host name does not resolve"),
+])
+def test_network_options_are_refused_in_one_line_before_anything_is_written(
+        args, message, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert load_script("run_campaign").main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(message) and len(err.splitlines()) == 1, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--namespace", "w1", "--domain-id", "5"], "--namespace 'w1' is not a ROS namespace"),
+    (["--namespace", "/w1", "--domain-id", "5", "--wait-timeout", "0"],
+     "--wait-timeout must be > 0"),
+])
+def test_worker_script_options_are_checked(args, message, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        load_script("run_worker").parse_args(args)
+    assert exit_.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_a_worker_without_a_bench_gives_up_with_a_reason(tmp_path):
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "run_worker.py"), "--namespace", "/w1",
+         "--domain-id", "231", "--wait-timeout", "1", "--logs", str(tmp_path)],
+        cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 1, result.stdout + result.stderr
+    assert result.stderr.splitlines() == [
+        "run_worker: no campaign's bench heard in ROS domain 231 within 1 s (discovery and "
+        "transports on localhost only); is run_campaign.py running with --remote-workers, "
+        "and do --interface/--peers reach it?"]
+    bad = load_script("run_worker").main(["--namespace", "/w1", "--domain-id", "500"])
+    assert bad == 2
+
+
+def test_a_worker_takes_only_a_remote_namespace_of_the_bench_s_campaign():
+    config = load_bench_campaign(WORKERS_CAMPAIGN)
+    text = json.dumps(worker_config(config, "bcmpc", ["/w0", "/w1", "/w2"], ["/w2"]))
+    assert set(check_worker_config(text, "/w2")["nodes"]) == {"stl_monitor", "bcmpc_ca",
+                                                                "vessel_sim"}
+    with pytest.raises(WorkerConfigError, match=r"/w5 is not a worker of campaign 'workers' "
+                                                r"\(its workers: /w0, /w1, /w2\)"):
+        check_worker_config(text, "/w5")
+    with pytest.raises(WorkerConfigError, match="/w0 is a worker the bench of campaign "
+                                                "'workers' starts itself; the workers it waits "
+                                                "for: /w2"):
+        check_worker_config(text, "/w0")
+    with pytest.raises(WorkerConfigError, match="not the bench's"):
+        check_worker_config('{"nodes": {}}', "/w2")
+    external = worker_config(config, "external", ["/w0", "/w1"], ["/w1"])
+    assert "bcmpc_ca" not in external["nodes"]
 
 
 # --- N worker graphs over DDS ------------------------------------------------------------
