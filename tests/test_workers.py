@@ -36,8 +36,8 @@ from test_manager.orchestration.isolation import (LOCALHOST, Network, fastdds_pr
                                                   network_mode, participant_range, profile_file)
 from test_manager.orchestration.workers import (WorkerConfigError, check_worker_config,
                                                 worker_config)
+from test_manager.orchestration.supervisor import NodeProcess
 from test_manager.runs.mcap_log import open_run
-from conftest import Proc
 
 WORKERS_CAMPAIGN = ROOT / "tests" / "data" / "workers.yaml"
 TINY_GROUND_TRUTH = """\
@@ -372,20 +372,20 @@ def dds_reference(tmp_path_factory, two_hosts):
         return run_dir_of(result.stdout), None
     (ns_m, if_m, _), (ns_w, if_w, _) = hosts["manager"], hosts["worker"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    bench = Proc("run_campaign", ["ip", "netns", "exec", ns_m, sys.executable, RUN_CAMPAIGN,
-                                  "--campaign", str(WORKERS_CAMPAIGN), "--workers", "2",
-                                  "--remote-workers", "1", "--interface", if_m,
-                                  "--out", str(out)], env, out / "bench.log", ROOT)
+    bench = NodeProcess("run_campaign", [
+        "ip", "netns", "exec", ns_m, sys.executable, RUN_CAMPAIGN, "--campaign",
+        str(WORKERS_CAMPAIGN), "--workers", "2", "--remote-workers", "1", "--interface", if_m,
+        "--out", str(out)], env, out / "bench.log", ROOT)
     worker = None
     try:
-        command = bench.wait_for(r"python3 scripts/run_worker\.py (--namespace /w1 "
-                                 r"--domain-id \d+ --peers [\d.]+)", timeout=120).group(1)
-        worker = Proc("run_worker", ["ip", "netns", "exec", ns_w, sys.executable,
-                                     str(ROOT / "scripts" / "run_worker.py"), *command.split(),
-                                     "--interface", if_w, "--logs", str(out / "worker_logs")],
-                      env, out / "worker.log", ROOT)
-        assert bench.wait(timeout=240) == 0, bench.output() + worker.output()
-        assert worker.wait(timeout=60) == 0, worker.output()
+        command = wait_for_text(bench.log, r"python3 scripts/run_worker\.py (--namespace /w1 "
+                                r"--domain-id \d+ --peers [\d.]+)", timeout=120).group(1)
+        worker = NodeProcess("run_worker", [
+            "ip", "netns", "exec", ns_w, sys.executable, str(ROOT / "scripts" / "run_worker.py"),
+            *command.split(), "--interface", if_w, "--logs", str(out / "worker_logs")],
+            env, out / "worker.log", ROOT)
+        assert bench.popen.wait(timeout=240) == 0, bench.output() + worker.output()
+        assert worker.popen.wait(timeout=60) == 0, worker.output()
         return run_dir_of(bench.output()), {
             "bench": bench.output(), "worker": worker.output(),
             "received": received_bytes(ns_m, if_m), "hosts": hosts}
