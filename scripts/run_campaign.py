@@ -14,16 +14,20 @@ without repeating a finished run, with the same CA system. ``--ca external``
 tests your own CA node (see docs/interface.md): the bench prints the ROS
 domain to use and waits for it. ``--ca bcmpc:VARIANT`` tests a BC-MPC with a
 known flaw (docs/flaws.md), to check that the bench catches it.
-``--backend direct`` runs the same campaign in-process, without DDS
-and without MCAP files, for speed; with ``--workers N`` it runs N
-simulations at once on Ray (a local Ray by default, an existing cluster
-with ``--ray-address``). For a given N and seed, the asked points, the
-verdicts and the journal are the same on every run, whatever the timing
-(N = 2 may ask other points than N = 1). ``--resume`` uses the N of the
-journal. ``--scenario FILE`` runs a quick single-case campaign on one
-scenario file, without a campaign file (``--sweep NAME[=LOW:STEP:HIGH]``,
-``--budget N``; the defaults are in ``test_manager/orchestration/quick.py``
-and docs/scenarios.md).
+``--workers N`` runs N simulations at once: over DDS, N worker graphs
+(simulator, CA node, monitor) under the namespaces /w0 ... /wN-1, served
+and recorded by one test manager; ``--remote-workers K`` leaves the last K
+of them to other hosts (``scripts/run_worker.py``, with
+``--interface``/``--peers`` for DDS beyond localhost). ``--backend direct``
+runs the same campaign in-process, without DDS and without MCAP files, for
+speed; with ``--workers N`` on Ray (a local Ray by default, an existing
+cluster with ``--ray-address``). For a given N and seed, the asked points,
+the verdicts and the journal are the same on every run and on both
+backends, whatever the timing (N = 2 may ask other points than N = 1).
+``--resume`` uses the N of the journal. ``--scenario FILE`` runs a quick
+single-case campaign on one scenario file, without a campaign file
+(``--sweep NAME[=LOW:STEP:HIGH]``, ``--budget N``; the defaults are in
+``test_manager/orchestration/quick.py`` and docs/scenarios.md).
 
 A case's scenario is part of the campaign: the run folder keeps a copy of
 every scenario file it uses (``scenarios/<case>.yaml``), resume and report
@@ -78,7 +82,9 @@ from test_manager.orchestration.provenance import (Provenance, WarmStartError,  
 from test_manager.runs import warm_start  # noqa: E402
 from test_manager.runs.journal import JournalError, RunRecord, read_journal  # noqa: E402
 from test_manager.runs.session import SessionError, check_journal  # noqa: E402
-from test_manager.orchestration.isolation import DomainAllocationError, allocate_domain  # noqa: E402
+from test_manager.orchestration.isolation import (LOCALHOST, DomainAllocationError,  # noqa: E402
+                                                  NetworkError, allocate_domain, network_mode,
+                                                  participant_range)
 from test_manager.orchestration.orchestrator import (CampaignFailed, DDSCampaign, Interrupted,  # noqa: E402
                                        Options, run_direct)
 
@@ -126,8 +132,21 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
-                        help="simulations at once (default 1; with --resume, the journal's); "
-                             "N > 1 needs --backend direct, which runs them on Ray")
+                        help="simulations at once (default 1; with --resume, the journal's): "
+                             "over DDS, N worker graphs under the namespaces /w0 ... /wN-1; "
+                             "with --backend direct, N Ray workers")
+    parser.add_argument("--remote-workers", type=int, default=0, metavar="K",
+                        help="of the N workers, K (the last ones) run on other hosts, started "
+                             "there with scripts/run_worker.py; the bench prints the command "
+                             "and waits for them (default 0)")
+    parser.add_argument("--remote-wait-timeout", type=float, default=300.0, metavar="S",
+                        help="with --remote-workers: how long to wait for them (default 300)")
+    parser.add_argument("--interface", default=None, metavar="IF_OR_ADDR",
+                        help="network mode: DDS on this network interface (name or IPv4 "
+                             "address) instead of localhost only, for workers on other hosts")
+    parser.add_argument("--peers", default=None, metavar="HOST,...",
+                        help="network mode: other hosts to discover by unicast (worker hosts "
+                             "name this host in theirs; this host needs none)")
     parser.add_argument("--ray-address", default=None, metavar="ADDR",
                         help="with --backend direct: join the Ray cluster at ADDR (e.g. "
                              "HOST:6379) instead of starting a local Ray")
@@ -167,9 +186,14 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         parser.error("--ca external needs --backend dds")
     if args.workers is not None and args.workers < 1:
         parser.error("--workers must be >= 1")
-    if args.backend == "dds" and (args.workers or 1) > 1:
-        parser.error("--workers N > 1 needs --backend direct (worker graphs over DDS are "
-                     "not there yet)")
+    if args.remote_workers < 0:
+        parser.error("--remote-workers must be >= 0")
+    if args.remote_workers and args.backend != "dds":
+        parser.error("--remote-workers needs --backend dds")
+    if args.remote_workers and args.workers is not None and args.remote_workers > args.workers:
+        parser.error(f"--remote-workers {args.remote_workers} exceeds --workers {args.workers}")
+    if (args.interface is not None or args.peers is not None) and args.backend != "dds":
+        parser.error("--interface and --peers need --backend dds")
     if args.ray_address is not None and args.backend != "direct":
         parser.error("--ray-address needs --backend direct")
     if args.ca_version is not None and args.ca != "external":
@@ -183,7 +207,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         parser.error(f"--live-port {args.live_port}: not a port number (0-65535)")
     if args.warm_start is not None and args.resume is not None:
         parser.error("--warm-start starts a new campaign; a resumed one has its start already")
-    for name in ("ca_wait_timeout", "stall_timeout"):
+    for name in ("ca_wait_timeout", "stall_timeout", "remote_wait_timeout"):
         if not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
     if args.max_restarts < 0:
@@ -225,9 +249,14 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     args.journal_warnings = ()
     if args.ca is not None:
         check_ca(args.ca)
+    args.network = None
+    if args.interface is not None or args.peers is not None:
+        peers = [p for p in (args.peers or "").split(",") if p]
+        args.network = network_mode(args.interface, peers)
     if args.resume is None:
         args.workers = args.workers or 1
         args.ca = args.ca or BCMPC
+        check_remote_workers(args)
         return load_bench_campaign(campaign_path(args), text=campaign_text(args))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
@@ -245,9 +274,6 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
         raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
                            f"worker(s), not --workers {args.workers}; the order of its runs "
                            f"depends on that number, so resume without --workers")
-    if args.backend == "dds" and check.workers > 1:
-        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
-                           "workers; resume it with --backend direct")
     recorded = recorded_ca(run_dir)
     if recorded is None:  # a folder from before CA records: the built-in BC-MPC or external
         recorded = args.ca or BCMPC
@@ -259,7 +285,14 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     if args.backend == "direct" and recorded == EXTERNAL:
         raise SessionError(f"{run_dir} tests an external CA node; resume it with --backend dds")
     args.workers, args.journal_warnings, args.ca = check.workers, check.warnings, recorded
+    check_remote_workers(args)
     return stored
+
+
+def check_remote_workers(args: argparse.Namespace) -> None:
+    if args.remote_workers > args.workers:
+        raise SessionError(f"--remote-workers {args.remote_workers} exceeds the campaign's "
+                           f"{args.workers} worker(s)")
 
 
 @dataclass(frozen=True)
@@ -354,12 +387,15 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
     return run_dir, copy
 
 
-def start_live_view(port: int) -> LiveView:
-    """The Foxglove server of ``--live``, serving the message definitions of this build."""
+def start_live_view(port: int, workers: int) -> LiveView:
+    """The Foxglove server of ``--live`` for ``workers`` worker graphs, serving the
+    message definitions of this build."""
+    from test_manager.runs.manager import worker_namespaces
     from test_manager.runs.recorder import ament_share_dirs, ros2msg_schema
 
     shares = ament_share_dirs()
-    return LiveView(port=port, schema_of=lambda type_name: ros2msg_schema(type_name, shares))
+    return LiveView(port=port, schema_of=lambda type_name: ros2msg_schema(type_name, shares),
+                    namespaces=["" if ns == "/" else ns for ns in worker_namespaces(workers)])
 
 
 def say(line: str) -> None:
@@ -381,10 +417,11 @@ def main(argv: list[str]) -> int:
     try:
         config = check_inputs(args)
         origin = check_origin(args, config)
-        if args.backend == "dds":
-            lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
+        if args.backend == "dds":  # before the run folder: it may be refused
+            lease = allocate_domain(args.domain_id, network=args.network or LOCALHOST,
+                                    peers_range=participant_range(args.workers))
         if args.live:
-            live = start_live_view(args.live_port)  # also before: its port may be taken
+            live = start_live_view(args.live_port, args.workers)  # its port may be taken
         run_dir, campaign_file = prepare_run_dir(args, config, origin)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
@@ -400,7 +437,9 @@ def main(argv: list[str]) -> int:
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts,
-                          workers=args.workers, ray_address=args.ray_address)
+                          workers=args.workers, ray_address=args.ray_address,
+                          remote_workers=args.remote_workers,
+                          remote_wait_timeout=args.remote_wait_timeout)
         started = time.monotonic()
         console = CampaignConsole(config, verbose=args.verbose)
         if args.backend == "direct":
@@ -410,7 +449,7 @@ def main(argv: list[str]) -> int:
                         lease, live=live).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, DomainAllocationError,
-            WarmStartError, LiveViewError, CAChoiceError) as error:
+            WarmStartError, LiveViewError, CAChoiceError, NetworkError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except CampaignFailed as error:
