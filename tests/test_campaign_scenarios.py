@@ -152,8 +152,9 @@ def test_quick_campaign_of_a_file_with_errors_names_its_line(tmp_path, capsys):
 def test_a_users_file_runs_and_the_run_folder_keeps_its_text(tmp_path, capsys):
     campaign = write(tmp_path)
     out = tmp_path / "out"
+    # --fail-on none: wide_berth is falsified here, and the gate is not this test's topic.
     code, output, error = run_main(["--campaign", str(campaign), "--out", str(out),
-                                    "--backend", "direct"], capsys)
+                                    "--backend", "direct", "--fail-on", "none"], capsys)
     assert code == 0, error
     run_dir = run_dir_of(output)
     assert (run_dir / "scenarios" / "c.yaml").read_text() == SCENARIO
@@ -174,7 +175,8 @@ def test_a_users_file_runs_and_the_run_folder_keeps_its_text(tmp_path, capsys):
     # The campaign runs the text it started with, whatever happens to the file.
     edited = SCENARIO.replace("cpa: 100", "cpa: 150")
     (tmp_path / "encounters" / "mine.yaml").write_text(edited)
-    code, _, error = run_main(["--resume", str(run_dir), "--backend", "direct"], capsys)
+    code, _, error = run_main(["--resume", str(run_dir), "--backend", "direct",
+                               "--fail-on", "none"], capsys)
     assert code == 0, error
     assert journal(run_dir) == first
     # ... and a campaign over the changed file is another campaign.
@@ -194,7 +196,8 @@ def test_quick_campaign_on_one_scenario_file(tmp_path, capsys):
     scenario = tmp_path / "encounters" / "mine.yaml"
     code, output, error = run_main(["--scenario", str(scenario), "--sweep", "theta=-90:90:90",
                                     "--sweep", "speed", "--budget", "2", "--out",
-                                    str(tmp_path / "out"), "--backend", "direct"], capsys)
+                                    str(tmp_path / "out"), "--backend", "direct",
+                                    "--fail-on", "none"], capsys)
     assert code == 0, error
     run_dir = run_dir_of(output)
     assert run_dir.name.startswith("quick-mine-")
@@ -257,7 +260,7 @@ def test_cases_of_three_and_four_parameters_report_slices_and_worst_points(tmp_p
     campaign.write_text(MANY)
     (tmp_path / "crossing.yaml").write_text(CROSSING)
     code, output, error = run_main(["--campaign", str(campaign), "--out", str(tmp_path / "out"),
-                                    "--backend", "direct"], capsys)
+                                    "--backend", "direct", "--fail-on", "none"], capsys)
     assert code == 0, error
     run_dir = run_dir_of(output)
     summary = json.loads((run_dir / "summary.json").read_text())
@@ -313,7 +316,8 @@ def _imazu_copy(folder: Path) -> tuple[Path, str]:
 @pytest.mark.slow
 def test_three_targets_over_dds_every_target_recorded_and_scored(tmp_path, capsys):
     campaign, text = _imazu_copy(tmp_path)
-    result = cli("--campaign", str(campaign), "--out", str(tmp_path / "dds"), timeout=300)
+    result = cli("--campaign", str(campaign), "--out", str(tmp_path / "dds"), "--fail-on", "none",
+                 timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     run_dir = run_dir_of(result.stdout)
     records = journal(run_dir)
@@ -347,7 +351,8 @@ def test_three_targets_over_dds_every_target_recorded_and_scored(tmp_path, capsy
     again, valid = resimulate_run_file(run_dir / records[0]["mcap"])
     assert valid and dict(again.final) == records[0]["robustness"]
     code, output, error = run_main(["--campaign", str(campaign), "--out",
-                                    str(tmp_path / "direct"), "--backend", "direct"], capsys)
+                                    str(tmp_path / "direct"), "--backend", "direct",
+                                    "--fail-on", "none"], capsys)
     assert code == 0, error
     assert [(r["parameters"], r["robustness"], r["samples"])
             for r in journal(run_dir_of(output))] == \
