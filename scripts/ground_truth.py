@@ -84,14 +84,15 @@ class GroundTruthInterrupted(Exception):
 
 # --- main side -------------------------------------------------------------------------
 
-def code_version() -> dict[str, object]:
-    """The commit, whether the work tree is dirty, and the cores' source digest."""
+def code_version(case: CaseDefinition) -> dict[str, object]:
+    """The commit, whether the work tree is dirty, and the digest of the cores'
+    sources and ``case``'s scenario file."""
     def git(*args: str) -> str:
         completed = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
         return completed.stdout.strip() if completed.returncode == 0 else ""
     commit = git("rev-parse", "HEAD")
     return {"commit": commit or "unknown", "dirty": bool(git("status", "--porcelain")),
-            "source_digest": gt.source_digest(ROOT / "ros2_ws" / "src")}
+            "source_digest": gt.source_digest(ROOT / "ros2_ws" / "src", case.scenario_text)}
 
 
 def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path,
@@ -123,7 +124,7 @@ def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path,
         parameters.append(ParameterRange(parameter.name, low, high, (high - low) / (count - 1),
                                          parameter.length_scale, parameter.unit))
     return CaseDefinition(f"{case.name}_zoom", case.scenario, tuple(parameters),
-                          dict(case.fixed), case.requirements)
+                          dict(case.fixed), case.requirements, case.scenario_source)
 
 
 def _resume_key(metadata: dict[str, object]) -> dict[str, object]:
@@ -169,9 +170,9 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
                         "ca_period": config.sim.ca_period},
                 "campaign": {"name": config.name, "fingerprint": config.fingerprint()},
                 "fixed_parameters": {name: value for name, value in complete_parameters(
-                    case.scenario, case.scenario_parameters(case.point(0))).items()
+                    case, case.scenario_parameters(case.point(0))).items()
                     if name not in case.names},
-                "code": code_version(), "ca": ca, "info": {}}
+                "code": code_version(case), "ca": ca, "info": {}}
     truth = start_or_resume(case, requirements, metadata, partial, fresh)
     pending = np.flatnonzero(~truth.done)
     total, already = case.n_points, case.n_points - pending.size
@@ -179,8 +180,8 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
           f"{pending.size} to simulate with {workers} worker(s) -> {final}",
           file=sys.stderr, flush=True)
     jobs = [(str(int(i)), Job(case.scenario, complete_parameters(
-        case.scenario, case.scenario_parameters(case.point(int(i)))), f"ground_truth_{int(i)}"))
-        for i in pending]
+        case, case.scenario_parameters(case.point(int(i)))), f"ground_truth_{int(i)}",
+        case.scenario_text)) for i in pending]
     settings = SimSettings(tuple(specs), config.sim.sample_period, config.sim.ca_period, ca)
     pool = open_pool(settings, workers, address=ray_address, env=autosim_env.runtime_env())
     started = time.monotonic()  # Ray's start-up is not computation

@@ -14,20 +14,39 @@ without repeating a finished run, with the same CA system. ``--ca external``
 tests your own CA node (see docs/interface.md): the bench prints the ROS
 domain to use and waits for it. ``--ca bcmpc:VARIANT`` tests a BC-MPC with a
 known flaw (docs/flaws.md), to check that the bench catches it.
-``--backend direct`` runs the same campaign in-process, without DDS
-and without MCAP files, for speed; with ``--workers N`` it runs N
-simulations at once on Ray (a local Ray by default, an existing cluster
-with ``--ray-address``). For a given N and seed, the asked points, the
-verdicts and the journal are the same on every run, whatever the timing
-(N = 2 may ask other points than N = 1). ``--resume`` uses the N of the
-journal.
+``--workers N`` runs N simulations at once: over DDS, N worker graphs
+(simulator, CA node, monitor) under the namespaces /w0 ... /wN-1, served
+and recorded by one test manager; ``--remote-workers K`` leaves the last K
+of them to other hosts (``scripts/run_worker.py``, with
+``--interface``/``--peers`` for DDS beyond localhost). ``--backend direct``
+runs the same campaign in-process, without DDS and without MCAP files, for
+speed; with ``--workers N`` on Ray (a local Ray by default, an existing
+cluster with ``--ray-address``). For a given N and seed, the asked points,
+the verdicts and the journal are the same on every run and on both
+backends, whatever the timing (N = 2 may ask other points than N = 1).
+``--resume`` uses the N of the journal. ``--scenario FILE`` runs a quick
+single-case campaign on one scenario file, without a campaign file
+(``--sweep NAME[=LOW:STEP:HIGH]``, ``--budget N``; the defaults are in
+``test_manager/orchestration/quick.py`` and docs/scenarios.md).
+
+A case's scenario is part of the campaign: the run folder keeps a copy of
+every scenario file it uses (``scenarios/<case>.yaml``), resume and report
+read that copy, and each run is simulated from its text.
 
 Bad input (campaign file, options, a folder to resume) is refused with one
 line naming it and exit status 2, before anything is written: a run folder
 exists only once the campaign was accepted, holds its campaign from the
 start (and its journal once the first node is up), so it can always be
-resumed; summary.json and report.md appear only when the campaign is
-complete.
+resumed. summary.json and report.md are written when the campaign ends;
+a campaign that stopped early (Ctrl-C, a time limit's SIGTERM, a bench
+error) gets them marked PARTIAL, with the verdicts so far, and
+``--resume`` later completes and replaces them.
+
+For CI: ``--junit FILE`` writes JUnit XML (one test case per case and
+requirement) and ``--fail-on`` names the verdicts that fail the gate.
+Exit status: 0 finished and the gate passed; 1 finished and a verdict
+fails the gate (the CA system failed); 2 bad input; 3 the bench broke (no
+verdict about the CA system); 130 interrupted.
 """
 from __future__ import annotations
 
@@ -37,6 +56,7 @@ import shutil
 import signal
 import sys
 import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -44,14 +64,27 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
-from test_manager.orchestration.ca import (BCMPC, CA_RECORD, EXTERNAL, CAChoiceError,  # noqa: E402
-                                           check_ca, known_choices, record_ca, recorded_ca)
-from test_manager.search.campaign import CampaignConfig  # noqa: E402
+from test_manager.analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT,  # noqa: E402
+                                        EXIT_BENCH_ERROR, EXIT_INTERRUPTED, GateError,
+                                        exit_code, format_fail_on, parse_fail_on)
+from test_manager.orchestration.bench import (load_bench_campaign, load_run_campaign,  # noqa: E402
+                                              write_scenario_copies)
+from test_manager.orchestration.console import CampaignConsole  # noqa: E402
+from test_manager.orchestration.ca import (BCMPC, EXTERNAL, CAChoiceError,  # noqa: E402
+                                           check_ca, known_choices, recorded_ca)
+from test_manager.orchestration.quick import quick_campaign  # noqa: E402
+from test_manager.search.campaign import CampaignConfig, campaign_differences  # noqa: E402
 from test_manager.search.case import CampaignError  # noqa: E402
-from test_manager.runs.journal import JournalError  # noqa: E402
+from test_manager.orchestration.live_view import LiveView, LiveViewError  # noqa: E402
+from test_manager.orchestration.provenance import (Provenance, WarmStartError,  # noqa: E402
+                                                   check_warm_start, current, read_provenance,
+                                                   write_provenance)
+from test_manager.runs import warm_start  # noqa: E402
+from test_manager.runs.journal import JournalError, RunRecord, read_journal  # noqa: E402
 from test_manager.runs.session import SessionError, check_journal  # noqa: E402
-from test_manager.orchestration.isolation import DomainAllocationError, allocate_domain  # noqa: E402
+from test_manager.orchestration.isolation import (LOCALHOST, DomainAllocationError,  # noqa: E402
+                                                  NetworkError, allocate_domain, network_mode,
+                                                  participant_range)
 from test_manager.orchestration.orchestrator import (CampaignFailed, DDSCampaign, Interrupted,  # noqa: E402
                                        Options, run_direct)
 
@@ -63,7 +96,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="run_campaign.py", description=__doc__.split("\n\n")[1],
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="Outputs: RUN_DIR/ca.json (the CA system under test), RUN_DIR/journal.jsonl, "
+        epilog="Outputs: RUN_DIR/provenance.json (the CA system under test), "
+               "RUN_DIR/journal.jsonl, "
                "RUN_DIR/runs/<case>/<run_id>.mcap, "
                "RUN_DIR/summary.json, RUN_DIR/report.md, RUN_DIR/figures/, RUN_DIR/logs/.")
     parser.add_argument("--campaign", type=Path, default=None,
@@ -71,6 +105,14 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "--resume, the run folder's own copy)")
     parser.add_argument("--resume", type=Path, metavar="RUN_DIR", default=None,
                         help="continue the campaign in RUN_DIR from its journal")
+    parser.add_argument("--scenario", type=Path, metavar="FILE", default=None,
+                        help="a quick single-case campaign on the scenario file FILE (the "
+                             "three built-in requirements, shared mode, Table-4 GP settings)")
+    parser.add_argument("--sweep", action="append", default=[], metavar="NAME[=LOW:STEP:HIGH]",
+                        help="with --scenario: a parameter to sweep (repeatable; NAME alone: "
+                             "its declared range in 40 steps; default: the first parameter)")
+    parser.add_argument("--budget", type=int, default=None, metavar="N",
+                        help="with --scenario: at most N simulations (default 100)")
     parser.add_argument("--out", type=Path, default=ROOT / "runs",
                         help="where new run folders are created (default: runs/)")
     parser.add_argument("--backend", choices=("dds", "direct"), default="dds",
@@ -90,27 +132,106 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often a crashed or stalled graph is restarted (default 2)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
-                        help="simulations at once (default 1; with --resume, the journal's); "
-                             "N > 1 needs --backend direct, which runs them on Ray")
+                        help="simulations at once (default 1; with --resume, the journal's): "
+                             "over DDS, N worker graphs under the namespaces /w0 ... /wN-1; "
+                             "with --backend direct, N Ray workers")
+    parser.add_argument("--remote-workers", type=int, default=0, metavar="K",
+                        help="of the N workers, K (the last ones) run on other hosts, started "
+                             "there with scripts/run_worker.py; the bench prints the command "
+                             "and waits for them (default 0)")
+    parser.add_argument("--remote-wait-timeout", type=float, default=300.0, metavar="S",
+                        help="with --remote-workers: how long to wait for them (default 300)")
+    parser.add_argument("--interface", default=None, metavar="IF_OR_ADDR",
+                        help="network mode: DDS on this network interface (name or IPv4 "
+                             "address) instead of localhost only, for workers on other hosts")
+    parser.add_argument("--peers", default=None, metavar="HOST,...",
+                        help="network mode: other hosts to discover by unicast (worker hosts "
+                             "name this host in theirs; this host needs none)")
     parser.add_argument("--ray-address", default=None, metavar="ADDR",
                         help="with --backend direct: join the Ray cluster at ADDR (e.g. "
                              "HOST:6379) instead of starting a local Ray")
+    parser.add_argument("--ca-version", metavar="TEXT", default=None,
+                        help="with --ca external: your CA system's version, recorded in the run "
+                             "folder; needed to --warm-start from or to its campaigns")
+    parser.add_argument("--warm-start", type=Path, metavar="RUN_DIR", default=None,
+                        help="start a new campaign with the observations of RUN_DIR, an earlier "
+                             "campaign of the same CA system and version, bench and simulator "
+                             "settings (refused otherwise); they count towards the budget")
+    live = parser.add_argument_group("live view (Foxglove)")
+    live.add_argument("--live", action="store_true",
+                      help="serve the running campaign over the Foxglove WebSocket protocol "
+                           "on 127.0.0.1 (open ws://127.0.0.1:PORT in Foxglove with "
+                           "docs/foxglove/autosim_layout.json); DDS backend only")
+    live.add_argument("--live-port", type=int, default=8765, metavar="P",
+                      help="port of the live view (default 8765; 0: any free port)")
+    parser.add_argument("--verbose", action="store_true",
+                        help="print one line per finished run (besides the live table on a "
+                             "terminal, or the verdicts and a progress line every 30 s "
+                             "elsewhere)")
+    gate = parser.add_argument_group("CI gate")
+    gate.add_argument("--junit", type=Path, metavar="FILE", default=None,
+                      help="write JUnit XML: one test case per case and requirement (also "
+                           "for a partial campaign)")
+    gate.add_argument("--fail-on", metavar="VERDICTS", default=format_fail_on(DEFAULT_FAIL_ON),
+                      help="verdicts that fail the gate (exit 1): a comma-separated subset of "
+                           "falsified,inconclusive, or none (default falsified)")
     args = parser.parse_args(argv)
+    try:
+        args.fail_on = parse_fail_on(args.fail_on)
+    except GateError as error:
+        parser.error(str(error))
+    if args.junit is not None and args.junit.is_dir():
+        parser.error(f"--junit {args.junit}: is a directory; name the XML file to write")
     if args.backend == "direct" and args.ca == EXTERNAL:
         parser.error("--ca external needs --backend dds")
     if args.workers is not None and args.workers < 1:
         parser.error("--workers must be >= 1")
-    if args.backend == "dds" and (args.workers or 1) > 1:
-        parser.error("--workers N > 1 needs --backend direct (worker graphs over DDS are "
-                     "not there yet)")
+    if args.remote_workers < 0:
+        parser.error("--remote-workers must be >= 0")
+    if args.remote_workers and args.backend != "dds":
+        parser.error("--remote-workers needs --backend dds")
+    if args.remote_workers and args.workers is not None and args.remote_workers > args.workers:
+        parser.error(f"--remote-workers {args.remote_workers} exceeds --workers {args.workers}")
+    if (args.interface is not None or args.peers is not None) and args.backend != "dds":
+        parser.error("--interface and --peers need --backend dds")
     if args.ray_address is not None and args.backend != "direct":
         parser.error("--ray-address needs --backend direct")
-    for name in ("ca_wait_timeout", "stall_timeout"):
+    if args.ca_version is not None and args.ca != "external":
+        parser.error("--ca-version is for --ca external; the built-in node's version is the "
+                     "digest of its sources")
+    if args.live and args.backend == "direct":
+        parser.error("--live needs --backend dds: the direct backend simulates each run in "
+                     "one call, with no stream to watch; view its runs afterwards with "
+                     "replay.py, or run the campaign over DDS")
+    if not 0 <= args.live_port <= 65535:
+        parser.error(f"--live-port {args.live_port}: not a port number (0-65535)")
+    if args.warm_start is not None and args.resume is not None:
+        parser.error("--warm-start starts a new campaign; a resumed one has its start already")
+    for name in ("ca_wait_timeout", "stall_timeout", "remote_wait_timeout"):
         if not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0")
     if args.max_restarts < 0:
         parser.error("--max-restarts must be >= 0")
+    if args.scenario is not None and (args.campaign is not None or args.resume is not None):
+        parser.error("--scenario makes its own campaign: it cannot go with --campaign or "
+                     "--resume (resume a quick campaign with --resume RUN_DIR alone)")
+    if args.scenario is None and (args.sweep or args.budget is not None):
+        parser.error("--sweep and --budget only apply with --scenario")
     return args
+
+
+def campaign_text(args: argparse.Namespace) -> str | None:
+    """The YAML of a campaign that is not in a file (``--scenario``), else None."""
+    if args.scenario is None:
+        return None
+    return quick_campaign(args.scenario, args.sweep, args.budget)
+
+
+def campaign_path(args: argparse.Namespace) -> Path:
+    """The campaign file (for ``--scenario``: where its generated text is said to be)."""
+    if args.scenario is not None:
+        return Path.cwd() / "quick-campaign.yaml"
+    return args.campaign or ROOT / "campaigns" / "default.yaml"
 
 
 def check_inputs(args: argparse.Namespace) -> CampaignConfig:
@@ -128,27 +249,31 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     args.journal_warnings = ()
     if args.ca is not None:
         check_ca(args.ca)
+    args.network = None
+    if args.interface is not None or args.peers is not None:
+        peers = [p for p in (args.peers or "").split(",") if p]
+        args.network = network_mode(args.interface, peers)
     if args.resume is None:
         args.workers = args.workers or 1
         args.ca = args.ca or BCMPC
-        return load_bench_campaign((args.campaign or ROOT / "campaigns" / "default.yaml"))
+        check_remote_workers(args)
+        return load_bench_campaign(campaign_path(args), text=campaign_text(args))
     run_dir = args.resume.resolve()
     copy = run_dir / CAMPAIGN_COPY
     if not copy.is_file():
         raise SessionError(f"{run_dir} is not a campaign run folder (no {CAMPAIGN_COPY})")
-    stored = load_bench_campaign(copy)
-    if args.campaign is not None and load_bench_campaign(args.campaign).fingerprint() \
-            != stored.fingerprint():
-        raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
-                           f"({stored.name}); resume without --campaign")
+    stored = load_run_campaign(run_dir)
+    if args.campaign is not None:
+        differences = campaign_differences(stored, load_bench_campaign(args.campaign))
+        if differences:
+            raise SessionError(f"{args.campaign} is not the campaign of {run_dir} "
+                               f"({stored.name}): it differs in {'; '.join(differences)}; "
+                               "resume without --campaign")
     check = check_journal(run_dir, stored)
     if args.workers is not None and args.workers != check.workers:
         raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
                            f"worker(s), not --workers {args.workers}; the order of its runs "
                            f"depends on that number, so resume without --workers")
-    if args.backend == "dds" and check.workers > 1:
-        raise SessionError(f"the journal of {run_dir} was written with {check.workers} "
-                           "workers; resume it with --backend direct")
     recorded = recorded_ca(run_dir)
     if recorded is None:  # a folder from before CA records: the built-in BC-MPC or external
         recorded = args.ca or BCMPC
@@ -160,26 +285,77 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     if args.backend == "direct" and recorded == EXTERNAL:
         raise SessionError(f"{run_dir} tests an external CA node; resume it with --backend dds")
     args.workers, args.journal_warnings, args.ca = check.workers, check.warnings, recorded
+    check_remote_workers(args)
     return stored
 
 
-def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[Path, Path]:
-    """The run folder, with the record of its CA system ``args.ca``, and the
-    campaign file inside it (the one every node reads).
+def check_remote_workers(args: argparse.Namespace) -> None:
+    if args.remote_workers > args.workers:
+        raise SessionError(f"--remote-workers {args.remote_workers} exceeds the campaign's "
+                           f"{args.workers} worker(s)")
 
-    A new folder appears complete or not at all: the CA record and the
-    campaign copy are written under temporary names and renamed, and a
-    folder whose files cannot be written is removed again.
+
+@dataclass(frozen=True)
+class Origin:
+    """Who the campaign's observations come from, and the earlier ones it starts with."""
+
+    provenance: Provenance
+    warm_start: list[RunRecord]
+    source: CampaignConfig | None
+
+
+def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
+    """The CA system and bench of this campaign; refuses to resume a folder under
+    another one, or a warm start from observations of another one."""
+    provenance = current(args.ca, args.ca_version, config)
+    if args.resume is not None:
+        theirs = read_provenance(args.resume.resolve())
+        if theirs is not None and (theirs.ca, theirs.bench, theirs.scenarios) != \
+                (provenance.ca, provenance.bench, provenance.scenarios):
+            unknown = "an unknown version (give --ca-version)"
+            changed = sorted(name for name, digest in provenance.scenarios.items()
+                             if theirs.scenarios.get(name) != digest)
+            raise SessionError(
+                f"{args.resume.resolve()} holds runs of CA {theirs.ca or unknown} on bench "
+                f"{theirs.bench}; this is CA {provenance.ca or unknown} on bench "
+                f"{provenance.bench}" + (f", and the scenario file(s) {', '.join(changed)} "
+                                         "changed" if changed else "")
+                + ": one campaign's runs come from one system; start a new campaign instead")
+        return Origin(provenance, [], None)
+    if args.warm_start is None:
+        return Origin(provenance, [], None)
+    source_dir = args.warm_start.resolve()
+    if not (source_dir / CAMPAIGN_COPY).is_file():
+        raise SessionError(f"--warm-start {source_dir}: is not a campaign run folder "
+                           f"(no {CAMPAIGN_COPY})")
+    source = load_run_campaign(source_dir)
+    same_scenarios = check_warm_start(source_dir, source, config, provenance)
+    journal_file = source_dir / "journal.jsonl"
+    records = warm_start.select(read_journal(journal_file).records if journal_file.is_file()
+                                else (), source, config, source_dir, same_scenarios)
+    if not records:
+        raise SessionError(f"--warm-start {source_dir}: none of its valid runs is one this "
+                           "campaign would simulate (same case, unchanged scenario file, "
+                           "parameters on the grid and requirement definitions)")
+    return Origin(replace(provenance, warm_start={"source": str(source_dir),
+                                                  "runs": len(records),
+                                                  "ca": provenance.ca}), records, source)
+
+
+def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig,
+                    origin: Origin) -> tuple[Path, Path]:
+    """The run folder and the campaign file inside it (the one every node reads).
+
+    A new folder appears complete or not at all: its provenance, its warm
+    start and then the campaign copy are written (the copy under a
+    temporary name, then renamed), and a folder that cannot take them is
+    removed again.
     """
     if args.resume is not None:
         run_dir = args.resume.resolve()
-        try:
-            record_ca(run_dir, args.ca)
-        except OSError as error:
-            raise SessionError(f"cannot write {run_dir / CA_RECORD}: "
-                               f"{error.strerror or error}") from None
         return run_dir, run_dir / CAMPAIGN_COPY
-    source = (args.campaign or ROOT / "campaigns" / "default.yaml").resolve()
+    source = campaign_path(args).resolve()
+    text = campaign_text(args)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     run_dir = (args.out / f"{config.name}-{stamp}").resolve()
     k = 1
@@ -193,14 +369,33 @@ def prepare_run_dir(args: argparse.Namespace, config: CampaignConfig) -> tuple[P
                            f"{error.strerror or error}") from None
     copy = run_dir / CAMPAIGN_COPY
     try:
-        record_ca(run_dir, args.ca)
-        shutil.copyfile(source, copy.with_name(CAMPAIGN_COPY + ".partial"))
-        os.replace(copy.with_name(CAMPAIGN_COPY + ".partial"), copy)
+        write_provenance(run_dir, origin.provenance)
+        if origin.warm_start:
+            warm_start.write(run_dir, origin.warm_start, origin.source)
+        # The scenarios first: a folder with its campaign copy is a complete one.
+        write_scenario_copies(run_dir, config)
+        partial = copy.with_name(CAMPAIGN_COPY + ".partial")
+        if text is None:
+            shutil.copyfile(source, partial)
+        else:
+            partial.write_text(text, encoding="utf-8")
+        os.replace(partial, copy)
     except OSError as error:
         shutil.rmtree(run_dir, ignore_errors=True)
         raise SessionError(f"--out {args.out}: cannot write {copy}: "
                            f"{error.strerror or error}") from None
     return run_dir, copy
+
+
+def start_live_view(port: int, workers: int) -> LiveView:
+    """The Foxglove server of ``--live`` for ``workers`` worker graphs, serving the
+    message definitions of this build."""
+    from test_manager.runs.manager import worker_namespaces
+    from test_manager.runs.recorder import ament_share_dirs, ros2msg_schema
+
+    shares = ament_share_dirs()
+    return LiveView(port=port, schema_of=lambda type_name: ros2msg_schema(type_name, shares),
+                    namespaces=["" if ns == "/" else ns for ns in worker_namespaces(workers)])
 
 
 def say(line: str) -> None:
@@ -214,64 +409,126 @@ def main(argv: list[str]) -> int:
     signal.signal(signal.SIGINT, signal.default_int_handler)
     args = parse_args(argv)
     lease = None
+    live = None
     run_dir = None
+    wall = None
+    console = None
+    stopped, code = None, None  # why and with what status a campaign stopped early
     try:
         config = check_inputs(args)
-        if args.backend == "dds":
-            lease = allocate_domain(args.domain_id)  # before the run folder: it may be refused
-        run_dir, campaign_file = prepare_run_dir(args, config)
+        origin = check_origin(args, config)
+        if args.backend == "dds":  # before the run folder: it may be refused
+            lease = allocate_domain(args.domain_id, network=args.network or LOCALHOST,
+                                    peers_range=participant_range(args.workers))
+        if args.live:
+            live = start_live_view(args.live_port, args.workers)  # its port may be taken
+        run_dir, campaign_file = prepare_run_dir(args, config, origin)
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
             f"{args.backend} backend, CA {args.ca}) in {run_dir}")
         for warning in args.journal_warnings:
             say(f"warning: {warning}")
+        if origin.warm_start:
+            say(f"warm start: {len(origin.warm_start)} runs of {args.warm_start.resolve()} "
+                f"(CA {origin.provenance.ca})")
+        if live is not None:
+            say(f"live view on {live.url}: open it in Foxglove (Open connection → Foxglove "
+                "WebSocket) with the layout docs/foxglove/autosim_layout.json")
         options = Options(run_dir=run_dir, resume=args.resume is not None, ca=args.ca,
                           ca_wait_timeout=args.ca_wait_timeout,
                           stall_timeout=args.stall_timeout, max_restarts=args.max_restarts,
-                          workers=args.workers, ray_address=args.ray_address)
+                          workers=args.workers, ray_address=args.ray_address,
+                          remote_workers=args.remote_workers,
+                          remote_wait_timeout=args.remote_wait_timeout)
         started = time.monotonic()
+        console = CampaignConsole(config, verbose=args.verbose)
         if args.backend == "direct":
-            run_direct(config, options, say, autosim_env.runtime_env())
+            run_direct(config, options, console, autosim_env.runtime_env())
         else:
-            DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), say,
-                        lease).run()
+            DDSCampaign(config, campaign_file, options, autosim_env.runtime_env(), console,
+                        lease, live=live).run()
         wall = time.monotonic() - started
-    except (CampaignError, SessionError, JournalError, CampaignFailed,
-            DomainAllocationError, CAChoiceError) as error:
+    except (CampaignError, SessionError, JournalError, DomainAllocationError,
+            WarmStartError, LiveViewError, CAChoiceError, NetworkError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
-        return 2 if not isinstance(error, CampaignFailed) else 1
+        return EXIT_BAD_INPUT
+    except CampaignFailed as error:
+        print(f"run_campaign: {error}", file=sys.stderr)
+        stopped, code = "bench error", EXIT_BENCH_ERROR
     except OSError as error:  # e.g. the direct backend's journal on a full disk
         if run_dir is None:
             print(f"run_campaign: {error}", file=sys.stderr)
-            return 2
+            return EXIT_BAD_INPUT
         print(f"run_campaign: cannot write to the run folder {run_dir}: "
               f"{error.strerror or error}; every finished run is journaled. Free space, then "
               f"continue with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
               file=sys.stderr)
-        return 1
+        return EXIT_BENCH_ERROR  # no report: the folder cannot take one
     except (Interrupted, KeyboardInterrupt):
         if run_dir is None:
             print("run_campaign: interrupted before the campaign started; nothing was written",
                   file=sys.stderr)
-        else:
-            print(f"run_campaign: interrupted; every finished run is journaled. Continue "
-                  f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
-                  file=sys.stderr)
-        return 130
+            return EXIT_INTERRUPTED
+        print(f"run_campaign: interrupted; every finished run is journaled. Continue "
+              f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}",
+              file=sys.stderr)
+        stopped, code = "interrupted", EXIT_INTERRUPTED
     finally:
+        if console is not None:
+            console.close()
+        if live is not None:
+            live.close()
         if lease is not None:
             lease.close()
-    from test_manager.analysis.report import print_verdicts, write_report
+    return finish(args, run_dir, wall, stopped=stopped, code=code)
+
+
+def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *,
+           stopped: str | None = None, code: int | None = None) -> int:
+    """Write the report (PARTIAL when ``stopped``) and the JUnit file; the exit status.
+
+    ``code`` is the status of a campaign that stopped early; a finished one
+    exits by the gate. A report that cannot be written is a bench error.
+    """
+    if run_dir is None:
+        return code
+    from test_manager.analysis.junit import junit_xml
+    from test_manager.analysis.report import (ReportError, load_summary, print_verdicts,
+                                              write_report)
     try:
-        report = write_report(run_dir, backend=args.backend, ca=args.ca, wall_time_s=wall)
+        report = write_report(run_dir, backend=args.backend, ca=args.ca, wall_time_s=wall,
+                              stopped=stopped)
+        summary = load_summary(run_dir)
+        if args.junit is not None:
+            document = junit_xml(summary, load_run_campaign(run_dir),
+                                 run_dir, args.fail_on, stopped=stopped or "")
+            args.junit.parent.mkdir(parents=True, exist_ok=True)
+            partial = args.junit.with_name(args.junit.name + ".partial")
+            partial.write_bytes(document)  # renamed whole: a CI never reads half a file
+            os.replace(partial, args.junit)
+    except ReportError as error:  # stopped before the journal existed
+        print(f"run_campaign: no report: {error}", file=sys.stderr)
+        return code
     except OSError as error:
-        print(f"run_campaign: the campaign is complete and journaled, but its report cannot "
-              f"be written to {run_dir}: {error.strerror or error}; free space, then write it "
-              f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}", file=sys.stderr)
-        return 1
+        state = "journaled" if stopped else "complete and journaled"
+        where = error.filename or run_dir
+        print(f"run_campaign: the campaign is {state}, but its report cannot be written to "
+              f"{where}: {error.strerror or error}; free space, then write it with:\n"
+              f"    python3 scripts/run_campaign.py --resume {run_dir}", file=sys.stderr)
+        return EXIT_BENCH_ERROR
+    except KeyboardInterrupt:
+        print("run_campaign: interrupted again while writing the report; it is not written",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     print_verdicts(run_dir)
-    say(f"done in {wall:.1f} s; report: {report}")
-    return 0
+    if stopped is not None:
+        say(f"stopped ({stopped}); PARTIAL report: {report}")
+        return code
+    code = exit_code(summary, args.fail_on)
+    gate = format_fail_on(args.fail_on)
+    say(f"done in {wall:.1f} s; report: {report}; gate --fail-on {gate}: "
+        + ("passed" if code == 0 else "FAILED"))
+    return code
 
 
 if __name__ == "__main__":

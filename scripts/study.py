@@ -119,7 +119,7 @@ def write_figures(studies: list[study.CaseStudy], truths: dict[str, gt.GroundTru
         for pair in case_study.pairs:
             name = f"{case.name}_{pair.truth.requirement}"
             state = pair.headline_state
-            figure = (figures.robustness_curve(state, case, config.gp.n_conf,
+            figure = (figures.robustness_curve(state, case, state.n_conf,
                                                reference=pair.truth.values)
                       if len(case.parameters) == 1 else figures.robustness_surface(state, case))
             save(figure, f"gp_{name}.png")
@@ -146,10 +146,11 @@ def time_lapse(case, index: int, requirement: str, requirements, config, ca: str
     direct backend and CA system ``ca``; ``what`` the point is, for the title, and
     ``note`` a second title line."""
     point = case.point(index)
-    parameters = complete_parameters(case.scenario, case.scenario_parameters(point))
+    parameters = complete_parameters(case, case.scenario_parameters(point))
     data, _ = resimulate(case.scenario, parameters, requirements,
                          sample_period=config.sim.sample_period, ca_period=config.sim.ca_period,
-                         run_id=f"replay_{case.name}_{requirement}", case=case.name, ca=ca)
+                         run_id=f"replay_{case.name}_{requirement}", case=case.name, ca=ca,
+                         scenario_source=case.scenario_text)
     return figures.time_lapse(
         data, title=f"{case.name} / {requirement}{'' if ca == BCMPC else ', CA ' + ca}: {what} "
                     f"at " + ", ".join(f"{k} = {v:g}" for k, v in point.items())

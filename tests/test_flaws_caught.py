@@ -21,6 +21,7 @@ and the search would not be exercised.
 """
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import pytest
@@ -28,6 +29,7 @@ import yaml
 
 from bcmpc_ca.core.variants import VARIANTS
 from test_manager.orchestration.bench import complete_parameters, load_bench_campaign
+from test_manager.orchestration.console import CampaignConsole
 from test_manager.orchestration.orchestrator import Options, run_direct
 from test_manager.runs.session import CampaignSession
 from test_manager.search.verifier import Verdict
@@ -69,7 +71,8 @@ def campaign_verdict(tmp_path: Path, ca: str, case: dict, requirement: str,
     campaign.write_text(yaml.safe_dump(spec, sort_keys=False))
     config = load_bench_campaign(campaign)
     run_dir = tmp_path / "run"
-    run_direct(config, Options(run_dir=run_dir, resume=False, ca=ca), lambda line: None)
+    run_direct(config, Options(run_dir=run_dir, resume=False, ca=ca),
+               CampaignConsole(config, stream=io.StringIO()))
     replayed = CampaignSession(config, run_dir, complete_parameters, resume=True)
     try:
         state = replayed.states[(case["name"], requirement)]

@@ -36,7 +36,7 @@ from test_manager.runs.session import CampaignSession
 from test_manager.manager_node import RECORDED, offered, type_name
 from test_manager.analysis.replay import ReplayError, rescore, resimulate
 from test_manager.analysis.report import write_report
-from vessel_sim.core import VesselState, make_scenario
+from vessel_sim.core import SCENARIOS, VesselState, make_scenario
 from vessel_sim.sim_node import odometry_enu, to_time, vessel_msg
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -48,8 +48,8 @@ SPEC = ["safety", "mission",
          "per_obstacle": True}]
 SCENARIO = "case1_radial"
 # Short runs (121 samples) keep the tests fast; theta -120 passes close.
-PARAMETERS = complete_parameters(SCENARIO, {"theta": -120.0, "duration": 60.0,
-                                            "time_to_collision": 40.0})
+PARAMETERS = SCENARIOS[SCENARIO].with_defaults({"theta": -120.0, "duration": 60.0,
+                                                "time_to_collision": 40.0})
 
 CAMPAIGN = """\
 campaign: replay-test
@@ -357,7 +357,8 @@ def dds_run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     campaign = base / "campaign.yaml"
     campaign.write_text(CAMPAIGN.replace("budget: 3", "budget: 2"))
     done = subprocess.run([sys.executable, str(RUN_CAMPAIGN), "--campaign", str(campaign),
-                           "--out", str(base / "out"), "--stall-timeout", "60"],
+                           "--out", str(base / "out"), "--stall-timeout", "60",
+                           "--fail-on", "none"],  # wide_berth falls; the runs are what counts
                           capture_output=True, text=True, timeout=240, cwd=ROOT)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     (run_dir,) = (base / "out").iterdir()

@@ -18,10 +18,11 @@ import pytest
 
 import replay as replay_script
 import run_campaign
-from campaign_util import run_dir_of
+from campaign_util import GATE_FAILED, run_dir_of
 from rel_util import OTHER_CAMPAIGN, REL_CAMPAIGN, REPLAY, assert_refused, run_script
 from rel_util import run_campaign as cli
 from bcmpc_ca.core.variants import VARIANTS
+from test_manager.analysis.gate import EXIT_BENCH_ERROR
 from test_manager.orchestration.isolation import allocate_domain
 
 BASE = REL_CAMPAIGN.read_text()
@@ -63,8 +64,8 @@ BAD_CAMPAIGNS = {
                   ["cases[0].parameters: the grid has 3,200,001 points; the limit is 1,000,000"]),
     "search too big for memory": (
         edited("step: 40", "step: 0.001").replace("budget: 3", "budget: 1000"),
-        ["cases[0].parameters: a search of 1000 observations on 320,001 grid points needs "
-         "~2,580,808,040 bytes; the limit is 2,147,483,648"]),
+        ["cases[0].parameters: a search of 1000 observations on 320,001 grid points for 2 "
+         "requirement(s) (one GP each) needs ~5,161,616,080 bytes; the limit is 2,147,483,648"]),
     "sample periods": (edited("sim: {ca_timeout: 3.0}", "sim: {ca_timeout: 3.0, ca_period: 0.7}"),
                        ["sim.ca_period: SimConfig.ca_period / sample_period = 0.7 / 0.5 (ratio "
                         "1.4) is not allowed: it must be a positive integer"]),
@@ -79,25 +80,26 @@ BAD_CAMPAIGNS = {
         ["cases[0]: requirement 'wide_berth' looks 200 s ahead (its temporal horizon), but "
          "case 'case1' runs only 150 s"]),
     "duplicate key": (edited("budget: 3", "budget: 3\nbudget: 4"),
-                      ["duplicate key 'budget' at line"]),
+                      ["duplicate key 'budget' (first at line"]),
     "not YAML": ("campaign: [unclosed\n  : : :\n", ["is not valid YAML"]),
     "binary": ("\x00\x01\x02 not text", ["is not valid YAML", "special characters"]),
     "a bare string": ("just some words\n",
                       ["the campaign must be a mapping, got str 'just some words'"]),
     "empty file": ("", ["the campaign must be a mapping, got NoneType None"]),
-    "deeply nested YAML": ("[" * 50_000, ["is nested too deeply to be a campaign"]),
+    "deeply nested YAML": ("[" * 50_000, ["is nested too deeply"]),
     "unknown scenario": (edited("scenario: case1_radial", "scenario: case9"),
-                         ["cases[0].scenario: ScenarioError: unknown scenario 'case9'"]),
+                         ["cases[0].scenario: unknown scenario 'case9'; known scenarios: "]),
     "swept parameter out of range": (
         edited(THETA, THETA.replace("-160", "-200").replace("high: 160", "high: 200")),
-        ["cases[0].scenario: ScenarioError: parameter 'theta' sweeps [-200, 200] but scenario "
-         "'case1_radial' allows [-160, 160] deg"]),
+        ["cases[0].parameters.theta: sweeps [-200, 200] but scenario 'case1_radial' (",
+         "case1_radial.yaml) allows [-160, 160] deg"]),
     "fixed parameter out of range": (
         edited("duration: 150", "duration: -5"),
-        ["cases[0].scenario: ScenarioError: parameter 'duration' = -5.0 of scenario "
-         "'case1_radial' is not allowed: it must be a finite number in [10, 3600] s"]),
+        ["cases[0].fixed.duration: = -5 is outside the range [10, 3600] s that scenario "
+         "'case1_radial' ("]),
     "unknown fixed parameter": (edited("duration: 150", "durration: 150"),
-                                ["scenario 'case1_radial' has no parameter(s) 'durration'"]),
+                                ["cases[0].fixed.durration: is not a parameter of scenario "
+                                 "'case1_radial' (", "its parameters: theta [-160, 160] deg"]),
     "STL syntax error": (user_formula("always (d >= "),
                          ["requirements[1]: STLSyntaxError: expected a formula or an expression, "
                           "found end of input (line 1, column 14)"]),
@@ -169,7 +171,7 @@ def finished_run(tmp_path_factory) -> Path:
     """A finished run folder of rel.yaml (direct backend: same journal, no DDS)."""
     result = cli("--campaign", str(REL_CAMPAIGN), "--backend", "direct", "--out",
                  str(tmp_path_factory.mktemp("finished")))
-    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.returncode == GATE_FAILED, result.stdout + result.stderr
     return run_dir_of(result.stdout)
 
 
@@ -237,17 +239,24 @@ def test_resume_with_another_ca_system_is_refused(finished_run, tmp_path, capsys
                      "'bcmpc:late_reaction'; a run folder cannot mix CA systems: resume "
                      "without --ca, or start a new folder\n")
     # Without --ca a resume takes the folder's CA system, whatever it is.
-    (run_dir / "ca.json").write_text('{"ca": "bcmpc:late_reaction"}\n')
+    provenance = run_dir / "provenance.json"
+    recorded = json.loads(provenance.read_text())
+
+    def record_ca(identity: str) -> bytes:
+        provenance.write_text(json.dumps({**recorded, "ca": identity}))
+        return provenance.read_bytes()
+
+    record_ca("bcmpc:late_reaction@sha256:0")
     args = run_campaign.parse_args(["--resume", str(run_dir)])
     run_campaign.check_inputs(args)
     assert args.ca == "bcmpc:late_reaction"
-    (run_dir / "ca.json").write_text('{"ca": "bcmpc:nope"}\n')
+    written = record_ca("bcmpc:nope@sha256:0")
     code, error = run_main(run_campaign, ["--resume", str(run_dir), "--backend", "direct"],
                            capsys)
     assert code == 2
-    assert error.startswith(f"run_campaign: {run_dir / 'ca.json'}: unknown CA system "
+    assert error.startswith(f"run_campaign: {provenance}: unknown CA system "
                             "'bcmpc:nope'; known: bcmpc, ")
-    assert snapshot(run_dir) == {**before, "ca.json": b'{"ca": "bcmpc:nope"}\n'}
+    assert snapshot(run_dir) == {**before, "provenance.json": written}
 
 
 def test_resume_with_a_corrupt_journal_is_refused(finished_run, tmp_path, capsys):
@@ -319,7 +328,7 @@ def test_the_command_line_refuses_without_traceback(tmp_path):
     campaign = tmp_path / "campaign.yaml"
     campaign.write_text("[" * 50_000)
     assert_refused(cli("--campaign", str(campaign), "--out", str(tmp_path / "out")),
-                   f"{campaign}: is nested too deeply to be a campaign")
+                   f"{campaign}: is nested too deeply")
     (tmp_path / "empty").mkdir()
     assert_refused(cli("--resume", str(tmp_path / "empty")), "is not a campaign run folder")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["campaign.yaml", "empty"]
@@ -417,7 +426,7 @@ def test_report_that_cannot_be_written_is_reported_without_traceback(tmp_path, c
     code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
                                           str(tmp_path), "--backend", "direct"], capsys)
     run_dir = next(tmp_path.iterdir())
-    assert code == 1
+    assert code == EXIT_BENCH_ERROR
     assert error == (f"run_campaign: the campaign is complete and journaled, but its report "
                      f"cannot be written to {run_dir}: No space left on device; free space, "
                      f"then write it with:\n    python3 scripts/run_campaign.py --resume "
@@ -441,7 +450,7 @@ def test_direct_backend_journal_on_a_full_disk_stops_cleanly(tmp_path, capsys, m
     code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out",
                                           str(tmp_path), "--backend", "direct"], capsys)
     run_dir = next(tmp_path.iterdir())
-    assert code == 1
+    assert code == EXIT_BENCH_ERROR
     assert error == (f"run_campaign: cannot write to the run folder {run_dir}: No space left "
                      f"on device; every finished run is journaled. Free space, then continue "
                      f"with:\n    python3 scripts/run_campaign.py --resume {run_dir}\n")

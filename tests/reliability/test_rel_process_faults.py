@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -21,12 +22,13 @@ from pathlib import Path
 
 import pytest
 
-from campaign_util import RUN_CAMPAIGN, domain_of, journal, node_pids
+from campaign_util import GATE_FAILED, RUN_CAMPAIGN, domain_of, journal, node_pids
 from rel_util import (PEERS, REL_CAMPAIGN, ROOT, assert_same_verdicts, run_dir_announced,
                       valid_outcomes, verdicts, wait_for_path, without_timings)
 from test_manager.orchestration.bench import load_bench_campaign, requirement_specs
 from test_manager.runs.mcap_log import open_run
 from test_manager.orchestration.orchestrator import STOP_ORDER
+from test_manager.analysis.gate import EXIT_BENCH_ERROR
 from test_manager.analysis.report import write_report
 from test_manager.orchestration.supervisor import STORAGE_ERROR_EXIT, NodeProcess, Supervisor, ros_args
 
@@ -56,6 +58,14 @@ def assert_aborted_attempts_are_marked(run_dir: Path) -> None:
     assert not list(run_dir.rglob("*.partial"))
 
 
+def restart_message(node: str) -> str:
+    """What the bench says when ``node`` died: a node of the worker graph restarts
+    that graph alone (the manager keeps the campaign); the manager restarts all."""
+    if node == "test_manager":
+        return "restarting the node graph; the campaign resumes from its journal"
+    return "restarting the worker graph (restart"
+
+
 @pytest.mark.parametrize("first, second", [("vessel_sim", "stl_monitor"),
                                            ("bcmpc_ca", "test_manager")])
 def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn, tmp_path,
@@ -66,17 +76,19 @@ def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn
     rng = random.Random(f"sigkill {first} {second}")
     for node, run in ((first, 2), (second, 3)):
         if node == second:  # the graph that lost ``first`` is gone; wait for the new one
-            bench.wait_for("restarting the node graph", timeout=120)
+            bench.wait_for(re.escape(restart_message(first)), timeout=120)
         wait_for_path(recording(run_dir, run), timeout=180)
         time.sleep(rng.uniform(0.0, 1.0))
         pids = node_pids(NODES[node], domain)
         assert len(pids) == 1, (node, pids)
         os.kill(pids[0], signal.SIGKILL)
-    assert bench.wait(timeout=300) == 0, bench.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     for node in (first, second):
         assert f"node {node} exited unexpectedly with code -9" in output
-    assert output.count("restarting the node graph; the campaign resumes from its journal") == 2
+    restarts = [restart_message(node) for node in (first, second)]
+    for message in restarts:
+        assert output.count(message) == restarts.count(message), message
     # The killed attempts left no journal line: the journal is the undisturbed one.
     assert without_timings(journal(run_dir)) == without_timings(journal(reference))
     assert_same_verdicts(run_dir, reference)
@@ -88,7 +100,7 @@ def test_hung_ca_node_is_taken_for_stalled_and_the_graph_restarted(spawn, tmp_pa
     wait_for_path(recording(run_dir, 2), timeout=180)
     (pid,) = node_pids(NODES["bcmpc_ca"], domain)
     os.kill(pid, signal.SIGSTOP)  # alive, but answers nothing any more
-    assert bench.wait(timeout=300) == 0, bench.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     records = journal(run_dir)
     stalled = [r for r in records if r["status"] == "invalid"]
@@ -119,7 +131,7 @@ def test_hung_simulator_is_taken_for_a_stalled_campaign_and_recovered(spawn, tmp
     wait_for_path(recording(run_dir, 2), timeout=180)
     (pid,) = node_pids(NODES["vessel_sim"], domain)
     os.kill(pid, signal.SIGSTOP)
-    assert bench.wait(timeout=300) == 0, bench.output()
+    assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     assert "no run finished in 8 s: the campaign is stalled; last lines of each node:" in output
     assert "--- vessel_sim" in output and "restarting the node graph" in output
@@ -187,31 +199,28 @@ def test_stopping_a_hung_node_does_not_wait_out_the_grace_period(tmp_path):
     assert time.monotonic() - started < 10  # well inside the grace period
 
 
-# Builds the real ManagerNode, gives it a finished run (verdict and END), and
+# Builds the real ManagerNode, gives its core a finished run (END and verdict), and
 # makes the journal's write fail as on a full disk.
 JOURNAL_FAILURE = textwrap.dedent("""
     import json, sys
     import rclpy
-    from autosim_msgs.msg import RunEvent, RunVerdict
     campaign, run_dir = sys.argv[1], sys.argv[2]
     rclpy.init(args=["--ros-args", "-p", f"campaign:={campaign}", "-p",
                      f"run_dir:={run_dir}", "-p", "record:=false", "-p", "ca:=bcmpc"])
-    from test_manager.manager_node import ManagerNode, RunInProgress
-    node = ManagerNode()
-    run = node.session.next_run()
-    node.current = RunInProgress(run, None)
-    node.current.end = RunEvent(event=RunEvent.END, run_id=run.run_id,
-                                end_reason=RunEvent.REASON_COMPLETED, sample_count=0)
-    node.current.verdict = RunVerdict(run_id=run.run_id, status=RunVerdict.STATUS_VALID,
-                                      requirement_names=["safety", "wide_berth"],
-                                      robustness=[0.5, -1.0], samples=301)
+    from test_manager.manager_node import ManagerNode
+    from test_manager.runs.manager import MonitorVerdict, RunEnd
+    core = ManagerNode().core
+    run = core.serve("/").run
+    core.started("/", run.run_id)
+    core.ended("/", RunEnd(run.run_id, "completed", 301))
     def full_disk(*args, **kwargs):
         raise OSError(28, "No space left on device")
-    node.session.journal.append = full_disk
-    node.try_close()
-    print(json.dumps({"exit_code": node.exit_code, "finished": node.finished,
-                      "outstanding": node.session.outstanding is not None,
-                      "journaled": len(node.session.journal.records)}))
+    core.session.journal.append = full_disk
+    core.verdict("/", MonitorVerdict(run.run_id, True, {"safety": 0.5, "wide_berth": -1.0},
+                                     "", 301))
+    print(json.dumps({"exit_code": core.exit_code, "finished": core.finished,
+                      "outstanding": bool(core.session.outstanding),
+                      "journaled": len(core.session.journal.records)}))
 """)
 
 
@@ -241,7 +250,7 @@ def test_run_folder_that_cannot_take_run_files_stops_the_campaign(tmp_path):
     result = subprocess.run([sys.executable, str(RUN_CAMPAIGN), "--resume", str(run_dir)],
                             capture_output=True, text=True, timeout=300, cwd=ROOT)
     output = result.stdout + result.stderr
-    assert result.returncode == 1, output
+    assert result.returncode == EXIT_BENCH_ERROR, output
     assert "Traceback" not in output
     assert f"the test manager cannot write to the run folder {run_dir}" in result.stderr
     assert "run case1-0001 cannot be recorded or journaled" in result.stderr
@@ -299,8 +308,8 @@ def test_full_disk_while_recording_stops_cleanly_and_resumes(tmp_path, reference
     assert result.returncode == 0, result.stdout + result.stderr
     outcome = json.loads(result.stdout.splitlines()[-1])
     first, resumed = outcome["first"], outcome["resumed"]
-    # Told plainly, no traceback, how to go on; exit 1 (the campaign failed).
-    assert first["code"] == 1, first
+    # Told plainly, no traceback, how to go on; exit 3 (the bench broke).
+    assert first["code"] == EXIT_BENCH_ERROR, first
     assert "Traceback" not in first["stdout"] + first["stderr"]
     assert "cannot write to the run folder" in first["stderr"]
     assert "No space left on device" in first["stderr"]
@@ -312,6 +321,6 @@ def test_full_disk_while_recording_stops_cleanly_and_resumes(tmp_path, reference
     assert not [p for p in outcome["after_failure"] if "case1-0002" in p]
     assert "summary.json" not in outcome["after_failure"]
     # Space freed, resumed: the undisturbed campaign, exactly.
-    assert resumed["code"] == 0, resumed
+    assert resumed["code"] == GATE_FAILED, resumed
     assert without_timings(journal(keep)) == without_timings(journal(reference))
     assert verdicts(keep) == verdicts(reference)

@@ -39,7 +39,8 @@ def load(name):
 def test_default_campaign_loads():
     config = load("default.yaml")
     assert config.name == "default" and config.mode == "shared" and config.budget == 300
-    assert config.gp == GPSettings(n_seed=1, n_conf=3, kappa=2, sigma=0.5, sigma_n=0.02)
+    assert config.gp == GPSettings(n_seed=1, delta=0.01, validation_gate=True, kappa=2,
+                                   sigma=0.5, sigma_n=0.02)
     assert [r.name for r in config.requirements] == list(BUILT_IN)
     (case,) = config.cases
     assert (case.name, case.scenario, case.names, case.n_points) == ("case1", "case1_radial", ("theta",), 321)
@@ -77,7 +78,9 @@ def test_fingerprint_ignores_formatting_but_not_settings(tmp_path):
     assert parse_campaign(changed).fingerprint() != original.fingerprint()
     defaulted = {k: v for k, v in data.items() if k not in ("gp", "sim")}
     # gp and sim spelled out with the defaults == gp and sim left out
-    assert parse_campaign({**defaulted, "seed": 1}).fingerprint() == original.fingerprint()
+    assert parse_campaign({**defaulted, "seed": 1, "gp": {
+        "confidence": {"delta": 0.01}, "validation_gate": True}}).fingerprint() == \
+        original.fingerprint()
 
 
 def base():
@@ -152,6 +155,25 @@ BAD = {
                                                               "normalization": {"d": -5}}),
                           "requirements[2].normalization.d: must be > 0"),
     "not a mapping": (lambda c: c["cases"].__setitem__(0, ["case1"]), "cases[0]: must be a mapping, got list"),
+    "confidence and n_conf": (lambda c: c["gp"].update(n_conf=3, confidence={"delta": 0.01}),
+                              "gp.confidence: give either gp.n_conf or gp.confidence, not both"),
+    "confidence without delta": (lambda c: c["gp"].update(confidence={}),
+                                 "gp.confidence.delta: is required but missing"),
+    "unknown confidence key": (lambda c: c["gp"].update(confidence={"delta": 0.01, "beta": 2}),
+                               "gp.confidence.beta: unknown key; allowed here: delta"),
+    "confidence not a mapping": (lambda c: c["gp"].update(confidence=0.01),
+                                 "gp.confidence: must be a mapping, got float"),
+    "delta of 1": (lambda c: c["gp"].update(confidence={"delta": 1}), "gp.confidence.delta: must be < 1"),
+    "zero delta": (lambda c: c["gp"].update(confidence={"delta": 0}), "gp.confidence.delta: must be > 0"),
+    "string delta": (lambda c: c["gp"].update(confidence={"delta": "1%"}),
+                     "gp.confidence.delta: must be a number, got str"),
+    "bad gate": (lambda c: c["gp"].update(validation_gate="yes"), "gp.validation_gate: must be true or false"),
+    "length scale and resolution": (lambda c: theta(c).update(resolution=4),
+                                    "cases[1].parameters.theta: give exactly one of length_scale and resolution"),
+    "neither length scale nor resolution": (lambda c: theta(c).pop("length_scale"),
+                                            "cases[1].parameters.theta: give exactly one of length_scale and resolution"),
+    "zero resolution": (lambda c: theta(c).pop("length_scale") and theta(c).update(resolution=0),
+                        "cases[1].parameters.theta.resolution: must be > 0"),
 }
 
 
@@ -165,13 +187,26 @@ def test_bad_input_names_the_key(name):
     assert message in str(error.value)
 
 
+def test_a_stated_confidence_sets_the_grid_wide_multiplier():
+    config = base()
+    config["gp"]["confidence"] = {"delta": 0.01}
+    parsed = parse_campaign(config)
+    assert parsed.gp.delta == 0.01 and parsed.gp.n_conf is None
+    verifiers = [case.verifiers["safety"] for case in parsed.build_search().cases]
+    # c = Φ⁻¹(1 − δ/|P|) for each case's own grid: 321 and 2501 points.
+    assert [v.n_conf for v in verifiers] == [pytest.approx(4.0039, abs=1e-4),
+                                            pytest.approx(4.4653, abs=1e-4)]
+    assert "delta" in parsed.to_dict()["gp"] and "n_conf" not in parsed.to_dict()["gp"]
+    assert parsed.fingerprint() != parse_campaign(base()).fingerprint()
+
+
 def test_the_base_of_the_bad_input_table_is_valid():
     config = parse_campaign(base())
     assert [c.n_points for c in config.cases] == [321, 2501]
 
 
 @pytest.mark.parametrize("text, message", [
-    ("campaign: x\nbudget: 3\nbudget: 4\n", "duplicate key 'budget' at line 3"),
+    ("campaign: x\nbudget: 3\nbudget: 4\n", "bad.yaml:3: duplicate key 'budget' (first at line 2)"),
     ("campaign: [unclosed\n", "is not valid YAML"),
     ("- just\n- a list\n", "the campaign must be a mapping"),
     ("campaign: t\nbudget: 3\nrequirements: [safety]\ncases:\n  - name: c\n    scenario: s\n"

@@ -162,6 +162,7 @@ def test_summary_matches_the_journal_and_the_replayed_search(direct_run):
         ("report-test", "direct", "shared")
     assert summary["fingerprint"] == load_bench_campaign(direct_run / "campaign.yaml").fingerprint()
     assert summary["done"] is True and summary["journal_partial_line"] is False
+    assert summary["partial"] is False and summary["stopped"] is None
     assert len(invalid) == 2 and {r.reason for r in invalid} == {INJECTED}
     totals = summary["totals"]
     assert (totals["runs"], totals["valid"], totals["invalid"]) == \
@@ -224,6 +225,8 @@ def test_every_listed_figure_exists_and_is_a_png_of_the_expected_size(direct_run
             assert (width, height) == (880, 495)
         elif figure.endswith("_surface.png"):
             assert (width, height) == (880, 605)
+        elif figure.endswith("_geometry.png"):  # a case's thumbnail, 8 x 8 in at 32 dpi
+            assert (width, height) == (256, 256)
         else:
             assert (width, height) == (1430, 770)  # 13 x 7 in for three requirements
 
@@ -322,9 +325,10 @@ def test_an_interrupted_campaign_is_reported_with_running_entries(direct_run, tm
     lines = (direct_run / "journal.jsonl").read_text().splitlines(keepends=True)
     # Header, three finished runs, and a fourth cut off mid-write.
     (run_dir / "journal.jsonl").write_text("".join(lines[:4]) + lines[4][:40])
-    write_report(run_dir, backend="direct")
+    write_report(run_dir, backend="direct", stopped="interrupted")
     summary = summary_of(run_dir)
     assert summary["done"] is False and summary["journal_partial_line"] is True
+    assert summary["partial"] is True and summary["stopped"] == "interrupted"
     assert summary["totals"]["runs"] == 3 and summary["totals"]["wall_time_s"] is None
     verdicts = {(e["case"], e["requirement"]): e["verdict"] for e in summary["entries"]}
     assert verdicts[("headon", "safety")] == "RUNNING"
@@ -332,7 +336,9 @@ def test_an_interrupted_campaign_is_reported_with_running_entries(direct_run, tm
     assert headon["simulations"] == 0 and headon["min_lcb"] is None
     assert headon["min_observed"] is None
     text = (run_dir / "report.md").read_text(encoding="utf-8")
-    assert "**not finished**" in text and "--resume" in text
+    # A partial report cannot be taken for a finished one: its title says so.
+    assert text.startswith("# PARTIAL campaign report: `report-test` (interrupted)")
+    assert "**This campaign did not finish**" in text and "--resume" in text
     assert "| headon | safety | RUNNING | 0 | — | — | — |" in text
     assert "last line was cut off" in text
     assert "not measured in total" in text
@@ -482,3 +488,63 @@ def test_separate_mode_attributes_each_observation_to_its_own_run(tmp_path):
         assert source.run_key == f"radial/{entry['requirement']}"
     assert summary["entries"][0]["min_observed"]["run_id"] != \
         summary["entries"][1]["min_observed"]["run_id"]
+
+
+CLAIM_CAMPAIGN = """\
+campaign: claim-test
+seed: 1
+budget: 33
+gp:
+  confidence: {delta: 0.01}
+  validation_gate: true
+requirements: [safety, mission]
+cases:
+  - name: radial
+    scenario: case1_radial
+    parameters:
+      theta: {low: -160, high: 160, step: 10, length_scale: 40, unit: deg}
+"""
+
+
+def claim_simulator(planned: PlannedRun) -> dict[str, object]:
+    """safety: smooth and well above 0 (verifiable); mission: 0.05 (never verified)."""
+    theta = planned.ask.point["theta"]
+    return {"valid": True, "robustness": {"safety": 0.6 + 0.1 * math.sin(theta / 40.0),
+                                          "mission": 0.05}}
+
+
+def test_a_verified_entry_states_its_claim_with_delta_resolution_and_validation(tmp_path):
+    run_dir = make_run_folder(tmp_path / "run", CLAIM_CAMPAIGN, claim_simulator)
+    write_report(run_dir, backend="direct")
+    entries = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}
+    safety, mission = entries["safety"], entries["mission"]
+    assert (safety["verdict"], mission["verdict"]) == ("VERIFIED", "INCONCLUSIVE")
+    assert mission["claim"] is None
+    claim = safety["claim"]
+    assert claim["delta"] == 0.01 and claim["delta_given"] and claim["grid_points"] == 33
+    assert claim["multiplier"] == pytest.approx(3.4289, abs=1e-4)  # Φ⁻¹(1 − 0.01/33)
+    assert claim["resolution"] == {"theta": pytest.approx(60.0)}  # 1.5 length scales
+    assert claim["validation"].startswith("leave-one-out errors of ")
+    assert claim["validation"].endswith("; passed")
+    text = (run_dir / "report.md").read_text(encoding="utf-8")
+    claims = text.split("## Claims\n", 1)[1].split("\n## ", 1)[0]
+    assert ("every one of the 33 grid points of radial (theta -160…160 deg (step 10)) "
+            "satisfies safety (robustness > 0), except with probability at most δ = 0.01 "
+            "as stated (c = Φ⁻¹(1 − δ/|P|) = 3.43)") in claims
+    assert "Resolution 60 deg in theta (1.5 length scales)" in claims
+    assert "Not covered: points between grid points" in claims
+    assert "Validation check: leave-one-out errors of" in claims
+    assert "mission" not in claims
+
+
+def test_a_fixed_n_conf_claim_states_the_delta_the_union_bound_gives(tmp_path):
+    text = CLAIM_CAMPAIGN.replace("  confidence: {delta: 0.01}\n  validation_gate: true\n",
+                                  "  n_conf: 3\n")
+    run_dir = make_run_folder(tmp_path / "run", text, claim_simulator)
+    write_report(run_dir, backend="direct")
+    claim = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["safety"]["claim"]
+    assert not claim["delta_given"]
+    assert claim["delta"] == pytest.approx(33 * 0.0013499, rel=1e-4)  # 33·Φ(−3)
+    assert claim["validation"].startswith("validation_gate is off; at the verdict: "
+                                          "leave-one-out errors of ")
+    assert "δ = 0.0445 (n_conf = 3: the union bound" in (run_dir / "report.md").read_text()

@@ -20,19 +20,37 @@ run folder:
 Every file is written to a temporary name, fsync-ed and renamed, so a crash
 never leaves a half-written ``summary.json`` that looks valid.
 
+A campaign that stopped before every case and requirement had a verdict
+(Ctrl-C, a nightly job's time limit, a bench error) still gets its report,
+marked partial: ``"partial": true`` and ``"stopped"`` (why it stopped) in
+``summary.json``, and a title and banner in ``report.md`` that no reader
+can take for a finished campaign's. ``--resume`` completes the campaign
+and replaces both.
+
 ``summary.json`` (version :data:`SUMMARY_VERSION`; numbers that do not
 exist, e.g. a min LCB before the first observation, are ``null``)::
 
     {"summary": 1, "campaign", "fingerprint", "mode", "backend", "ca", "done",
-     "journal_partial_line", "requirements": [names],
+     "partial", "stopped", "journal_partial_line",
+     "provenance": {"ca", "bench", "warm_start": {"source", "runs", "ca"} | null} | null,
+     "requirements": [names],
+     "cases": [{"case", "scenario", "targets", "verdicts": {requirement: verdict},
+                "simulations", "worst": {"point", "robustness", "run_id", "requirement"}
+                | null, "geometry": figure}] (campaigns of more than one case),
      "entries": [{"case", "requirement", "verdict", "detail", "simulations",
                   "budget", "decided_at", "min_lcb",
                   "min_observed": {"point", "robustness", "run_id"} | null,
-                  "counterexample": {"point", "robustness", "run_id", "fallbacks",
-                                     "mcap", "mcap_exists", "time_lapse"} | null,
+                  "worst_points": [{"point", "robustness", "run_id"}] (lowest first),
+                  "counterexample": {"point", "robustness", "run_id", "vessel",
+                                     "robustness_by_vessel", "fallbacks", "mcap",
+                                     "mcap_exists", "time_lapse"} | null,
                   "excluded": [{"point", "reason"}],
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
+                  "claim": {"statement", "not_covered", "grid_points", "multiplier", "delta",
+                            "delta_given", "resolution": {parameter: width}, "model",
+                            "validation"} | null,
+                  "gate": [{"after_observations", "check", "action"}],
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
      "invalid_runs": [{"run_id", "case", "parameters", "reason", "end_reason", "mcap"}],
@@ -40,6 +58,12 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
      "totals": {"runs", "valid", "invalid", "cancelled", "wall_time_s", "mean_run_wall_s",
                 "mean_timings_s": {name: seconds}},
      "figures": [every figure written]}
+
+``claim`` (VERIFIED entries only) states the claim in words
+(:func:`claim_of`): the grid region, the requirement, δ (given, or the one
+the union bound gives for ``n_conf``), the model it holds under, what it does
+not cover, its resolution and the validation check's result. ``gate`` lists
+every Verified the surrogate check withheld and what the verifier did.
 
 ``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
 planner failed and the CA system answered with its own fallback): such runs
@@ -61,21 +85,24 @@ import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
-from ..orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
+from ..orchestration.bench import (CAMPAIGN_FILE, complete_parameters, load_run_campaign,
+                                   requirement_specs, scenario_spec)
+from ..orchestration.provenance import read_provenance
 from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca, describe
 from ..search.campaign import CampaignConfig
+from ..search import certificate
 from ..search.case import CaseDefinition
+from ..runs import warm_start
 from ..runs.journal import STATUSES, JournalContents, RunRecord, read_journal
 from ..runs.schedule import replay
 from ..runs.mcap_log import McapLogError
 from ..runs.session import CampaignSession
 from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
-from ..search.verifier import CampaignSearch, VerifierState
+from ..search.verifier import CampaignSearch, Verdict, Verifier, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
-CAMPAIGN_FILE = "campaign.yaml"
 SUMMARY_FILE = "summary.json"
 REPORT_FILE = "report.md"
 FIGURES_DIR = "figures"
@@ -83,6 +110,10 @@ BACKENDS = ("dds", "direct")
 #: k-fold cross-validation needs this many observations of a requirement.
 CV_MIN_OBSERVATIONS = 10
 CV_FOLDS = 5
+#: Lowest observations listed per case and requirement (report: cases with > 2 parameters).
+WORST_POINTS = 5
+#: Resolution of the per-case geometry thumbnails (an 8 in figure: 256 px).
+GEOMETRY_DPI = 32
 
 PointKey = tuple[tuple[str, float], ...]
 
@@ -118,16 +149,19 @@ def _load(run_dir: Path, ca: str) -> _Run:
         if not path.is_file():
             raise ReportError(f"{run_dir} is not a campaign run folder: its {what} {path.name} "
                               "is missing")
-    config = load_bench_campaign(campaign_file)
+    config = load_run_campaign(run_dir)
     journal = read_journal(journal_file)
     if journal.fingerprint != config.fingerprint():
         raise ReportError(f"{journal_file} belongs to campaign {journal.campaign!r} "
                           f"({journal.fingerprint}), not to {campaign_file} ({config.name!r}, "
                           f"{config.fingerprint()})")
     search = config.build_search()
-    sources = {(slot.ask.case, requirement, _key(slot.ask.point)): record
-               for record, slot in replay(search, journal.records, workers=journal.workers)
-               if record.status == "valid" for requirement in slot.ask.requirements}
+    sources = {(record.case, name, _key(record.parameters)): record
+               for record, told in warm_start.apply(search, warm_start.load(run_dir))
+               for name in told}
+    sources.update({(slot.ask.case, requirement, _key(slot.ask.point)): record
+                    for record, slot in replay(search, journal.records, workers=journal.workers)
+                    if record.status == "valid" for requirement in slot.ask.requirements})
     return _Run(run_dir, config, journal, search, sources, ca)
 
 
@@ -222,8 +256,9 @@ class _FigureWriter:
 
 
 def format_point(point: Mapping[str, float], case: CaseDefinition) -> str:
-    """``theta=130 deg, speed=18 m/s``."""
-    return ", ".join(f"{p.name}={point[p.name]:g} {p.unit}" for p in case.parameters)
+    """``theta=130 deg, speed=18 m/s`` (a dimensionless ``-`` unit is left out)."""
+    return ", ".join(f"{p.name}={point[p.name]:g}" + (f" {p.unit}" if p.unit != "-" else "")
+                     for p in case.parameters)
 
 
 def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement]
@@ -249,11 +284,10 @@ def _time_lapse(run: _Run, record: RunRecord, requirements: Sequence[Requirement
     sim = run.config.sim
     stand_in = BCMPC if ca == EXTERNAL else ca
     data, valid = resimulate(case.scenario,
-                             complete_parameters(case.scenario,
-                                                 case.scenario_parameters(record.parameters)),
+                             complete_parameters(case, case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
                              ca_period=sim.ca_period, run_id=record.run_id, case=case.name,
-                             ca=stand_in)
+                             ca=stand_in, scenario_source=case.scenario_text)
     differing = sorted(name for name, value in record.robustness.items()
                        if data.final.get(name) != value)
     if differing:
@@ -292,10 +326,11 @@ def _record_of(run: _Run, state: VerifierState, point: Mapping[str, float]) -> R
 
 def _counterexample(run: _Run, state: VerifierState,
                     states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-                    time_lapses: dict[str, tuple[str, dict[str, Any]]],
+                    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
                     requirements: Sequence[Requirement]) -> dict[str, Any]:
     """The counterexample of a FALSIFIED requirement, with its run's time-lapse
-    (drawn once per run: in shared mode one run may falsify several)."""
+    (drawn once per run: in shared mode one run may falsify several) and the
+    target vessel whose robustness is the requirement's minimum in that run."""
     assert state.counterexample is not None
     record = _record_of(run, state, state.counterexample.point)
     case = run.case(record.case)
@@ -305,14 +340,23 @@ def _counterexample(run: _Run, state: VerifierState,
                           if c == case.name and other.counterexample is not None
                           and _record_of(run, other, other.counterexample.point) is record)
         source = "MCAP file" if info["source"] == "mcap" else "re-simulated"
+        blamed = ", ".join(f"{name} by {data.minimum_vessel[name]}" for name in falsified
+                           if data.minimum_vessel.get(name))
         title = (f"{record.run_id}: {case.name} at {format_point(record.parameters, case)}"
-                 f" — counterexample of {', '.join(falsified)} ({source})")
+                 f" — counterexample of {', '.join(falsified)}"
+                 + (f" ({blamed})" if blamed else "") + f" [{source}]")
         figure = writer.save(figures.time_lapse(data, title=title, falsified=falsified),
                              f"{record.run_id}_timelapse")
-        time_lapses[record.run_id] = (figure, info)
-    figure, info = time_lapses[record.run_id]
+        time_lapses[record.run_id] = (figure, info, data)
+    figure, info, data = time_lapses[record.run_id]
+    by_obstacle = data.final_by_obstacle.get(state.requirement, ())
+    per_vessel = (dict(zip(data.obstacle_ids, by_obstacle))
+                  if len(by_obstacle) == len(data.obstacle_ids) and data.minimum_vessel.get(
+                      state.requirement) else None)
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
+            "vessel": data.minimum_vessel.get(state.requirement),
+            "robustness_by_vessel": per_vessel,
             "fallbacks": record.fallbacks, "mcap": record.mcap or None,
             "mcap_exists": bool(record.mcap) and (run.run_dir / record.mcap).is_file(),
             "time_lapse": {"figure": figure, **info}}
@@ -334,20 +378,88 @@ def _reference_validation(state: VerifierState, truth: np.ndarray, writer: _Figu
         writer.save(figures.validation(errors, title=title), f"{stem}_validation")
 
 
+def _region(case: CaseDefinition) -> str:
+    """``theta -160…160 deg (step 1)`` for every axis, joined by ×."""
+    return " × ".join(f"{p.name} {p.low:g}…{p.high:g} {p.unit} (step {p.step:g})"
+                      for p in case.parameters)
+
+
+def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
+    """The claim a VERIFIED verifier makes, in words and numbers; None otherwise.
+
+    Resolution: :data:`~test_manager.search.certificate.RESOLUTION_RATIO`
+    times the *configured* length scales (docs/verification.md, "Resolution").
+    """
+    state = verifier.state
+    if state.verdict is not Verdict.VERIFIED:
+        return None
+    settings = verifier.settings
+    c, n_points = state.n_conf, case.n_points
+    delta = settings.delta if settings.delta is not None else \
+        certificate.union_bound_delta(c, n_points)
+    resolution = {p.name: certificate.RESOLUTION_RATIO * p.length_scale
+                  for p in case.parameters}
+    width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}" for p in case.parameters)
+    sigma, scales, mean_std = verifier.model().kernel_parts()
+    scales_text = ", ".join(f"{s:.3g} {p.unit}" for s, p in zip(scales, case.parameters))
+    if settings.fit_hyperparameters:
+        model = (f"Matérn 5/2 GP with σ = {sigma:.3g}, length scales ({scales_text}) and a "
+                 f"constant prior mean (prior std {mean_std:.3g}) fitted by marginal likelihood "
+                 f"within bounds, σ_ε = {settings.sigma_n:g}")
+    else:
+        model = (f"Matérn 5/2 GP with σ = {sigma:.3g}, length scales ({scales_text}), zero "
+                 f"prior mean, σ_ε = {settings.sigma_n:g}")
+    source = (f"δ = {delta:g} as stated (c = Φ⁻¹(1 − δ/|P|) = {c:.2f})"
+              if settings.delta is not None else
+              f"δ = {delta:.3g} (n_conf = {c:g}: the union bound |P|·Φ(−c) over the grid"
+              + (", capped at 1: no guarantee" if delta >= 1.0 else "") + ")")
+    if state.validation is not None:
+        validation = state.validation.describe()
+    elif state.n_obs >= 2 and not settings.validation_gate:
+        # Not gating, but the reader still learns whether the model holds.
+        validation = (f"validation_gate is off; at the verdict: "
+                      f"{verifier.surrogate_check().describe()}")
+    else:
+        validation = "not run (every grid point observed)" if state.n_obs >= 2 else \
+            "not run (fewer than 2 observations)"
+    statement = (f"Under the model ({model}), every one of the {n_points} grid points of "
+                 f"{case.name} ({_region(case)}) satisfies {state.requirement} (robustness "
+                 f"> 0), except with probability at most {source}. Resolution {width} "
+                 f"({certificate.RESOLUTION_RATIO:g} length scales): a failure region at least "
+                 f"that wide on every axis was found in every trial on the spike landscapes "
+                 f"that measured it (docs/verification.md); a narrower one may be missed.")
+    not_covered = ("points between grid points; failure regions narrower than the resolution; "
+                   "the model being wrong (kernel, hyperparameters, noise): the validation "
+                   "check tests it against the observations, it cannot prove it")
+    return {"statement": statement, "not_covered": not_covered, "grid_points": n_points,
+            "multiplier": c, "delta": delta, "delta_given": settings.delta is not None,
+            "resolution": resolution, "model": model, "validation": validation}
+
+
+def _gate(state: VerifierState) -> list[dict[str, Any]]:
+    return [{"after_observations": event.n_obs, "check": event.check.describe(),
+             "action": event.action} for event in state.gate]
+
+
 def _entry(run: _Run, case_index: int, state: VerifierState,
            states: Mapping[tuple[str, str], VerifierState], writer: _FigureWriter,
-           truth: np.ndarray | None, time_lapses: dict[str, tuple[str, dict[str, Any]]],
+           truth: np.ndarray | None,
+           time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]],
            requirements: Sequence[Requirement]) -> dict[str, Any]:
     case = run.config.cases[case_index]
     entry_figures: list[str] = []
     stem = f"{case.name}_{state.requirement}"
     if len(case.parameters) == 1:
         entry_figures.append(writer.save(
-            figures.robustness_curve(state, case, run.config.gp.n_conf, reference=truth),
+            figures.robustness_curve(state, case, state.n_conf, reference=truth),
             f"{stem}_robustness"))
     elif len(case.parameters) == 2:
         entry_figures.append(writer.save(figures.robustness_surface(state, case),
                                          f"{stem}_surface"))
+    else:
+        entry_figures.append(writer.save(
+            figures.robustness_slices(state, case, state.n_conf), f"{stem}_slices"))
+    worst = sorted(state.observations, key=lambda o: o.robustness)[:WORST_POINTS]
     min_observed = None
     if state.min_observed is not None:
         min_observed = {"point": dict(state.min_observed.point),
@@ -369,10 +481,13 @@ def _entry(run: _Run, case_index: int, state: VerifierState,
         "detail": state.detail, "simulations": state.n_obs, "budget": state.budget,
         "decided_at": state.decided_at, "min_lcb": _number(state.min_lcb),
         "min_observed": min_observed, "counterexample": counterexample,
+        "worst_points": [{"point": dict(o.point), "robustness": o.robustness,
+                          "run_id": _record_of(run, state, o.point).run_id} for o in worst],
         "excluded": [{"point": dict(e.point), "reason": e.reason} for e in state.excluded],
         "contradictions": contradictions,
         "cross_validation": _cross_validation(run, case_index, state.requirement),
-        "reference": reference, "figures": entry_figures}
+        "claim": claim_of(case, run.search.cases[case_index].verifiers[state.requirement]),
+        "gate": _gate(state), "reference": reference, "figures": entry_figures}
 
 
 def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str, Any]:
@@ -388,13 +503,42 @@ def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str
             "mean_timings_s": means}
 
 
+def _case_rows(run: _Run, entries: Sequence[Mapping[str, Any]], writer: _FigureWriter
+               ) -> list[dict[str, Any]]:
+    """One row per case for a campaign over several (a library): its verdict per
+    requirement, its valid simulations, its worst point over all requirements
+    and a small picture of its scenario's initial geometry (at the case's fixed
+    values and the scenario's defaults)."""
+    from vessel_sim.preview import scenario_figure  # matplotlib's scenario picture
+
+    rows = []
+    for case in run.config.cases:
+        mine = [e for e in entries if e["case"] == case.name]
+        lowest = min((dict(e["min_observed"], requirement=e["requirement"]) for e in mine
+                      if e["min_observed"] is not None),
+                     key=lambda observed: observed["robustness"], default=None)
+        spec = scenario_spec(case)
+        scenario = spec.make(spec.with_defaults(dict(case.fixed)))
+        figure = scenario_figure(scenario, title=case.name)
+        relative = f"{FIGURES_DIR}/{case.name}_geometry.png"
+        _write_atomic(run.run_dir / relative, figures.png_bytes(figure, dpi=GEOMETRY_DPI))
+        writer.written.append(relative)
+        rows.append({"case": case.name, "scenario": case.scenario,
+                     "targets": len(scenario.obstacles),
+                     "verdicts": {e["requirement"]: e["verdict"] for e in mine},
+                     "simulations": sum(1 for r in run.journal.records
+                                        if r.case == case.name and r.status == "valid"),
+                     "worst": lowest, "geometry": relative})
+    return rows
+
+
 def _summarize(run: _Run, backend: str, wall_time_s: float | None,
-               reference: Mapping[str, Any] | None) -> dict[str, Any]:
+               reference: Mapping[str, Any] | None, stopped: str | None) -> dict[str, Any]:
     """Write the run folder's figures and return its summary (not yet saved)."""
     truths = _references(reference, run)
     requirements = requirements_from_spec(requirement_specs(run.config))
     writer = _FigureWriter(run.run_dir)
-    time_lapses: dict[str, tuple[str, dict[str, Any]]] = {}
+    time_lapses: dict[str, tuple[str, dict[str, Any], TimeLapse]] = {}
     case_index = {case.case.name: i for i, case in enumerate(run.search.cases)}
     states = run.search.states
     entries = [_entry(run, case_index[case], state, states, writer,
@@ -405,9 +549,13 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
         "summary": SUMMARY_VERSION, "campaign": run.config.name,
         "fingerprint": run.config.fingerprint(), "mode": run.config.mode, "backend": backend,
         "ca": run.ca,
-        "done": run.search.done, "journal_partial_line": run.journal.partial_line is not None,
+        "done": run.search.done, "partial": not run.search.done,
+        "stopped": None if run.search.done else (stopped or "not finished"),
+        "journal_partial_line": run.journal.partial_line is not None,
+        "provenance": _provenance(run.run_dir),
         "requirements": [spec.name for spec in run.config.requirements],
         "entries": entries,
+        "cases": _case_rows(run, entries, writer) if len(run.config.cases) > 1 else [],
         "invalid_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),
                           "reason": r.reason, "end_reason": r.end_reason,
                           "mcap": r.mcap or None}
@@ -418,9 +566,16 @@ def _summarize(run: _Run, backend: str, wall_time_s: float | None,
         "totals": _totals(records, wall_time_s), "figures": writer.written}
 
 
+def _provenance(run_dir: Path) -> dict[str, Any] | None:
+    provenance = read_provenance(run_dir)
+    return None if provenance is None else {"ca": provenance.ca, "bench": provenance.bench,
+                                            "warm_start": provenance.warm_start}
+
+
 def write_report(run_dir: Path, *, backend: str, ca: str = BCMPC,
                  wall_time_s: float | None = None,
-                 reference: Mapping[str, Any] | None = None) -> Path:
+                 reference: Mapping[str, Any] | None = None,
+                 stopped: str | None = None) -> Path:
     """Write figures, ``summary.json`` and ``report.md`` into ``run_dir``; returns
     the path of ``report.md``.
 
@@ -429,11 +584,12 @@ def write_report(run_dir: Path, *, backend: str, ca: str = BCMPC,
     MCAP file are re-simulated with it);
     ``wall_time_s`` its total wall-clock time [s] if measured; ``reference``
     optional ground truth per requirement on the case grid (see
-    :func:`_references`).
+    :func:`_references`); ``stopped`` why an unfinished campaign stopped
+    (e.g. ``interrupted``), stated in its partial report.
     """
     _check_arguments(backend, ca, wall_time_s)
     run = _load(Path(run_dir), ca)
-    summary = _summarize(run, backend, wall_time_s, reference)
+    summary = _summarize(run, backend, wall_time_s, reference, stopped)
     text = json.dumps(summary, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
     _write_atomic(run.run_dir / SUMMARY_FILE, text.encode("utf-8"))
     report = run.run_dir / REPORT_FILE
@@ -464,7 +620,9 @@ def _verdict_rows(summary: Mapping[str, Any], config: CampaignConfig) -> list[li
             f"{lowest['robustness']:+.3f} at {format_point(lowest['point'], case)}",
             "—" if counterexample is None else
             f"{format_point(counterexample['point'], case)} (run {counterexample['run_id']}"
-            + (", CA fallback" if counterexample["fallbacks"] else "") + ")"])
+            + (", CA fallback" if counterexample["fallbacks"] else "")
+            + (f", by {counterexample['vessel']}"
+               if len(counterexample.get("robustness_by_vessel") or ()) > 1 else "") + ")"])
     return rows
 
 
@@ -487,28 +645,35 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     used to spell out the replay commands."""
     totals = summary["totals"]
     cases = {case.name: case for case in config.cases}
-    state = "finished: every case and requirement has a verdict" if summary["done"] else \
-        ("**not finished** (interrupted, or still running): RUNNING rows are as of the last "
-         "journaled run; resume with `python3 scripts/run_campaign.py --resume "
-         f"{run_dir}`")
-    lines = [f"# Campaign report: `{summary['campaign']}`", "",
-             *_markdown_table(["", ""], [
-                 ["fingerprint", f"`{summary['fingerprint']}`"],
-                 ["CA system under test", describe(summary["ca"])],
-                 ["mode", summary["mode"]], ["backend", summary["backend"]],
-                 ["state", state],
-                 ["runs", f"{totals['runs']} ({totals['valid']} valid, "
-                          f"{totals['invalid']} invalid"
-                          + (f", {totals['cancelled']} cancelled" if totals["cancelled"] else "")
-                          + ")"],
-                 ["wall time", f"{_seconds(totals['wall_time_s'])} in total, "
-                               f"{_seconds(totals['mean_run_wall_s'])} per run on average"]]),
-             ""]
+    resume = f"`python3 scripts/run_campaign.py --resume {run_dir}`"
+    if summary["partial"]:
+        state = (f"**PARTIAL, not finished** ({summary['stopped']}): RUNNING rows have no "
+                 f"verdict; resume with {resume}")
+        lines = [f"# PARTIAL campaign report: `{summary['campaign']}` ({summary['stopped']})",
+                 "", f"> **This campaign did not finish**: it stopped ({summary['stopped']}) "
+                 f"after {totals['runs']} runs. The verdicts below are those reached so far; "
+                 f"RUNNING means undecided, not passed. {resume} completes the campaign and "
+                 "replaces this report.", ""]
+    else:
+        state = "finished: every case and requirement has a verdict"
+        lines = [f"# Campaign report: `{summary['campaign']}`", ""]
+    lines += [*_markdown_table(["", ""], [
+        ["fingerprint", f"`{summary['fingerprint']}`"],
+        ["CA system under test", describe(summary["ca"])],
+        ["mode", summary["mode"]], ["backend", summary["backend"]],
+        *_provenance_rows(summary["provenance"]),
+        ["state", state],
+        ["runs", f"{totals['runs']} ({totals['valid']} valid, {totals['invalid']} invalid"
+                 + (f", {totals['cancelled']} cancelled" if totals["cancelled"] else "") + ")"],
+        ["wall time", f"{_seconds(totals['wall_time_s'])} in total, "
+                      f"{_seconds(totals['mean_run_wall_s'])} per run on average"]]), ""]
     if summary["journal_partial_line"]:
         lines += ["The journal's last line was cut off (a run in flight when the campaign "
                   "stopped); it is ignored and that run is run again on resume.", ""]
+    lines += _cases_section(summary, cases)
     lines += ["## Verdicts", "", *_markdown_table(_VERDICT_HEADER,
                                                    _verdict_rows(summary, config)), ""]
+    lines += _claim_lines(summary["entries"])
     counterexamples = [e for e in summary["entries"] if e["counterexample"] is not None]
     if counterexamples:
         lines += ["## Counterexamples", ""]
@@ -517,7 +682,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             case = cases[entry["case"]]
             lines.append(f"- **{entry['case']} / {entry['requirement']}**: run "
                          f"`{ce['run_id']}` at {format_point(ce['point'], case)}, "
-                         f"ρ = {ce['robustness']:+.4f}; time-lapse "
+                         f"ρ = {ce['robustness']:+.4f}{_vessel_phrase(ce)}; time-lapse "
                          f"[{ce['time_lapse']['figure']}]({ce['time_lapse']['figure']}).")
             if ce["fallbacks"]:
                 lines.append(f"  **From a run with CA fallbacks**: in {ce['fallbacks']} "
@@ -532,11 +697,13 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
             else:
                 lines.append(f"  Nothing to replay: {ce['time_lapse']['note']}.")
         lines.append("")
+    lines += _worst_points_section(summary, cases)
     lines += ["## Figures", ""]
     many = [name for name, case in cases.items() if len(case.parameters) > 2]
     if many:
-        lines += [f"Cases with more than two parameters ({', '.join(many)}) have no "
-                  "robustness figure.", ""]
+        lines += [f"Cases with more than two parameters ({', '.join(many)}) are shown as "
+                  "slices: the GP mean and its lower confidence bound over every pair of "
+                  "parameters, the others held at the worst point found.", ""]
     for entry in summary["entries"]:
         for figure in entry["figures"]:
             if not figure.endswith("_timelapse.png"):
@@ -585,6 +752,88 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     return "\n".join(lines) + "\n"
 
 
+def _claim_lines(entries: Sequence[Mapping[str, Any]]) -> list[str]:
+    """``## Claims``: each Verified's claim, and what the validation gate withheld."""
+    lines: list[str] = []
+    for entry in entries:
+        claim = entry["claim"]
+        if claim is not None:
+            lines += [f"- **{entry['case']} / {entry['requirement']}: VERIFIED.** "
+                      f"{claim['statement']}",
+                      f"  Validation check: {claim['validation']}.",
+                      f"  Not covered: {claim['not_covered']}."]
+        for event in entry["gate"]:
+            lines.append(f"- {entry['case']} / {entry['requirement']}: after "
+                         f"{event['after_observations']} observations the validation gate "
+                         f"withheld a Verified ({event['check']}); it {event['action']}.")
+    return ["## Claims", "", *lines, ""] if lines else []
+
+
+def _provenance_rows(provenance: Mapping[str, Any] | None) -> list[list[str]]:
+    if provenance is None:
+        return [["CA version", "not recorded"]]
+    rows = [["CA version", f"`{provenance['ca'] or 'unknown (external, no --ca-version)'}`"]]
+    warm = provenance["warm_start"]
+    if warm is not None:
+        rows.append(["warm start", f"{warm['runs']} earlier runs of `{warm['source']}` (same "
+                                   "CA, bench, simulator settings; they count towards the "
+                                   "budget)"])
+    return rows
+
+
+def _cases_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                   ) -> list[str]:
+    """The one-row-per-case table of a campaign over several cases."""
+    rows = summary.get("cases") or []
+    if not rows:
+        return []
+    requirements = summary["requirements"]
+    table = []
+    for row in rows:
+        worst = row["worst"]
+        table.append([f"![{row['case']}]({row['geometry']})", f"**{row['case']}** "
+                      f"({row['targets']} target{'s' if row['targets'] != 1 else ''})",
+                      *(row["verdicts"].get(name, "—") for name in requirements),
+                      str(row["simulations"]),
+                      "—" if worst is None else
+                      f"{worst['requirement']} {worst['robustness']:+.3f} at "
+                      f"{format_point(worst['point'], cases[row['case']])}"])
+    counts = {name: sum(1 for row in rows if row["verdicts"].get(name) == "FALSIFIED")
+              for name in requirements}
+    failing = ", ".join(f"{name} in {n}" for name, n in counts.items() if n) or "none"
+    return ["## Cases", "",
+            f"{len(rows)} cases; falsified: {failing}. Pictures: each scenario's initial "
+            "geometry and nominal (keep-course) tracks at its defaults.", "",
+            *_markdown_table(["geometry", "case", *requirements, "simulations",
+                              "worst point (lowest ρ)"], table), ""]
+
+
+def _worst_points_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                          ) -> list[str]:
+    """The lowest observations of every case with more than two parameters,
+    where no single figure shows the whole grid."""
+    rows = [[entry["case"], entry["requirement"], str(rank), f"{worst['robustness']:+.4f}",
+             format_point(worst["point"], cases[entry["case"]]), worst["run_id"]]
+            for entry in summary["entries"] if len(cases[entry["case"]].parameters) > 2
+            for rank, worst in enumerate(entry["worst_points"], start=1)]
+    if not rows:
+        return []
+    return ["## Worst points", "",
+            f"The {WORST_POINTS} lowest observed robustness values per requirement of every "
+            "case with more than two parameters.", "",
+            *_markdown_table(["case", "requirement", "#", "ρ", "point", "run"], rows), ""]
+
+
+def _vessel_phrase(counterexample: Mapping[str, Any]) -> str:
+    """``, the minimum of target ts2 (per target: ts1 +0.41, ts2 -0.12)`` for a
+    per-obstacle requirement of a run with several targets, else nothing."""
+    values = counterexample.get("robustness_by_vessel") or {}
+    if len(values) < 2:
+        return ""
+    listing = ", ".join(f"{name} {value:+.3f}" for name, value in values.items())
+    return f", the minimum of target **{counterexample['vessel']}** (per target: {listing})"
+
+
 def _validation_cell(result: Mapping[str, Any] | None) -> str:
     if result is None:
         return "—"
@@ -593,15 +842,19 @@ def _validation_cell(result: Mapping[str, Any] | None) -> str:
     return f"n = {result['n']}, mean {result['mean']:+.3f}, std {result['std']:.3f}"
 
 
+def load_summary(run_dir: Path) -> dict[str, Any]:
+    """``run_dir/summary.json``, as :func:`write_report` wrote it."""
+    summary_file = Path(run_dir) / SUMMARY_FILE
+    if not summary_file.is_file():
+        raise ReportError(f"{summary_file} does not exist; write the report first")
+    return json.loads(summary_file.read_text(encoding="utf-8"))
+
+
 def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
     """Print the verdict table of ``run_dir/summary.json`` as aligned text."""
     run_dir = Path(run_dir)
-    summary_file = run_dir / SUMMARY_FILE
-    if not summary_file.is_file():
-        raise ReportError(f"{summary_file} does not exist; write the report first")
-    summary = json.loads(summary_file.read_text(encoding="utf-8"))
-    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_bench_campaign(run_dir /
-                                                                          CAMPAIGN_FILE))]
+    summary = load_summary(run_dir)
+    rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_run_campaign(run_dir))]
     widths = [max(len(row[i]) for row in rows) for i in range(len(_VERDICT_HEADER))]
     out = file if file is not None else sys.stdout
     for row in rows:
@@ -609,5 +862,5 @@ def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
               file=out)
 
 
-__all__ = ["BACKENDS", "ReportError", "SUMMARY_VERSION", "format_point", "print_verdicts",
-           "render_markdown", "write_report"]
+__all__ = ["BACKENDS", "ReportError", "SUMMARY_VERSION", "format_point", "load_summary",
+           "print_verdicts", "render_markdown", "write_report"]

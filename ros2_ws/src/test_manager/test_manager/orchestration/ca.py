@@ -5,20 +5,20 @@ A CA choice is a string: ``bcmpc`` (the built-in BC-MPC), ``bcmpc:<variant>``
 ``bcmpc:late_reaction``) or ``external`` (a CA node the user starts
 themselves; DDS backend only). A verdict is about the CA system that was
 tested, so the choice is recorded with every run: in its MCAP metadata,
-in the run folder (``ca.json``, so that a resumed campaign cannot mix CA
-systems; ``summary.json`` and ``report.md``) and in ground-truth files.
+in the run folder (the ``ca`` identity of ``provenance.json``, so that a
+resumed campaign cannot mix CA systems; ``summary.json`` and ``report.md``)
+and in ground-truth files.
 """
 from __future__ import annotations
 
-import json
-import os
 from pathlib import Path
 
 from bcmpc_ca.core.variants import UNFLAWED, VARIANTS
 
+from .provenance import PROVENANCE_FILE, read_provenance
+
 BCMPC = "bcmpc"
 EXTERNAL = "external"
-CA_RECORD = "ca.json"
 
 
 class CAChoiceError(ValueError):
@@ -55,26 +55,16 @@ def describe(ca: str) -> str:
     return f"{ca}: the built-in BC-MPC with a known flaw: {VARIANTS[variant].flaw}"
 
 
-def record_ca(run_dir: Path, ca: str) -> None:
-    """Write ``<run_dir>/ca.json`` (atomically): the CA system a run folder's runs are of."""
-    path = Path(run_dir) / CA_RECORD
-    partial = path.with_name(CA_RECORD + ".partial")
-    partial.write_text(json.dumps({"ca": check_ca(ca)}) + "\n", encoding="utf-8")
-    os.replace(partial, path)
-
-
 def recorded_ca(run_dir: Path) -> str | None:
-    """The CA system recorded in ``run_dir`` by :func:`record_ca`, None if there is no record."""
-    path = Path(run_dir) / CA_RECORD
-    if not path.is_file():
+    """The CA choice whose runs ``run_dir`` holds, read from its provenance record
+    (``provenance.py``); None for a folder made before provenance was recorded."""
+    provenance = read_provenance(run_dir)
+    if provenance is None:
         return None
+    # Only an external node without --ca-version has no identity (ca_identity).
+    identity = provenance.ca or EXTERNAL
+    choice = EXTERNAL if identity.startswith(f"{EXTERNAL}:") else identity.split("@", 1)[0]
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise CAChoiceError(f"{path}: cannot be read as a CA record ({error})") from None
-    if not isinstance(data, dict) or set(data) != {"ca"}:
-        raise CAChoiceError(f'{path}: a CA record is {{"ca": <choice>}}, got {data!r}')
-    try:
-        return check_ca(data["ca"])
+        return check_ca(choice)
     except CAChoiceError as error:
-        raise CAChoiceError(f"{path}: {error}") from None
+        raise CAChoiceError(f"{Path(run_dir) / PROVENANCE_FILE}: {error}") from None

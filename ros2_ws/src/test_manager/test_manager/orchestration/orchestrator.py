@@ -1,25 +1,38 @@
 """Run a campaign: the DDS node graph as supervised processes, or the direct backend.
 
-DDS backend: the test manager, the STL monitor, the CA node (the built-in
-BC-MPC or one of its flawed variants, ``ca="bcmpc:<variant>"``, unless the
-user brings their own, ``ca="external"``; see ``ca.py``) and the simulator each run as
-their own OS process, in a ROS domain of their own with localhost-only
-discovery. The orchestrator listens to ``test_manager/status`` for progress
-and watches the processes:
+DDS backend: the test manager and N worker graphs (``workers``: simulator,
+STL monitor and CA node, the built-in BC-MPC or one of its flawed variants,
+``ca="bcmpc:<variant>"``, unless the user brings their own CA,
+``ca="external"``; see ``ca.py``), each node its own OS process, in a ROS domain of their
+own (localhost-only discovery unless the lease names a network,
+``isolation.network_mode``). One worker graph runs at the root namespace;
+N run under ``/w0`` … ``/w{N-1}`` (``test_manager.orchestration.workers``),
+the last ``remote_workers`` of them on other hosts (``scripts/run_worker.py``;
+the bench prints the command and waits for them). The orchestrator listens
+to ``/test_manager/status`` for progress and watches the processes:
 
-- a node that exits, or a campaign that makes no progress for
-  ``stall_timeout`` seconds, is reported by name with the tail of its log;
-  the whole graph is then stopped and started again on the same run folder,
-  which resumes from the journal, so the interrupted run is simply run
-  again (at most ``max_restarts`` times);
-- the test manager ends with ``CA_STALLED_EXIT`` when runs in a row got no
-  CA setpoint in time (a hung CA node): handled like a node that exited;
-  with ``STORAGE_ERROR_EXIT`` when the run folder cannot take a run's file or
-  journal line (e.g. a full disk): the campaign stops, as a restart cannot
-  help, and says how to resume once there is space;
-- Ctrl-C / SIGTERM stops every node in order (simulator first, test manager
-  last, so the journal and every MCAP file are finished) and tells the user
-  how to resume.
+- a node of a worker graph that exits is reported by name with the tail of
+  its log, and that worker graph is stopped and started again (at most
+  ``max_restarts`` times per graph; then the other workers go on without
+  it); the test manager keeps running and gives the dead worker's run to
+  the next worker that asks, so the campaign goes on;
+- the test manager exiting, or a campaign that makes no progress for
+  ``stall_timeout`` seconds, stops everything and starts it again on the
+  same run folder, which resumes from the journal (at most ``max_restarts``
+  times);
+- the test manager ends with ``CA_STALLED_EXIT`` when runs in a row of one
+  worker got no CA setpoint in time (a hung CA node): handled like a node
+  that exited; with ``STORAGE_ERROR_EXIT`` when the run folder cannot take a
+  run's file or journal line (e.g. a full disk): the campaign stops, as a
+  restart cannot help, and says how to resume once there is space;
+- Ctrl-C / SIGTERM: the test manager is asked (SIGINT) to finish the runs in
+  flight that finished runs wait for, so that every finished run is
+  journaled in ask order (a second Ctrl-C abandons them); then every node
+  is stopped, simulators first, and the user told how to resume. The
+  manager finishes every MCAP file, those of unfinished runs as aborted.
+
+With a :class:`~.live_view.LiveView` (``--live``) the same listener also
+forwards every worker's topics to it, for Foxglove.
 
 Direct backend: the same ``CampaignSession`` drives ``direct.simulate``
 (with the same CA choice) without DDS and without MCAP files: in this process with one worker, or
@@ -36,26 +49,31 @@ import json
 import signal
 import time
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from vessel_sim.core import EndReason
 
-from .bench import complete_parameters, requirement_specs
+from .bench import SCENARIOS_DIR, complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
-from .ca import BCMPC, EXTERNAL, bcmpc_variant
-from .isolation import DomainLease
+from .ca import BCMPC, EXTERNAL
+from .console import CampaignConsole
+from .isolation import DomainLease, Network, user_exports
+from .live_view import STATUS_TOPIC, STATUS_TYPE, WORKER_TOPICS, LiveView
 from .pool import Job, JobResult, PoolError, SimSettings, SimulationPool, open_pool
 from ..runs.journal import JournalWarning
+from ..runs.manager import worker_namespaces, worker_topic
 from ..runs.session import CampaignSession, Progress
 from ..search.verifier import Verdict
 from .supervisor import (CA_STALLED_EXIT, CONFIG_ERROR_EXIT, STORAGE_ERROR_EXIT, Exit,
                          Supervisor)
+from .workers import WORKER_STOP_ORDER, WorkerGraph, stop_order, worker_config
 
-# Stop order: the simulator ends its run (ABORTED), the manager goes last and
-# finishes the journal and the run's MCAP file.
-STOP_ORDER = ("vessel_sim", "bcmpc_ca", "stl_monitor", "test_manager")
+# Stop order of a one-worker graph: the simulator ends its run (ABORTED), the
+# manager goes last and finishes the journal and the run's MCAP file
+# (workers.stop_order for N workers).
+STOP_ORDER = (*WORKER_STOP_ORDER, "test_manager")
 
 
 class CampaignFailed(RuntimeError):
@@ -81,14 +99,11 @@ class Options:
     max_restarts: int = 2
     workers: int = 1
     ray_address: str | None = None
+    remote_workers: int = 0
+    remote_wait_timeout: float = 300.0
 
 
-def format_progress(entries: list[Progress]) -> str:
-    return " | ".join(f"{e.case}/{e.requirement}: {e.simulations} sims, "
-                      f"min LCB {e.min_lcb:+.3f}, {e.verdict.name}" for e in entries)
-
-
-def run_direct(config: CampaignConfig, options: Options, say: Callable[[str], None],
+def run_direct(config: CampaignConfig, options: Options, console: CampaignConsole,
                env: Mapping[str, str] | None = None) -> None:
     """The campaign through the direct backend with ``options.workers`` workers
     (module docstring); ``env``: the bench's environment, for Ray workers on a
@@ -100,13 +115,15 @@ def run_direct(config: CampaignConfig, options: Options, say: Callable[[str], No
         warnings.simplefilter("ignore", JournalWarning)
         session = CampaignSession(config, options.run_dir, complete_parameters,
                                   resume=options.resume, workers=options.workers)
+    say = console.say
     previous = signal.signal(signal.SIGTERM, _raise_interrupted)
     runner = None
     try:
         if session.replayed:
             say(f"resumed: replayed {session.replayed} journaled runs")
+        console.update(session.progress(), len(session.journal.records))
         pool = open_pool(settings, options.workers, address=options.ray_address, env=env)
-        runner = _DirectRunner(session, pool, say)
+        runner = _DirectRunner(session, pool, console)
         if options.workers > 1 or options.ray_address:
             say(f"{options.workers} workers on "
                 + (f"the Ray cluster at {options.ray_address}" if options.ray_address
@@ -130,10 +147,11 @@ class _DirectRunner:
     """Hands the session's runs to the pool's workers and its results back."""
 
     def __init__(self, session: CampaignSession, pool: SimulationPool,
-                 say: Callable[[str], None]) -> None:
+                 console: CampaignConsole) -> None:
         self.session = session
         self.pool = pool
-        self.say = say
+        self.console = console
+        self.say = console.say
         self.workers = [f"w{k}" for k in range(pool.workers)]
         self.busy: dict[str, str] = {}  # run id -> worker simulating it
 
@@ -146,7 +164,7 @@ class _DirectRunner:
                 if run is None:
                     break
                 self.pool.submit(run.run_id, Job(run.scenario, dict(run.scenario_parameters),
-                                                 run.run_id))
+                                                 run.run_id, run.scenario_source))
                 self.busy[run.run_id] = worker
             if not self.busy:
                 if self.session.done:
@@ -196,20 +214,26 @@ class _DirectRunner:
             fallbacks=result.fallbacks, timings={"simulate": result.seconds})
         if run_id in self.session.held:
             self.say(f"{run_id}: finished; it is journaled after the runs asked before it")
-        for record in self.session.journal.records[journaled:]:  # in ask order, when told
-            self.say(f"{record.run_id}: " + ("cancelled" if record.status == "cancelled"
-                                              else format_progress(self.session.progress())))
+        records = self.session.journal.records
+        for position in range(journaled, len(records)):  # in ask order, when told
+            record = records[position]
+            self.console.update(self.session.progress(), position + 1,
+                                record.run_id + (" (cancelled)" if record.status == "cancelled"
+                                                 else ""))
 
 
 class StatusListener:
-    """An rclpy node in the campaign's domain that follows ``test_manager/status``."""
+    """An rclpy node in the campaign's domain: it follows ``/test_manager/status``,
+    watches the ROS graph and publishes the worker configuration (``offer``)."""
 
     def __init__(self, domain_id: int) -> None:
         import rclpy
-        from autosim_contract import SETPOINT, STATUS, TOPIC_QOS, TRAFFIC
+        from autosim_contract import STATUS, TOPIC_QOS, WORKER_CONFIG
         from autosim_msgs.msg import CampaignStatus
+        from std_msgs.msg import String
 
         self._rclpy = rclpy
+        self._string = String
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id,
                    signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
@@ -217,36 +241,101 @@ class StatusListener:
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.status: CampaignStatus | None = None
+        self.worker_config: str | None = None
         self.changed_at = time.monotonic()
-        self._topics = (TRAFFIC, SETPOINT)
+        self._live: Callable[[object], None] | None = None  # forwards the status
         self.node.create_subscription(CampaignStatus, STATUS, self._on_status,
                                       TOPIC_QOS[STATUS])
+        self._config_qos = TOPIC_QOS[WORKER_CONFIG]
+        self._config_topic = WORKER_CONFIG
+        self._config_pub = None
 
     def _on_status(self, msg) -> None:
         self.status = msg
         self.changed_at = time.monotonic()
+        if self._live is not None:
+            self._live(msg)
+
+    def serve(self, live: LiveView) -> None:
+        """Forward every worker's live topics (``live_view.served_topics``) to ``live``.
+
+        Streams are read best effort: a live view that falls behind drops
+        samples instead of slowing the lock-step loop (a reliable KEEP_ALL
+        reader would hold the simulator back).
+        """
+        import autosim_msgs.msg
+        from autosim_contract import ROUTE, TOPIC_QOS, TRAFFIC
+        from rclpy.qos import QoSProfile, QoSReliabilityPolicy
+        from rclpy.serialization import deserialize_message, serialize_message
+
+        lossy = QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT)
+        decoders = {TRAFFIC: live.traffic, ROUTE: live.route}  # the scene's sources
+        for namespace in live.namespaces:
+            for topic, type_name in WORKER_TOPICS.items():
+                name = f"{namespace}/{topic}"
+                msg_type = getattr(autosim_msgs.msg, type_name.rsplit("/", 1)[1])
+
+                def forward(data: bytes, name=name, type_name=type_name, msg_type=msg_type,
+                            decode=decoders.get(topic), namespace=namespace) -> None:
+                    live.forward(name, type_name, data)
+                    if decode is not None:
+                        decode(namespace, deserialize_message(data, msg_type))
+                self.node.create_subscription(msg_type, name, forward,
+                                              TOPIC_QOS[ROUTE] if topic == ROUTE else lossy,
+                                              raw=True)
+        # The status the console shows, from its own subscription (re-serialised:
+        # CDR is deterministic), so the view and the console never disagree.
+        self._live = lambda msg: live.forward(STATUS_TOPIC, STATUS_TYPE,
+                                              serialize_message(msg))
 
     def spin(self, seconds: float) -> None:
-        self.executor.spin_once(timeout_sec=seconds)
+        """Handle callbacks for ``seconds`` (all that arrive, e.g. a live view's stream)."""
+        deadline = time.monotonic() + seconds
+        while (left := deadline - time.monotonic()) > 0:
+            self.executor.spin_once(timeout_sec=left)
 
-    def external_ca_present(self) -> bool:
-        """Something other than our nodes subscribes to traffic and publishes setpoints."""
-        traffic, setpoint = self._topics
-        ours = {"stl_monitor", "test_manager", "vessel_sim"}
+    def offer(self, worker_config: Mapping[str, object]) -> None:
+        """Publish ``worker_config`` (latched) for worker graphs on other hosts."""
+        if self._config_pub is None:
+            self._config_pub = self.node.create_publisher(self._string, self._config_topic,
+                                                          self._config_qos)
+        self._config_pub.publish(self._string(data=json.dumps(worker_config)))
+
+    def follow_worker_config(self) -> None:
+        """Subscribe to the bench's worker configuration (``worker_config``, its JSON)."""
+        def on_config(msg) -> None:
+            self.worker_config = msg.data
+        self.node.create_subscription(self._string, self._config_topic, on_config,
+                                      self._config_qos)
+
+    def external_ca_present(self, namespace: str) -> bool:
+        """Something other than our nodes subscribes to ``namespace``'s traffic and
+        publishes its setpoints."""
+        from autosim_contract import SETPOINT, TRAFFIC
+
+        ours = {"stl_monitor", "test_manager", "vessel_sim", "autosim_orchestrator"}
         subscribers = {i.node_name for i in self.node.get_subscriptions_info_by_topic(
-            self.node.resolve_topic_name(traffic))}
+            worker_topic(namespace, TRAFFIC))}
         publishers = {i.node_name for i in self.node.get_publishers_info_by_topic(
-            self.node.resolve_topic_name(setpoint))}
+            worker_topic(namespace, SETPOINT))}
         return bool(subscribers - ours) and bool(publishers - ours)
 
-    def progress(self) -> str:
+    def simulator_present(self, namespace: str) -> bool:
+        """A simulator publishes ``namespace``'s run events (it may be one whose
+        process died, until its DDS lease expires, 20 s by default)."""
+        from autosim_contract import RUN_EVENT
+
+        return self.node.count_publishers(worker_topic(namespace, RUN_EVENT)) > 0
+
+    def progress(self) -> tuple[list[Progress], int]:
+        """The last status: its entries and the runs finished (valid and invalid)."""
         msg = self.status
         if msg is None:
-            return "waiting for the test manager"
-        return " | ".join(
-            f"{c}/{r}: {n} sims, min LCB {lcb:+.3f}, {Verdict(v).name}"
-            for c, r, n, lcb, v in zip(msg.case_names, msg.requirement_names,
-                                       msg.simulations, msg.min_lcb, msg.verdicts))
+            return [], 0
+        return [Progress(c, r, int(n), float(lcb), Verdict(v))
+                for c, r, n, lcb, v in zip(msg.case_names, msg.requirement_names,
+                                           msg.simulations, msg.min_lcb, msg.verdicts)], \
+            int(msg.total_simulations + msg.invalid_runs)
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -255,34 +344,53 @@ class StatusListener:
 
 
 class DDSCampaign:
-    """The campaign as a supervised graph of node processes (module docstring)."""
+    """The campaign as supervised node processes: the test manager and the
+    worker graphs of this host (module docstring)."""
 
     def __init__(self, config: CampaignConfig, campaign_file: Path, options: Options,
-                 env: dict[str, str], say: Callable[[str], None], lease: DomainLease) -> None:
-        """``lease``: the campaign's ROS domain, held (and closed) by the caller."""
+                 env: dict[str, str], console: CampaignConsole, lease: DomainLease, *,
+                 live: LiveView | None = None) -> None:
+        """``lease``: the campaign's ROS domain, held (and closed) by the caller;
+        ``live``: a live view to feed (``--live``), also the caller's to close."""
         self.config = config
         self.campaign_file = campaign_file
         self.options = options
         self.base_env = env
-        self.say = say
+        self.console = console
+        self.say = console.say
         self.lease = lease
+        self.live = live
+        self.namespaces = worker_namespaces(options.workers)
+        split = len(self.namespaces) - options.remote_workers
+        self.local, self.remote = self.namespaces[:split], self.namespaces[split:]
+        self.worker_config = worker_config(config, options.ca, self.namespaces, self.remote,
+                                           live=live is not None)
 
     def run(self) -> None:
         lease = self.lease
         env = lease.env(self.base_env)
-        self.say(f"ROS domain {lease.domain_id} (ROS_DOMAIN_ID={lease.domain_id}, discovery "
-                 "and transports on localhost only); node logs in "
-                 f"{self.options.run_dir / 'logs'}")
+        self.say(f"ROS domain {lease.domain_id} (ROS_DOMAIN_ID={lease.domain_id}, "
+                 f"{lease.network.describe()}); node logs in {self.options.run_dir / 'logs'}")
+        if len(self.namespaces) > 1:
+            self.say(f"{len(self.namespaces)} worker graphs: "
+                     + ", ".join(f"{ns} (remote)" if ns in self.remote else ns
+                                 for ns in self.namespaces))
         lease.isolate_this_process()  # the status listener below is a participant too
         listener = StatusListener(lease.domain_id)
+        if self.live is not None:
+            listener.serve(self.live)
+        listener.offer(self.worker_config)
         supervisor = Supervisor(env, self.options.run_dir / "logs")
+        graphs = [WorkerGraph(supervisor, ns, self.worker_config["nodes"]) for ns in self.local]
         previous = signal.signal(signal.SIGTERM, _raise_interrupted)
         resume = self.options.resume
         try:
             for attempt in range(self.options.max_restarts + 1):
-                problem = self._run_graph(supervisor, listener, resume)
-                supervisor.stop(STOP_ORDER)
+                problem = self._run_graph(supervisor, listener, graphs, resume)
+                supervisor.stop(stop_order(graphs, ["test_manager"]))
                 if problem is None:
+                    if self.live is not None:
+                        listener.spin(0.5)  # the last status and samples reach the viewers
                     return
                 self.say(problem)
                 if attempt == self.options.max_restarts:
@@ -290,40 +398,45 @@ class DDSCampaign:
                                          "node logs are in " + str(self.options.run_dir / "logs"))
                 self.say("restarting the node graph; the campaign resumes from its journal")
                 resume = True
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, Interrupted):
+            self._drain(supervisor, listener)
             raise Interrupted() from None
         finally:
             signal.signal(signal.SIGTERM, previous)
-            supervisor.stop(STOP_ORDER)
+            supervisor.stop(stop_order(graphs, ["test_manager"]))
             listener.close()
 
     def _run_graph(self, supervisor: Supervisor, listener: StatusListener,
-                   resume: bool) -> str | None:
-        """Start the graph and watch it; None when the campaign is done, else the problem."""
-        sim = self.config.sim
+                   graphs: list[WorkerGraph], resume: bool) -> str | None:
+        """Start the manager and this host's worker graphs and watch them; None when
+        the campaign is done, else the problem that calls for restarting everything."""
+        copies = self.options.run_dir / SCENARIOS_DIR
         supervisor.start("test_manager", "test_manager.manager_node", {
             "campaign": str(self.campaign_file), "run_dir": str(self.options.run_dir),
-            "resume": resume, "ca": self.options.ca})
-        supervisor.start("stl_monitor", "stl_monitor.monitor_node", {
-            "requirements": json.dumps(requirement_specs(self.config))})
+            "scenario_copies": str(copies) if copies.is_dir() else "", "resume": resume,
+            "ca": self.options.ca, "workers": json.dumps(self.namespaces)})
+        live = [graph for graph in graphs if not graph.gave_up]
+        for graph in live:
+            graph.finished = False
+            graph.start_peers()
         if self.options.ca == EXTERNAL:
-            self._wait_for_external_ca(supervisor, listener)
-        else:
-            supervisor.start("bcmpc_ca", "bcmpc_ca.ca_node",
-                             {"variant": bcmpc_variant(self.options.ca)})
-        supervisor.start("vessel_sim", "vessel_sim.sim_node", {
-            "sample_period": sim.sample_period, "ca_period": sim.ca_period,
-            "ca_timeout": sim.ca_timeout})
+            self._wait_for_external_ca(supervisor, listener, [g.namespace for g in live])
+        self._wait_for_remote(supervisor, listener)
+        if self.live is not None:
+            self._wait_for_status(supervisor, listener)
+        for graph in live:
+            graph.start_simulator()
         listener.changed_at = time.monotonic()
-        shown = ""
+        shown = None
         while True:
             listener.spin(0.2)
-            line = listener.progress()
-            if line != shown:
-                self.say(line)
-                shown = line
+            if listener.status is not shown:
+                shown = listener.status
+                self.console.update(*listener.progress())
             for exit_ in supervisor.exited():
-                outcome = self._judge_exit(exit_, supervisor)
+                if not supervisor.has_exited(exit_.name):
+                    continue  # restarted meanwhile, with the rest of its worker graph
+                outcome = self._judge_exit(exit_, graphs)
                 if outcome != "running":
                     return outcome
             if time.monotonic() - listener.changed_at > self.options.stall_timeout:
@@ -332,44 +445,143 @@ class DDSCampaign:
                             f"--- {name}\n{node.tail(8)}"
                             for name, node in supervisor.nodes.items()))
 
-    def _judge_exit(self, exit_: Exit, supervisor: Supervisor) -> str | None:
-        if exit_.name == "test_manager" and exit_.code == 0:
+    def _judge_exit(self, exit_: Exit, graphs: list[WorkerGraph]) -> str | None:
+        """What a node's exit means: None (campaign finished), "running" (handled
+        here, the campaign goes on) or the problem that calls for a restart."""
+        graph = next((g for g in graphs if g.owns(exit_.name)), None)
+        if graph is not None:
+            if graph.handle(exit_, self.options.max_restarts, self.say) == "failed":
+                message = (f"{graph.title} died {graph.restarts + 1} times; gave up after "
+                           f"{graph.restarts} restarts")
+                if not self.remote and all(g.finished or g.gave_up for g in graphs):
+                    raise CampaignFailed(f"{message}; node logs are in "
+                                         f"{self.options.run_dir / 'logs'}")
+                self.say(f"{message}; the other workers go on")
+            return "running"
+        if exit_.code == 0:
             return None  # campaign finished
-        if exit_.name == "test_manager" and exit_.code == CONFIG_ERROR_EXIT:
+        if exit_.code == CONFIG_ERROR_EXIT:
             raise CampaignFailed(f"the test manager refused the campaign:\n{exit_.tail}")
-        if exit_.name == "test_manager" and exit_.code == STORAGE_ERROR_EXIT:
+        if exit_.code == STORAGE_ERROR_EXIT:
             # Restarting cannot help: the run folder itself cannot take more.
             raise CampaignFailed(
                 f"the test manager cannot write to the run folder {self.options.run_dir} "
-                "(disk full or not writable); the run in progress was not journaled. Last "
+                "(disk full or not writable); the runs in progress were not journaled. Last "
                 f"lines of its log:\n{exit_.tail}\nFree space, then continue with:\n"
                 f"    python3 scripts/run_campaign.py --resume {self.options.run_dir}")
-        if exit_.name == "test_manager" and exit_.code == CA_STALLED_EXIT:
-            # A hung CA node is a stalled node: restart the graph (our CA node too).
+        if exit_.code == CA_STALLED_EXIT:
+            # A hung CA node is a stalled node: restart the graph (our CA nodes too).
             return ("the CA node stopped answering; last lines of the test manager's "
                     f"log:\n{exit_.tail}")
-        if exit_.name == "vessel_sim" and exit_.code == 0:
-            supervisor.wait("test_manager", 30.0)  # the manager exits right after DONE
-            return "running"
         return (f"node {exit_.name} exited unexpectedly with code {exit_.code}; "
                 f"last lines of its log:\n{exit_.tail}")
 
-    def _wait_for_external_ca(self, supervisor: Supervisor, listener: StatusListener) -> None:
-        domain = supervisor.env["ROS_DOMAIN_ID"]
-        self.say("waiting for your CA node: start it with\n"
-                 f"    export ROS_DOMAIN_ID={domain} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST\n"
-                 "it must subscribe to sim/traffic and publish ca/setpoint "
-                 "(see docs/interface.md); waiting up to "
-                 f"{self.options.ca_wait_timeout:g} s")
-        deadline = time.monotonic() + self.options.ca_wait_timeout
-        while not listener.external_ca_present():
+    def _drain(self, supervisor: Supervisor, listener: StatusListener) -> None:
+        """After Ctrl-C: let the manager finish the runs in flight that finished runs
+        wait for (so that they are journaled); a second Ctrl-C abandons them."""
+        manager = supervisor.nodes.get("test_manager")
+        if manager is None or manager.poll() is not None:
+            return
+        before = listener.status
+        manager.send(signal.SIGINT)
+        try:
+            deadline = time.monotonic() + 2.0  # the manager's status as it starts to drain
+            while listener.status is before and time.monotonic() < deadline:
+                listener.spin(0.05)
+            held = list(listener.status.held_runs) if listener.status is not None else []
+            if held:
+                self.say(f"interrupted: finishing the run(s) in flight that {len(held)} "
+                         f"finished run(s) wait for ({', '.join(held)}), to journal them in "
+                         "ask order (Ctrl-C again to abandon them)")
+            deadline = time.monotonic() + self.options.stall_timeout
+            while manager.poll() is None and time.monotonic() < deadline:
+                listener.spin(0.2)
+        except (KeyboardInterrupt, Interrupted):
+            self.say("interrupted again: the runs in flight are not journaled")
+
+    def _wait_for_status(self, supervisor: Supervisor, listener: StatusListener,
+                         timeout: float = 60.0) -> None:
+        """Hold the first run until the listener hears the manager's status, so a live
+        view shows the campaign from its start (discovery can take seconds)."""
+        deadline = time.monotonic() + timeout
+        while listener.status is None and time.monotonic() < deadline:
+            if supervisor.exited():
+                return  # a node died: the main loop judges it
+            listener.spin(0.1)
+        if listener.status is None:
+            self.say(f"the live view has not heard the test manager within {timeout:g} s; "
+                     "starting anyway")
+
+    def _wait_for_remote(self, supervisor: Supervisor, listener: StatusListener) -> None:
+        """Tell the user how to start the remote workers and wait until every one of
+        them is up, so that all workers start together; CampaignFailed after
+        ``remote_wait_timeout`` s, naming those missing."""
+        missing = [ns for ns in self.remote if not listener.simulator_present(ns)]
+        if not missing:
+            return
+        lease = self.lease
+        peers = "" if lease.network.localhost else f" --peers {lease.network.address}"
+        self.say(f"waiting up to {self.options.remote_wait_timeout:g} s for {len(missing)} "
+                 "remote worker(s); on each worker host, in this checkout:\n" + "\n".join(
+                     f"    python3 scripts/run_worker.py --namespace {ns} --domain-id "
+                     f"{lease.domain_id}{peers}" for ns in missing))
+        deadline = time.monotonic() + self.options.remote_wait_timeout
+        while missing:
             if time.monotonic() > deadline:
                 raise CampaignFailed(
-                    f"no CA node appeared in ROS domain {domain} within "
-                    f"{self.options.ca_wait_timeout:g} s (nothing outside the bench "
-                    "subscribes to sim/traffic and publishes ca/setpoint)")
+                    f"remote worker(s) {', '.join(missing)} did not join within "
+                    f"{self.options.remote_wait_timeout:g} s (no simulator publishes their run "
+                    f"events in ROS domain {lease.domain_id}); start them with "
+                    "scripts/run_worker.py as shown above, and check --interface/--peers")
             for exit_ in supervisor.exited():
-                raise CampaignFailed(f"node {exit_.name} exited while waiting for the CA "
-                                     f"node:\n{exit_.tail}")
+                raise CampaignFailed(f"node {exit_.name} exited while waiting for the remote "
+                                     f"workers:\n{exit_.tail}")
             listener.spin(0.2)
-        self.say("CA node found; starting the simulator")
+            joined = [ns for ns in missing if listener.simulator_present(ns)]
+            for ns in joined:
+                self.say(f"remote worker {ns} joined")
+            missing = [ns for ns in missing if ns not in joined]
+
+    def _wait_for_external_ca(self, supervisor: Supervisor, listener: StatusListener,
+                              namespaces: Sequence[str]) -> None:
+        wait_for_external_ca(listener, namespaces, supervisor.env, self.lease.network,
+                             self.options.ca_wait_timeout, self.say, supervisor.exited)
+
+
+def wait_for_external_ca(listener: StatusListener, namespaces: Sequence[str],
+                         env: Mapping[str, str], network: Network, timeout: float,
+                         say: Callable[[str], None], exited: Callable[[], list[Exit]]) -> None:
+    """Wait until a CA node of the user's runs in every one of ``namespaces`` (the
+    bench's nodes run in ``env``, on ``network``); raise CampaignFailed after
+    ``timeout`` s naming those still missing one, or when one of our nodes exits
+    meanwhile (``exited``)."""
+    domain = env["ROS_DOMAIN_ID"]
+    if tuple(namespaces) == ("/",):
+        say(f"waiting for your CA node: start it with\n    {user_exports(env, network)}\n"
+            "it must subscribe to sim/traffic and publish ca/setpoint (see "
+            f"docs/interface.md); waiting up to {timeout:g} s")
+    else:
+        say("waiting for your CA node: start one in each worker namespace, in a shell with\n"
+            f"    {user_exports(env, network)}\n" + "".join(
+                f"    python3 your_ca_node.py --ros-args -r __ns:={ns}\n" for ns in namespaces)
+            + "each must subscribe to sim/traffic and publish ca/setpoint, relative names "
+            f"(see docs/interface.md); waiting up to {timeout:g} s")
+    deadline = time.monotonic() + timeout
+    reported: list[str] | None = None
+    while missing := [ns for ns in namespaces if not listener.external_ca_present(ns)]:
+        if time.monotonic() > deadline:
+            raise CampaignFailed(
+                f"no CA node appeared in ROS domain {domain} within {timeout:g} s "
+                + ("" if tuple(namespaces) == ("/",) else f"in namespace(s) {', '.join(missing)} ")
+                + "(nothing outside the bench subscribes to sim/traffic and publishes "
+                "ca/setpoint there)")
+        if len(namespaces) > 1 and missing != reported and len(missing) < len(namespaces):
+            say(f"CA nodes found in {len(namespaces) - len(missing)} of {len(namespaces)} "
+                f"namespaces; still missing: {', '.join(missing)}")
+            reported = missing
+        for exit_ in exited():
+            raise CampaignFailed(f"node {exit_.name} exited while waiting for the CA "
+                                 f"node:\n{exit_.tail}")
+        listener.spin(0.2)
+    say("CA node found; starting the simulator" if len(namespaces) == 1 else
+        f"CA nodes found in all {len(namespaces)} namespaces; starting the simulators")

@@ -21,6 +21,7 @@ one bad value is always reported the same way, with the path of the item.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 from collections.abc import Mapping
@@ -137,7 +138,9 @@ class ParameterRange:
     """One swept parameter: the grid ``low:step:high`` (both ends included).
 
     ``low``, ``high`` and ``step`` are in ``unit``; ``length_scale`` is the
-    GP's ARD length scale for this parameter, also in ``unit``.
+    GP's ARD length scale for this parameter, also in ``unit``;
+    ``resolution`` the narrowest failure region [unit] the user asked not to
+    miss when the length scale was planned from it (else None).
     ``high - low`` must be a whole number of steps, so the grid ends exactly
     at ``high`` (a range that does not is refused, not silently shortened).
     """
@@ -148,6 +151,7 @@ class ParameterRange:
     step: float
     length_scale: float
     unit: str
+    resolution: float | None = None
 
     def __post_init__(self) -> None:
         check_name(self.name, "name")
@@ -200,12 +204,35 @@ def search_memory_bytes(n_points: int, n_dims: int, n_observations: int) -> int:
 
 
 @dataclass(frozen=True)
+class ScenarioSource:
+    """A case's scenario file as the campaign uses it.
+
+    ``text`` is the file's YAML, the scenario itself: the simulator builds
+    every run from it, it is sent with each run, recorded in each run file,
+    copied into the run folder and part of the campaign's fingerprint.
+    ``reference`` is what the campaign wrote (a library name or a path) and
+    ``origin`` the file that was read, both for messages only.
+    """
+
+    reference: str
+    origin: str
+    text: str
+
+    @property
+    def digest(self) -> str:
+        """``sha256:<hex>`` of :attr:`text` (UTF-8)."""
+        return "sha256:" + hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
+
+@dataclass(frozen=True)
 class CaseDefinition:
     """A parametric test case Σ: a scenario, its swept and fixed parameters.
 
-    ``parameters`` span the candidate grid P; ``fixed`` are further scenario
-    parameters held constant (in their own units); ``requirements`` names
-    the requirements this case is tested against.
+    ``scenario`` is the scenario's name; ``scenario_source`` its file's text
+    when the campaign read one (a case made in Python without it names a
+    library scenario). ``parameters`` span the candidate grid P; ``fixed``
+    are further scenario parameters held constant (in their own units);
+    ``requirements`` names the requirements this case is tested against.
     """
 
     name: str
@@ -213,6 +240,7 @@ class CaseDefinition:
     parameters: tuple[ParameterRange, ...]
     fixed: Mapping[str, float]
     requirements: tuple[str, ...]
+    scenario_source: ScenarioSource | None = None
 
     def __post_init__(self) -> None:
         check_name(self.name, "name")
@@ -241,6 +269,10 @@ class CaseDefinition:
             check_name(requirement, f"requirements[{position}]")
         if len(set(requirements)) != len(requirements):
             raise CampaignError("requirements", f"names a requirement twice: {list(requirements)}")
+        if self.scenario_source is not None and not isinstance(self.scenario_source,
+                                                               ScenarioSource):
+            raise CampaignError("scenario_source", f"must be a ScenarioSource or None, got "
+                                                   f"{self.scenario_source!r}")
         n_points = math.prod(p.count for p in parameters)
         if n_points > MAX_GRID_POINTS:
             raise CampaignError("parameters", f"the grid has {n_points:,} points; the limit is "
@@ -249,6 +281,12 @@ class CaseDefinition:
         object.__setattr__(self, "parameters", parameters)
         object.__setattr__(self, "fixed", MappingProxyType(fixed))
         object.__setattr__(self, "requirements", requirements)
+
+    @property
+    def scenario_text(self) -> str | None:
+        """The scenario file's text the runs are built from; None: the library
+        scenario named :attr:`scenario`."""
+        return self.scenario_source.text if self.scenario_source is not None else None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -279,13 +317,16 @@ class CaseDefinition:
         return grid
 
     def check_memory(self, n_observations: int, *, limit_bytes: int = MAX_SEARCH_BYTES) -> None:
-        """Refuse a search of up to ``n_observations`` that would not fit in memory."""
-        needed = search_memory_bytes(self.n_points, len(self.parameters), n_observations)
+        """Refuse a search of up to ``n_observations`` that would not fit in memory:
+        one verifier (one GP posterior) per requirement of the case."""
+        gps = len(self.requirements)
+        needed = gps * search_memory_bytes(self.n_points, len(self.parameters), n_observations)
         if needed > limit_bytes:
             raise CampaignError("parameters", f"a search of {n_observations} observations on "
-                                              f"{self.n_points:,} grid points needs ~{needed:,} bytes; "
-                                              f"the limit is {limit_bytes:,}: use coarser steps or "
-                                              f"a smaller budget")
+                                              f"{self.n_points:,} grid points for {gps} "
+                                              f"requirement(s) (one GP each) needs ~{needed:,} "
+                                              f"bytes; the limit is {limit_bytes:,}: use coarser "
+                                              f"steps or a smaller budget")
 
     def index_of(self, point: Mapping[str, float]) -> int:
         """Flat grid index of ``point`` (swept parameter name -> value)."""

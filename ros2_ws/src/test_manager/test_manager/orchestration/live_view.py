@@ -1,0 +1,197 @@
+"""The running campaign served over the Foxglove WebSocket protocol (``run_campaign.py --live``).
+
+:class:`LiveView` runs a Foxglove WebSocket server (``foxglove-sdk``; on
+127.0.0.1 unless told otherwise) and is fed by the orchestrator's rclpy
+listener. It serves:
+
+- the graph's own topics, byte for byte as DDS carries them (CDR, schema
+  ``ros2msg`` with the full message definitions), under the names and
+  types a run's MCAP file records them: ``/sim/traffic``
+  (autosim_msgs/msg/TrafficState), ``/mission/route``,
+  ``/monitor/robustness`` (online robustness per requirement),
+  ``/sim/run_event`` and ``/test_manager/status`` (the campaign status:
+  simulations, min LCB and verdict per case and requirement);
+- ``/autosim/scene`` (``foxglove.SceneUpdate``, JSON): own ship and
+  targets with their tracks and the route (``live_scene.py``), at most
+  every ``scene_period`` seconds of wall time.
+
+A recorded run gets the same ``/autosim/scene`` from ``replay.py
+--foxglove``, so the layout :func:`layout` (shipped as
+``docs/foxglove/autosim_layout.json``) shows a live campaign and a recorded
+run with the same panels; every other topic it names is in the recorded
+file as it is (the campaign status, a campaign's, is live only). With several workers the
+topics keep their namespace (``/w0/sim/traffic``) and the scene holds every
+worker's vessels, prefixed. The live view may drop traffic samples when it
+falls behind (the listener reads best effort, so it never slows a run);
+the recorded files are complete. The simulator waits for the view's
+readers before each run (``orchestrator.LIVE_READERS``), so no run is
+missed to slow discovery.
+"""
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import foxglove
+
+from .live_scene import SCENE_JSON_SCHEMA, SCENE_SCHEMA, SCENE_TOPIC, SceneBuilder, Vessel
+
+
+#: Topics of the layout's panels; live and in a recorded run (status: live only).
+ROBUSTNESS_TOPIC = "/monitor/robustness"
+RUN_EVENT_TOPIC = "/sim/run_event"
+STATUS_TOPIC = "/test_manager/status"
+PLOTTED_REQUIREMENTS = 3  # robustness[0..2]: a campaign's first three requirements
+
+
+def layout() -> str:
+    """The Foxglove layout (foxglove-sdk's layout JSON) of the live view and of a
+    recorded run: the scene, the online robustness against sim time, the run
+    events and the campaign status."""
+    from foxglove import layouts as fl
+
+    scene = fl.ThreeDeePanel(
+        title="encounter (frame enu: x east, y north)", config=fl.ThreeDeeConfig(
+            topics={SCENE_TOPIC: fl.BaseRendererSceneUpdateTopicSettings(visible=True)},
+            follow_tf="enu",
+            camera_state=fl.ThreeDeeCameraState(perspective=False, distance=2500.0)))
+    robustness = fl.PlotPanel(title="online robustness per requirement (sim time)",
+                              config=fl.PlotConfig(show_legend=True, paths=[
+                                  fl.PlotSeries(value=f"{ROBUSTNESS_TOPIC}.robustness[{i}]",
+                                                label=f"requirement {i + 1}",
+                                                timestamp_method="headerStamp")
+                                  for i in range(PLOTTED_REQUIREMENTS)]))
+    status = fl.RawMessagesPanel(title="campaign status (live only)",
+                                 config=fl.RawMessagesConfig(topic_path=STATUS_TOPIC))
+    events = fl.RawMessagesPanel(title="run events",
+                                 config=fl.RawMessagesConfig(topic_path=RUN_EVENT_TOPIC))
+    right = fl.SplitContainer(direction="column", items=[
+        fl.SplitItem(proportion=2, content=robustness), fl.SplitItem(content=status),
+        fl.SplitItem(content=events)])
+    return fl.Layout(content=fl.SplitContainer(direction="row", items=[
+        fl.SplitItem(proportion=3, content=scene), fl.SplitItem(proportion=2, content=right)])
+                     ).to_json()
+
+
+#: The graph's topics the view forwards, per worker (relative names, as in
+#: autosim_contract), with their types.
+WORKER_TOPICS = {"sim/traffic": "autosim_msgs/msg/TrafficState",
+                 "mission/route": "autosim_msgs/msg/Route",
+                 "monitor/robustness": "autosim_msgs/msg/Robustness",
+                 "sim/run_event": "autosim_msgs/msg/RunEvent"}
+STATUS_TYPE = "autosim_msgs/msg/CampaignStatus"  # on STATUS_TOPIC, the one test manager's
+
+
+def served_topics(namespaces: Sequence[str]) -> dict[str, str]:
+    """Every CDR topic the view serves for workers ``namespaces`` ("" or "/w0", …)."""
+    return {**{f"{namespace}/{topic}": type_name for namespace in namespaces
+               for topic, type_name in WORKER_TOPICS.items()}, STATUS_TOPIC: STATUS_TYPE}
+
+
+class LiveViewError(RuntimeError):
+    """The live view cannot be served (e.g. its port is taken)."""
+
+
+class ViewChannels:
+    """The view's channels in a foxglove ``context``: a server's, or an MCAP file's.
+
+    ``clock()`` gives the log time [ns] of what is logged now; the scene is
+    sent at most every ``scene_period`` seconds of that clock.
+    """
+
+    def __init__(self, context: foxglove.Context, *, schema_of: Callable[[str], str],
+                 scene_period: float, clock: Callable[[], int]) -> None:
+        """``schema_of(type_name)``: the ros2msg text of ``pkg/msg/Type``."""
+        self.context = context
+        self.schema_of = schema_of
+        self.scene_period = scene_period
+        self.clock = clock
+        self._channels: dict[str, foxglove.Channel] = {}
+        self._scene_channel = foxglove.Channel(
+            SCENE_TOPIC, message_encoding="json", context=context,
+            schema=foxglove.Schema(name=SCENE_SCHEMA, encoding="jsonschema",
+                                   data=SCENE_JSON_SCHEMA.encode()))
+        self._scenes: dict[str, SceneBuilder] = {}
+        self._scene_sent: int | None = None
+        self.scenes_sent = 0
+
+    def advertise(self, topic: str, type_name: str) -> None:
+        """Offer ``topic`` (``pkg/msg/Type``) before its first message: a client
+        subscribes to what is advertised, so a channel made at its first message
+        would lose that message to every client."""
+        if topic not in self._channels:
+            self._channels[topic] = foxglove.Channel(
+                topic, message_encoding="cdr", context=self.context,
+                schema=foxglove.Schema(name=type_name, encoding="ros2msg",
+                                       data=self.schema_of(type_name).encode()))
+
+    def forward(self, topic: str, type_name: str, data: bytes) -> None:
+        """A message of ``topic`` as DDS carried it (CDR with its encapsulation header)."""
+        self.advertise(topic, type_name)
+        self._channels[topic].log(data, log_time=self.clock())
+
+    def _scene(self, namespace: str) -> SceneBuilder:
+        return self._scenes.setdefault(namespace, SceneBuilder(prefix=namespace))
+
+    def route(self, namespace: str, msg: Any) -> None:
+        """A decoded ``autosim_msgs/Route`` of worker ``namespace`` (NED waypoints [m])."""
+        self._scene(namespace).set_route(msg.run_id, msg.waypoints_north, msg.waypoints_east)
+        self.publish_scene(force=True)
+
+    def traffic(self, namespace: str, msg: Any) -> None:
+        """A decoded ``autosim_msgs/TrafficState`` of worker ``namespace``."""
+        self._scene(namespace).add_sample(msg.run_id, [
+            Vessel(v.id, v.north, v.east, v.course, v.speed, v.length, v.beam)
+            for v in (msg.ownship, *msg.obstacles)])
+        self.publish_scene()
+
+    def publish_scene(self, force: bool = False) -> None:
+        """Send every worker's scene, at most every ``scene_period`` s unless ``force``."""
+        now = self.clock()
+        if not force and self._scene_sent is not None \
+                and now - self._scene_sent < self.scene_period * 1e9:
+            return
+        self._scene_sent = now
+        self.scenes_sent += 1
+        updates = [builder.update(now) for builder in self._scenes.values()]
+        self._scene_channel.log(json.dumps({
+            "deletions": [d for u in updates for d in u["deletions"]],
+            "entities": [e for u in updates for e in u["entities"]]}).encode(), log_time=now)
+
+
+class LiveView(ViewChannels):
+    """A Foxglove WebSocket server for one campaign (module docstring)."""
+
+    def __init__(self, *, port: int, host: str = "127.0.0.1",
+                 schema_of: Callable[[str], str], namespaces: Sequence[str] = ("",),
+                 scene_period: float = 0.1) -> None:
+        """``port`` 0 picks a free one (see :attr:`url`); ``namespaces`` the workers'."""
+        context = foxglove.Context()
+        super().__init__(context, schema_of=schema_of, scene_period=scene_period,
+                         clock=time.time_ns)
+        self.namespaces = tuple(namespaces)
+        # Every channel exists before the server: foxglove-sdk 0.30 can refuse a
+        # client's subscription to a channel made while it is connected
+        # ("Unknown channel ID"), and that client would never get the topic.
+        for topic, type_name in served_topics(self.namespaces).items():
+            self.advertise(topic, type_name)
+        try:
+            self.server = foxglove.start_server(name="autosim", host=host, port=port,
+                                                context=context)
+        except RuntimeError as error:
+            raise LiveViewError(f"--live-port {port}: cannot serve the live view on "
+                                f"{host}:{port}: {error}") from None
+        self.host = host
+
+    @property
+    def url(self) -> str:
+        return f"ws://{self.host}:{self.server.port}"
+
+    def close(self) -> None:
+        self.publish_scene(force=True)
+        self.server.stop()
+
+
+__all__ = ["LiveView", "LiveViewError", "ViewChannels", "layout"]
