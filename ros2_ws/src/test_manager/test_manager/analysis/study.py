@@ -539,15 +539,21 @@ def modes_table(studies: Sequence[CaseStudy]) -> str:
                    "shared: verdict @ sims"], rows)
 
 
+def gp_description(settings: GPSettings) -> str:
+    """The GP settings as one line of text: n_seed, the verification bound, κ, σ, σ_n, variance."""
+    s = settings
+    bound = f"δ {s.delta:g}" if s.delta is not None else f"n_conf {s.multiplier(1):g}"
+    return (f"n_seed {s.n_seed}, {bound}, κ {s.kappa:g}, σ {s.sigma:g}, σ_n {s.sigma_n:g}, "
+            f"{s.variance} variance")
+
+
 def render(studies: Sequence[CaseStudy], cases: Mapping[str, CaseDefinition],
            config: StudySettings, what_if: Sequence[CaseStudy] = ()) -> str:
     """The study's tables as Markdown; ``what_if`` studies of derived (stricter)
     requirements get a section of their own."""
     s = config.settings
-    bound = f"δ {s.delta:g}" if s.delta is not None else f"n_conf {s.multiplier(1):g}"
     parts = [
-        f"GP: n_seed {s.n_seed}, {bound}, κ {s.kappa:g}, σ {s.sigma:g}, "
-        f"σ_n {s.sigma_n:g}, {s.variance} variance, fixed hyperparameters "
+        f"GP: {gp_description(s)}, fixed hyperparameters "
         f"{'no' if s.fit_hyperparameters else 'yes'}; headline seed {config.seed}; "
         f"{len(config.seeds)} seeds ({config.seeds[0]}…{config.seeds[-1]}) for everything "
         f"random; LHS variants use {config.n_lhs} LHS points; budget {config.budget} per search.",
@@ -575,6 +581,6 @@ def render(studies: Sequence[CaseStudy], cases: Mapping[str, CaseDefinition],
 
 __all__ = ["FIND_WITHIN", "PAPER_RESULTS", "PAPER_VALIDATION", "CaseSearch", "CaseStudy",
            "MethodSummary", "ModeComparison", "PairStudy", "PairTruth", "SearchRun",
-           "StudyError", "StudySettings", "Validation", "lhs_then_random_order", "pair_truth",
-           "random_find_probability", "random_order", "raster_order", "render", "run_gp",
+           "StudyError", "StudySettings", "Validation", "gp_description",
+           "lhs_then_random_order", "pair_truth", "random_find_probability", "random_order", "raster_order", "render", "run_gp",
            "run_order", "stricter", "study_case", "summarize", "validate"]
