@@ -1,20 +1,35 @@
-"""Wall time per simulation of a campaign over DDS against the direct backend.
+"""Wall time per simulation over DDS against the direct backend, on the default campaign's points.
 
-Runs the same small campaign (Case 1, a coarse grid, six 300 s runs, the
-three built-in requirements) through ``scripts/run_campaign.py`` with
-``--backend dds`` and ``--backend direct``, and prints the mean wall time
-per simulation from each journal and their ratio (target: DDS <= 1.5x
-direct). Both backends must give identical robustness; the script says so.
+Runs ``campaigns/default.yaml`` (or ``--campaign FILE``) through
+``scripts/run_campaign.py`` with ``--backend direct`` and ``--backend dds``,
+alternating in one sitting in the order direct, dds, dds, direct, ...
+(``--rounds`` pairs, mirrored, so that a drift of the machine's load
+weighs on both backends alike). Both backends are deterministic, so every
+campaign simulates the same points in the same order; the script checks
+that, and that the robustness of every point is bit-identical.
 
-    python3 bench/campaign_bench.py
+Per run it prints the point and the wall time of each campaign (the
+journal's ``timings.wall``: from ``next_run`` handing the run out to its
+journal line, the whole lock-step loop over DDS), and their ratio; then,
+per backend, the mean wall time per run, the campaign's elapsed time
+(start-up and the gaps between runs included) and the load average before
+and after each campaign. On this 2-core machine the four DDS processes
+compete for the cores with each other (and with whatever else runs), so
+compare ratios from one sitting only. Target: DDS <= 1.3x direct per run.
+
+    python3 bench/campaign_bench.py [--campaign FILE] [--rounds N]
 """
 from __future__ import annotations
 
+import argparse
 import json
+import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -23,45 +38,71 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-CAMPAIGN = """
-campaign: bench
-mode: shared
-seed: 5
-budget: 6
-gp: {n_seed: 6}
-requirements: [safety, mission, colreg]
-cases:
-  - name: case1
-    scenario: case1_radial
-    parameters:
-      theta: {low: -160, high: 160, step: 10, length_scale: 10, unit: deg}
-"""
+TARGET = 1.3
 
 
-def run(backend: str, folder: Path, campaign: Path) -> list[dict]:
+def load() -> str:
+    return " ".join(f"{value:.2f}" for value in os.getloadavg())
+
+
+def run(backend: str, folder: Path, campaign: Path) -> tuple[list[dict], float, str]:
+    """One campaign: its journal records, elapsed seconds and the load before → after."""
+    before = load()
+    started = time.monotonic()
     result = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_campaign.py"),
                              "--campaign", str(campaign), "--out", str(folder),
                              "--backend", backend, "--fail-on", "none"],
                             capture_output=True, text=True)
+    elapsed = time.monotonic() - started
     if result.returncode != 0:
         sys.exit(f"{backend} campaign failed:\n{result.stdout}\n{result.stderr}")
     run_dir = Path(re.search(r"\) in (\S+)", result.stdout).group(1))
     lines = (run_dir / "journal.jsonl").read_text().splitlines()[1:]
-    return [json.loads(line) for line in lines]
+    return [json.loads(line) for line in lines], elapsed, f"{before} -> {load()}"
+
+
+def outcome(records: list[dict]) -> list[tuple]:
+    return [(r["parameters"], r["robustness"], r["samples"], r["status"]) for r in records]
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--campaign", type=Path, default=ROOT / "campaigns" / "default.yaml")
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="pairs of campaigns (direct + dds), mirrored (default: 1)")
+    args = parser.parse_args()
+    order = []
+    for pair in range(args.rounds):
+        order += ["direct", "dds"] if pair % 2 == 0 else ["dds", "direct"]
+    campaigns: list[tuple[str, list[dict], float, str]] = []
     with tempfile.TemporaryDirectory() as tmp:
-        campaign = Path(tmp) / "bench.yaml"
-        campaign.write_text(CAMPAIGN)
-        journals = {b: run(b, Path(tmp) / b, campaign) for b in ("direct", "dds")}
-    walls = {b: sum(r["timings"]["wall"] for r in j) / len(j) for b, j in journals.items()}
-    same = ([r["robustness"] for r in journals["dds"]]
-            == [r["robustness"] for r in journals["direct"]])
-    for backend, wall in walls.items():
-        print(f"{backend:6s}: {len(journals[backend])} simulations, {wall:.2f} s wall each")
-    print(f"DDS / direct = {walls['dds'] / walls['direct']:.2f} (target <= 1.5)")
-    print(f"identical robustness on every point: {same}")
+        for index, backend in enumerate(order):
+            records, elapsed, loads = run(backend, Path(tmp) / f"{index}-{backend}", args.campaign)
+            campaigns.append((backend, records, elapsed, loads))
+            print(f"campaign {index + 1}/{len(order)}: {backend:6s} {len(records)} runs, "
+                  f"{elapsed:.1f} s elapsed, load {loads}", flush=True)
+    reference = outcome(campaigns[0][1])
+    identical = all(outcome(records) == reference for _, records, _, _ in campaigns)
+    walls = {b: [[r["timings"]["wall"] for r in records] for bb, records, _, _ in campaigns
+                 if bb == b] for b in ("direct", "dds")}
+    # Per run: the median over this sitting's campaigns of each backend.
+    per_run = {b: [statistics.median(column) for column in zip(*lists)]
+               for b, lists in walls.items()}
+    names = list(campaigns[0][1][0]["parameters"])
+    print(f"\n{'run':>4s} {' '.join(f'{n:>8s}' for n in names)} {'direct s':>9s} "
+          f"{'dds s':>7s} {'ratio':>6s}")
+    for k, record in enumerate(campaigns[0][1]):
+        point = " ".join(f"{record['parameters'][n]:8g}" for n in names)
+        d, s = per_run["direct"][k], per_run["dds"][k]
+        print(f"{k + 1:4d} {point} {d:9.3f} {s:7.3f} {s / d:6.2f}")
+    mean = {b: sum(v) / len(v) for b, v in per_run.items()}
+    for backend in ("direct", "dds"):
+        elapsed = [e for b, _, e, _ in campaigns if b == backend]
+        print(f"{backend:6s}: {len(per_run[backend])} runs, {mean[backend]:.3f} s wall per run; "
+              f"campaign elapsed {', '.join(f'{e:.1f}' for e in elapsed)} s")
+    print(f"DDS / direct per run = {mean['dds'] / mean['direct']:.2f} (target <= {TARGET})")
+    print(f"identical points, robustness, samples and status in all {len(campaigns)} "
+          f"campaigns: {identical}")
 
 
 if __name__ == "__main__":
