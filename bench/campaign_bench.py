@@ -18,12 +18,21 @@ compete for the cores with each other (and with whatever else runs), so
 compare ratios from one sitting only. Target: DDS <= 1.3x direct per run.
 
     python3 bench/campaign_bench.py [--campaign FILE] [--rounds N]
+
+``--profile`` instead runs the campaign once over DDS with every node under
+cProfile (``AUTOSIM_PROFILE``, see ``orchestration/supervisor.py``) and
+prints, per process, its time per sample: waiting in the executor's wait
+set (idle), and the busy rest with its largest items (cProfile's own
+overhead inflates the busy times; compare processes, not absolute values).
+
+    python3 bench/campaign_bench.py --profile
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import pstats
 import re
 import statistics
 import subprocess
@@ -45,14 +54,15 @@ def load() -> str:
     return " ".join(f"{value:.2f}" for value in os.getloadavg())
 
 
-def run(backend: str, folder: Path, campaign: Path) -> tuple[list[dict], float, str]:
+def run(backend: str, folder: Path, campaign: Path, env: dict[str, str] | None = None
+        ) -> tuple[list[dict], float, str]:
     """One campaign: its journal records, elapsed seconds and the load before → after."""
     before = load()
     started = time.monotonic()
     result = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_campaign.py"),
                              "--campaign", str(campaign), "--out", str(folder),
                              "--backend", backend, "--fail-on", "none"],
-                            capture_output=True, text=True)
+                            capture_output=True, text=True, env=env)
     elapsed = time.monotonic() - started
     if result.returncode != 0:
         sys.exit(f"{backend} campaign failed:\n{result.stdout}\n{result.stderr}")
@@ -65,12 +75,40 @@ def outcome(records: list[dict]) -> list[tuple]:
     return [(r["parameters"], r["robustness"], r["samples"], r["status"]) for r in records]
 
 
+def profile(campaign: Path) -> None:
+    """One DDS campaign under cProfile; per process: ms per sample, idle and busy."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, AUTOSIM_PROFILE=tmp)
+        records, elapsed, loads = run("dds", Path(tmp) / "dds", campaign, env)
+        samples = sum(r["samples"] for r in records)
+        print(f"{len(records)} runs, {samples} samples, {elapsed:.1f} s elapsed, load {loads}")
+        for path in sorted(Path(tmp).glob("*.prof")):
+            stats = pstats.Stats(str(path))
+            idle = max((tt_ct[3] for func, tt_ct in stats.stats.items()
+                        if pstats.func_std_string(func).startswith("<method 'wait' of")),
+                       default=0.0)
+            per = 1e3 / samples
+            print(f"\n{path.stem}: {stats.total_tt * per:.3f} ms/sample in all, "
+                  f"{idle * per:.3f} idle in the wait set, "
+                  f"{(stats.total_tt - idle) * per:.3f} busy; largest busy items (own time):")
+            own = sorted(((tt, pstats.func_std_string(f)) for f, (_, _, tt, _, _)
+                          in stats.stats.items() if not pstats.func_std_string(f).startswith(
+                              "<method 'wait' of")), reverse=True)
+            for tt, name in own[:12]:
+                print(f"  {tt * per:7.3f}  {name}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--campaign", type=Path, default=ROOT / "campaigns" / "default.yaml")
     parser.add_argument("--rounds", type=int, default=1,
                         help="pairs of campaigns (direct + dds), mirrored (default: 1)")
+    parser.add_argument("--profile", action="store_true",
+                        help="profile the DDS campaign's processes instead (module docstring)")
     args = parser.parse_args()
+    if args.profile:
+        profile(args.campaign)
+        return
     order = []
     for pair in range(args.rounds):
         order += ["direct", "dds"] if pair % 2 == 0 else ["dds", "direct"]

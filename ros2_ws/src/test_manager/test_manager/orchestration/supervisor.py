@@ -5,6 +5,11 @@ with its combined output appended to ``<log_dir>/<name>.log``. The
 supervisor reports a node that exits, gives the tail of its log, and stops
 everything in a stated order: SIGTERM first (nodes finish their files), then
 SIGKILL after a grace period.
+
+Profiling: with ``AUTOSIM_PROFILE=DIR`` in the environment every node runs
+under ``cProfile`` and writes ``DIR/<name>.prof`` when it exits normally
+(read them with ``python -m pstats``); ``bench/campaign_bench.py --profile``
+uses it to break a run's time down by process.
 """
 from __future__ import annotations
 
@@ -114,7 +119,10 @@ class Supervisor:
     def start(self, name: str, module: str, parameters: Mapping[str, object] | None = None,
               namespace: str = "/") -> NodeProcess:
         """Start ``python -m module`` as node ``name`` with ROS parameters, in ``namespace``."""
-        argv = [sys.executable, "-m", module, *ros_args(parameters or {}, namespace)]
+        profile = self.env.get("AUTOSIM_PROFILE")
+        profiler = (["-m", "cProfile", "-o", str(Path(profile) / f"{name}.prof")]
+                    if profile else [])
+        argv = [sys.executable, *profiler, "-m", module, *ros_args(parameters or {}, namespace)]
         env = dict(self.env, PYTHONUNBUFFERED="1")
         node = NodeProcess(name, argv, env, self.log_dir / f"{name}.log", self.cwd)
         self.nodes[name] = node
