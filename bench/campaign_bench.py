@@ -21,9 +21,10 @@ compare ratios from one sitting only. Target: DDS <= 1.3x direct per run.
 
 ``--profile`` instead runs the campaign once over DDS with every node under
 cProfile (``AUTOSIM_PROFILE``, see ``orchestration/supervisor.py``) and
-prints, per process, its time per sample: waiting in the executor's wait
-set (idle), and the busy rest with its largest items (cProfile's own
-overhead inflates the busy times; compare processes, not absolute values).
+prints a table: per process, its CPU time per sample (all its threads,
+DDS's included) split into waiting, executor, messages, core and other,
+then its largest items (cProfile's own overhead inflates Python-heavy
+parts; compare processes and changes, not absolute values).
 
     python3 bench/campaign_bench.py --profile
 """
@@ -75,26 +76,49 @@ def outcome(records: list[dict]) -> list[tuple]:
     return [(r["parameters"], r["robustness"], r["samples"], r["status"]) for r in records]
 
 
+# What a profiled function's own time is spent on, by where it lives (first match).
+CATEGORIES = (
+    ("waiting", ("_rclpy_pybind11.wait}",)),
+    ("executor", ("rclpy/executors.py", "rclpy/waitable.py", "rclpy/callback_groups.py",
+                  "rclpy/event_handler.py", "rclpy/task.py", "contextlib.py")),
+    ("messages", ("_rclpy_pybind11.publish}", "_rclpy_pybind11.take_message}",
+                  "_rclpy_pybind11.rclpy_deserialize}", "/msg/_", "/srv/_")),
+    ("core", ("/core/", "/runs/", "/search/")),
+)
+
+
+def category(func: tuple) -> str:
+    name = pstats.func_std_string(func)
+    return next((c for c, marks in CATEGORIES if any(m in name for m in marks)), "other")
+
+
 def profile(campaign: Path) -> None:
-    """One DDS campaign under cProfile; per process: ms per sample, idle and busy."""
+    """One DDS campaign under cProfile; per process: CPU ms per sample, where it goes."""
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, AUTOSIM_PROFILE=tmp)
         records, elapsed, loads = run("dds", Path(tmp) / "dds", campaign, env)
         samples = sum(r["samples"] for r in records)
         print(f"{len(records)} runs, {samples} samples, {elapsed:.1f} s elapsed, load {loads}")
+        per = 1e3 / samples
+        names = [c for c, _ in CATEGORIES] + ["other"]
+        print(f"\nCPU ms per sample; waiting: DDS's threads while Python waits; executor: "
+              f"rclpy's wait-set handling; messages: building, (de)serialising, "
+              f"publishing, taking\n{'process':14s} {'total':>7s} "
+              + " ".join(f"{n:>9s}" for n in names))
+        tops = []
         for path in sorted(Path(tmp).glob("*.prof")):
             stats = pstats.Stats(str(path))
-            idle = max((tt_ct[3] for func, tt_ct in stats.stats.items()
-                        if pstats.func_std_string(func).startswith("<method 'wait' of")),
-                       default=0.0)
-            per = 1e3 / samples
-            print(f"\n{path.stem}: {stats.total_tt * per:.3f} ms/sample in all, "
-                  f"{idle * per:.3f} idle in the wait set, "
-                  f"{(stats.total_tt - idle) * per:.3f} busy; largest busy items (own time):")
+            split = dict.fromkeys(names, 0.0)
+            for func, (_, _, tt, _, _) in stats.stats.items():
+                split[category(func)] += tt
+            print(f"{path.stem:14s} {stats.total_tt * per:7.3f} "
+                  + " ".join(f"{split[n] * per:9.3f}" for n in names))
             own = sorted(((tt, pstats.func_std_string(f)) for f, (_, _, tt, _, _)
-                          in stats.stats.items() if not pstats.func_std_string(f).startswith(
-                              "<method 'wait' of")), reverse=True)
-            for tt, name in own[:12]:
+                          in stats.stats.items() if category(f) != "waiting"), reverse=True)
+            tops.append((path.stem, own[:8]))
+        for stem, own in tops:
+            print(f"\n{stem}: largest items (own time, ms/sample)")
+            for tt, name in own:
                 print(f"  {tt * per:7.3f}  {name}")
 
 
