@@ -89,7 +89,9 @@ def grid_parameters(truth: gt.GroundTruth, index: int) -> dict[str, float]:
 
 def test_paper_case_files_build_the_python_cases_at_every_ground_truth_point(truths):
     assert set(truths) >= {"case1", "case2"}
-    for truth in truths.values():
+    # The paper's cases (of every CA system); ground truths of Imazu files have no
+    # Python original to compare with.
+    for truth in (t for t in truths.values() if t.case.scenario in REFERENCES):
         case, reference = truth.case, REFERENCES[truth.case.scenario]
         spec = SCENARIOS[case.scenario]  # looked up once: a lookup lists the library
         for point in case.grid:
