@@ -122,6 +122,113 @@ def profile(campaign: Path) -> None:
                 print(f"  {tt * per:7.3f}  {name}")
 
 
+# The lock-step decision, segment by segment (--trace): (name, from, to), each
+# point a key of ``decision_points``; they chain from one decision sample's
+# publication by the simulator to the next's.
+SEGMENTS = (
+    ("sim: publish the request (TrafficState)", "sim_pub0", "sim_pub1"),
+    ("DDS delivery + CA wake-up", "sim_pub1", "ca_wake"),
+    ("CA executor: ready scan, handler", "ca_wake", "ca_take0"),
+    ("CA take + deserialise", "ca_take0", "ca_take1"),
+    ("CA executor: dispatch", "ca_take1", "ca_cb0"),
+    ("CA planner + reply message", "ca_cb0", "ca_pub0"),
+    ("CA publish the setpoint", "ca_pub0", "ca_pub1"),
+    ("DDS delivery + sim wake-up", "ca_pub1", "sim_wake"),
+    ("sim executor: ready scan, handler", "sim_wake", "sim_take0"),
+    ("sim take + deserialise", "sim_take0", "sim_take1"),
+    ("sim executor: dispatch + callback", "sim_take1", "sim_cb1"),
+    ("sim: back in the loop, step, build", "sim_cb1", "sim_next0"),
+    ("sim: the sample between decisions", "sim_next0", "sim_npub0"),
+)
+
+
+def traces(folder: Path) -> dict[str, dict]:
+    return {t["node"]: t for t in (json.loads(p.read_text()) for p in folder.glob("*.trace.json"))}
+
+
+def _taken(cb: list, published: int) -> tuple[int, int, int]:
+    """A callback's wake-up, take start and take end; all its start where rclpy's
+    Python executor did not take the message (EventsExecutor: C++)."""
+    if cb[7] == 0:
+        return cb[5], cb[5], cb[5]
+    return min(max(cb[10], published), cb[7]), cb[7], cb[8]
+
+
+def decision_points(nodes: dict[str, dict]) -> list[dict[str, int]]:
+    """Per CA decision: the monotonic time [ns] of each point of ``SEGMENTS``."""
+    sim, ca = nodes["sim_node"]["events"], nodes["ca_node"]["events"]
+    ca_cb = {(e[2], e[3]): e for e in ca if e[0] == "cb" and e[1] == "sim/traffic"}
+    ca_pub = {(e[2], e[3]): e for e in ca if e[0] == "pub" and e[1].endswith("ca/setpoint")}
+    decisions = []
+    requests = [i for i, e in enumerate(sim) if e[0] == "pub" and e[1].endswith("sim/traffic")
+                and e[4]]
+    for i, j in zip(requests, requests[1:]):
+        request, key = sim[i], (sim[i][2], sim[i][3])
+        answer = next((k for k in range(i + 1, j) if sim[k][0] == "cb"
+                       and sim[k][1] == "ca/setpoint" and (sim[k][2], sim[k][3]) == key), None)
+        if answer is None or key not in ca_cb or key not in ca_pub or sim[j][2] != key[0]:
+            continue
+        cb, pub, got = ca_cb[key], ca_pub[key], sim[answer]
+        after = next(e for e in sim[answer + 1:] if e[0] == "pub")
+        point = {"sim_pub0": request[5], "sim_pub1": request[6], "ca_cb0": cb[5],
+                 "ca_pub0": pub[5], "ca_pub1": pub[6], "sim_cb1": got[6],
+                 "sim_next0": after[5], "sim_npub0": sim[j][5]}
+        point["ca_wake"], point["ca_take0"], point["ca_take1"] = _taken(cb, request[6])
+        point["sim_wake"], point["sim_take0"], point["sim_take1"] = _taken(got, pub[6])
+        decisions.append(point)
+    return decisions
+
+
+def lag(nodes: dict[str, dict], node: str) -> list[float]:
+    """Per sample: how long after the simulator published it ``node``'s callback ended [ms]."""
+    published = {(e[2], e[3]): e[6] for e in nodes["sim_node"]["events"]
+                 if e[0] == "pub" and e[1].endswith("sim/traffic")}
+    return [(e[6] - published[(e[2], e[3])]) / 1e6 for e in nodes[node]["events"]
+            if e[0] == "cb" and e[1].endswith("sim/traffic") and (e[2], e[3]) in published]
+
+
+def trace(campaign: Path) -> None:
+    """One DDS campaign with every node traced (``bench/lockstep_trace``); the breakdown."""
+    with tempfile.TemporaryDirectory() as tmp:
+        hook = str(ROOT / "bench" / "lockstep_trace")
+        env = dict(os.environ, AUTOSIM_TRACE=tmp,
+                   PYTHONPATH=os.pathsep.join(filter(None, (hook, os.environ.get("PYTHONPATH")))))
+        records, elapsed, loads = run("dds", Path(tmp) / "dds", campaign, env)
+        nodes = traces(Path(tmp))
+    missing = {"sim_node", "ca_node", "monitor_node", "manager_node"} - set(nodes)
+    if missing:
+        sys.exit(f"no trace from {', '.join(sorted(missing))}")
+    samples = sum(r["samples"] for r in records)
+    wall = sum(r["timings"]["wall"] for r in records)
+    points = decision_points(nodes)
+    print(f"{len(records)} runs, {samples} samples, {len(points)} decisions traced, "
+          f"{elapsed:.1f} s elapsed, {wall / len(records):.3f} s wall per run, load {loads}")
+    print(f"\none lock-step decision (two samples), ms: mean, median, 90th percentile")
+    total = 0.0
+    for name, start, end in SEGMENTS:
+        values = [(p[end] - p[start]) / 1e6 for p in points]
+        total += statistics.fmean(values)
+        print(f"  {name:42s} {statistics.fmean(values):7.3f} {statistics.median(values):7.3f} "
+              f"{statistics.quantiles(values, n=10)[-1]:7.3f}")
+    print(f"  {'sum of the segments':42s} {total:7.3f}")
+    cycles = [(p["sim_npub0"] - p["sim_pub0"]) / 1e6 for p in points]
+    print(f"  {'decision to decision':42s} {statistics.fmean(cycles):7.3f} "
+          f"{statistics.median(cycles):7.3f} {statistics.quantiles(cycles, n=10)[-1]:7.3f}")
+    print(f"  run wall time / decisions traced: {wall / len(points) * 1e3:.3f} ms "
+          f"(start-up, the run's end and its verdict included)")
+    print("\nin parallel: each sample's processing ended, after the simulator published it "
+          "[ms]: median, 90th percentile, max")
+    for node in ("ca_node", "monitor_node", "manager_node"):
+        values = lag(nodes, node)
+        print(f"  {node:14s} {statistics.median(values):8.2f} "
+              f"{statistics.quantiles(values, n=10)[-1]:8.2f} {max(values):8.2f}")
+    print("\nCPU per sample (whole process, user + system, no profiler) [ms]")
+    for node, data in sorted(nodes.items()):
+        print(f"  {node:14s} {(data['cpu_user'] + data['cpu_system']) / samples * 1e3:7.3f}")
+    print(f"  {'all four':14s} "
+          f"{sum(d['cpu_user'] + d['cpu_system'] for d in nodes.values()) / samples * 1e3:7.3f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--campaign", type=Path, default=ROOT / "campaigns" / "default.yaml")
@@ -129,9 +236,15 @@ def main() -> None:
                         help="pairs of campaigns (direct + dds), mirrored (default: 1)")
     parser.add_argument("--profile", action="store_true",
                         help="profile the DDS campaign's processes instead (module docstring)")
+    parser.add_argument("--trace", action="store_true",
+                        help="trace one lock-step decision across the DDS campaign's processes "
+                             "instead (module docstring)")
     args = parser.parse_args()
     if args.profile:
         profile(args.campaign)
+        return
+    if args.trace:
+        trace(args.campaign)
         return
     order = []
     for pair in range(args.rounds):
