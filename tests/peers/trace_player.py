@@ -43,8 +43,11 @@ def main() -> None:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     verdicts: list[RunVerdict] = []
+    received: list[int] = []  # sample indices of the played run's robustness stream
 
     def on_robustness(msg: Robustness) -> None:
+        if msg.run_id == trace["run_id"]:
+            received.append(msg.sample_index)
         print(json.dumps({"kind": "robustness", "sample_index": msg.sample_index,
                           "names": list(msg.requirement_names),
                           "value": list(msg.robustness), "lower": list(msg.lower),
@@ -101,6 +104,10 @@ def main() -> None:
     end.header.stamp = stamp(samples[-1]["t_ns"])
     events.publish(end)
     spin_until(lambda: bool(verdicts), "the verdict")
+    # The verdict can overtake the stream (another writer); a stream sample lost
+    # in a burst comes back with a heartbeat, so wait for the stream to end.
+    streamed = len(samples) if args.skip < 0 else args.skip
+    spin_until(lambda: len(received) >= streamed, "the robustness stream", timeout=10.0)
     linger = time.monotonic() + 0.5
     while time.monotonic() < linger:
         executor.spin_once(timeout_sec=0.05)

@@ -11,6 +11,7 @@ simulators of every namespace.
 """
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile,
                        QoSReliabilityPolicy)
@@ -57,11 +58,21 @@ TOPIC_QOS = {
 
 
 def spin_until_shutdown(node: Node) -> None:
-    """Spin ``node`` until SIGINT/SIGTERM, then destroy it and shut rclpy down."""
+    """Spin ``node`` until SIGINT/SIGTERM, then destroy it and shut rclpy down.
+
+    On rclpy's ``EventsExecutor``, which dispatches in C++ instead of
+    rebuilding a wait set in Python on every wake-up (docs/RESULTS.md, "Speed
+    of a run over DDS"); one ``spin_once`` at a time, because its ``spin()``
+    stays in C++, where Python's signal handlers never run.
+    """
+    executor = EventsExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

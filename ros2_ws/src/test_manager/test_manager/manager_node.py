@@ -46,6 +46,7 @@ from autosim_msgs.msg import (CampaignStatus, CourseSpeedSetpoint, Robustness, R
 from autosim_msgs.srv import NextRun
 from nav_msgs.msg import Odometry
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
@@ -207,9 +208,11 @@ def main(args: list[str] | None = None) -> None:
     signal.signal(signal.SIGINT, on_sigint)
     signal.signal(signal.SIGTERM, on_sigterm)
     code = 130
+    executor = EventsExecutor()  # see autosim_contract.spin_until_shutdown
+    executor.add_node(node)
     try:
         while rclpy.ok() and not node.core.finished and not node.stop_now:
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
             if interrupts:
                 node.core.drain()
                 node.stop_now = "stop" in interrupts
@@ -219,10 +222,11 @@ def main(args: list[str] | None = None) -> None:
             # Let the last DONE answers leave before the service disappears.
             linger = time.monotonic() + 1.0
             while rclpy.ok() and time.monotonic() < linger and not node.stop_now:
-                rclpy.spin_once(node, timeout_sec=0.05)
+                executor.spin_once(timeout_sec=0.05)
     except ExternalShutdownException:
         pass
     finally:
+        executor.shutdown()
         node.core.close()
         node.destroy_node()
         rclpy.try_shutdown()

@@ -33,7 +33,7 @@ from autosim_msgs.srv import NextRun
 from autosim_time import stamp_fields
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
@@ -107,7 +107,7 @@ class SimNode(Node):
         self.create_subscription(CourseSpeedSetpoint, SETPOINT, self._on_setpoint,
                                  TOPIC_QOS[SETPOINT])
         self.next_run = self.create_client(NextRun, NEXT_RUN)
-        self.executor_ = SingleThreadedExecutor()
+        self.executor_ = EventsExecutor()
         self.executor_.add_node(self)
         self.latest_setpoint: CourseSpeedSetpoint | None = None
         self.run: NextRun.Response | None = None
