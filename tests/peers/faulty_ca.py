@@ -5,7 +5,8 @@
 It is the built-in ``bcmpc_ca`` node (same planner, so every answer it
 does not spoil is bit-identical to the built-in node's), run under the name
 ``faulty_ca``, with some replies spoiled. FAULTS_JSON maps the ordinal of a
-run (1 = the first run_id this node sees, in order of arrival) to a fault
+run (1 = the first run_id this node sees, in order of arrival; the
+simulator's start-up probe is answered and not counted) to a fault
 ``{"kind": KIND, "request": K}`` that spoils the K-th setpoint request of
 that run (1-based) and, for ``mute``, every later one of the run:
 
@@ -46,7 +47,7 @@ def main() -> None:
     faults = {int(ordinal): fault for ordinal, fault in json.loads(args.faults).items()}
 
     import rclpy
-    from autosim_contract import spin_until_shutdown
+    from autosim_contract import PROBE_RUN_ID, spin_until_shutdown
     
     from bcmpc_ca.ca_node import CANode
     from bcmpc_ca.core.planner import safe_fallback
@@ -66,6 +67,9 @@ def main() -> None:
 
         def publish(self, reply) -> None:
             run_id = reply.run_id
+            if run_id == PROBE_RUN_ID:  # the simulator's start-up probe is no run
+                self.replies.publish(reply)
+                return
             ordinal = self.ordinals.setdefault(run_id, len(self.ordinals) + 1)
             self.requests[run_id] = request = self.requests.get(run_id, 0) + 1
             fault = faults.get(ordinal)

@@ -4,7 +4,8 @@
 
 It is ``stl_monitor.monitor_node`` (same parameters), except that the
 traffic sample with index SAMPLE of the ORDINAL-th run it sees (1 = the
-first run_id, in order of arrival) never reaches it, as if DDS had lost
+first run_id, in order of arrival; the simulator's start-up probe is no
+run) never reaches it, as if DDS had lost
 it. Prints ``{"dropped": run_id, "sample": SAMPLE}`` when it drops it.
 """
 from __future__ import annotations
@@ -13,7 +14,7 @@ import json
 import sys
 
 import rclpy
-from autosim_contract import spin_until_shutdown
+from autosim_contract import PROBE_RUN_ID, spin_until_shutdown
 
 from stl_monitor.monitor_node import MonitorNode
 
@@ -25,6 +26,8 @@ class LossyMonitorNode(MonitorNode):
         self.ordinals: dict[str, int] = {}
 
     def on_traffic(self, msg) -> None:
+        if msg.run_id == PROBE_RUN_ID:  # the simulator's start-up probe is no run
+            return
         ordinal = self.ordinals.setdefault(msg.run_id, len(self.ordinals) + 1)
         if (ordinal, msg.sample_index) == self.lose:
             print(json.dumps({"dropped": msg.run_id, "sample": msg.sample_index}), flush=True)

@@ -6,7 +6,8 @@ Serves ``test_manager/next_run`` with the runs in RUNS_JSON (a list of
 {"run_id", "scenario", "parameters": {name: value}}), then DONE. Subscribes
 to ``sim/traffic`` and ``sim/run_event`` and prints one JSON line per
 message ("traffic" lines carry run_id, sample_index, stamp, t_own, and the
-setpoint_requested flag; "event" lines the RunEvent fields). Exits after the
+setpoint_requested flag; the simulator's start-up probe prints "probe" lines
+of the same fields; "event" lines the RunEvent fields). Exits after the
 last END, or after 120 s with "TIMEOUT".
 """
 from __future__ import annotations
@@ -16,7 +17,7 @@ import sys
 import time
 
 import rclpy
-from autosim_contract import NEXT_RUN, RUN_EVENT, TOPIC_QOS, TRAFFIC
+from autosim_contract import NEXT_RUN, PROBE_RUN_ID, RUN_EVENT, TOPIC_QOS, TRAFFIC
 from autosim_msgs.msg import RunEvent, TrafficState
 from autosim_msgs.srv import NextRun
 from rclpy.executors import SingleThreadedExecutor
@@ -43,7 +44,8 @@ def main() -> None:
         return response
 
     def on_traffic(msg: TrafficState) -> None:
-        print(json.dumps({"kind": "traffic", "run_id": msg.run_id,
+        kind = "probe" if msg.run_id == PROBE_RUN_ID else "traffic"
+        print(json.dumps({"kind": kind, "run_id": msg.run_id,
                           "sample_index": msg.sample_index,
                           "stamp": [msg.header.stamp.sec, msg.header.stamp.nanosec],
                           "north": msg.ownship.north, "east": msg.ownship.east,

@@ -27,6 +27,11 @@ ROBUSTNESS = "monitor/robustness"
 VERDICT = "monitor/verdict"
 NEXT_RUN = "/test_manager/next_run"
 STATUS = "/test_manager/status"
+# The run id of the simulator's start-up probe (docs/interface.md, "Start-up
+# probe"): a request the CA node answers like any other, but no monitor,
+# recorder or view treats it as a run.
+PROBE_RUN_ID = "autosim/probe"
+
 # std_msgs/String (JSON) published by the bench for worker graphs that run on
 # other hosts (scripts/run_worker.py): which nodes to start, with which parameters.
 WORKER_CONFIG = "/autosim/worker_config"

@@ -27,8 +27,8 @@ import time
 from dataclasses import dataclass, field
 
 import rclpy
-from autosim_contract import (FRAME_ID, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS, TRAFFIC,
-                              VERDICT, spin_until_shutdown)
+from autosim_contract import (FRAME_ID, PROBE_RUN_ID, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS,
+                              TRAFFIC, VERDICT, spin_until_shutdown)
 from autosim_msgs.msg import Robustness, Route, RunEvent, RunVerdict, TrafficState
 from autosim_time import seconds, stamp_nanoseconds
 from rclpy.node import Node
@@ -98,6 +98,8 @@ class MonitorNode(Node):
     # --- callbacks --------------------------------------------------------------
 
     def on_route(self, msg: Route) -> None:
+        if msg.run_id == PROBE_RUN_ID:
+            return  # the simulator's start-up probe is no run
         state = self.run(msg.run_id)
         state.route = msg
         self.advance(state)
@@ -112,6 +114,8 @@ class MonitorNode(Node):
         self.advance(state)
 
     def on_traffic(self, msg: TrafficState) -> None:
+        if msg.run_id == PROBE_RUN_ID:
+            return
         state = self.run(msg.run_id)
         if state.done:
             self.get_logger().warning(f"run {msg.run_id}: sample {msg.sample_index} "

@@ -107,3 +107,21 @@ def test_free_running_mode_does_not_wait_for_the_ca(spawn):
     assert end["sample_count"] == 81  # 40 s at 0.5 s
     assert len(_lines(ca)) == 1
     assert abs(traffic[-1]["course"] - 0.3) < 0.01  # the one setpoint received is held
+
+
+def test_start_up_probe_is_repeated_until_the_ca_node_answers(spawn):
+    # The CA node's first reply goes out through a writer that has matched no
+    # reader yet, and is lost: without the probe, sample 0 of r1 would time out.
+    runs = [{"run_id": "r1", "scenario": "case1_radial", "parameters": PARAMS}]
+    manager, ca = _start(spawn, runs, "late_writer")
+    sim = _sim(spawn)
+    assert manager.wait(timeout=120) == 0, manager.output()
+    assert sim.wait(timeout=30) == 0, sim.output()
+    end = [e for e in _lines(manager, "event") if e["event"] == 1][0]
+    assert end["end_reason"] == EndReason.COMPLETED, sim.output()
+    # The lost reply's probe was repeated; the new writer was probed again.
+    assert "no answer to start-up probe 1 yet" in sim.output()
+    assert "the CA node answered start-up probe 2" in sim.output()
+    assert all(p["requested"] and p["stamp"][0] in (1, 2) for p in _lines(manager, "probe"))
+    requested = [t["stamp"] for t in _lines(manager, "traffic") if t["requested"]]
+    assert [a["stamp"] for a in _lines(ca)][:len(requested)] == requested

@@ -1,5 +1,10 @@
 """vessel_sim node: the clock master and lock-step loop of the AutoSim graph.
 
+Before its first run, and whenever the CA node's ``ca/setpoint`` writers
+change (a CA node restarted), it sends the start-up probe: a request of run
+``PROBE_RUN_ID`` repeated until the CA node's answer arrives, because a CA
+node can see our traffic before it has matched our setpoint reader, and a
+reply published then is lost (docs/interface.md, "Start-up probe").
 For every run it asks ``test_manager/next_run``, builds the scenario with
 the pure core (``vessel_sim.core``) from the scenario text the answer
 carries (``scenario_source``; empty: the library scenario of that name),
@@ -17,6 +22,7 @@ received, for CA nodes that cannot honour lock-step (not reproducible).
 """
 from __future__ import annotations
 
+import itertools
 import math
 import signal
 import sys
@@ -25,8 +31,8 @@ from typing import Callable
 
 import rclpy
 import rclpy.duration
-from autosim_contract import (CLOCK, FRAME_ID, NEXT_RUN, ODOMETRY, ROUTE, RUN_EVENT,
-                              SETPOINT, TOPIC_QOS, TRAFFIC)
+from autosim_contract import (CLOCK, FRAME_ID, NEXT_RUN, ODOMETRY, PROBE_RUN_ID, ROUTE,
+                              RUN_EVENT, SETPOINT, TOPIC_QOS, TRAFFIC)
 from autosim_msgs.msg import CourseSpeedSetpoint, Route, RunEvent, TrafficState
 from autosim_msgs.msg import VesselState as VesselStateMsg
 from autosim_msgs.srv import NextRun
@@ -39,7 +45,11 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from vessel_sim.core import (EndReason, Observation, ScenarioError, SimConfig, SimEnv,
-                             VesselState, make_scenario)
+                             VesselParams, VesselState, make_scenario)
+
+
+# How often the start-up probe is repeated until answered [s, wall clock].
+PROBE_PERIOD = 0.5
 
 
 class PeerTimeout(Exception):
@@ -79,6 +89,20 @@ def odometry_enu(state: VesselState, stamp: Time) -> Odometry:
     return msg
 
 
+def probe_messages(number: int) -> tuple[Route, TrafficState]:
+    """The ``number``-th start-up probe: own ship alone at the NED origin, heading
+    north at 5 m/s along a 1 km route; its stamp (``number`` s) tells the probes apart."""
+    hull = VesselParams()
+    route = Route(run_id=PROBE_RUN_ID, waypoints_north=[0.0, 1000.0], waypoints_east=[0.0, 0.0],
+                  cruise_speed=5.0)
+    request = TrafficState(run_id=PROBE_RUN_ID, sample_index=0, setpoint_requested=True,
+                           ownship=VesselStateMsg(id="ownship", speed=5.0, length=hull.length,
+                                                  beam=hull.beam))
+    route.header.frame_id = request.header.frame_id = FRAME_ID
+    request.header.stamp = Time(sec=number)
+    return route, request
+
+
 class SimNode(Node):
     def __init__(self) -> None:
         super().__init__("vessel_sim")
@@ -110,6 +134,11 @@ class SimNode(Node):
         self.executor_ = SingleThreadedExecutor()
         self.executor_.add_node(self)
         self.latest_setpoint: CourseSpeedSetpoint | None = None
+        # Lock-step: the (run_id, stamp) a reply must carry, and that reply.
+        self.awaited: tuple[str, Time] | None = None
+        self.answer: CourseSpeedSetpoint | None = None
+        self.probed_writers: frozenset[tuple[int, ...]] = frozenset()
+        self.probes = 0
         self.run: NextRun.Response | None = None
         self.observation: Observation | None = None
         self.stop_requested = False
@@ -118,6 +147,8 @@ class SimNode(Node):
 
     def _on_setpoint(self, msg: CourseSpeedSetpoint) -> None:
         self.latest_setpoint = msg
+        if self.awaited == (msg.run_id, msg.header.stamp):
+            self.answer = msg
 
     def spin_until(self, done: Callable[[], bool], timeout: float) -> bool:
         deadline = time.monotonic() + timeout
@@ -191,13 +222,51 @@ class SimNode(Node):
 
     def setpoint_for(self, stamp: Time) -> CourseSpeedSetpoint | None:
         """Lock-step: block until the setpoint answering ``stamp`` arrives."""
-        def answered() -> bool:
-            sp = self.latest_setpoint
-            return (sp is not None and sp.header.stamp == stamp
-                    and sp.run_id == self.run.run_id)
-        if self.spin_until(answered, self.ca_timeout):
-            return self.latest_setpoint
+        self.await_reply(self.run.run_id, stamp)
+        if self.spin_until(lambda: self.answer is not None, self.ca_timeout):
+            return self.answer
         return None
+
+    def await_reply(self, run_id: str, stamp: Time) -> None:
+        self.awaited, self.answer = (run_id, stamp), None
+
+    def ca_writers(self) -> frozenset[tuple[int, ...]]:
+        """The DDS identities (GIDs) of the ``ca/setpoint`` writers in the graph."""
+        return frozenset(tuple(info.endpoint_gid) for info in
+                         self.get_publishers_info_by_topic(self.resolve_topic_name(SETPOINT)))
+
+    def probe_ca(self) -> None:
+        """The start-up probe: unless the CA node's writers are those that answered
+        the last probe, repeat a probe request until one is answered.
+
+        Discovery is not symmetric: we may see the CA node's writer before it has
+        matched our setpoint reader, and a reply it publishes then is lost.
+        """
+        if not self.spin_until(lambda: bool(self.ca_writers()), self.match_timeout):
+            raise PeerTimeout(f"no publisher of {self.resolve_topic_name(SETPOINT)} (the CA "
+                              f"node) appeared within {self.match_timeout:g} s")
+        writers = self.ca_writers()
+        if writers == self.probed_writers:
+            return
+        self.probes += 1
+        route, request = probe_messages(self.probes)
+        self.route_pub.publish(route)
+        self.await_reply(PROBE_RUN_ID, request.header.stamp)
+        deadline = time.monotonic() + self.match_timeout
+        for repeat in itertools.count():
+            self.traffic_pub.publish(request)
+            if self.spin_until(lambda: self.answer is not None, PROBE_PERIOD):
+                break
+            if repeat == 0:
+                self.get_logger().info(f"no answer to start-up probe {self.probes} yet; "
+                                       f"repeating it every {PROBE_PERIOD:g} s")
+            if time.monotonic() > deadline:
+                raise PeerTimeout(
+                    f"the CA node did not answer the start-up probe (run_id "
+                    f"{PROBE_RUN_ID!r}) within {self.match_timeout:g} s: it must answer every "
+                    "sim/traffic request with setpoint_requested (docs/interface.md)")
+        self.probed_writers = writers
+        self.get_logger().info(f"the CA node answered start-up probe {self.probes}")
 
     def simulate(self) -> Observation:
         """Simulate the current run to its end; returns the final observation."""
@@ -247,6 +316,8 @@ class SimNode(Node):
     def serve(self) -> None:
         """Simulate runs until the manager says DONE."""
         while True:
+            if not self.free_running:
+                self.probe_ca()
             self.run = self.ask_next_run()
             if self.run.action == NextRun.Response.DONE:
                 self.get_logger().info("campaign done; exiting")

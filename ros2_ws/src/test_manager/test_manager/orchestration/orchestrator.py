@@ -264,7 +264,7 @@ class StatusListener:
         reader would hold the simulator back).
         """
         import autosim_msgs.msg
-        from autosim_contract import ROUTE, TOPIC_QOS, TRAFFIC
+        from autosim_contract import PROBE_RUN_ID, ROUTE, TOPIC_QOS, TRAFFIC
         from rclpy.qos import QoSProfile, QoSReliabilityPolicy
         from rclpy.serialization import deserialize_message, serialize_message
 
@@ -277,9 +277,12 @@ class StatusListener:
 
                 def forward(data: bytes, name=name, type_name=type_name, msg_type=msg_type,
                             decode=decoders.get(topic), namespace=namespace) -> None:
-                    live.forward(name, type_name, data)
                     if decode is not None:
-                        decode(namespace, deserialize_message(data, msg_type))
+                        msg = deserialize_message(data, msg_type)
+                        if msg.run_id == PROBE_RUN_ID:
+                            return  # the simulator's start-up probe is no run
+                        decode(namespace, msg)
+                    live.forward(name, type_name, data)
                 self.node.create_subscription(msg_type, name, forward,
                                               TOPIC_QOS[ROUTE] if topic == ROUTE else lossy,
                                               raw=True)
