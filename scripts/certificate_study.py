@@ -36,6 +36,7 @@ autosim_env.ensure_environment()
 from stl_monitor.core.requirements import D_MIN, TABLE2_NORMALIZATION  # noqa: E402
 from test_manager.analysis import certificate_study, resolution, study  # noqa: E402
 from test_manager.analysis import ground_truth as gt  # noqa: E402
+from test_manager.analysis.results_doc import update_block  # noqa: E402
 from test_manager.orchestration.bench import load_bench_campaign  # noqa: E402
 from test_manager.search.case import CaseDefinition, ParameterRange  # noqa: E402
 
@@ -87,17 +88,6 @@ def resolution_section(settings, centres: int, seeds: tuple[int, ...], case1: Ca
                          f"({table.rows[0].trials} trials per width)\n\n"
                          f"{resolution.table_markdown(table)}\n")
     return "\n".join(parts)
-
-
-def update_results(block: str, path: Path) -> None:
-    generated = f"{BEGIN}\n\n{block}\n{END}"
-    text = path.read_text(encoding="utf-8") if path.is_file() else "# Results\n"
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + generated + rest.split(END, 1)[1]
-    else:
-        text = text.rstrip("\n") + "\n\n## Certificate defaults (issue 17)\n\n" + generated + "\n"
-    path.write_text(text, encoding="utf-8")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -156,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
             args.output.parent.mkdir(parents=True, exist_ok=True)
             args.output.write_text(block + "\n", encoding="utf-8")
         else:
-            update_results(block, RESULTS)
+            update_block(RESULTS, block, BEGIN, END, new_section="Certificate defaults (issue 17)")
     except (ScriptError, study.StudyError, gt.GroundTruthError, ValueError) as error:
         print(f"certificate_study.py: {error}", file=sys.stderr)
         return 2

@@ -62,6 +62,7 @@ from stl_monitor.core.requirements import D_MIN, TABLE2_NORMALIZATION  # noqa: E
 from test_manager.analysis import ground_truth as gt  # noqa: E402
 from test_manager.analysis import study  # noqa: E402
 from test_manager.analysis import batch, falsification  # noqa: E402
+from test_manager.analysis.results_doc import ResultsDocError, update_block  # noqa: E402
 from test_manager.orchestration.bench import (complete_parameters, load_bench_campaign,  # noqa: E402
                                      requirement_specs)
 from test_manager.search.case import CampaignError  # noqa: E402
@@ -265,23 +266,6 @@ def markers(option: str = "") -> tuple[str, str]:
             f"<!-- END GENERATED {option} -->")
 
 
-def update_results(block: str, path: Path, option: str = "") -> None:
-    """Replace the generated block of study ``option`` in ``path`` (or create the file
-    with just the block)."""
-    begin, end = markers(option)
-    generated = f"{begin}\n\n{block}\n{end}"
-    if path.is_file():
-        text = path.read_text(encoding="utf-8")
-        if begin in text and end in text:
-            head, rest = text.split(begin, 1)
-            tail = rest.split(end, 1)[1]
-            path.write_text(head + generated + tail, encoding="utf-8")
-            return
-        raise StudyScriptError(f"{path} has no generated block ({begin!r} … {end!r}); add the "
-                               f"two markers where the tables belong")
-    path.write_text(f"# Results\n\n{generated}\n", encoding="utf-8")
-
-
 def study_settings(config, seeds: int, n_lhs: int) -> study.StudySettings:
     """The campaign's GP settings, seed and budget, with ``seeds`` seeds from its seed on."""
     return study.StudySettings(settings=config.gp, seed=config.seed,
@@ -467,9 +451,10 @@ def main(argv: list[str] | None = None) -> int:
             args.output.parent.mkdir(parents=True, exist_ok=True)
             args.output.write_text(block, encoding="utf-8")
         if not args.quick and not flawed:
-            update_results(block, RESULTS, option)
+            update_block(RESULTS, block, *markers(option))
             print(f"tables -> {_relative(RESULTS)}", file=sys.stderr)
-    except (StudyScriptError, gt.GroundTruthError, study.StudyError, CAChoiceError) as error:
+    except (StudyScriptError, gt.GroundTruthError, study.StudyError, CAChoiceError,
+            ResultsDocError) as error:
         print(f"study: {error}", file=sys.stderr)
         return 2
     print(f"study: done in {time.monotonic() - started:.1f} s", file=sys.stderr)
