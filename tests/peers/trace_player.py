@@ -1,6 +1,6 @@
 """Play a recorded trace to a monitor over DDS and print what it answers (node tests).
 
-    python trace_player.py TRACE_JSON [--skip K] [--orphans N]
+    python trace_player.py TRACE_JSON [--skip K] [--orphans N] [--attempts A]
 
 TRACE_JSON: {"run_id", "route": {"north", "east", "speed"}, "end_reason",
 "samples": [{"t_ns", "ownship": {...}, "obstacles": [{...}]}]} (time in
@@ -10,6 +10,10 @@ prints every Robustness and the RunVerdict as JSON lines; exits 0 after the
 verdict, 3 on timeout. With --orphans N it first publishes the first two
 samples of N runs ``orphan-1`` ... ``orphan-N`` that never start (no route,
 no START, no END), as a simulator whose START messages were lost would.
+With --attempts A it plays the run A times under the same run id, each after
+the previous verdict, as a manager that missed a verdict has a run simulated
+again; from the second attempt on, the first two samples go out before START
+(different topics have no common order).
 """
 from __future__ import annotations
 
@@ -36,6 +40,7 @@ def main() -> None:
     parser.add_argument("trace")
     parser.add_argument("--skip", type=int, default=-1)
     parser.add_argument("--orphans", type=int, default=0)
+    parser.add_argument("--attempts", type=int, default=1)
     args = parser.parse_args()
     trace = json.load(open(args.trace))
     rclpy.init()
@@ -88,19 +93,23 @@ def main() -> None:
             traffic.publish(sample_msg(f"orphan-{orphan}", index))
     run_id = trace["run_id"]
     route = trace["route"]
-    route_pub.publish(Route(run_id=run_id, waypoints_north=route["north"],
-                            waypoints_east=route["east"], cruise_speed=route["speed"]))
-    events.publish(RunEvent(event=RunEvent.START, run_id=run_id))
-    for index in range(len(samples)):
-        if index == args.skip:
-            continue
-        traffic.publish(sample_msg(run_id, index))
-        executor.spin_once(timeout_sec=0)
-    end = RunEvent(event=RunEvent.END, run_id=run_id, end_reason=trace["end_reason"],
-                   sample_count=len(samples))
-    end.header.stamp = stamp(samples[-1]["t_ns"])
-    events.publish(end)
-    spin_until(lambda: bool(verdicts), "the verdict")
+    for attempt in range(args.attempts):
+        early = 2 if attempt else 0  # samples published before START
+        route_pub.publish(Route(run_id=run_id, waypoints_north=route["north"],
+                                waypoints_east=route["east"], cruise_speed=route["speed"]))
+        for index in range(early):
+            traffic.publish(sample_msg(run_id, index))
+        events.publish(RunEvent(event=RunEvent.START, run_id=run_id))
+        for index in range(early, len(samples)):
+            if index == args.skip:
+                continue
+            traffic.publish(sample_msg(run_id, index))
+            executor.spin_once(timeout_sec=0)
+        end = RunEvent(event=RunEvent.END, run_id=run_id, end_reason=trace["end_reason"],
+                       sample_count=len(samples))
+        end.header.stamp = stamp(samples[-1]["t_ns"])
+        events.publish(end)
+        spin_until(lambda: len(verdicts) > attempt, f"the verdict of attempt {attempt + 1}")
     linger = time.monotonic() + 0.5
     while time.monotonic() < linger:
         executor.spin_once(timeout_sec=0.05)

@@ -107,6 +107,8 @@ class MonitorNode(Node):
     def on_event(self, msg: RunEvent) -> None:
         state = self.run(msg.run_id)
         if msg.event == RunEvent.START:
+            if state.done:
+                state = self.rerun(state)
             state.start = msg
         else:
             state.end = msg
@@ -117,12 +119,17 @@ class MonitorNode(Node):
         if msg.run_id == PROBE_RUN_ID:
             return
         state = self.run(msg.run_id)
-        if state.done:
-            self.get_logger().warning(f"run {msg.run_id}: sample {msg.sample_index} "
-                                      "arrived after its verdict; ignored")
-            return
-        state.held.append(msg)
+        state.held.append(msg)  # after the verdict: held for a new attempt's START
         self.advance(state)
+
+    def rerun(self, old: RunState) -> RunState:
+        """A START for a run that has its verdict: the manager, which did not get
+        that verdict, has the run simulated again under the same run id. Score
+        the new attempt afresh, with the route and the samples that came after
+        the verdict (they travel on other topics than START)."""
+        self.get_logger().info(f"run {old.run_id}: simulated again; scoring the new attempt")
+        state = self.runs[old.run_id] = RunState(old.run_id, route=old.route, held=old.held)
+        return state
 
     # --- scoring ----------------------------------------------------------------
 

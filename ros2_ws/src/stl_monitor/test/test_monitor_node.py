@@ -95,6 +95,18 @@ def test_a_lost_sample_makes_the_verdict_invalid(spawn, trace_file):
     assert "sample 18 arrived where sample 17 was expected" in verdict["reason"]
 
 
+def test_a_run_simulated_again_under_its_run_id_is_scored_again(spawn, trace_file):
+    # The manager re-serves a run whose verdict it missed under the same run id.
+    path, trace = trace_file
+    monitor = spawn("stl_monitor", "-m", "stl_monitor.monitor_node")
+    player = spawn("player", str(PEERS / "trace_player.py"), str(path), "--attempts", "2")
+    assert player.wait(timeout=120) == 0, player.output() + monitor.output()
+    verdicts = _records(player, "verdict")
+    assert [v["status"] for v in verdicts] == [0, 0], verdicts
+    assert verdicts[0]["robustness"] == verdicts[1]["robustness"] == _offline(trace)[1]
+    assert "run monitored: simulated again; scoring the new attempt" in monitor.output()
+
+
 def test_runs_that_never_start_are_dropped_with_a_warning(spawn, trace_file):
     path, trace = trace_file
     monitor = spawn("stl_monitor", "-m", "stl_monitor.monitor_node")
