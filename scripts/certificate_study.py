@@ -3,6 +3,8 @@
 
     python3 scripts/certificate_study.py                  # full: 20 seeds, docs/RESULTS.md
     python3 scripts/certificate_study.py --quick --output /tmp/certificate.md
+    python3 scripts/certificate_study.py --resolution-only --widths 0.75 1 1.25 1.5 \
+        --resolution-seeds 0 1 --centres 150 --centres-case2 30 --configurations table4 delta
 
 For each ground truth ``docs/results/ground_truth/{case1,case2,case2_zoom}.npz``
 and the stricter-safety what-if landscapes of Case 2 (safety distance 60, 70,
@@ -19,6 +21,9 @@ scripts/certificate_study.py`` and its ``<!-- END GENERATED certificate -->``
 in ``docs/RESULTS.md`` (appended as a new section if the markers are
 missing). ``--quick`` keeps every ``--stride``-th grid value per axis
 (default 4), runs 2 seeds and 4 spike centres, and writes only to ``--output``.
+``--resolution-only`` measures the resolution alone (the table of
+docs/verification.md, "Resolution", is the third command above) and prints
+it, or writes it to ``--output``; it never writes docs/RESULTS.md.
 Exit status 2 on bad arguments or a missing ground truth.
 """
 from __future__ import annotations
@@ -76,13 +81,16 @@ def landscapes(folder: Path, names: list[str], stride: int | None) -> list[gt.Gr
     return truths
 
 
-def resolution_section(settings, centres: int, seeds: tuple[int, ...], case1: CaseDefinition,
-                       configurations: list[str]) -> str:
+def resolution_section(settings, centres: tuple[int, int], seeds: tuple[int, ...],
+                       case1: CaseDefinition, configurations: list[str],
+                       widths: tuple[float, ...] = resolution.WIDTHS) -> str:
+    """The resolution tables of ``configurations`` on the Case 1 and Case 2 grids,
+    ``centres`` spike centres per width on each."""
     parts = []
-    for case in (case1, CASE2_GRID):
+    for case, n_centres in zip((case1, CASE2_GRID), centres):
         for name in configurations:
             table = resolution.measure(case, certificate_study.settings_for(name, settings),
-                                       centres=centres, seeds=seeds)
+                                       widths=widths, centres=n_centres, seeds=seeds)
             ratio = "none" if table.ratio is None else f"{table.ratio:g} ℓ"
             parts.append(f"**{case.name} grid, {name}**: measured resolution {ratio} "
                          f"({table.rows[0].trials} trials per width)\n\n"
@@ -101,6 +109,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, help="seeds (default 20, --quick 2)")
     parser.add_argument("--budget", type=int, default=1000, help="simulations per requirement")
     parser.add_argument("--centres", type=int, help="spike centres per width (default 20, --quick 4)")
+    parser.add_argument("--centres-case2", type=int,
+                        help="spike centres per width on the Case 2 grid (default: --centres)")
+    parser.add_argument("--widths", type=float, nargs="+", default=list(resolution.WIDTHS),
+                        help="spike widths [length scales]")
+    parser.add_argument("--resolution-seeds", type=int, nargs="+",
+                        help="LHS seeds of the resolution trials (default: the campaign's seed)")
+    parser.add_argument("--resolution-only", action="store_true",
+                        help="measure only the resolution (no study, never docs/RESULTS.md)")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--stride", type=int, default=4, help="--quick: every n-th grid value")
     parser.add_argument("--output", type=Path, help="write the tables here (required with --quick)")
@@ -111,41 +127,53 @@ def main(argv: list[str] | None = None) -> int:
             raise ScriptError("--quick needs --output PATH (it never writes docs/RESULTS.md)")
         seeds = args.seeds if args.seeds is not None else (2 if args.quick else 20)
         centres = args.centres if args.centres is not None else (4 if args.quick else 20)
-        if min(seeds, centres, args.stride, args.budget) < 1:
-            raise ScriptError("--seeds, --centres, --stride and --budget must be >= 1")
+        centres2 = args.centres_case2 if args.centres_case2 is not None else centres
+        if min(seeds, centres, centres2, args.stride, args.budget) < 1:
+            raise ScriptError("--seeds, --centres, --centres-case2, --stride and --budget "
+                              "must be >= 1")
+        if min(args.widths) <= 0:
+            raise ScriptError(f"--widths must be > 0, got {min(args.widths):g}")
         unknown = [c for c in args.configurations if c not in certificate_study.CONFIGURATIONS]
         if unknown:
             raise ScriptError(f"unknown configuration(s) {', '.join(unknown)}; known: "
                               f"{', '.join(certificate_study.CONFIGURATIONS)}")
         config = load_bench_campaign(args.campaign)
-        truths = landscapes(args.ground_truth, args.truths, args.stride if args.quick else None)
-        seed_list = tuple(config.seed + k for k in range(seeds))
-        cells = certificate_study.run_study(
-            truths, config.gp, seeds=seed_list, budget=args.budget,
-            configurations=args.configurations,
-            progress=lambda text: print(f"study {text} ...", file=sys.stderr, flush=True))
         (case1,) = [c for c in config.cases if c.name == "case1"] or [None]
         if case1 is None:
             raise ScriptError(f"{args.campaign} has no case 'case1' to measure the resolution on")
         resolution_configs = [c for c in ("table4", "delta", "delta+gate")
                               if c in args.configurations]
+        truths = None if args.resolution_only else landscapes(
+            args.ground_truth, args.truths, args.stride if args.quick else None)
+        resolution_seeds = tuple(args.resolution_seeds or (config.seed,))
         command = " ".join(["python3 scripts/certificate_study.py",
                             *(sys.argv[1:] if argv is None else argv)])
-        block = (f"Generated by `{command}` ({seeds} seeds {seed_list[0]}…{seed_list[-1]}, "
-                 f"budget {args.budget} per requirement, configurations on the "
-                 f"`{args.campaign.name}` gp settings"
-                 + (f", every {args.stride}-th grid value" if args.quick else "") + "):\n\n"
-                 "### Per configuration\n\n"
-                 f"{certificate_study.totals_table(cells)}\n\n"
-                 "### Per case × requirement × configuration\n\n"
-                 f"{certificate_study.table(cells)}\n\n"
-                 "### Resolution on spike landscapes\n\n"
-                 f"{resolution_section(config.gp, centres, seed_list[:1], case1, resolution_configs)}")
+        resolution_tables = resolution_section(config.gp, (centres, centres2), resolution_seeds,
+                                               case1, resolution_configs, tuple(args.widths))
+        if args.resolution_only:
+            block = (f"Generated by `{command}` (budget 300 per trial, LHS seeds "
+                     f"{', '.join(map(str, resolution_seeds))}):\n\n{resolution_tables}")
+        else:
+            seed_list = tuple(config.seed + k for k in range(seeds))
+            cells = certificate_study.run_study(
+                truths, config.gp, seeds=seed_list, budget=args.budget,
+                configurations=args.configurations,
+                progress=lambda text: print(f"study {text} ...", file=sys.stderr, flush=True))
+            block = (f"Generated by `{command}` ({seeds} seeds {seed_list[0]}…{seed_list[-1]}, "
+                     f"budget {args.budget} per requirement, configurations on the "
+                     f"`{args.campaign.name}` gp settings"
+                     + (f", every {args.stride}-th grid value" if args.quick else "") + "):\n\n"
+                     "### Per configuration\n\n"
+                     f"{certificate_study.totals_table(cells)}\n\n"
+                     "### Per case × requirement × configuration\n\n"
+                     f"{certificate_study.table(cells)}\n\n"
+                     "### Resolution on spike landscapes\n\n"
+                     f"{resolution_tables}")
         print(block)
         if args.output is not None:
             args.output.parent.mkdir(parents=True, exist_ok=True)
             args.output.write_text(block + "\n", encoding="utf-8")
-        else:
+        elif not args.resolution_only:
             update_block(RESULTS, block, BEGIN, END, new_section="Certificate defaults (issue 17)")
     except (ScriptError, study.StudyError, gt.GroundTruthError, ValueError) as error:
         print(f"certificate_study.py: {error}", file=sys.stderr)

@@ -79,9 +79,20 @@ def test_the_script_quick_mode_writes_its_tables(script, tmp_path):
     assert "| delta+gate |" in text and "**case1 grid, table4**" in text
 
 
+def test_the_script_measures_the_resolution_alone(script, tmp_path):
+    output = tmp_path / "resolution.md"
+    assert script.main(["--resolution-only", "--widths", "1.5", "--centres", "1",
+                        "--resolution-seeds", "0", "--configurations", "delta",
+                        "--output", str(output)]) == 0
+    text = output.read_text(encoding="utf-8")
+    assert "**case1 grid, delta**" in text and "**case2 grid, delta**" in text
+    assert "### Per configuration" not in text and "LHS seeds 0" in text
+
+
 @pytest.mark.parametrize("arguments, message", [
     (["--configurations", "delta+magic"], "unknown configuration(s) delta+magic"),
-    (["--seeds", "0"], "--seeds, --centres, --stride and --budget must be >= 1"),
+    (["--seeds", "0"], "--seeds, --centres, --centres-case2, --stride and --budget must be >= 1"),
+    (["--resolution-only", "--widths", "1", "0"], "--widths must be > 0, got 0"),
     (["--truths", "case9"], "no ground truth"),
 ])
 def test_the_script_refuses_bad_arguments_with_status_2(script, tmp_path, capsys, arguments,

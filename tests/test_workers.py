@@ -447,11 +447,16 @@ def test_a_killed_simulator_and_ctrl_c_leave_the_undisturbed_journal(spawn, tmp_
     # SIGKILL the simulator of run 1 in its run: its worker graph is restarted and
     # the run given to the next worker that asks; the other worker goes on.
     worker = wait_for_text(manager_log, r"run case1-0001 for (/w\d)", timeout=120).group(1)
-    # Inside the run (its START is out within milliseconds of the answer), but well
-    # before its end: a run takes about 0.5 s, and longer on a loaded machine.
-    time.sleep(0.1)
-    (pid,) = node_pids("vessel_sim.sim_node", domain, namespace=worker)
-    os.kill(pid, signal.SIGKILL)
+    # Inside the run, whatever the machine's speed: with its CA node stopped, the
+    # simulator waits at a decision of run 1 (ca_timeout 10 s) and cannot end it.
+    (ca,) = node_pids("bcmpc_ca.ca_node", domain, namespace=worker)
+    os.kill(ca, signal.SIGSTOP)
+    try:
+        time.sleep(0.5)  # the run's START is out within milliseconds of the answer
+        (pid,) = node_pids("vessel_sim.sim_node", domain, namespace=worker)
+        os.kill(pid, signal.SIGKILL)
+    finally:
+        os.kill(ca, signal.SIGCONT)
     bench.wait_for(rf"node {worker[1:]}/vessel_sim exited unexpectedly with code -9",
                    timeout=60)
     bench.wait_for(rf"restarting worker {worker} \(restart 1 of 2\); its run is simulated "
