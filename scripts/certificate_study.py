@@ -141,8 +141,10 @@ def main(argv: list[str] | None = None) -> int:
         (case1,) = [c for c in config.cases if c.name == "case1"] or [None]
         if case1 is None:
             raise ScriptError(f"{args.campaign} has no case 'case1' to measure the resolution on")
-        resolution_configs = [c for c in ("table4", "delta", "delta+gate")
-                              if c in args.configurations]
+        # The full study measures the resolution of the fixed-hyperparameter settings
+        # only (the fitted ones cost a fit per observation); --resolution-only, of any.
+        resolution_configs = [c for c in args.configurations if args.resolution_only
+                              or c in ("table4", "delta", "delta+gate")]
         truths = None if args.resolution_only else landscapes(
             args.ground_truth, args.truths, args.stride if args.quick else None)
         resolution_seeds = tuple(args.resolution_seeds or (config.seed,))

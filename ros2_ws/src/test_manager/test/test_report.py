@@ -537,6 +537,18 @@ def test_a_verified_entry_states_its_claim_with_delta_resolution_and_validation(
     assert "mission" not in claims
 
 
+def test_a_claim_under_fitted_hyperparameters_states_no_resolution(tmp_path):
+    text = CLAIM_CAMPAIGN.replace("  validation_gate: true\n",
+                                  "  validation_gate: true\n  fit_hyperparameters: true\n")
+    run_dir = make_run_folder(tmp_path / "run", text, claim_simulator)
+    write_report(run_dir, backend="direct")
+    claim = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["safety"]["claim"]
+    assert claim["resolution"] is None
+    assert "No resolution: with fitted hyperparameters" in claim["statement"]
+    claims = (run_dir / "report.md").read_text(encoding="utf-8").split("## Claims\n", 1)[1]
+    assert "Resolution 60 deg" not in claims and "a failure region of any width" in claims
+
+
 def test_a_fixed_n_conf_claim_states_the_delta_the_union_bound_gives(tmp_path):
     text = CLAIM_CAMPAIGN.replace("  confidence: {delta: 0.01}\n  validation_gate: true\n",
                                   "  n_conf: 3\n")

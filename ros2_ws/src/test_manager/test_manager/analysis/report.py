@@ -48,7 +48,7 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                   "contradictions": [{"point", "robustness"}],
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
                   "claim": {"statement", "not_covered", "grid_points", "multiplier", "delta",
-                            "delta_given", "resolution": {parameter: width}, "model",
+                            "delta_given", "resolution": {parameter: width} | null, "model",
                             "validation"} | null,
                   "gate": [{"after_observations", "check", "action"}],
                   "reference": {"n", "missing", "mean", "std"} | null,
@@ -62,7 +62,8 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
 ``claim`` (VERIFIED entries only) states the claim in words
 (:func:`claim_of`): the grid region, the requirement, δ (given, or the one
 the union bound gives for ``n_conf``), the model it holds under, what it does
-not cover, its resolution and the validation check's result. ``gate`` lists
+not cover, its resolution (null with fitted hyperparameters: none was
+established) and the validation check's result. ``gate`` lists
 every Verified the surrogate check withheld and what the verifier did.
 
 ``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
@@ -388,7 +389,8 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     """The claim a VERIFIED verifier makes, in words and numbers; None otherwise.
 
     Resolution: :data:`~test_manager.search.certificate.RESOLUTION_RATIO`
-    times the *configured* length scales (docs/verification.md, "Resolution").
+    times the *configured* length scales (docs/verification.md, "Resolution");
+    None with fitted hyperparameters, which established none.
     """
     state = verifier.state
     if state.verdict is not Verdict.VERIFIED:
@@ -397,9 +399,6 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     c, n_points = state.n_conf, case.n_points
     delta = settings.delta if settings.delta is not None else \
         certificate.union_bound_delta(c, n_points)
-    resolution = {p.name: certificate.RESOLUTION_RATIO * p.length_scale
-                  for p in case.parameters}
-    width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}" for p in case.parameters)
     sigma, scales, mean_std = verifier.model().kernel_parts()
     scales_text = ", ".join(f"{s:.3g} {p.unit}" for s, p in zip(scales, case.parameters))
     if settings.fit_hyperparameters:
@@ -422,12 +421,25 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     else:
         validation = "not run (every grid point observed)" if state.n_obs >= 2 else \
             "not run (fewer than 2 observations)"
+    if settings.fit_hyperparameters:
+        resolution = None
+        resolution_text = (
+            "No resolution: with fitted hyperparameters Algorithm 1 verified most spike "
+            "landscapes whose failure box was 1.5 length scales wide, or wider "
+            "(docs/verification.md, \"Resolution\"), so a failure region of any width may be "
+            "missed.")
+    else:
+        resolution = {p.name: certificate.RESOLUTION_RATIO * p.length_scale
+                      for p in case.parameters}
+        width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}"
+                          for p in case.parameters)
+        resolution_text = (
+            f"Resolution {width} ({certificate.RESOLUTION_RATIO:g} length scales): a failure "
+            "region at least that wide on every axis was found in every trial on the spike "
+            "landscapes that measured it (docs/verification.md); a narrower one may be missed.")
     statement = (f"Under the model ({model}), every one of the {n_points} grid points of "
                  f"{case.name} ({_region(case)}) satisfies {state.requirement} (robustness "
-                 f"> 0), except with probability at most {source}. Resolution {width} "
-                 f"({certificate.RESOLUTION_RATIO:g} length scales): a failure region at least "
-                 f"that wide on every axis was found in every trial on the spike landscapes "
-                 f"that measured it (docs/verification.md); a narrower one may be missed.")
+                 f"> 0), except with probability at most {source}. {resolution_text}")
     not_covered = ("points between grid points; failure regions narrower than the resolution; "
                    "the model being wrong (kernel, hyperparameters, noise): the validation "
                    "check tests it against the observations, it cannot prove it")
