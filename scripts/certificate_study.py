@@ -29,6 +29,7 @@ Exit status 2 on bad arguments or a missing ground truth.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -70,7 +71,9 @@ def landscapes(folder: Path, names: list[str], stride: int | None) -> list[gt.Gr
     if missing:
         raise ScriptError(f"no ground truth {', '.join(str(folder / f'{n}.npz') for n in missing)}; "
                           "make it with python3 scripts/ground_truth.py CASE")
-    truths = [gt.load(folder / f"{name}.npz") for name in names]
+    # A flawed CA system's truth (case1-late_reaction.npz) is named by its file, so
+    # that its rows stay apart from the unflawed case's.
+    truths = [named(gt.load(folder / f"{name}.npz"), name) for name in names]
     if stride is not None:
         truths = [t.subgrid([stride] * len(t.case.parameters)) for t in truths]
     case2 = next((t for t in truths if t.case.name == "case2"), None)
@@ -79,6 +82,13 @@ def landscapes(folder: Path, names: list[str], stride: int | None) -> list[gt.Gr
             name = f"safety_{D_MIN + TABLE2_NORMALIZATION['d'] * margin:g}m"
             truths.append(study.stricter(case2, "safety", margin, name))
     return truths
+
+
+def named(truth: gt.GroundTruth, name: str) -> gt.GroundTruth:
+    """``truth`` with its case called ``name``."""
+    if truth.case.name == name:
+        return truth
+    return dataclasses.replace(truth, case=dataclasses.replace(truth.case, name=name))
 
 
 def resolution_section(settings, centres: tuple[int, int], seeds: tuple[int, ...],

@@ -79,6 +79,16 @@ def test_the_script_quick_mode_writes_its_tables(script, tmp_path):
     assert "| delta+gate |" in text and "**case1 grid, table4**" in text
 
 
+def test_a_flawed_ca_systems_truth_gets_rows_of_its_own(script, tmp_path):
+    output = tmp_path / "certificate.md"
+    assert script.main(["--quick", "--stride", "8", "--seeds", "1", "--centres", "1",
+                        "--truths", "case1", "case1-speed_gate", "--configurations", "table4",
+                        "--output", str(output)]) == 0
+    rows = [line for line in output.read_text(encoding="utf-8").splitlines()
+            if line.startswith("| case1")]
+    assert [row.split(" | ")[0] for row in rows] == ["| case1"] * 3 + ["| case1-speed_gate"] * 3
+
+
 def test_the_script_measures_the_resolution_alone(script, tmp_path):
     output = tmp_path / "resolution.md"
     assert script.main(["--resolution-only", "--widths", "1.5", "--centres", "1",
