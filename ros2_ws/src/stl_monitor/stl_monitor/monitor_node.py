@@ -27,8 +27,8 @@ import time
 from dataclasses import dataclass, field
 
 import rclpy
-from autosim_contract import (FRAME_ID, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS, TRAFFIC,
-                              VERDICT, spin_until_shutdown)
+from autosim_contract import (FRAME_ID, PROBE_RUN_ID, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS,
+                              TRAFFIC, VERDICT, spin_until_shutdown)
 from autosim_msgs.msg import Robustness, Route, RunEvent, RunVerdict, TrafficState
 from autosim_time import seconds, stamp_nanoseconds
 from rclpy.node import Node
@@ -98,6 +98,8 @@ class MonitorNode(Node):
     # --- callbacks --------------------------------------------------------------
 
     def on_route(self, msg: Route) -> None:
+        if msg.run_id == PROBE_RUN_ID:
+            return  # the simulator's start-up probe is no run
         state = self.run(msg.run_id)
         state.route = msg
         self.advance(state)
@@ -105,6 +107,8 @@ class MonitorNode(Node):
     def on_event(self, msg: RunEvent) -> None:
         state = self.run(msg.run_id)
         if msg.event == RunEvent.START:
+            if state.done:
+                state = self.rerun(state)
             state.start = msg
         else:
             state.end = msg
@@ -112,13 +116,20 @@ class MonitorNode(Node):
         self.advance(state)
 
     def on_traffic(self, msg: TrafficState) -> None:
-        state = self.run(msg.run_id)
-        if state.done:
-            self.get_logger().warning(f"run {msg.run_id}: sample {msg.sample_index} "
-                                      "arrived after its verdict; ignored")
+        if msg.run_id == PROBE_RUN_ID:
             return
-        state.held.append(msg)
+        state = self.run(msg.run_id)
+        state.held.append(msg)  # after the verdict: held for a new attempt's START
         self.advance(state)
+
+    def rerun(self, old: RunState) -> RunState:
+        """A START for a run that has its verdict: the manager, which did not get
+        that verdict, has the run simulated again under the same run id. Score
+        the new attempt afresh, with the route and the samples that came after
+        the verdict (they travel on other topics than START)."""
+        self.get_logger().info(f"run {old.run_id}: simulated again; scoring the new attempt")
+        state = self.runs[old.run_id] = RunState(old.run_id, route=old.route, held=old.held)
+        return state
 
     # --- scoring ----------------------------------------------------------------
 
