@@ -27,6 +27,17 @@ then its largest items (cProfile's own overhead inflates Python-heavy
 parts; compare processes and changes, not absolute values).
 
     python3 bench/campaign_bench.py --profile
+
+``--trace`` instead runs the campaign once over DDS with every node traced
+(``bench/lockstep_trace/sitecustomize.py``: wall-clock stamps at rclpy's
+publish, take, wait and callbacks, no node changes) and prints one
+lock-step decision segment by segment (``SEGMENTS``: from the simulator
+publishing a request, through the CA node, to the next request), how far
+the CA node, monitor and manager trail each sample, and each process's
+CPU time per sample without a profiler (docs/RESULTS.md, "Speed of a run
+over DDS").
+
+    python3 bench/campaign_bench.py --trace
 """
 from __future__ import annotations
 
@@ -143,6 +154,9 @@ SEGMENTS = (
 
 
 def traces(folder: Path) -> dict[str, dict]:
+    """Each node's trace. Its events: ``("pub", topic, run_id, stamp_ns, requested, t0,
+    t1)`` and ``("cb", topic, run_id, stamp_ns, requested, t0, t1, take0, take1, wait0,
+    wait1)`` (monotonic ns; take and wait 0 where C++ took the message)."""
     return {t["node"]: t for t in (json.loads(p.read_text()) for p in folder.glob("*.trace.json"))}
 
 
@@ -203,7 +217,7 @@ def trace(campaign: Path) -> None:
     points = decision_points(nodes)
     print(f"{len(records)} runs, {samples} samples, {len(points)} decisions traced, "
           f"{elapsed:.1f} s elapsed, {wall / len(records):.3f} s wall per run, load {loads}")
-    print(f"\none lock-step decision (two samples), ms: mean, median, 90th percentile")
+    print("\none lock-step decision (two samples), ms: mean, median, 90th percentile")
     total = 0.0
     for name, start, end in SEGMENTS:
         values = [(p[end] - p[start]) / 1e6 for p in points]
