@@ -152,3 +152,38 @@ def test_workers_script_refuses_a_bad_list(capsys):
     assert load_script("study").main(["--workers", "1,x", "--quick", "--output", "/dev/null"]) == 2
     assert "--workers must be a comma-separated list of integers >= 1, got '1,x'" in \
         capsys.readouterr().err
+
+
+def test_shared_protocol_with_one_worker_is_the_shared_search():
+    truth = _dip_truth()
+    runs = batch.run_shared(truth, REQUIREMENTS, workers=1, settings=SETTINGS, seed=2,
+                            budget=BUDGET)
+    sequential = study.run_gp(truth, REQUIREMENTS, mode="shared", settings=SETTINGS, seed=2,
+                              budget=BUDGET).runs
+    for requirement in REQUIREMENTS:
+        run, alone = runs[requirement], sequential[requirement]
+        assert (run.verdict, run.counterexample) == (alone.verdict, alone.counterexample)
+        assert run.simulations == run.told == run.rounds == alone.simulations
+    four = batch.run_shared(truth, REQUIREMENTS, workers=4, settings=SETTINGS, seed=2,
+                            budget=BUDGET)
+    assert four == batch.run_shared(truth, REQUIREMENTS, workers=4, settings=SETTINGS, seed=2,
+                                    budget=BUDGET)
+    assert {r: run.verdict for r, run in four.items()} == \
+        {r: run.verdict for r, run in runs.items()}
+
+
+def test_workers_script_follows_the_campaign_and_counts_the_gate(tmp_path, capsys):
+    gt.save(_dip_truth(), tmp_path / "case1.npz")
+    args = ["--workers", "1,2", "--campaign", str(ROOT / "campaigns" / "default.yaml"),
+            "--quick", "--stride", "1", "--seeds", "2", "--ground-truth", str(tmp_path)]
+    script = load_script("study")
+    assert script.main(args) == 2  # --quick needs --output
+    assert script.main([a for a in args if a != "--quick"]) == 2
+    assert "--campaign" in capsys.readouterr().err  # never writes another campaign into docs/
+    out = tmp_path / "batch.md"
+    assert script.main([*args, "--output", str(out)]) == 0
+    text = out.read_text()
+    assert "validation gate; shared protocol, budget 300" in text
+    assert "--campaign campaigns/default.yaml" in text
+    assert "| gate fired, seeds (N = 1 / 2) | mean sims (N = 1 / 2) |" in text
+    assert "| case1 | mission | FALSIFIED 2 |" in text

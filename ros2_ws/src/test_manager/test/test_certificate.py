@@ -80,6 +80,33 @@ def test_the_gate_refuses_a_verified_when_an_observation_falls_far_outside_its_b
     assert gated.length_scales == pytest.approx(gated.gate[-1].after)
 
 
+def test_pending_runs_change_nothing_the_gate_sees():
+    """With several workers the gate judges the completed observations exactly as with
+    one: its check, its shortening and the Verified test ignore pending runs, and the
+    pending-conditioned std is rebuilt under the shortened length scales."""
+    alone = observe_everywhere_but_once(gate=True)
+    busy = Verifier(CASE, "safety", budget=100, seed=0, validation_gate=True)
+    shortened_with_pending = False
+    for observation in alone.state.observations:
+        while len(busy.pending) < 2:  # two runs in flight whenever one is told
+            busy.ask()
+        events = len(busy.state.gate)
+        busy.tell(observation.point, observation.robustness)
+        shortened_with_pending |= len(busy.state.gate) > events and bool(busy.pending)
+    assert shortened_with_pending  # the gate fired while runs were pending
+    ours, theirs = busy.state, alone.state
+    assert ours.gate == theirs.gate and ours.length_scales == theirs.length_scales
+    assert (ours.verdict, ours.min_lcb) == (theirs.verdict, theirs.min_lcb)
+    assert ours.mean == pytest.approx(theirs.mean, abs=1e-12)
+    assert ours.std == pytest.approx(theirs.std, abs=1e-12)
+    busy.propose()
+    pending = [[p["theta"]] for p in busy.pending]
+    points, values = busy.observed()
+    fresh = GaussianProcess(ours.length_scales).fit([*points.tolist(), *pending],
+                                                    [*values, *[0.0] * len(pending)])
+    assert busy._posterior.pending_std == pytest.approx(fresh.posterior(CASE.grid)[1], abs=1e-9)
+
+
 def test_the_gate_lets_a_model_that_holds_verify():
     verifier = Verifier(CASE, "safety", budget=100, seed=0, validation_gate=True)
     while verifier.verdict is Verdict.RUNNING:
