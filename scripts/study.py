@@ -39,7 +39,12 @@ backend and the variant) into ``docs/results/figures/flaw_<variant>.png``.
 ``--workers 1,2,4,8,16`` is the batch-efficiency study
 (``test_manager.analysis.batch``): the pending-aware verifier with N
 simulations at once, on the ground truths of ``--ca`` for every case and
-requirement; full mode replaces the ``--workers`` block of docs/RESULTS.md.
+requirement, in the campaign's protocol (separate or shared) and GP
+settings (with the validation gate, the table also counts its firings);
+full mode replaces the ``--workers`` block of docs/RESULTS.md.
+
+A ``--campaign`` other than ``campaigns/paper_case_study.yaml`` needs
+``--output``: docs/RESULTS.md's generated blocks are that campaign's.
 
 With ``--quick`` both run on the sub-grid with few seeds and write only
 ``--output``.
