@@ -24,7 +24,8 @@ XSD = Path(__file__).resolve().parents[4] / "tests" / "data" / "junit" / "junit-
 
 # Three grid points; "safety" is far from violated everywhere (VERIFIED once
 # the grid is seen), "mission" is violated (FALSIFIED at once) and "colreg"
-# stays just above 0, which the GP cannot confirm (INCONCLUSIVE at the budget).
+# is exactly 0 everywhere, which neither falsifies nor verifies (INCONCLUSIVE
+# at the budget).
 CAMPAIGN = """\
 campaign: gate-test
 seed: 1
@@ -36,7 +37,7 @@ cases:
     parameters:
       theta: {low: -40, high: 40, step: 40, length_scale: 40, unit: deg}
 """
-ROBUSTNESS = {"safety": 0.9, "mission": -0.25, "colreg": 0.01}
+ROBUSTNESS = {"safety": 0.9, "mission": -0.25, "colreg": 0.0}
 
 
 def _run_folder(run_dir: Path, *, max_runs: int | None = None) -> Path:

@@ -506,11 +506,12 @@ cases:
 """
 
 
-def claim_simulator(planned: PlannedRun) -> dict[str, object]:
-    """safety: smooth and well above 0 (verifiable); mission: 0.05 (never verified)."""
+def claim_simulator(planned: PlannedRun, mission: float = 0.0) -> dict[str, object]:
+    """safety: smooth and well above 0 (verifiable); mission: ``mission`` everywhere
+    (0: never verified)."""
     theta = planned.ask.point["theta"]
     return {"valid": True, "robustness": {"safety": 0.6 + 0.1 * math.sin(theta / 40.0),
-                                          "mission": 0.05}}
+                                          "mission": mission}}
 
 
 def test_a_verified_entry_states_its_claim_with_delta_resolution_and_validation(tmp_path):
@@ -535,6 +536,21 @@ def test_a_verified_entry_states_its_claim_with_delta_resolution_and_validation(
     assert "Not covered: points between grid points" in claims
     assert "Validation check: leave-one-out errors of" in claims
     assert "mission" not in claims
+
+
+def test_an_exhaustive_verified_claims_the_grid_without_a_model(tmp_path):
+    # 0.05 everywhere: too close to 0 for the GP, but the budget (33) covers the grid.
+    run_dir = make_run_folder(tmp_path / "run", CLAIM_CAMPAIGN,
+                              lambda planned: claim_simulator(planned, mission=0.05))
+    write_report(run_dir, backend="direct")
+    mission = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["mission"]
+    assert mission["verdict"] == "VERIFIED" and mission["simulations"] == 33
+    claim = mission["claim"]
+    assert claim["delta"] == 0.0 and claim["resolution"] is None
+    assert claim["statement"].startswith(
+        "Every one of the 33 grid points of radial (theta -160…160 deg (step 10)) was "
+        "simulated and satisfies mission (min robustness 0.05 > 0).")
+    assert claim["not_covered"] == "points between grid points"
 
 
 def test_a_claim_under_fitted_hyperparameters_states_no_resolution(tmp_path):

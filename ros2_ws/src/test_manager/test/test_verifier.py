@@ -108,13 +108,27 @@ def test_acquisition_never_repeats_a_point():
         fresh.tell(point, 0.5)
 
 
-def test_every_grid_point_used_ends_inconclusive():
+def test_every_grid_point_observed_above_zero_is_an_exhaustive_verified():
     tiny = CaseDefinition("tiny", "s", (ParameterRange("theta", 0, 4, 1, 1, "deg"),), {}, ("safety",))
     verifier = Verifier(tiny, "safety", budget=100, seed=0)
-    asked = run(verifier, lambda theta: 0.01)  # too close to 0 to ever verify
+    asked = run(verifier, lambda theta: 0.01)  # too close to 0 for the GP ever to verify
     assert sorted(asked) == [0.0, 1.0, 2.0, 3.0, 4.0]
-    assert verifier.state.verdict is Verdict.INCONCLUSIVE
+    state = verifier.state
+    assert state.verdict is Verdict.VERIFIED and state.exhaustive and state.min_lcb < 0
+    assert state.detail == "every grid point observed, min robustness 0.01 > 0 (exhaustive)"
+
+
+def test_every_grid_point_used_with_a_zero_or_an_exclusion_ends_inconclusive():
+    tiny = CaseDefinition("tiny", "s", (ParameterRange("theta", 0, 4, 1, 1, "deg"),), {}, ("safety",))
+    verifier = Verifier(tiny, "safety", budget=100, seed=0)
+    run(verifier, lambda theta: 0.0 if theta == 2.0 else 0.01)  # 0 neither falsifies nor verifies
+    assert verifier.state.verdict is Verdict.INCONCLUSIVE and verifier.state.exhaustive
     assert "every grid point" in verifier.state.detail
+    verifier = Verifier(tiny, "safety", budget=100, seed=0)
+    verifier.exclude({"theta": 2.0}, "invalid twice")
+    run(verifier, lambda theta: 0.01)
+    assert verifier.state.verdict is Verdict.INCONCLUSIVE and not verifier.state.exhaustive
+    assert "every grid point is observed or excluded" in verifier.state.detail
 
 
 def test_identical_seeds_give_identical_sequences_and_states():
@@ -351,7 +365,7 @@ def test_contradiction_of_a_verified_requirement_is_reported():
     def sim(ask):
         theta = ask.point["theta"]
         return {"safety": -0.5 if theta == spike else 0.9,  # a one-point spike the GP misses
-                "mission": 0.001, "colreg": 0.9}            # mission never verifies
+                "mission": 0.0, "colreg": 0.9}              # mission never verifies
 
     campaign = CampaignVerifier(CASE1, mode="shared", budget=321, seed=0)
     run_campaign(campaign, simulate=sim)

@@ -63,7 +63,8 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
 (:func:`claim_of`): the grid region, the requirement, δ (given, or the one
 the union bound gives for ``n_conf``), the model it holds under, what it does
 not cover, its resolution (null with fitted hyperparameters: none was
-established) and the validation check's result. ``gate`` lists
+established; and for an exhaustive Verified, which simulated every grid
+point and rests on no model, δ = 0) and the validation check's result. ``gate`` lists
 every Verified the surrogate check withheld and what the verifier did.
 
 ``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
@@ -395,6 +396,8 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     state = verifier.state
     if state.verdict is not Verdict.VERIFIED:
         return None
+    if state.exhaustive:
+        return _exhaustive_claim(case, state)
     settings = verifier.settings
     c, n_points = state.n_conf, case.n_points
     delta = settings.delta if settings.delta is not None else \
@@ -446,6 +449,19 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     return {"statement": statement, "not_covered": not_covered, "grid_points": n_points,
             "multiplier": c, "delta": delta, "delta_given": settings.delta is not None,
             "resolution": resolution, "model": model, "validation": validation}
+
+
+def _exhaustive_claim(case: CaseDefinition, state: VerifierState) -> dict[str, Any]:
+    """The claim of a verdict that simulated every grid point: no model, δ = 0."""
+    lowest = state.min_observed.robustness
+    statement = (f"Every one of the {case.n_points} grid points of {case.name} "
+                 f"({_region(case)}) was simulated and satisfies {state.requirement} "
+                 f"(min robustness {lowest:.4g} > 0). The simulation is deterministic, so "
+                 "on the grid the claim is certain: it rests on no model (δ = 0).")
+    return {"statement": statement, "not_covered": "points between grid points",
+            "grid_points": case.n_points, "multiplier": state.n_conf, "delta": 0.0,
+            "delta_given": False, "resolution": None, "model": "none (every grid point simulated)",
+            "validation": "not needed (every grid point simulated)"}
 
 
 def _gate(state: VerifierState) -> list[dict[str, Any]]:

@@ -49,8 +49,14 @@ After every observation the verdict is updated, in this order:
   point is observed (the claim then rests on observations alone). It is a
   deterministic function of the observations, so a replayed journal
   reproduces it.
+- VERIFIED, exhaustively, when every grid point is observed (none excluded)
+  with robustness > 0, whatever mean − c·std says: the simulations are
+  deterministic, so on the grid the claim is then certain, as a brute-force
+  search's (:attr:`VerifierState.exhaustive`). Deviation from Algorithm 1,
+  which would run on to its budget and say INCONCLUSIVE.
 - INCONCLUSIVE when ``budget`` observations are used, or when every grid
-  point is observed or excluded.
+  point is observed or excluded (an excluded point, or a robustness of
+  exactly 0, leaves the grid undecided).
 
 A verdict, once reached, is final: the verifier accepts no more
 observations, and its pending points are cancelled (their runs are of no
@@ -277,6 +283,12 @@ class VerifierState:
     length_scales: tuple[float, ...] = ()
     gate: tuple["GateEvent", ...] = ()
     validation: certificate.SurrogateCheck | None = None
+
+    @property
+    def exhaustive(self) -> bool:
+        """Every grid point was simulated (none excluded): a verdict on the grid
+        that rests on observations alone."""
+        return len(self.observations) == self.mean.size and not self.excluded
 
 
 @dataclass(frozen=True)
@@ -637,7 +649,11 @@ class Verifier:
                                            f"= {min_lcb:.4g} > 0")
             return
         min_lcb = self._min_lcb()  # the surrogate check may have rebuilt the posterior
-        if self.n_obs >= self.budget:
+        lowest = min(o.robustness for o in self._observations)
+        if self._observed.all() and lowest > 0:
+            self._decide(Verdict.VERIFIED, f"every grid point observed, min robustness "
+                                           f"{lowest:.4g} > 0 (exhaustive)")
+        elif self.n_obs >= self.budget:
             self._decide(Verdict.INCONCLUSIVE, f"budget of {self.budget} simulations used "
                                                f"(min lower bound {min_lcb:.4g})")
         elif not self._available().any():
