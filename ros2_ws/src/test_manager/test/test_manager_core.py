@@ -5,7 +5,8 @@ import logging
 import pytest
 
 from test_manager.runs.manager import (CA_STALL_RUNS, CA_STALLED_EXIT, DONE_LINGER_S,
-                                       RECORDING_GRACE_S, RESTART_GRACE_S, STORAGE_ERROR_EXIT,
+                                       RECORDING_GRACE_S, RESTART_GRACE_S, START_BARRIER_S,
+                                       STORAGE_ERROR_EXIT,
                                        VERDICT_TIMEOUT_S, Channel, ManagerCore, MonitorVerdict,
                                        RunEnd, worker_namespaces, worker_topic)
 from test_manager.runs.mcap_log import open_run
@@ -41,7 +42,8 @@ def make(tmp_path, caplog):
     schema = ros2msg_schema("autosim_msgs/msg/TrafficState", ament_share_dirs())
     made = []
 
-    def build(workers=WORKERS, record=True, budget=6, resume=False, run_dir=None, mode="shared"):
+    def build(workers=WORKERS, record=True, budget=6, resume=False, run_dir=None, mode="shared",
+              start_barrier=0.0):
         clock = Clock()
         cfg = config(budget, mode)
         session = CampaignSession(cfg, run_dir or tmp_path / "run", lambda _s, p: dict(p),
@@ -51,7 +53,7 @@ def make(tmp_path, caplog):
                            [Channel("sim/traffic", "autosim_msgs/msg/TrafficState", schema, QOS)],
                            ca="bcmpc", sample_topic="sim/traffic", requirement_specs=["safety", "mission"],
                            log=logging.getLogger("core"), record=record,
-                           on_status=statuses.append, now=clock)
+                           on_status=statuses.append, now=clock, start_barrier=start_barrier)
         core.clock, core.statuses = clock, statuses
         made.append(core)
         return core
@@ -95,6 +97,19 @@ def test_two_workers_get_two_runs_recorded_in_their_own_files(make):
         assert log.metadata["autosim.run"]["worker"] == worker
         assert set(log.channels) == {f"{worker}/sim/traffic"}
         assert sum(1 for _ in log.raw_messages()) == samples
+
+
+def test_no_run_is_handed_out_before_every_worker_asked_or_the_barrier_passed(make, caplog):
+    core = make(start_barrier=START_BARRIER_S)
+    assert core.serve("/w0").action == "wait"  # /w1 is still starting
+    assert "waiting for worker(s) /w1 to ask before the first run" in caplog.text
+    assert core.serve("/w1").action == "run" and core.serve("/w0").action == "run"
+    late = make(start_barrier=START_BARRIER_S, run_dir=core.session.run_dir.parent / "late")
+    assert late.serve("/w1").action == "wait"
+    late.clock.t += START_BARRIER_S
+    assert late.serve("/w1").action == "run"  # /w0 never asked: start without it
+    assert "worker(s) /w0 did not ask within 30 s; starting without them" in caplog.text
+    assert late.serve("/w0").action == "run"
 
 
 def test_decoded_messages_of_another_run_are_not_recorded(make):

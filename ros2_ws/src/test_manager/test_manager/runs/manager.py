@@ -50,6 +50,10 @@ them. Its topics are the graph's relative names under that namespace
   finishes once no run in flight is one that a finished run waits for (so
   every finished run is journaled, in ask order). ``close()`` ends every
   run still in progress as aborted, its file set aside like an abandoned one.
+- The start barrier: no run is handed out until every worker has asked once,
+  or ``start_barrier`` (``START_BARRIER_S``) after the first one asked, so that no worker graph
+  runs the campaign alone while the others are still starting (a worker's
+  first ask comes seconds after its process starts; a run may take less).
 - The manager is ``finished`` once every worker has been told DONE, or
   ``DONE_LINGER_S`` after the campaign was decided (a worker still
   simulating a cancelled run, or one that is gone, is not waited for).
@@ -85,6 +89,9 @@ VERDICT_TIMEOUT_S = 30.0
 # After the campaign is decided, how long to wait for every worker to ask
 # and be told DONE [s].
 DONE_LINGER_S = 10.0
+# How long the first run waits for every worker to ask once [s, wall clock]
+# (the start barrier); a worker that comes later gets runs as they come.
+START_BARRIER_S = 30.0
 # How often the same "waiting for ..." line is logged at most [s].
 LOG_EVERY_S = 5.0
 # Exit codes by which the manager says why it stopped, for the orchestrator
@@ -201,12 +208,14 @@ class ManagerCore:
                  sample_topic: str,
                  requirement_specs: object, log: Log, record: bool = True,
                  on_status: Callable[[Status], None] = lambda status: None,
-                 now: Callable[[], float] = time.monotonic) -> None:
+                 now: Callable[[], float] = time.monotonic,
+                 start_barrier: float = START_BARRIER_S) -> None:
         """``session``: the campaign's, opened with ``len(workers)`` workers; ``ca``:
         the CA system under test, for the files' metadata;
         ``sample_topic``: the channel whose messages END counts (the traffic);
         ``requirement_specs``: the monitor's, for the files' metadata;
-        ``record``: write MCAP files; ``on_status``: called after every change."""
+        ``record``: write MCAP files; ``on_status``: called after every change;
+        ``start_barrier``: how long the first run waits for every worker to ask [s]."""
         self.config = config
         self.session = session
         self.workers = tuple(workers)
@@ -225,6 +234,10 @@ class ManagerCore:
         self.done_at: float | None = None
         self._ca_timeouts: dict[str, list[str]] = {}  # worker -> its latest CA_TIMEOUT runs
         self._logged: dict[str, float] = {}
+        self._asked: set[str] = set()  # workers that asked before the start barrier opened
+        self._first_ask: float | None = None
+        self.start_barrier = start_barrier
+        self._barrier_open = len(self.workers) == 1
 
     # --- next_run -----------------------------------------------------------------
 
@@ -256,6 +269,8 @@ class ManagerCore:
             self._log_every(f"unmatched {worker}", "info",
                             f"worker {worker}: waiting for publishers on {', '.join(unmatched)}")
             return WAIT
+        if not self._start_barrier_open(worker):
+            return WAIT
         if self.session.done:
             self.told_done.add(worker)
             self.done_at = self.done_at or self.now()
@@ -274,6 +289,25 @@ class ManagerCore:
                       + ", ".join(f"{k}={v:g}" for k, v in run.ask.point.items()))
         self._status_changed()
         return Answer("run", run)
+
+    def _start_barrier_open(self, worker: str) -> bool:
+        """True once every worker has asked (ready, with its streams matched), or
+        ``START_BARRIER_S`` after the first one did."""
+        if self._barrier_open:
+            return True
+        self._asked.add(worker)
+        self._first_ask = self._first_ask if self._first_ask is not None else self.now()
+        missing = [w for w in self.workers if w not in self._asked]
+        if missing and self.now() - self._first_ask < self.start_barrier:
+            self._log_every("start barrier", "info",
+                            f"waiting for worker(s) {', '.join(missing)} to ask before the "
+                            f"first run (at most {self.start_barrier:g} s)")
+            return False
+        if missing:
+            self.log.warning(f"worker(s) {', '.join(missing)} did not ask within "
+                             f"{self.start_barrier:g} s; starting without them")
+        self._barrier_open = True
+        return True
 
     # --- a run's messages ---------------------------------------------------------
 
