@@ -649,8 +649,8 @@ class Verifier:
                                            f"= {min_lcb:.4g} > 0")
             return
         min_lcb = self._min_lcb()  # the surrogate check may have rebuilt the posterior
-        lowest = min(o.robustness for o in self._observations)
-        if self._observed.all() and lowest > 0:
+        # Only once the grid is full: the scan over observations is per tell.
+        if self._observed.all() and (lowest := min(o.robustness for o in self._observations)) > 0:
             self._decide(Verdict.VERIFIED, f"every grid point observed, min robustness "
                                            f"{lowest:.4g} > 0 (exhaustive)")
         elif self.n_obs >= self.budget:
