@@ -18,6 +18,10 @@ that run (1-based) and, for ``mute``, every later one of the run:
 - ``fallback``     the planner "fails": the reply is the planner's own safe
                    fallback (hold course, reduce speed), flagged ``fallback = true``
                    as the built-in node flags a real planner failure
+- ``late_probe``   the reply is proper, but the node first publishes a Route
+                   and a TrafficState of run ``autosim/probe``, then the run's
+                   Route again, as a start-up probe and the run's route that
+                   follows it appear to a reader that gets them late
 
 A retried run has a new run_id, hence a new ordinal, and is answered
 properly unless FAULTS_JSON names it too. Prints one JSON line per spoiled
@@ -47,8 +51,9 @@ def main() -> None:
     faults = {int(ordinal): fault for ordinal, fault in json.loads(args.faults).items()}
 
     import rclpy
-    from autosim_contract import PROBE_RUN_ID, spin_until_shutdown
+    from autosim_contract import PROBE_RUN_ID, ROUTE, TOPIC_QOS, TRAFFIC, spin_until_shutdown
     
+    from autosim_msgs.msg import Route, TrafficState
     from bcmpc_ca.ca_node import CANode
     from bcmpc_ca.core.planner import safe_fallback
 
@@ -60,6 +65,8 @@ def main() -> None:
             self.replies = self.setpoint_pub
             self.setpoint_pub = self  # CANode.answer publishes through us
             self.request = None
+            self.probe_route = self.create_publisher(Route, ROUTE, TOPIC_QOS[ROUTE])
+            self.probe_traffic = self.create_publisher(TrafficState, TRAFFIC, TOPIC_QOS[TRAFFIC])
 
         def answer(self, msg) -> None:
             self.request = msg  # the TrafficState the reply being published answers
@@ -91,6 +98,10 @@ def main() -> None:
                 decision = safe_fallback(self.request.ownship, "scripted planner failure")
                 reply.course, reply.speed = decision.course, decision.speed
                 reply.fallback, reply.detail = True, decision.detail
+            elif kind == "late_probe":
+                self.probe_route.publish(Route(run_id=PROBE_RUN_ID, cruise_speed=5.0))
+                self.probe_traffic.publish(TrafficState(header=reply.header, run_id=PROBE_RUN_ID))
+                self.probe_route.publish(self.route)  # our own planner follows the run again
             elif kind == "wrong_stamp":
                 reply.header.stamp.nanosec = (reply.header.stamp.nanosec + 1) % 1_000_000_000
             self.replies.publish(reply)

@@ -12,10 +12,12 @@ attempt, its retry is clean (two invalid attempts would exclude the point).
 from __future__ import annotations
 
 import json
+from collections import Counter
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
+from rosbags.highlevel import AnyReader
 
 from campaign_util import GATE_FAILED, RUN_CAMPAIGN, domain_of, journal
 from rel_util import PEERS, REL_CAMPAIGN, assert_same_verdicts, run_dir_announced
@@ -77,15 +79,21 @@ def test_wrong_stamp_and_silence_time_out_only_their_runs(spawn, tmp_path, refer
     assert_same_verdicts(run_dir, reference)
 
 
-def test_fallback_decisions_are_counted_journaled_and_reported(spawn, tmp_path):
-    # Two short runs; in the first, the CA node's planner "fails" once and the node
-    # answers with its safe fallback, flagged. The run is scored like any other.
-    campaign = tmp_path / "fallback.yaml"
+def two_short_runs(tmp_path: Path) -> Path:
+    """The reliability campaign cut to two runs of 40 s."""
+    campaign = tmp_path / "short.yaml"
     campaign.write_text(REL_CAMPAIGN.read_text().replace("budget: 3", "budget: 2")
                         .replace("fixed: {duration: 150}",
                                  "fixed: {duration: 40, time_to_collision: 30}"))
+    return campaign
+
+
+def test_fallback_decisions_are_counted_journaled_and_reported(spawn, tmp_path):
+    # Two short runs; in the first, the CA node's planner "fails" once and the node
+    # answers with its safe fallback, flagged. The run is scored like any other.
     run_dir, output, peer = run_with_faulty_ca(
-        spawn, tmp_path, {1: {"kind": "fallback", "request": 3}}, campaign=campaign)
+        spawn, tmp_path, {1: {"kind": "fallback", "request": 3}},
+        campaign=two_short_runs(tmp_path))
     assert peer.count('"fault": "fallback"') == 1, peer
     records = journal(run_dir)
     assert [(r["status"], r["fallbacks"]) for r in records] == [("valid", 1), ("valid", 0)]
@@ -102,3 +110,20 @@ def test_fallback_decisions_are_counted_journaled_and_reported(spawn, tmp_path):
     report = (run_dir / "report.md").read_text()
     assert "**From a run with CA fallbacks**: in 1 decision(s)" in report
     assert "| case1-0001 | case1 |" in report.split("## Runs with CA fallbacks")[1]
+
+
+def test_a_message_of_another_run_is_not_recorded_in_a_run(spawn, tmp_path):
+    # While run 1 is recorded, a Route and a TrafficState of the start-up probe
+    # arrive (as a probe delivered late does): the run's MCAP holds only its own.
+    run_dir, output, peer = run_with_faulty_ca(
+        spawn, tmp_path, {1: {"kind": "late_probe", "request": 2}},
+        campaign=two_short_runs(tmp_path))
+    assert peer.count('"fault": "late_probe"') == 1, peer
+    records = journal(run_dir)
+    assert [r["status"] for r in records] == ["valid", "valid"], json.dumps(records, indent=1)
+    for record in records:
+        with AnyReader([run_dir / record["mcap"]]) as reader:
+            run_ids = Counter(reader.deserialize(raw, c.msgtype).run_id
+                              for c, _t, raw in reader.messages()
+                              if c.topic in ("/sim/traffic", "/mission/route"))
+        assert set(run_ids) == {record["run_id"]}, (record["run_id"], run_ids)

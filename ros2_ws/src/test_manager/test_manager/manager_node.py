@@ -141,11 +141,15 @@ class ManagerNode(Node):
         return response
 
     def _raw_callback(self, worker: str, topic: str, msg_type: type, handler=None):
+        # A message that names its run is decoded, so that one of another run (a
+        # start-up probe delivered late, a stale sample) never enters this run's file.
+        tagged = "run_id" in msg_type.get_fields_and_field_types()
+
         def record(data: bytes) -> None:
-            msg = deserialize_message(data, msg_type) if handler is not None else None
+            msg = deserialize_message(data, msg_type) if tagged else None
             self.core.record(worker, topic, data, time.time_ns(),
                              msg.run_id if msg is not None else None)
-            if msg is not None:
+            if handler is not None:
                 handler(worker, msg)
         return record
 

@@ -313,8 +313,9 @@ class ManagerCore:
 
     def record(self, worker: str, topic: str, data: bytes, time_ns: int,
                run_id: str | None = None) -> None:
-        """Record one raw CDR message of ``worker``'s ``topic`` into its run's file;
-        a decoded message's ``run_id`` must be that run's."""
+        """Record one raw CDR message of ``worker``'s ``topic`` into its run's file.
+        ``run_id`` is the message's own, for every type that has one: a message
+        of another run (a late start-up probe) is left out."""
         current = self.runs.get(worker)
         if current is None or current.recorder is None:
             return
