@@ -5,7 +5,11 @@
 # distance and its course offset from Imazu's course (scenarios/imazu/*.yaml;
 # t_cpa and the speed stay at their defaults). A coarse grid: 11 x 7 = 77
 # points per case (the machine was busy). Settings as campaigns/paper_case_study.yaml (separate
-# mode, Table 4 hyperparameters).
+# mode, Table 4 hyperparameters), except the length scales: one grid step,
+# so that the stated resolution (1.5 length scales) is a single grid point.
+# At two steps it was three (120 m x 15 deg, most of this small grid), and
+# a COLREG failure at three isolated points was verified in 18 of 20 seeds
+# (docs/RESULTS.md, "Flawed CA systems").
 # Schema: test_manager/search/campaign.py.
 campaign: imazu_flaws
 mode: separate
@@ -32,12 +36,12 @@ cases:
   - name: imazu_01
     scenario: imazu_01                   # head-on
     parameters:
-      cpa_1: {low: -200, high: 200, step: 40, length_scale: 80, unit: m}                 # 11 values
-      course_offset_1: {low: -15, high: 15, step: 5, length_scale: 10, unit: deg}        # 7 values
+      cpa_1: {low: -200, high: 200, step: 40, length_scale: 40, unit: m}                 # 11 values
+      course_offset_1: {low: -15, high: 15, step: 5, length_scale: 5, unit: deg}         # 7 values
     fixed: {}
   - name: imazu_02
     scenario: imazu_02                   # crossing from starboard, own ship gives way
     parameters:
-      cpa_1: {low: -200, high: 200, step: 40, length_scale: 80, unit: m}                 # 11 values
-      course_offset_1: {low: -15, high: 15, step: 5, length_scale: 10, unit: deg}        # 7 values
+      cpa_1: {low: -200, high: 200, step: 40, length_scale: 40, unit: m}                 # 11 values
+      course_offset_1: {low: -15, high: 15, step: 5, length_scale: 5, unit: deg}         # 7 values
     fixed: {}
