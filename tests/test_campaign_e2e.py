@@ -255,9 +255,17 @@ def test_external_ca_node_in_each_worker_namespace(spawn, tmp_path):
     assert len(records) == 3 and all(r["status"] == "valid" for r in records)
 
 
+def long_runs(tmp_path) -> Path:
+    """The e2e campaign with runs three times as long (a few seconds of wall time
+    each), so that what a test does after the first run lands before the last ends."""
+    campaign = tmp_path / "e2e_long.yaml"
+    campaign.write_text(E2E_CAMPAIGN.read_text().replace("{duration: 150}", "{duration: 450}"))
+    return campaign
+
+
 def test_killed_ca_node_is_reported_and_the_campaign_recovers(spawn, tmp_path):
-    bench = spawn("run_campaign", *campaign_args("--campaign", str(E2E_CAMPAIGN), "--out",
-                                                 str(tmp_path), "--verbose"))
+    bench = spawn("run_campaign", *campaign_args("--campaign", str(long_runs(tmp_path)), "--out",
+                                                 str(tmp_path / "out"), "--verbose"))
     bench.wait_for(r"case1/safety: 1 sims", timeout=180)
     domain = domain_of(bench.output())
     pids = node_pids("bcmpc_ca.ca_node", domain)
@@ -272,7 +280,7 @@ def test_killed_ca_node_is_reported_and_the_campaign_recovers(spawn, tmp_path):
 
 
 def test_interrupted_campaign_resumes_without_repeating_a_run(spawn, tmp_path):
-    bench = spawn("run_campaign", *campaign_args("--campaign", str(E2E_CAMPAIGN), "--out",
+    bench = spawn("run_campaign", *campaign_args("--campaign", str(long_runs(tmp_path)), "--out",
                                                  str(tmp_path / "out"), "--junit",
                                                  str(tmp_path / "junit.xml"), "--verbose"))
     bench.wait_for(r"case1/safety: 1 sims", timeout=180)

@@ -241,6 +241,9 @@ class StatusListener:
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.status: CampaignStatus | None = None
+        # Every status since the console last looked: it shows each finished
+        # run, however fast the runs follow each other.
+        self.unshown: list[CampaignStatus] = []
         self.worker_config: str | None = None
         self.changed_at = time.monotonic()
         self._live: Callable[[object], None] | None = None  # forwards the status
@@ -252,6 +255,7 @@ class StatusListener:
 
     def _on_status(self, msg) -> None:
         self.status = msg
+        self.unshown.append(msg)
         self.changed_at = time.monotonic()
         if self._live is not None:
             self._live(msg)
@@ -330,9 +334,15 @@ class StatusListener:
 
         return self.node.count_publishers(worker_topic(namespace, RUN_EVENT)) > 0
 
-    def progress(self) -> tuple[list[Progress], int]:
-        """The last status: its entries and the runs finished (valid and invalid)."""
-        msg = self.status
+    def take_unshown(self) -> list:
+        """The statuses received since the last call, oldest first."""
+        taken, self.unshown = self.unshown, []
+        return taken
+
+    def progress(self, msg=None) -> tuple[list[Progress], int]:
+        """A status (by default the last): its entries and the runs finished (valid
+        and invalid)."""
+        msg = self.status if msg is None else msg
         if msg is None:
             return [], 0
         return [Progress(c, r, int(n), float(lcb), Verdict(v))
@@ -430,12 +440,10 @@ class DDSCampaign:
         for graph in live:
             graph.start_simulator()
         listener.changed_at = time.monotonic()
-        shown = None
         while True:
             listener.spin(0.2)
-            if listener.status is not shown:
-                shown = listener.status
-                self.console.update(*listener.progress())
+            for status in listener.take_unshown():
+                self.console.update(*listener.progress(status))
             for exit_ in supervisor.exited():
                 if not supervisor.has_exited(exit_.name):
                     continue  # restarted meanwhile, with the rest of its worker graph
