@@ -22,6 +22,9 @@ checkpointed into ``<out>/<case>[-<variant>].partial.npz`` every ``--checkpoint`
 points; a rerun continues from it, provided the case, the requirements, the
 sim settings, the CA system and the source digest of the cores are unchanged
 (otherwise it stops and says which; ``--fresh`` discards the partial file).
+A finished file is kept and only plotted (``--plot``) if it is of the same
+CA system and the same case definition (grid, length scales, requirements);
+otherwise the script stops and says so (``--fresh`` recomputes it).
 
 ``--zoom`` (case 2 only) computes a dense 71 x 41 grid (as the paper's
 Fig. 17) in a window around the lowest safety robustness of the finished
@@ -300,10 +303,16 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)
         final = args.out / gt.file_name(case.name, args.ca)
         if final.is_file() and not args.fresh:
-            found = gt.truth_ca(gt.load(final))
+            existing = gt.load(final)
+            found = gt.truth_ca(existing)
             if found != args.ca:
                 raise GroundTruthScriptError(f"{final} is the ground truth of CA {found}, not "
                                              f"of {args.ca}; --fresh recomputes it")
+            if gt.case_to_dict(existing.case) != gt.case_to_dict(case):
+                raise GroundTruthScriptError(
+                    f"{final} was computed for another definition of case {case.name!r} than "
+                    f"campaign {config.name!r} gives (grid, length scales or requirements); "
+                    f"--fresh recomputes it")
             print(f"ground truth {case.name}: {final} is complete already "
                   f"(--fresh recomputes it)", file=sys.stderr)
         else:

@@ -385,6 +385,13 @@ def test_ground_truth_and_study_keep_ca_systems_apart(tmp_path, capsys):
     assert script.main(late) == 2
     assert "is the ground truth of CA bcmpc:blind_sector, not of bcmpc:late_reaction" in \
         capsys.readouterr().err
+    # Nor is a complete one of another definition of the case (here its length scale).
+    other = dataclasses.replace(truth.case, parameters=tuple(
+        dataclasses.replace(p, length_scale=2 * p.length_scale) for p in truth.case.parameters))
+    gt.save(dataclasses.replace(truth, case=other), final)
+    assert script.main(late) == 2
+    assert "was computed for another definition of case 'case1'" in capsys.readouterr().err
+    gt.save(dataclasses.replace(truth, metadata=partial.metadata), final)
 
     study_args = ["--campaign", str(campaign), "--ground-truth", str(out), "--quick",
                   "--stride", "1", "--seeds", "1", "--n-lhs", "1", "--ca", "bcmpc:late_reaction"]
