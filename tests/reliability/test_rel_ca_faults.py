@@ -79,23 +79,24 @@ def test_wrong_stamp_and_silence_time_out_only_their_runs(spawn, tmp_path, refer
     assert_same_verdicts(run_dir, reference)
 
 
-def two_short_runs(tmp_path: Path) -> Path:
-    """The reliability campaign cut to two runs of 40 s."""
+def two_short_runs_with(spawn, tmp_path: Path, kind: str, request: int
+                        ) -> tuple[Path, list[dict]]:
+    """The reliability campaign cut to two runs of 40 s, with fault ``kind`` on
+    ``request`` of the first run (spoiled exactly once); its run folder and journal."""
     campaign = tmp_path / "short.yaml"
     campaign.write_text(REL_CAMPAIGN.read_text().replace("budget: 3", "budget: 2")
                         .replace("fixed: {duration: 150}",
                                  "fixed: {duration: 40, time_to_collision: 30}"))
-    return campaign
+    run_dir, _, peer = run_with_faulty_ca(spawn, tmp_path, {1: {"kind": kind, "request": request}},
+                                          campaign=campaign)
+    assert peer.count(f'"fault": "{kind}"') == 1, peer
+    return run_dir, journal(run_dir)
 
 
 def test_fallback_decisions_are_counted_journaled_and_reported(spawn, tmp_path):
     # Two short runs; in the first, the CA node's planner "fails" once and the node
     # answers with its safe fallback, flagged. The run is scored like any other.
-    run_dir, output, peer = run_with_faulty_ca(
-        spawn, tmp_path, {1: {"kind": "fallback", "request": 3}},
-        campaign=two_short_runs(tmp_path))
-    assert peer.count('"fault": "fallback"') == 1, peer
-    records = journal(run_dir)
+    run_dir, records = two_short_runs_with(spawn, tmp_path, "fallback", 3)
     assert [(r["status"], r["fallbacks"]) for r in records] == [("valid", 1), ("valid", 0)]
     with open(run_dir / records[0]["mcap"], "rb") as stream:  # the official MCAP reader
         metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
@@ -115,11 +116,7 @@ def test_fallback_decisions_are_counted_journaled_and_reported(spawn, tmp_path):
 def test_a_message_of_another_run_is_not_recorded_in_a_run(spawn, tmp_path):
     # While run 1 is recorded, a Route and a TrafficState of the start-up probe
     # arrive (as a probe delivered late does): the run's MCAP holds only its own.
-    run_dir, output, peer = run_with_faulty_ca(
-        spawn, tmp_path, {1: {"kind": "late_probe", "request": 2}},
-        campaign=two_short_runs(tmp_path))
-    assert peer.count('"fault": "late_probe"') == 1, peer
-    records = journal(run_dir)
+    run_dir, records = two_short_runs_with(spawn, tmp_path, "late_probe", 2)
     assert [r["status"] for r in records] == ["valid", "valid"], json.dumps(records, indent=1)
     for record in records:
         with AnyReader([run_dir / record["mcap"]]) as reader:
