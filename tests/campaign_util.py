@@ -52,6 +52,20 @@ def node_pids(module: str, domain: int, namespace: str | None = None) -> list[in
     return pids
 
 
+def pid_of(module: str, domain: int, timeout: float, namespace: str | None = None) -> int:
+    """The PID of the one ``python -m module`` process in ROS domain ``domain`` (see
+    :func:`node_pids`), once there is exactly one: a node being (re)started by the
+    bench is waited for."""
+    deadline = time.monotonic() + timeout
+    while len(pids := node_pids(module, domain, namespace)) != 1:
+        if time.monotonic() > deadline:
+            raise AssertionError(f"not exactly one {module} process in ROS domain {domain}"
+                                 f"{f' under {namespace}' if namespace else ''} within "
+                                 f"{timeout} s: {pids}")
+        time.sleep(0.02)
+    return pids[0]
+
+
 def wait_for_text(path: Path, pattern: str, timeout: float) -> re.Match[str]:
     """Wait until ``pattern`` (a regex) appears in the text file ``path`` (e.g. a node log)."""
     deadline = time.monotonic() + timeout

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-import random
 import re
 import shutil
 import signal
@@ -22,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from campaign_util import GATE_FAILED, RUN_CAMPAIGN, domain_of, journal, node_pids
+from campaign_util import GATE_FAILED, RUN_CAMPAIGN, domain_of, journal, pid_of
 from rel_util import (PEERS, REL_CAMPAIGN, ROOT, assert_same_verdicts, run_dir_announced,
                       valid_outcomes, verdicts, wait_for_path, without_timings)
 from test_manager.orchestration.bench import load_bench_campaign, requirement_specs
@@ -66,22 +65,34 @@ def restart_message(node: str) -> str:
     return "restarting the worker graph (restart"
 
 
+def kill_in_run(node: str, run_file: Path, domain: int) -> None:
+    """SIGKILL ``node`` inside the run whose file is ``run_file``, however fast the
+    machine: the CA node is stopped (SIGSTOP) as the file appears (the run is handed
+    out), so the simulator waits at one of the run's first decisions, well inside
+    its CA timeout (3 s), and cannot end the run before the kill; then it goes on."""
+    ca = pid_of(NODES["bcmpc_ca"], domain, timeout=120)
+    wait_for_path(run_file, timeout=180)
+    os.kill(ca, signal.SIGSTOP)
+    if node == "bcmpc_ca":
+        os.kill(ca, signal.SIGKILL)
+        return
+    try:
+        os.kill(pid_of(NODES[node], domain, timeout=10), signal.SIGKILL)
+    finally:
+        os.kill(ca, signal.SIGCONT)
+
+
 @pytest.mark.parametrize("first, second", [("vessel_sim", "stl_monitor"),
                                            ("bcmpc_ca", "test_manager")])
 def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn, tmp_path,
                                                             reference):
-    """SIGKILL ``first`` at a seeded random point of run 2 and, once the graph is
-    back, ``second`` during run 3 (two nodes per campaign keeps the suite short)."""
+    """SIGKILL ``first`` in run 2 and, once the graph is back, ``second`` in run 3
+    (two nodes per campaign keeps the suite short)."""
     bench, run_dir, domain = start_campaign(spawn, tmp_path / "out")
-    rng = random.Random(f"sigkill {first} {second}")
-    for node, run in ((first, 2), (second, 3)):
-        if node == second:  # the graph that lost ``first`` is gone; wait for the new one
-            bench.wait_for(re.escape(restart_message(first)), timeout=120)
-        wait_for_path(recording(run_dir, run), timeout=180)
-        time.sleep(rng.uniform(0.0, 1.0))
-        pids = node_pids(NODES[node], domain)
-        assert len(pids) == 1, (node, pids)
-        os.kill(pids[0], signal.SIGKILL)
+    kill_in_run(first, recording(run_dir, 2), domain)
+    # The graph that lost ``first`` is gone; the next kill is in the new one.
+    bench.wait_for(re.escape(restart_message(first)), timeout=120)
+    kill_in_run(second, recording(run_dir, 3), domain)
     assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     for node in (first, second):
@@ -97,9 +108,9 @@ def test_sigkill_of_nodes_mid_run_is_reported_and_recovered(first, second, spawn
 
 def test_hung_ca_node_is_taken_for_stalled_and_the_graph_restarted(spawn, tmp_path, reference):
     bench, run_dir, domain = start_campaign(spawn, tmp_path / "out")
+    pid = pid_of(NODES["bcmpc_ca"], domain, timeout=120)
     wait_for_path(recording(run_dir, 2), timeout=180)
-    (pid,) = node_pids(NODES["bcmpc_ca"], domain)
-    os.kill(pid, signal.SIGSTOP)  # alive, but answers nothing any more
+    os.kill(pid, signal.SIGSTOP)  # alive, but answers nothing any more (from run 2 on)
     assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     records = journal(run_dir)
@@ -128,9 +139,9 @@ def test_hung_simulator_is_taken_for_a_stalled_campaign_and_recovered(spawn, tmp
     """The simulator hangs mid-run (SIGSTOP): no run finishes, so after the stall
     timeout the graph is restarted; the hung run was never journaled."""
     bench, run_dir, domain = start_campaign(spawn, tmp_path / "out", "--stall-timeout", "8")
+    pid = pid_of(NODES["vessel_sim"], domain, timeout=120)
     wait_for_path(recording(run_dir, 2), timeout=180)
-    (pid,) = node_pids(NODES["vessel_sim"], domain)
-    os.kill(pid, signal.SIGSTOP)
+    os.kill(pid, signal.SIGSTOP)  # as run 2 is handed out: before it can end
     assert bench.wait(timeout=300) == GATE_FAILED, bench.output()
     output = bench.output()
     assert "no run finished in 8 s: the campaign is stalled; last lines of each node:" in output
