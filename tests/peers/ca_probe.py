@@ -4,8 +4,11 @@
 
 STATES_JSON: {"route": {"north": [...], "east": [...], "speed": U},
               "samples": [{"t": s, "ownship": {...}, "obstacles": [{...}]}, ...]}
-with vessel dicts holding the VesselState fields. Publishes the route (run
-"probe"), then each sample with setpoint_requested, waits up to 10 s for the
+with vessel dicts holding the VesselState fields. First the simulator's
+start-up probe (repeated until answered: the CA node may see our traffic
+before it has matched our setpoint reader, and a reply published then is
+lost); then it publishes the route (run "probe", so the planner starts
+afresh), then each sample with setpoint_requested, waits up to 10 s for the
 reply with the same stamp, and prints it as a JSON line. Exits 3 on timeout.
 """
 from __future__ import annotations
@@ -19,6 +22,7 @@ from autosim_contract import ROUTE, SETPOINT, TOPIC_QOS, TRAFFIC
 from autosim_msgs.msg import CourseSpeedSetpoint, Route, TrafficState, VesselState
 from builtin_interfaces.msg import Time
 from rclpy.executors import SingleThreadedExecutor
+from vessel_sim.sim_node import PROBE_PERIOD, probe_messages
 
 
 def main() -> None:
@@ -32,16 +36,33 @@ def main() -> None:
     route_pub = node.create_publisher(Route, ROUTE, TOPIC_QOS[ROUTE])
     node.create_subscription(CourseSpeedSetpoint, SETPOINT, replies.append, TOPIC_QOS[SETPOINT])
 
-    def spin_until(done, what: str, timeout: float = 20.0) -> None:
+    def spin_until(done, timeout: float) -> bool:
         deadline = time.monotonic() + timeout
         while not done():
             if time.monotonic() > deadline:
-                print(f"TIMEOUT waiting for {what}", flush=True)
-                sys.exit(3)
+                return False
             executor.spin_once(timeout_sec=0.05)
+        return True
 
-    spin_until(lambda: traffic.get_subscription_count() > 0
+    def wait_until(done, what: str, timeout: float = 20.0) -> None:
+        if not spin_until(done, timeout):
+            print(f"TIMEOUT waiting for {what}", flush=True)
+            sys.exit(3)
+
+    def answered(run_id: str, stamp: Time) -> CourseSpeedSetpoint | None:
+        return next((r for r in replies if (r.run_id, r.header.stamp) == (run_id, stamp)), None)
+
+    wait_until(lambda: traffic.get_subscription_count() > 0
                and node.count_publishers(SETPOINT) > 0, "the CA node")
+    probe_route, probe = probe_messages(1)
+    route_pub.publish(probe_route)
+    for _repeat in range(round(20.0 / PROBE_PERIOD)):
+        traffic.publish(probe)
+        if spin_until(lambda: answered(probe.run_id, probe.header.stamp), PROBE_PERIOD):
+            break
+    else:
+        print("TIMEOUT waiting for the reply to the start-up probe", flush=True)
+        sys.exit(3)
     route = spec["route"]
     route_pub.publish(Route(run_id="probe", waypoints_north=route["north"],
                             waypoints_east=route["east"], cruise_speed=route["speed"]))
@@ -51,9 +72,9 @@ def main() -> None:
                            obstacles=[VesselState(**o) for o in sample["obstacles"]])
         msg.header.stamp = Time(sec=int(sample["t"]), nanosec=0)
         traffic.publish(msg)
-        spin_until(lambda: any(r.header.stamp == msg.header.stamp for r in replies),
+        wait_until(lambda: answered("probe", msg.header.stamp),
                    f"the reply to sample {index}", timeout=10.0)
-        reply = [r for r in replies if r.header.stamp == msg.header.stamp][0]
+        reply = answered("probe", msg.header.stamp)
         print(json.dumps({"t": reply.header.stamp.sec, "course": reply.course,
                           "speed": reply.speed, "fallback": reply.fallback,
                           "run_id": reply.run_id}), flush=True)

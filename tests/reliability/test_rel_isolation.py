@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ipaddress
 import json
+from pathlib import Path
 
 import pytest
 
@@ -32,10 +33,20 @@ def assert_localhost_only(pid: int, who: str) -> None:
     assert not beyond, f"{who} (pid {pid}) has sockets beyond localhost: {beyond}"
 
 
+def long_other(tmp_path) -> Path:
+    """data/other.yaml with runs three times as long (seconds of wall time each), so
+    that its nodes are still up when they are inspected after its first run."""
+    text = OTHER_CAMPAIGN.read_text()
+    assert "{duration: 150}" in text
+    campaign = tmp_path / "other_long.yaml"
+    campaign.write_text(text.replace("{duration: 150}", "{duration: 450}"))
+    return campaign
+
+
 def test_two_campaigns_at_once_do_not_hear_each_other(spawn, tmp_path, reference):
     benches = {name: spawn(f"campaign_{name}", RUN_CAMPAIGN, "--campaign", str(path), "--out",
                            str(tmp_path / name), "--verbose")
-               for name, path in (("rel", REL_CAMPAIGN), ("other", OTHER_CAMPAIGN))}
+               for name, path in (("rel", REL_CAMPAIGN), ("other", long_other(tmp_path)))}
     run_dirs = {name: run_dir_announced(bench) for name, bench in benches.items()}
     domains = {}
     for name, bench in benches.items():
@@ -46,13 +57,15 @@ def test_two_campaigns_at_once_do_not_hear_each_other(spawn, tmp_path, reference
                              env={"ROS_DOMAIN_ID": str(domain)})
                  for name, domain in domains.items()}
 
-    # While "rel" runs: its four nodes and the orchestrator listen on localhost only.
-    benches["rel"].wait_for(r"case1/safety: 1 sims", timeout=180)
+    # While "other" runs (two long runs to go): its four nodes and its orchestrator
+    # listen on localhost only. ("rel" must stay the undisturbed reference campaign,
+    # whose runs are over within a second or two of its first.)
+    benches["other"].wait_for(r"radial/safety: 1 sims", timeout=180)
     for module in NODE_MODULES:
-        pids = node_pids(module, domains["rel"])
+        pids = node_pids(module, domains["other"])
         assert len(pids) == 1, (module, pids)
         assert_localhost_only(pids[0], module)
-    assert_localhost_only(benches["rel"].pid, "run_campaign.py (its status listener)")
+    assert_localhost_only(benches["other"].pid, "run_campaign.py (its status listener)")
 
     # rel.yaml falsifies wide_berth (the default gate fails); other.yaml has no such rule.
     for name, bench in benches.items():
