@@ -4,8 +4,10 @@ from __future__ import annotations
 import importlib.util
 import json
 import re
+import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
@@ -79,6 +81,16 @@ def wait_for_text(path: Path, pattern: str, timeout: float) -> re.Match[str]:
             raise AssertionError(f"{path} did not show {pattern!r} within {timeout} s; its "
                                  f"end:\n{text[-3000:]}")
         time.sleep(0.05)
+
+
+def exit_code(popen: subprocess.Popen, timeout: float, output: Callable[[], str]) -> int:
+    """The exit code of ``popen`` within ``timeout`` s; else fail, showing the end of
+    ``output()`` (its log), not just the command that timed out."""
+    try:
+        return popen.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise AssertionError(f"{popen.args} did not exit within {timeout} s; its output "
+                             f"ends:\n{output()[-3000:]}") from None
 
 
 def campaign_args(*extra: str) -> list[str]:

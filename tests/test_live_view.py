@@ -21,7 +21,7 @@ import pytest
 from mcap.reader import make_reader
 
 import run_campaign
-from campaign_util import ROOT, campaign_args, journal, run_dir_of
+from campaign_util import ROOT, campaign_args, exit_code, journal, run_dir_of
 from test_manager.analysis.live_client import collect, decode
 from test_manager.orchestration.live_view import LiveView, layout, served_topics
 
@@ -76,7 +76,7 @@ def live_campaign(tmp_path_factory):
     try:
         url = _announced_url(log, bench, timeout=60)
         received = collect(url, timeout=120)  # returns when the campaign's server closes
-        assert bench.wait(timeout=60) == 0, log.read_text()
+        assert exit_code(bench, 60, log.read_text) == 0, log.read_text()
     finally:
         if bench.poll() is None:
             bench.kill()

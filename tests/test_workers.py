@@ -26,8 +26,8 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from campaign_util import (ROOT, RUN_CAMPAIGN, domain_of, journal, load_script, node_pids,
-                           run_dir_of, wait_for_text)
+from campaign_util import (ROOT, RUN_CAMPAIGN, domain_of, exit_code, journal, load_script,
+                           node_pids, run_dir_of, wait_for_text)
 from test_manager.analysis import ground_truth as gt
 from test_manager.orchestration.bench import load_bench_campaign
 from test_manager.runs.journal import Journal
@@ -384,8 +384,9 @@ def dds_reference(tmp_path_factory, two_hosts):
             "ip", "netns", "exec", ns_w, sys.executable, str(ROOT / "scripts" / "run_worker.py"),
             *command.split(), "--interface", if_w, "--logs", str(out / "worker_logs")],
             env, out / "worker.log", ROOT)
-        assert bench.popen.wait(timeout=240) == 0, bench.output() + worker.output()
-        assert worker.popen.wait(timeout=60) == 0, worker.output()
+        assert exit_code(bench.popen, 240, lambda: bench.output() + worker.output()) == 0, \
+            bench.output() + worker.output()
+        assert exit_code(worker.popen, 60, worker.output) == 0, worker.output()
         return run_dir_of(bench.output()), {
             "bench": bench.output(), "worker": worker.output(),
             "received": received_bytes(ns_m, if_m), "hosts": hosts}
