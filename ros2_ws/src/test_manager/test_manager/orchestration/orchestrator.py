@@ -334,12 +334,12 @@ class StatusListener:
 
         return self.node.count_publishers(worker_topic(namespace, RUN_EVENT)) > 0
 
-    def take_unshown(self) -> list:
+    def take_unshown(self) -> list[object]:
         """The statuses received since the last call, oldest first."""
         taken, self.unshown = self.unshown, []
         return taken
 
-    def progress(self, msg=None) -> tuple[list[Progress], int]:
+    def progress(self, msg: object | None = None) -> tuple[list[Progress], int]:
         """A status (by default the last): its entries and the runs finished (valid
         and invalid)."""
         msg = self.status if msg is None else msg
