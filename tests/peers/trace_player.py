@@ -1,6 +1,7 @@
 """Play a recorded trace to a monitor over DDS and print what it answers (node tests).
 
     python trace_player.py TRACE_JSON [--skip K] [--orphans N] [--attempts A]
+                                      [--late-verdict-reader FILE]
 
 TRACE_JSON: {"run_id", "route": {"north", "east", "speed"}, "end_reason",
 "samples": [{"t_ns", "ownship": {...}, "obstacles": [{...}]}]} (time in
@@ -13,7 +14,10 @@ no START, no END), as a simulator whose START messages were lost would.
 With --attempts A it plays the run A times under the same run id, each after
 the previous verdict, as a manager that missed a verdict has a run simulated
 again; from the second attempt on, the first two samples go out before START
-(different topics have no common order).
+(different topics have no common order). With --late-verdict-reader FILE
+it subscribes to the verdict only after END, once FILE exists (the test
+creates it when the monitor has published the verdict), as a manager whose
+reader the monitor's verdict writer had not matched yet.
 """
 from __future__ import annotations
 
@@ -21,6 +25,7 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 import rclpy
 from autosim_contract import ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS, TRAFFIC, VERDICT
@@ -41,6 +46,7 @@ def main() -> None:
     parser.add_argument("--skip", type=int, default=-1)
     parser.add_argument("--orphans", type=int, default=0)
     parser.add_argument("--attempts", type=int, default=1)
+    parser.add_argument("--late-verdict-reader", type=Path)
     args = parser.parse_args()
     trace = json.load(open(args.trace))
     rclpy.init()
@@ -66,7 +72,11 @@ def main() -> None:
                           "robustness": list(msg.robustness)}), flush=True)
 
     node.create_subscription(Robustness, ROBUSTNESS, on_robustness, TOPIC_QOS[ROBUSTNESS])
-    node.create_subscription(RunVerdict, VERDICT, on_verdict, TOPIC_QOS[VERDICT])
+    def read_verdicts() -> None:
+        node.create_subscription(RunVerdict, VERDICT, on_verdict, TOPIC_QOS[VERDICT])
+
+    if args.late_verdict_reader is None:
+        read_verdicts()
     traffic = node.create_publisher(TrafficState, TRAFFIC, TOPIC_QOS[TRAFFIC])
     route_pub = node.create_publisher(Route, ROUTE, TOPIC_QOS[ROUTE])
     events = node.create_publisher(RunEvent, RUN_EVENT, TOPIC_QOS[RUN_EVENT])
@@ -112,6 +122,9 @@ def main() -> None:
                        sample_count=len(samples))
         end.header.stamp = stamp(samples[-1]["t_ns"])
         events.publish(end)
+        if args.late_verdict_reader is not None and attempt == 0:
+            spin_until(args.late_verdict_reader.exists, f"{args.late_verdict_reader} to exist")
+            read_verdicts()
         spin_until(lambda: len(verdicts) > attempt, f"the verdict of attempt {attempt + 1}")
     # The verdict can overtake the stream (another writer); a stream sample lost
     # in a burst comes back with a heartbeat, so wait for the stream to end.

@@ -48,6 +48,14 @@ LATCHED_QOS = QoSProfile(history=QoSHistoryPolicy.KEEP_LAST, depth=1,
                          reliability=QoSReliabilityPolicy.RELIABLE,
                          durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 
+# Reliable and kept for a reader that matches late. A node's first message can
+# go out before its writer has matched a reader that is already there
+# (discovery is not symmetric), and a volatile message is then lost: a
+# restarted monitor's first verdict was. One verdict per run: 16 are plenty.
+KEPT_QOS = QoSProfile(history=QoSHistoryPolicy.KEEP_LAST, depth=16,
+                      reliability=QoSReliabilityPolicy.RELIABLE,
+                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+
 TOPIC_QOS = {
     CLOCK: STREAM_QOS,  # compatible with the best-effort /clock readers of use_sim_time
     ODOMETRY: STREAM_QOS,
@@ -56,7 +64,7 @@ TOPIC_QOS = {
     SETPOINT: STREAM_QOS,
     RUN_EVENT: STREAM_QOS,
     ROBUSTNESS: STREAM_QOS,
-    VERDICT: STREAM_QOS,
+    VERDICT: KEPT_QOS,
     STATUS: LATCHED_QOS,
     WORKER_CONFIG: LATCHED_QOS,
 }

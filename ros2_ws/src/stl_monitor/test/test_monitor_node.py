@@ -107,6 +107,22 @@ def test_a_run_simulated_again_under_its_run_id_is_scored_again(spawn, trace_fil
     assert "run monitored: simulated again; scoring the new attempt" in monitor.output()
 
 
+def test_a_verdict_reaches_a_reader_that_matches_after_it_was_published(spawn, trace_file,
+                                                                          tmp_path):
+    # As a restarted monitor's first verdict, published before its writer has
+    # matched the manager's reader: kept (transient local), it is not lost.
+    path, trace = trace_file
+    monitor = spawn("stl_monitor", "-m", "stl_monitor.monitor_node")
+    ready = tmp_path / "verdict_published"
+    player = spawn("player", str(PEERS / "trace_player.py"), str(path),
+                   "--late-verdict-reader", str(ready))
+    monitor.wait_for(rf"run {trace['run_id']}: VALID", timeout=120)
+    ready.touch()
+    assert player.wait(timeout=60) == 0, player.output() + monitor.output()
+    verdict = _records(player, "verdict")[0]
+    assert verdict["status"] == 0 and verdict["robustness"] == _offline(trace)[1]
+
+
 def test_runs_that_never_start_are_dropped_with_a_warning(spawn, trace_file):
     path, trace = trace_file
     monitor = spawn("stl_monitor", "-m", "stl_monitor.monitor_node")
