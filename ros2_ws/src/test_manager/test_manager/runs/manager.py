@@ -292,7 +292,7 @@ class ManagerCore:
 
     def _start_barrier_open(self, worker: str) -> bool:
         """True once every worker has asked (ready, with its streams matched), or
-        ``START_BARRIER_S`` after the first one did."""
+        ``self.start_barrier`` seconds after the first one did."""
         if self._barrier_open:
             return True
         self._asked.add(worker)
