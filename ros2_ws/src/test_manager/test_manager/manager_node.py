@@ -56,6 +56,7 @@ from rosgraph_msgs.msg import Clock
 from test_manager.orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
 from test_manager.orchestration.ca import check_ca
 from test_manager.orchestration.supervisor import CONFIG_ERROR_EXIT
+from test_manager.runs.cdr import leads_with_run_id, run_id_of
 from test_manager.runs.manager import (Channel, ManagerCore, MonitorVerdict, RunEnd, Status,
                                        worker_topic)
 from test_manager.runs.recorder import OfferedQos, ament_share_dirs, ros2msg_schema
@@ -141,14 +142,22 @@ class ManagerNode(Node):
         return response
 
     def _raw_callback(self, worker: str, topic: str, msg_type: type, handler=None):
-        # A message that names its run is decoded, so that one of another run (a
-        # start-up probe delivered late, a stale sample) never enters this run's file.
-        tagged = "run_id" in msg_type.get_fields_and_field_types()
+        # A message that names its run is recorded only into that run's file, so
+        # that one of another run (a start-up probe delivered late, a stale
+        # sample) never enters it. Its run id is read from the CDR bytes where
+        # it leads the message (runs/cdr.py); decoded only where that cannot
+        # tell, or where a handler needs the message.
+        fields = msg_type.get_fields_and_field_types()
+        tagged = "run_id" in fields
+        readable = handler is None and leads_with_run_id(fields)
 
         def record(data: bytes) -> None:
-            msg = deserialize_message(data, msg_type) if tagged else None
-            self.core.record(worker, topic, data, time.time_ns(),
-                             msg.run_id if msg is not None else None)
+            run_id = run_id_of(data) if readable else None
+            msg = None
+            if handler is not None or (tagged and run_id is None):
+                msg = deserialize_message(data, msg_type)
+                run_id = msg.run_id if tagged else None
+            self.core.record(worker, topic, data, time.time_ns(), run_id)
             if handler is not None:
                 handler(worker, msg)
         return record
