@@ -16,7 +16,12 @@ UDPv4 allowed on 127.0.0.1 and shared memory, with unicast discovery to
 adds nothing to it (``LOCALHOST`` makes it add an any-address discovery
 locator, which brings the default transport back). Nodes left with the
 plain ``LOCALHOST`` range (e.g. a user's CA node) still meet ours: both
-listen on 127.0.0.1. Other RMWs get ``LOCALHOST``.
+listen on 127.0.0.1. Other RMWs get ``LOCALHOST``. Since the profile names
+its UDP locator as the default unicast locator, Fast DDS announces no
+shared-memory locator for user data: the bench's own participants send
+their samples over loopback UDP (UDP datagram counts, and what removing
+either transport did to a run's time: docs/RESULTS.md, "The per-sample
+work, candidate by candidate").
 
 Across hosts (opt in, :func:`network_mode`): the same profile on one
 network interface's IPv4 address instead of 127.0.0.1, with unicast
