@@ -154,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         # The full study measures the resolution of the fixed-hyperparameter settings
         # only (the fitted ones cost a fit per observation); --resolution-only, of any.
         resolution_configs = [c for c in args.configurations if args.resolution_only
-                              or c in ("table4", "delta", "delta+gate")]
+                              or not certificate_study.CONFIGURATIONS[c][2]]
         truths = None if args.resolution_only else landscapes(
             args.ground_truth, args.truths, args.stride if args.quick else None)
         resolution_seeds = tuple(args.resolution_seeds or (config.seed,))

@@ -4,11 +4,12 @@ import math
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import ConstantKernel, Matern
 from test_manager.search.gp import (FIT_SCALE_FLOOR, FIT_SIGMA_BOUNDS, GaussianProcess, GPError,
-                                    GridPosterior, matern52_kernel)
+                                    GridPosterior, fixed_kernel, matern52_kernel, scale_bound)
 
 SIGMA, SIGMA_N = 0.5, 0.02
 SCALES = (6.0, 2.0)  # Case 2: deg, m/s
@@ -266,7 +267,72 @@ def test_grid_posterior_is_bit_identical_for_identical_input():
     assert np.array_equal(results[0][1], results[1][1])
 
 
+def _bounded_scale_factor(X: np.ndarray) -> np.ndarray:
+    """Cholesky factor of the bounded-scale model's covariance at scale 1 (constant
+    mean + Matérn + noise) at ``X``: L @ N(0, I) draws a landscape from it."""
+    return np.linalg.cholesky(fixed_kernel(SIGMA, SCALES, SIGMA)(X) + SIGMA_N**2 * np.eye(len(X)))
+
+
+def test_the_scale_bound_is_exceeded_at_its_level_under_the_model():
+    # The true scale 0.3 must exceed the bound in about `level` of the draws (a bound
+    # built from the wrong χ² tail is exceeded almost always or never).
+    level, draws, rng = 0.1, 1000, np.random.default_rng(3)
+    X = np.column_stack([np.linspace(-60, 60, 12), np.full(12, 10.0)])
+    L = _bounded_scale_factor(X)
+    exceeded = 0
+    for _ in range(draws):
+        y = 0.3 * L @ rng.standard_normal(len(X))
+        exceeded += 0.3 > GaussianProcess(SCALES, scale_level=level).fit(X, y).scale_
+    assert abs(exceeded / draws - level) < 4 * math.sqrt(level * (1 - level) / draws)
+
+
+def test_the_scale_bound_holds_at_its_level_when_points_are_chosen_from_the_data():
+    # Points picked one at a time by the lower confidence bound, as the verifier does:
+    # the bound at each step is still exceeded in about `level` of the draws.
+    level, draws, steps, rng = 0.1, 300, 8, np.random.default_rng(4)
+    grid = np.column_stack([np.linspace(-60, 60, 41), np.full(41, 10.0)])
+    L = _bounded_scale_factor(grid)
+    exceeded = np.zeros(steps)
+    for _ in range(draws):
+        landscape = 0.3 * L @ rng.standard_normal(len(grid))
+        posterior = GaussianProcess(SCALES, scale_level=level).grid_posterior(grid)
+        observed = np.zeros(len(grid), dtype=bool)
+        for step in range(steps):
+            index = int(np.argmin(np.where(observed, np.inf,
+                                           posterior.mean - 2.0 * posterior.std)))
+            observed[index] = True
+            posterior.extend(grid[index][None, :], landscape[index:index + 1])
+            exceeded[step] += 0.3 > posterior.scale
+    assert np.all(np.abs(exceeded / draws - level) < 4 * math.sqrt(level * (1 - level) / draws))
+
+
+def test_a_bounded_scale_multiplies_every_std_and_keeps_the_mean():
+    X, y, P = random_data(5, n_obs=20)
+    scaled = GaussianProcess(SCALES, scale_level=0.01).fit(X, y)
+    plain = GaussianProcess(SCALES)
+    plain._prior_kernel = fixed_kernel(SIGMA, SCALES, SIGMA)  # the same model at scale 1
+    plain.fit(X, y)
+    s = scaled.scale_
+    A = fixed_kernel(SIGMA, SCALES, SIGMA)(X) + SIGMA_N**2 * np.eye(len(X))
+    assert s == pytest.approx(math.sqrt(y @ np.linalg.solve(A, y)
+                                        / stats.chi2.ppf(0.01, len(X))), rel=1e-9)
+    mean, std = scaled.posterior(P)
+    plain_mean, plain_std = plain.posterior(P)
+    assert np.allclose(mean, plain_mean, atol=1e-12) and np.allclose(std, s * plain_std)
+    grid = scaled.grid_posterior(P)  # the incremental posterior agrees with scikit-learn
+    assert grid.scale == pytest.approx(s, rel=1e-9)
+    assert np.allclose(grid.mean, mean, atol=1e-9) and np.allclose(grid.std, std, rtol=1e-7)
+    on_x = plain.grid_posterior(X)
+    errors, loo_std = scaled.grid_posterior(X).leave_one_out()
+    plain_errors, plain_loo_std = on_x.leave_one_out()
+    assert np.allclose(errors, plain_errors / s) and np.allclose(loo_std, plain_loo_std * s)
+    assert scale_bound(0.0, 0, 0.01) == 1.0  # no observation: the prior as configured
+
+
 @pytest.mark.parametrize("make, message", [
+    (lambda: GaussianProcess(SCALES, scale_level=1.5), r"scale_level must be a probability in \(0, 1\)"),
+    (lambda: GaussianProcess(SCALES, scale_level=0.01, fit_hyperparameters=True),
+     "cannot be combined with fit_hyperparameters"),
     (lambda: GaussianProcess(SCALES, variance="predictive"), "variance must be one of latent, observation"),
     (lambda: GaussianProcess(SCALES, sigma_n=0.0), "sigma_n must be a finite number > 0"),
     (lambda: GaussianProcess(SCALES, sigma=-1.0), "sigma must be a finite number > 0"),

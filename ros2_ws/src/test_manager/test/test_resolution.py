@@ -7,7 +7,8 @@ import pytest
 
 from test_manager.analysis import resolution
 from test_manager.search.campaign import load_campaign
-from test_manager.search.certificate import RESOLUTION_RATIO, length_scale_for
+from test_manager.search.certificate import (CALIBRATED_RESOLUTION_RATIO, RESOLUTION_RATIO,
+                                             length_scale_for)
 from test_manager.search.verifier import Verdict, Verifier
 
 CAMPAIGNS = Path(__file__).resolve().parents[4] / "campaigns"
@@ -61,8 +62,21 @@ def test_a_missed_spike_is_one_the_verifier_never_sampled(default_case):
         assert (verifier.verdict is Verdict.FALSIFIED) == sampled.any()
 
 
+def test_a_calibrated_scale_finds_every_failure_as_wide_as_its_resolution(default_case):
+    # A calibrated σ verifies flat landscapes sooner, so its stated resolution is wider.
+    case, settings = default_case
+    calibrated = dataclasses.replace(settings, calibrate_sigma=True)
+    table = resolution.measure(case, calibrated, widths=(1.0, CALIBRATED_RESOLUTION_RATIO),
+                               centres=12, budget=300)
+    by_width = {row.width: row for row in table.rows}
+    assert by_width[CALIBRATED_RESOLUTION_RATIO].detected == 12
+    fixed = resolution.measure(case, settings, widths=(1.0,), centres=12, budget=300)
+    assert by_width[1.0].detected <= fixed.rows[0].detected
+
+
 def test_a_resolution_plans_the_length_scale():
     assert length_scale_for(15.0) == pytest.approx(15.0 / RESOLUTION_RATIO)
+    assert length_scale_for(15.0, calibrated=True) == pytest.approx(15.0 / CALIBRATED_RESOLUTION_RATIO)
     assert resolution.resolution_of(RESOLUTION_RATIO, (6.0, 2.0)) == pytest.approx((9.0, 3.0))
 
 

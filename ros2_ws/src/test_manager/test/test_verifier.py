@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from test_manager.search.case import CampaignError, CaseDefinition, ParameterRange
 from test_manager.search.gp import GaussianProcess
@@ -232,6 +233,27 @@ def test_bad_settings_are_refused_with_their_name(kwargs, path):
     with pytest.raises(CampaignError) as error:
         Verifier(CASE1, "safety", **arguments)
     assert error.value.path == path
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"calibrate_sigma": True}, "needs confidence.delta"),
+    ({"calibrate_sigma": True, "delta": 0.01, "fit_hyperparameters": True},
+     "cannot be combined with fit_hyperparameters"),
+    ({"calibrate_sigma": 1, "delta": 0.01}, "must be true or false"),
+])
+def test_a_calibrated_sigma_needs_a_stated_delta_and_fixed_hyperparameters(kwargs, message):
+    with pytest.raises(CampaignError, match=message) as error:
+        GPSettings(**kwargs)
+    assert error.value.path == "calibrate_sigma"
+
+
+def test_a_calibrated_sigma_spends_half_of_delta_on_the_scale():
+    settings = GPSettings(delta=0.01, calibrate_sigma=True)
+    assert settings.multiplier(321) == pytest.approx(stats.norm.isf(0.005 / 321))
+    assert settings.scale_level(1000) == pytest.approx(0.005 / 1000)
+    assert settings.to_dict()["calibrate_sigma"] is True
+    assert "calibrate_sigma" not in GPSettings(delta=0.01).to_dict()
+    assert GPSettings(delta=0.01).scale_level(1000) is None
 
 
 def test_state_before_any_observation_is_the_prior():

@@ -22,7 +22,10 @@ it reports:
 
 The configurations are the four factors of the issue: Table 4's fixed
 ``n_conf = 3`` or a stated δ = :data:`DELTA`; validation gate off/on;
-hyperparameters fixed/fitted.
+hyperparameters fixed/fitted; and a fifth, the scale of fixed
+hyperparameters calibrated by its upper confidence bound (``cal``,
+``gp.calibrate_sigma``). A false Verified is judged at each configuration's
+own stated resolution.
 """
 from __future__ import annotations
 
@@ -33,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from ..search.certificate import RESOLUTION_RATIO
+from ..search.certificate import RESOLUTION_RATIO, resolution_ratio
 from ..search.verifier import GPSettings, Verdict
 from . import study
 from .ground_truth import GroundTruth
@@ -41,16 +44,19 @@ from .ground_truth import GroundTruth
 #: The stated confidence of the δ configurations.
 DELTA = 0.01
 
-#: name -> (delta or None for Table 4's n_conf, validation gate, fitted hyperparameters).
-CONFIGURATIONS: Mapping[str, tuple[float | None, bool, bool]] = {
-    "table4": (None, False, False),
-    "table4+gate": (None, True, False),
-    "table4+fit": (None, False, True),
-    "table4+gate+fit": (None, True, True),
-    "delta": (DELTA, False, False),
-    "delta+gate": (DELTA, True, False),
-    "delta+fit": (DELTA, False, True),
-    "delta+gate+fit": (DELTA, True, True),
+#: name -> (delta or None for Table 4's n_conf, validation gate, fitted hyperparameters,
+#: calibrated σ).
+CONFIGURATIONS: Mapping[str, tuple[float | None, bool, bool, bool]] = {
+    "table4": (None, False, False, False),
+    "table4+gate": (None, True, False, False),
+    "table4+fit": (None, False, True, False),
+    "table4+gate+fit": (None, True, True, False),
+    "delta": (DELTA, False, False, False),
+    "delta+gate": (DELTA, True, False, False),
+    "delta+fit": (DELTA, False, True, False),
+    "delta+gate+fit": (DELTA, True, True, False),
+    "delta+cal": (DELTA, False, False, True),
+    "delta+gate+cal": (DELTA, True, False, True),
 }
 
 
@@ -59,18 +65,19 @@ def settings_for(name: str, base: GPSettings) -> GPSettings:
     verification bound, gate and fit of configuration ``name``."""
     if name not in CONFIGURATIONS:
         raise study.StudyError(f"unknown configuration {name!r}; known: {', '.join(CONFIGURATIONS)}")
-    delta, gate, fit = CONFIGURATIONS[name]
+    delta, gate, fit, calibrate = CONFIGURATIONS[name]
     # n_conf None with delta None is Table 4's n_conf, whatever the base states.
     return dataclasses.replace(base, n_conf=None, delta=delta, validation_gate=gate,
-                               fit_hyperparameters=fit)
+                               fit_hyperparameters=fit, calibrate_sigma=calibrate)
 
 
-def wide_failure(truth: GroundTruth, requirement: str) -> bool:
-    """True when some box RESOLUTION_RATIO·ℓ_i wide on every axis (grid points with
-    |p_i − c_i| ≤ RESOLUTION_RATIO·ℓ_i/2 around a grid point c) violates everywhere."""
+def wide_failure(truth: GroundTruth, requirement: str,
+                 ratio: float = RESOLUTION_RATIO) -> bool:
+    """True when some box ``ratio``·ℓ_i wide on every axis (grid points with
+    |p_i − c_i| ≤ ratio·ℓ_i/2 around a grid point c) violates everywhere."""
     case = truth.case
     violating = (np.nan_to_num(truth.values(requirement), nan=np.inf) < 0) & truth.valid
-    half = [int(np.floor(RESOLUTION_RATIO * p.length_scale / 2 / p.step + 1e-9))
+    half = [int(np.floor(ratio * p.length_scale / 2 / p.step + 1e-9))
             for p in case.parameters]
     box = np.ones([2 * h + 1 for h in half], dtype=bool)
     # Outside the grid counts as not violating: a box must fit inside P.
@@ -100,8 +107,8 @@ def study_cell(truth: GroundTruth, requirement: str, configuration: str, base: G
                seeds: Sequence[int], budget: int) -> CellResult:
     """Algorithm 1 with ``configuration`` on ``requirement`` of ``truth`` for every seed."""
     pair = study.pair_truth(truth, requirement)
-    wide = wide_failure(truth, requirement)
     settings = settings_for(configuration, base)
+    wide = wide_failure(truth, requirement, resolution_ratio(settings.calibrate_sigma))
     verdicts: list[str] = []
     simulations, means, stds = [], [], []
     gate_events = 0

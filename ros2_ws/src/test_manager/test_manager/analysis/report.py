@@ -389,7 +389,7 @@ def _region(case: CaseDefinition) -> str:
 def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     """The claim a VERIFIED verifier makes, in words and numbers; None otherwise.
 
-    Resolution: :data:`~test_manager.search.certificate.RESOLUTION_RATIO`
+    Resolution: :func:`~test_manager.search.certificate.resolution_ratio`
     times the *configured* length scales (docs/verification.md, "Resolution");
     None with fitted hyperparameters, which established none.
     """
@@ -402,19 +402,32 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     c, n_points = state.n_conf, case.n_points
     delta = settings.delta if settings.delta is not None else \
         certificate.union_bound_delta(c, n_points)
-    sigma, scales, mean_std = verifier.model().kernel_parts()
+    model_now = verifier.model()
+    sigma, scales, mean_std = model_now.kernel_parts()
     scales_text = ", ".join(f"{s:.3g} {p.unit}" for s, p in zip(scales, case.parameters))
     if settings.fit_hyperparameters:
         model = (f"Matérn 5/2 GP with σ = {sigma:.3g}, length scales ({scales_text}) and a "
                  f"constant prior mean (prior std {mean_std:.3g}) fitted by marginal likelihood "
                  f"within bounds, σ_ε = {settings.sigma_n:g}")
+    elif settings.calibrate_sigma:
+        scale = model_now.scale_
+        model = (f"Matérn 5/2 GP with length scales ({scales_text}), a constant prior mean, "
+                 f"and σ = {sigma:.3g}, the constant mean's prior std {mean_std:.3g} and "
+                 f"σ_ε = {settings.sigma_n:g} all times s = {scale:.3g}, the upper confidence "
+                 f"bound of the observations' scale (δ/2 over the at most {verifier.budget} "
+                 f"checks)")
     else:
         model = (f"Matérn 5/2 GP with σ = {sigma:.3g}, length scales ({scales_text}), zero "
                  f"prior mean, σ_ε = {settings.sigma_n:g}")
-    source = (f"δ = {delta:g} as stated (c = Φ⁻¹(1 − δ/|P|) = {c:.2f})"
-              if settings.delta is not None else
-              f"δ = {delta:.3g} (n_conf = {c:g}: the union bound |P|·Φ(−c) over the grid"
-              + (", capped at 1: no guarantee" if delta >= 1.0 else "") + ")")
+    if settings.delta is not None and settings.calibrate_sigma:
+        source = (f"δ = {delta:g} as stated: δ/2 over the grid (c = Φ⁻¹(1 − δ/(2|P|)) = "
+                  f"{c:.2f}) and δ/2 for the bound on the scale")
+    elif settings.delta is not None:
+        source = f"δ = {delta:g} as stated (c = Φ⁻¹(1 − δ/|P|) = {c:.2f})"
+    else:
+        source = (
+            f"δ = {delta:.3g} (n_conf = {c:g}: the union bound |P|·Φ(−c) over the grid"
+            + (", capped at 1: no guarantee" if delta >= 1.0 else "") + ")")
     if state.validation is not None:
         validation = state.validation.describe()
     elif state.n_obs >= 2 and not settings.validation_gate:
@@ -432,12 +445,12 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
             "(docs/verification.md, \"Resolution\"), so a failure region of any width may be "
             "missed.")
     else:
-        resolution = {p.name: certificate.RESOLUTION_RATIO * p.length_scale
-                      for p in case.parameters}
+        ratio = certificate.resolution_ratio(settings.calibrate_sigma)
+        resolution = {p.name: ratio * p.length_scale for p in case.parameters}
         width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}"
                           for p in case.parameters)
         resolution_text = (
-            f"Resolution {width} ({certificate.RESOLUTION_RATIO:g} length scales): a failure "
+            f"Resolution {width} ({ratio:g} length scales): a failure "
             "region at least that wide on every axis was found in every trial on the spike "
             "landscapes that measured it (docs/verification.md); a narrower one may be missed.")
     statement = (f"Under the model ({model}), every one of the {n_points} grid points of "

@@ -20,6 +20,8 @@ are complete examples)::
       variance: latent         #   latent (paper eq. 19) | observation (reference code)
       fit_hyperparameters: false  # fit σ, a constant mean and ℓ <= the configured ℓ
       validation_gate: false   #   check the GP on its own observations before a Verified
+      calibrate_sigma: false   #   scale σ by its upper bound from the runs (needs
+                               #   confidence; spends δ/2; gp.py "A bounded scale")
     requirements:              # required, non-empty; names are unique
       - safety                 #   a built-in requirement by name, or
       - name: close_pass       #   a user requirement:
@@ -40,7 +42,9 @@ are complete examples)::
           theta: {low: -160, high: 160, step: 1, length_scale: 10, unit: deg}
                                #   or resolution: r instead of length_scale: the narrowest
                                #   failure region [unit] not to miss; the bench then takes
-                               #   length_scale = r / RESOLUTION_RATIO (search/certificate.py)
+                               #   length_scale = r / RESOLUTION_RATIO, or r /
+                               #   CALIBRATED_RESOLUTION_RATIO with calibrate_sigma
+                               #   (search/certificate.py)
         fixed: {}              #   other scenario parameters -> value (default {})
         requirements: [safety] #   subset of the campaign's (default: all of them)
 
@@ -271,7 +275,8 @@ def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None =
     requirements = _requirements(top["requirements"], requirement_validator)
     names = tuple(r.name for r in requirements)
     cases_data = _list(top["cases"], "cases")
-    cases = tuple(_case(item, f"cases[{i}]", names, scenario_resolver, scenario_validator)
+    cases = tuple(_case(item, f"cases[{i}]", names, scenario_resolver, scenario_validator,
+                        calibrated=gp.calibrate_sigma)
                   for i, item in enumerate(cases_data))
     _unique([c.name for c in cases], "cases", "case")
     for i, case in enumerate(cases):
@@ -384,8 +389,9 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
 
 
 def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
-          resolver: ScenarioResolver | None, validator: ScenarioValidator | None
-          ) -> CaseDefinition:
+          resolver: ScenarioResolver | None, validator: ScenarioValidator | None, *,
+          calibrated: bool = False) -> CaseDefinition:
+    """One case; ``calibrated``: the gp calibrates σ (a resolution plans another ℓ)."""
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
                     optional=("fixed", "requirements"))
     name = check_name(data["name"], f"{path}.name")
@@ -414,7 +420,7 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
         if "resolution" in fields:
             resolution = check_number(fields["resolution"], f"{key_path}.resolution",
                                       minimum=0.0, strict=True)
-            fields["length_scale"] = length_scale_for(resolution)
+            fields["length_scale"] = length_scale_for(resolution, calibrated)
         try:
             parameters.append(ParameterRange(name=key, **fields))
         except CampaignError as error:

@@ -11,7 +11,14 @@ N(mean(p), std(p)²) given the observations, so P(f(p) < mean(p) − c·std(p))
 
 So "min over P of mean − c·std > 0" (eq. 20 with n_conf = c) means: under
 the model, every grid point satisfies the requirement, except with
-probability at most δ. The claim covers the grid points, not the points
+probability at most δ.
+
+With ``gp.calibrate_sigma`` the model's scale is not taken as configured but
+bounded from the observations (``test_manager.search.gp``, "A bounded
+scale"). δ is then split (:func:`split_delta`): δ/2 for the grid
+(c = Φ⁻¹(1 − δ/(2|P|))) and δ/2 for the scale bound, whose level per check
+is (δ/2)/budget (:func:`scale_level`), a union bound over the at most
+``budget`` checks of a search. Both fail together with probability ≤ δ. The claim covers the grid points, not the points
 between them, and it is only as good as the model (kernel, hyperparameters):
 :func:`surrogate_check` tests the model against its own observations, and
 the resolution (``test_manager.analysis.resolution``) says how narrow a
@@ -68,6 +75,23 @@ def confidence_multiplier(delta: float, n_points: int) -> float:
         raise ValueError(f"delta must be < 1, got {delta:g}")
     n_points = check_int(n_points, "n_points", minimum=1)
     return float(stats.norm.isf(delta / n_points))
+
+
+#: The share of δ spent on the scale bound when the scale is calibrated.
+SCALE_SHARE = 0.5
+
+
+def split_delta(delta: float, calibrated: bool) -> tuple[float, float]:
+    """(δ for the grid's union bound, δ for the scale bound): (δ, 0) unless
+    ``calibrated``, then :data:`SCALE_SHARE` of δ goes to the scale bound."""
+    if not calibrated:
+        return delta, 0.0
+    return (1.0 - SCALE_SHARE) * delta, SCALE_SHARE * delta
+
+
+def scale_level(delta: float, budget: int) -> float:
+    """The level q of the scale bound at one check: (δ·SCALE_SHARE)/budget."""
+    return split_delta(delta, True)[1] / check_int(budget, "budget", minimum=1)
 
 
 def union_bound_delta(multiplier: float, n_points: int) -> float:
@@ -153,8 +177,16 @@ def surrogate_check(errors: np.ndarray, lml: float, lml_shortened: float) -> Sur
 #: settings; docs/verification.md, "Resolution"). Planning rule: a requested resolution
 #: r [unit] asks for the length scale r / RESOLUTION_RATIO.
 RESOLUTION_RATIO = 1.5
+#: The same with ``gp.calibrate_sigma`` (docs/verification.md, "Resolution"): a
+#: calibrated scale verifies the flat landscapes around a spike with fewer runs.
+CALIBRATED_RESOLUTION_RATIO = 3.0
 
 
-def length_scale_for(resolution: float) -> float:
+def resolution_ratio(calibrated: bool) -> float:
+    """The resolution in length scales of fixed hyperparameters, scale calibrated or not."""
+    return CALIBRATED_RESOLUTION_RATIO if calibrated else RESOLUTION_RATIO
+
+
+def length_scale_for(resolution: float, calibrated: bool = False) -> float:
     """The length scale [unit] the bench plans for a requested ``resolution`` [unit]."""
-    return float(resolution) / RESOLUTION_RATIO
+    return float(resolution) / resolution_ratio(calibrated)

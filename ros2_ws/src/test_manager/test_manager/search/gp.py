@@ -36,6 +36,27 @@ The optimiser (L-BFGS-B on the log hyperparameters, scikit-learn's objective
 and gradient plus the prior's) always starts from the configured values, so a
 fit is a deterministic function of the observations alone.
 
+A bounded scale (``scale_level=q``)
+-----------------------------------
+The configured σ is a guess; the observations measure it. With a scale level
+q, the model is ρ_obs = s·(m + f + ε): a constant mean m ~ N(0, σ²), f the
+σ²·Matérn GP and ε ~ N(0, σ_ε²), all times one unknown scale s > 0 (so the
+kernel is σ² + σ²·Matérn, and σ_ε/σ stays as configured). Under that model
+ρ_obsᵀ A⁻¹ ρ_obs / s² ~ χ²_n for n observations, A the unscaled covariance,
+also when each point was chosen from the earlier observations (it is the sum
+of the n squared normalised one-step prediction errors, each N(0, 1) given
+the past). So
+
+    s_U = √(ρ_obsᵀ A⁻¹ ρ_obs / χ²_n⁻¹(q))                (:func:`scale_bound`)
+
+is an upper confidence bound: P(s > s_U) = q. The posterior mean does not
+depend on s; every std is the unscaled one times s_U (σ_ε included), and so
+are the leave-one-out std and errors (errors ÷ s_U). The verifier uses
+q = (δ/2)/budget, a union bound over the at most ``budget`` checks of a
+search, so the bound holds at every check at once with probability ≥ 1 − δ/2
+(``test_manager.search.certificate``, docs/verification.md). With no
+observation s_U = 1 (the prior as configured).
+
 The variance question
 ---------------------
 Eq. 19-21 use the *latent* posterior variance var(ρ(p)) = diag(K - K_c A⁻¹ K_cᵀ),
@@ -74,6 +95,7 @@ from typing import Literal
 
 import numpy as np
 from scipy.linalg import LinAlgError, cholesky, solve_triangular
+from scipy import stats
 from scipy.optimize import minimize
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
@@ -158,15 +180,42 @@ def fixed_kernel(sigma: float, length_scales: Sequence[float], mean_std: float =
 
 
 def log_marginal_likelihood(kernel: Kernel, sigma_n: float, points: np.ndarray,
-                            robustness: np.ndarray) -> float:
+                            robustness: np.ndarray, *, scale_level: float | None = None) -> float:
     """log p(ρ_obs | P_obs) (eq. 23) of a zero-mean GP with ``kernel`` and noise std
-    ``sigma_n`` for observations ``points`` (n, k) and ``robustness`` (n,)."""
+    ``sigma_n`` for observations ``points`` (n, k) and ``robustness`` (n,); with
+    ``scale_level``, of that GP scaled by its own bound :func:`scale_bound`."""
     X = np.asarray(points, dtype=float)
     y = np.asarray(robustness, dtype=float)
     with _single_thread_blas():
         L = cholesky(kernel(X) + sigma_n**2 * np.eye(y.size), lower=True, check_finite=False)
         z = solve_triangular(L, y, lower=True, check_finite=False)
-    return float(-0.5 * z @ z - np.sum(np.log(np.diag(L))) - 0.5 * y.size * math.log(2 * math.pi))
+    zz = float(z @ z)
+    value = float(-0.5 * zz - np.sum(np.log(np.diag(L))) - 0.5 * y.size * math.log(2 * math.pi))
+    if scale_level is None:
+        return value
+    return scaled_log_likelihood(value, zz, y.size, scale_bound(zz, y.size, scale_level))
+
+
+def scale_bound(quadratic_form: float, n: int, level: float) -> float:
+    """s_U = √(ρᵀA⁻¹ρ / χ²_n⁻¹(level)): the upper confidence bound (exceeded with
+    probability ``level``) of the scale of ``n`` observations whose unscaled
+    quadratic form ρᵀA⁻¹ρ is ``quadratic_form`` (module docstring); 1 for n = 0."""
+    if n == 0:
+        return 1.0
+    return math.sqrt(max(quadratic_form, 0.0) / float(stats.chi2.ppf(level, n)))
+
+
+def scaled_log_likelihood(unscaled: float, quadratic_form: float, n: int, scale: float) -> float:
+    """log p(ρ_obs) with the covariance times scale², from its value ``unscaled``
+    at scale 1 and the quadratic form ρᵀA⁻¹ρ of ``n`` observations."""
+    return unscaled + 0.5 * quadratic_form * (1.0 - scale**-2) - n * math.log(scale)
+
+
+def _check_level(level: float) -> float:
+    if isinstance(level, bool) or not isinstance(level, (int, float, np.floating)) \
+            or not 0.0 < level < 1.0:
+        raise GPError(f"scale_level must be a probability in (0, 1), got {level!r}")
+    return float(level)
 
 
 def _kernel_parts(kernel: Kernel) -> tuple[float, tuple[float, ...], float]:
@@ -227,11 +276,19 @@ class GaussianProcess:
 
     def __init__(self, length_scales: Sequence[float], *, sigma: float = 0.5,
                  sigma_n: float = 0.02, variance: Variance = "latent",
-                 fit_hyperparameters: bool = False) -> None:
+                 fit_hyperparameters: bool = False, scale_level: float | None = None) -> None:
         _check_variance(variance)
         if not isinstance(fit_hyperparameters, bool):
             raise GPError(f"fit_hyperparameters must be a bool, got {fit_hyperparameters!r}")
+        if scale_level is not None:
+            if fit_hyperparameters:
+                raise GPError("scale_level bounds the scale of fixed hyperparameters; it cannot "
+                              "be combined with fit_hyperparameters")
+            _check_level(scale_level)
         self._prior_kernel = matern52_kernel(sigma, length_scales, fit=fit_hyperparameters)
+        if scale_level is not None:  # the bounded scale's model has a constant mean
+            self._prior_kernel = fixed_kernel(sigma, length_scales, sigma)
+        self.scale_level = scale_level
         self.length_scales = tuple(float(s) for s in length_scales)
         self.sigma = float(sigma)
         self.sigma_n = _check_positive(sigma_n, "sigma_n")
@@ -250,7 +307,8 @@ class GaussianProcess:
         """A new, unfitted GP with the same settings."""
         return GaussianProcess(self.length_scales, sigma=self.sigma, sigma_n=self.sigma_n,
                                variance=self.variance,
-                               fit_hyperparameters=self.fit_hyperparameters)
+                               fit_hyperparameters=self.fit_hyperparameters,
+                               scale_level=self.scale_level)
 
     def fit(self, points: np.ndarray, robustness: np.ndarray) -> "GaussianProcess":
         """Condition on observations (``points`` (n, k), ``robustness`` (n,)).
@@ -298,6 +356,14 @@ class GaussianProcess:
         return _kernel_parts(self.kernel_)
 
     @property
+    def scale_(self) -> float:
+        """The bounded scale s_U of the observations (module docstring); 1 without
+        ``scale_level`` or observations. Every std is the unscaled one times it."""
+        if self.scale_level is None or self._regressor is None:
+            return 1.0
+        return scale_bound(float(self._y @ self._regressor.alpha_), self.n_obs, self.scale_level)
+
+    @property
     def prior_mean_(self) -> float:
         """Posterior mean of the constant prior mean [-]: 0 unless hyperparameters
         are fitted (then σ_c² · 1ᵀ A⁻¹ ρ_obs, A the observations' covariance)."""
@@ -319,12 +385,16 @@ class GaussianProcess:
             with _single_thread_blas():
                 mean, latent_std = self._regressor.predict(X, return_std=True)
             latent_var = latent_std**2
-        return mean, _std(latent_var, self.sigma_n, self.variance)
+        return mean, self.scale_ * _std(latent_var, self.sigma_n, self.variance)
 
     def log_marginal_likelihood(self) -> float:
         """log p(ρ_obs | P_obs) of the observations (eq. 23); 0 with none."""
         if self._regressor is None:
             return 0.0
+        if self.scale_level is not None:
+            return scaled_log_likelihood(float(self._regressor.log_marginal_likelihood_value_),
+                                         float(self._y @ self._regressor.alpha_), self.n_obs,
+                                         self.scale_)
         if not self.fit_hyperparameters:
             return float(self._regressor.log_marginal_likelihood_value_)
         # With a fit, scikit-learn's stored value is the optimiser's objective (prior included).
@@ -334,7 +404,8 @@ class GaussianProcess:
     def grid_posterior(self, grid: np.ndarray, *, capacity: int = 16) -> "GridPosterior":
         """A :class:`GridPosterior` on ``grid`` holding this GP's kernel and observations."""
         posterior = GridPosterior(self.kernel_, self.sigma_n, grid, self.variance,
-                                  capacity=max(capacity, self.n_obs))
+                                  capacity=max(capacity, self.n_obs),
+                                  scale_level=self.scale_level)
         if self.n_obs:
             posterior.extend(self._X, self._y)
         return posterior
@@ -372,9 +443,11 @@ class GridPosterior:
     """
 
     def __init__(self, kernel: Kernel, sigma_n: float, grid: np.ndarray,
-                 variance: Variance = "latent", *, capacity: int = 16) -> None:
+                 variance: Variance = "latent", *, capacity: int = 16,
+                 scale_level: float | None = None) -> None:
         _check_variance(variance)
         self.kernel = kernel
+        self.scale_level = None if scale_level is None else _check_level(scale_level)
         self.sigma_n = _check_positive(sigma_n, "sigma_n")
         self.variance: Variance = variance
         grid = np.asarray(grid, dtype=float)
@@ -415,16 +488,25 @@ class GridPosterior:
         return np.maximum(self._latent_var, 0.0)
 
     @property
+    def scale(self) -> float:
+        """The bounded scale s_U of the observations (module docstring): 1 without
+        ``scale_level`` or observations. :attr:`std` and :attr:`pending_std` include it."""
+        if self.scale_level is None:
+            return 1.0
+        z = self._z[:self._n]
+        return scale_bound(float(z @ z), self._n, self.scale_level)
+
+    @property
     def std(self) -> np.ndarray:
         """Posterior std on the grid given the observations, per :attr:`variance` [-]."""
-        return _std(self._latent_var, self.sigma_n, self.variance)
+        return self.scale * _std(self._latent_var, self.sigma_n, self.variance)
 
     @property
     def pending_std(self) -> np.ndarray:
         """Posterior std on the grid given the observations and the pending points [-]."""
         rows = self._V[self._n:self._n + self._k]
-        return _std(self._latent_var - np.einsum("ij,ij->j", rows, rows), self.sigma_n,
-                    self.variance)
+        return self.scale * _std(self._latent_var - np.einsum("ij,ij->j", rows, rows),
+                                 self.sigma_n, self.variance)
 
     @property
     def pending(self) -> np.ndarray:
@@ -435,8 +517,8 @@ class GridPosterior:
         """Leave-one-out normalised errors of the observations, and their LOO std [-].
 
         e_i = (ρ_i − mean_−i)/std_−i, where mean_−i and std_−i predict
-        observation i (latent + σ_ε², whatever :attr:`variance`) from all the
-        others with the same hyperparameters. Closed form from the cached
+        observation i (latent + σ_ε², whatever :attr:`variance`; times
+        :attr:`scale`) from all the others with the same hyperparameters. Closed form from the cached
         factor (Rasmussen & Williams 2006, eq. 5.12): with α = A⁻¹ρ,
         e_i = α_i / √(A⁻¹)_ii and std_−i = 1/√(A⁻¹)_ii; O(n³/3) for n observations.
         """
@@ -448,16 +530,21 @@ class GridPosterior:
             inverse = solve_triangular(L, np.eye(n), lower=True, check_finite=False)
             alpha = solve_triangular(L, self._z[:n], lower=True, trans="T", check_finite=False)
         precision = np.einsum("ij,ij->j", inverse, inverse)  # diag(A⁻¹) = diag(L⁻ᵀ L⁻¹)
-        return alpha / np.sqrt(precision), 1.0 / np.sqrt(precision)
+        scale = self.scale
+        return alpha / np.sqrt(precision) / scale, scale / np.sqrt(precision)
 
     def log_marginal_likelihood(self) -> float:
-        """log p(ρ_obs | P_obs) of the observations (eq. 23) from the cached factor; 0 with none."""
+        """log p(ρ_obs | P_obs) of the observations (eq. 23) from the cached factor, at
+        :attr:`scale`; 0 with none."""
         n = self._n
         if n == 0:
             return 0.0
         z = self._z[:n]
-        return float(-0.5 * z @ z - np.sum(np.log(np.diag(self._L[:n, :n])))
-                     - 0.5 * n * math.log(2.0 * math.pi))
+        value = float(-0.5 * z @ z - np.sum(np.log(np.diag(self._L[:n, :n])))
+                      - 0.5 * n * math.log(2.0 * math.pi))
+        if self.scale_level is None:
+            return value
+        return scaled_log_likelihood(value, float(z @ z), n, self.scale)
 
     def set_pending(self, points: np.ndarray) -> None:
         """Condition :attr:`pending_std` on exactly ``points`` (k, n_dims), in this order.

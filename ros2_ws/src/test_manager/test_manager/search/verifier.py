@@ -36,7 +36,10 @@ After every observation the verdict is updated, in this order:
   check also runs after the last simulation of the budget, whose evidence
   Algorithm 1 drops. The multiplier c is ``n_conf`` (default 3, Table 4) or,
   with ``delta``, Φ⁻¹(1 − δ/|P|) for this case's grid
-  (:mod:`test_manager.search.certificate`).
+  (:mod:`test_manager.search.certificate`). With ``calibrate_sigma`` every
+  std is scaled by the upper confidence bound of the observations' scale,
+  recomputed after each tell (:mod:`test_manager.search.gp`, "A bounded
+  scale"), and the grid gets δ/2: c = Φ⁻¹(1 − δ/(2|P|)).
 - With ``validation_gate``, a passed eq. 20 test first runs the surrogate
   check (:func:`~test_manager.search.certificate.surrogate_check`: the
   GP's leave-one-out errors and marginal likelihood on its own
@@ -170,7 +173,10 @@ class GPSettings:
     ``variance`` latent | observation; ``fit_hyperparameters`` fits σ, a
     constant mean and ℓ after every observation (bounded by the configured
     values, :mod:`test_manager.search.gp`); ``validation_gate`` checks the
-    GP against its observations before any Verified (module docstring).
+    GP against its observations before any Verified (module docstring);
+    ``calibrate_sigma`` (needs ``delta``) adds a constant mean and scales
+    every std by the upper confidence bound of the observations' scale
+    (:mod:`test_manager.search.gp`, "A bounded scale"), spending half of δ.
     """
 
     n_seed: int = 1
@@ -182,10 +188,17 @@ class GPSettings:
     fit_hyperparameters: bool = False
     delta: float | None = None
     validation_gate: bool = False
+    calibrate_sigma: bool = False
 
     def __post_init__(self) -> None:
         if self.n_conf is not None and self.delta is not None:
             raise CampaignError("n_conf", "give either n_conf or confidence.delta, not both")
+        if self.calibrate_sigma is True and self.delta is None:
+            raise CampaignError("calibrate_sigma", "needs confidence.delta: the bound on the "
+                                                   "scale spends half of it")
+        if self.calibrate_sigma is True and self.fit_hyperparameters is True:
+            raise CampaignError("calibrate_sigma", "bounds the scale of fixed hyperparameters; "
+                                                   "it cannot be combined with fit_hyperparameters")
         values = {
             "n_seed": check_int(self.n_seed, "n_seed", minimum=1),
             "kappa": check_number(self.kappa, "kappa", minimum=0.0),
@@ -194,6 +207,7 @@ class GPSettings:
             "variance": check_choice(self.variance, "variance", VARIANCES),
             "fit_hyperparameters": check_bool(self.fit_hyperparameters, "fit_hyperparameters"),
             "validation_gate": check_bool(self.validation_gate, "validation_gate"),
+            "calibrate_sigma": check_bool(self.calibrate_sigma, "calibrate_sigma"),
         }
         if self.n_conf is not None:
             values["n_conf"] = check_number(self.n_conf, "n_conf", minimum=0.0, strict=True)
@@ -208,12 +222,18 @@ class GPSettings:
     def multiplier(self, n_points: int) -> float:
         """The std multiple c of eq. 20 on a grid of ``n_points`` points."""
         if self.delta is not None:
-            return certificate.confidence_multiplier(self.delta, n_points)
+            grid_delta, _ = certificate.split_delta(self.delta, self.calibrate_sigma)
+            return certificate.confidence_multiplier(grid_delta, n_points)
         return TABLE4_N_CONF if self.n_conf is None else self.n_conf
+
+    def scale_level(self, budget: int) -> float | None:
+        """The scale bound's level per check for a search of ``budget`` simulations
+        (None unless ``calibrate_sigma``)."""
+        return certificate.scale_level(self.delta, budget) if self.calibrate_sigma else None
 
     def to_dict(self) -> dict[str, object]:
         """The settings for a fingerprint: ``n_conf`` filled in unless ``delta``
-        is given; ``delta`` and ``validation_gate`` only when used, so
+        is given; ``delta``, ``validation_gate`` and ``calibrate_sigma`` only when used, so
         campaigns written before they existed keep their fingerprint."""
         data = asdict(self)
         if self.delta is None:
@@ -221,8 +241,9 @@ class GPSettings:
             del data["delta"]
         else:
             del data["n_conf"]
-        if not self.validation_gate:
-            del data["validation_gate"]
+        for flag in ("validation_gate", "calibrate_sigma"):
+            if not data[flag]:
+                del data[flag]
         return data
 
 
@@ -366,7 +387,8 @@ class Verifier:
                  n_seed: int = 1, n_conf: float | None = None, kappa: float = 2.0,
                  sigma: float = 0.5, sigma_n: float = 0.02,
                  variance: Variance = "latent", fit_hyperparameters: bool = False,
-                 delta: float | None = None, validation_gate: bool = False) -> None:
+                 delta: float | None = None, validation_gate: bool = False,
+                 calibrate_sigma: bool = False) -> None:
         if requirement not in case.requirements:
             raise VerifierError(f"requirement {requirement!r} is not one of case "
                                 f"{case.name!r}'s requirements {list(case.requirements)}")
@@ -375,7 +397,8 @@ class Verifier:
         self.settings = GPSettings(n_seed=n_seed, n_conf=n_conf, kappa=kappa, sigma=sigma,
                                    sigma_n=sigma_n, variance=variance,
                                    fit_hyperparameters=fit_hyperparameters, delta=delta,
-                                   validation_gate=validation_gate)
+                                   validation_gate=validation_gate,
+                                   calibrate_sigma=calibrate_sigma)
         self.n_conf = self.settings.multiplier(case.n_points)
         self.budget = check_int(budget, "budget", minimum=1)
         self.seed = check_int(seed, "seed", minimum=0)
@@ -525,7 +548,8 @@ class Verifier:
     def _new_model(self) -> GaussianProcess:
         return GaussianProcess(self._length_scales, sigma=self.settings.sigma,
                                sigma_n=self.settings.sigma_n, variance=self.settings.variance,
-                               fit_hyperparameters=self.settings.fit_hyperparameters)
+                               fit_hyperparameters=self.settings.fit_hyperparameters,
+                               scale_level=self.settings.scale_level(self.budget))
 
     def _rebuild_posterior(self) -> None:
         """Refit the model to every observation and rebuild the grid posterior
@@ -634,7 +658,8 @@ class Verifier:
         points, robustness = self.observed()
         return certificate.surrogate_check(
             errors, self._posterior.log_marginal_likelihood(),
-            log_marginal_likelihood(shortened, self.settings.sigma_n, points, robustness))
+            log_marginal_likelihood(shortened, self.settings.sigma_n, points, robustness,
+                                    scale_level=self._posterior.scale_level))
 
     def _update_verdict(self, observation: Observation) -> None:
         if observation.robustness < 0:
