@@ -12,6 +12,7 @@ from campaign_util import load_script
 from test_manager.analysis import certificate_study as cs
 from test_manager.analysis import ground_truth as gt
 from test_manager.search.case import CaseDefinition, ParameterRange
+from test_manager.search.certificate import CALIBRATED_RESOLUTION_RATIO
 from test_manager.search.verifier import GPSettings
 
 CASE = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -40, 40, 1, 5, "deg"),), {},
@@ -44,8 +45,20 @@ def test_configurations_set_the_multiplier_gate_and_fit_on_the_campaigns_setting
     delta = cs.settings_for("delta+gate+fit", base)
     assert (delta.delta, delta.n_conf, delta.validation_gate, delta.fit_hyperparameters,
             delta.kappa) == (cs.DELTA, None, True, True, 1.5)
+    calibrated = cs.settings_for("delta+gate+cal", base)
+    assert (calibrated.calibrate_sigma, calibrated.fit_hyperparameters) == (True, False)
     with pytest.raises(ValueError, match=r"unknown configuration 'delta\+magic'"):
         cs.settings_for("delta+magic", base)
+
+
+def test_a_calibrated_configuration_is_judged_at_its_own_resolution():
+    # 3 length scales of 5 deg: a box of 15 grid points; 7 are wide for 1.5 ℓ only.
+    assert cs.wide_failure(truth_with_failure(7), "safety")
+    assert not cs.wide_failure(truth_with_failure(14), "safety", CALIBRATED_RESOLUTION_RATIO)
+    assert cs.wide_failure(truth_with_failure(15), "safety", CALIBRATED_RESOLUTION_RATIO)
+    cell = cs.study_cell(truth_with_failure(7), "safety", "delta+cal", GPSettings(),
+                         seeds=(0,), budget=81)
+    assert not cell.wide_failure
 
 
 def test_a_verified_over_a_wide_failure_is_counted_false_and_a_narrow_one_apart():
