@@ -59,6 +59,9 @@ def test_a_calibrated_configuration_is_judged_at_its_own_resolution():
     cell = cs.study_cell(truth_with_failure(7), "safety", "delta+cal", GPSettings(),
                          seeds=(0,), budget=81)
     assert not cell.wide_failure
+    assert cell.floor == 81 // 15  # disjoint boxes 3 ℓ wide; 81 // 7 at 1.5 ℓ
+    assert cs.study_cell(truth_with_failure(7), "safety", "table4", GPSettings(), seeds=(0,),
+                         budget=81).floor == 81 // 7
 
 
 def test_a_verified_over_a_wide_failure_is_counted_false_and_a_narrow_one_apart():

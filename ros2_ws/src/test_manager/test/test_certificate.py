@@ -1,6 +1,8 @@
 """What a Verified may claim: the δ-derived multiplier and the surrogate check (no simulator)."""
+import dataclasses
 import math
 
+import numpy as np
 import pytest
 from scipy import stats
 
@@ -13,6 +15,9 @@ from test_manager.search.verifier import REFIT_ALWAYS, REFIT_GROWTH, Verdict, Ve
 CASE = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -160, 160, 4, 20, "deg"),),
                       {}, ("safety",))
 DIP = 48.0  # the one point whose robustness the smooth model cannot expect
+# The default campaign's Case-1 grid: 321 points 1 deg apart, length scale 10 deg.
+DEFAULT_CASE1 = CaseDefinition("case1", "case1_radial",
+                               (ParameterRange("theta", -160, 160, 1, 10, "deg"),), {}, ("safety",))
 
 
 def landscape(theta: float) -> float:
@@ -140,3 +145,68 @@ def test_fitted_hyperparameters_are_refitted_on_10_percent_growth_after_50_obser
     state = verifier.state
     assert state.mean == pytest.approx(expected.mean, abs=1e-9)
     assert state.std == pytest.approx(expected.std, abs=1e-9)
+
+
+def test_the_simulation_floor_counts_disjoint_failure_boxes():
+    case = DEFAULT_CASE1
+    assert certificate.box_points(case, certificate.RESOLUTION_RATIO) == (15,)  # 15 deg at step 1
+    assert certificate.simulation_floor(case, certificate.RESOLUTION_RATIO) == 21  # 321 // 15
+    assert certificate.simulation_floor(case, certificate.CALIBRATED_RESOLUTION_RATIO) == 10  # 321 // 31
+    # The boxes centred 15 points apart are disjoint failure regions that a search with
+    # fewer simulations than the floor cannot all sample.
+    centres = [case.index_of({"theta": -160.0 + 7 + 15 * k}) for k in range(21)]
+    boxes = [np.abs(case.grid[:, 0] - case.grid[c, 0]) <= 7.5 for c in centres]
+    assert all(b.sum() == 15 for b in boxes) and np.sum(boxes, axis=0).max() == 1
+    case2 = dataclasses.replace(case, parameters=(
+        dataclasses.replace(case.parameters[0], low=-60, high=60, step=2, length_scale=6),
+        dataclasses.replace(case.parameters[0], name="obstacle_speed", low=0, high=20,
+                            step=0.5, length_scale=2, unit="m/s")))
+    assert certificate.box_points(case2, certificate.RESOLUTION_RATIO) == (5, 7)
+    assert certificate.simulation_floor(case2, certificate.RESOLUTION_RATIO) == 12 * 5  # 61 // 5, 41 // 7
+
+
+def test_a_box_without_an_observation_is_uncovered_and_its_points_named():
+    observed = np.zeros(DEFAULT_CASE1.n_points, dtype=bool)
+    observed[7::15] = True  # one point in each of the 21 disjoint boxes, 15 apart
+    gaps = certificate.uncovered(observed, DEFAULT_CASE1, certificate.RESOLUTION_RATIO)
+    # Only the ends are open: 315 and 321 - 1 - 307 = 13 points, less than a box.
+    assert not gaps.any()
+    observed[7 + 15 * 10] = False  # theta = -3: the box -10 … 4 and its neighbours open
+    gaps = certificate.uncovered(observed, DEFAULT_CASE1, certificate.RESOLUTION_RATIO)
+    assert gaps.any()
+    theta = DEFAULT_CASE1.grid[gaps, 0]
+    assert (theta.min(), theta.max()) == (-17.0, 11.0)  # between the observations at -18, 12
+
+
+def _flat(verifier: Verifier) -> Verifier:
+    """Run ``verifier`` on a landscape 0.6 everywhere to its verdict."""
+    while verifier.verdict is Verdict.RUNNING and (point := verifier.ask()) is not None:
+        verifier.tell(point, 0.6)
+    return verifier
+
+
+def _open_boxes(verifier: Verifier) -> bool:
+    """Whether some box of the resolution holds none of ``verifier``'s observations."""
+    observed = np.zeros(DEFAULT_CASE1.n_points, dtype=bool)
+    observed[[o.index for o in verifier.state.observations]] = True
+    return bool(certificate.uncovered(observed, DEFAULT_CASE1, certificate.RESOLUTION_RATIO).any())
+
+
+def test_a_covered_verified_waits_until_every_box_of_its_resolution_holds_a_run():
+    plain = _flat(Verifier(DEFAULT_CASE1, "safety", budget=300, seed=1, delta=0.01,
+                           calibrate_sigma=True))
+    covered = _flat(Verifier(DEFAULT_CASE1, "safety", budget=300, seed=1, delta=0.01,
+                             calibrate_sigma=True, cover_resolution=True))
+    assert plain.verdict is covered.verdict is Verdict.VERIFIED
+    assert _open_boxes(plain)  # the calibrated search alone leaves a box unsampled
+    assert not _open_boxes(covered)
+    assert covered.n_obs >= certificate.simulation_floor(DEFAULT_CASE1, certificate.RESOLUTION_RATIO)
+    assert "every box 1.5 length scales wide holds an observation" in covered.state.detail
+
+
+def test_excluded_points_count_as_covered_so_a_search_never_stalls_on_them():
+    verifier = Verifier(DEFAULT_CASE1, "safety", budget=321, seed=1, delta=0.01,
+                        calibrate_sigma=True, cover_resolution=True)
+    for theta in range(40, 60):  # a box's worth and more that can never be simulated
+        verifier.exclude({"theta": float(theta)}, "invalid")
+    assert _flat(verifier).verdict is Verdict.VERIFIED

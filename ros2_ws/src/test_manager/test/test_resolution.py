@@ -77,7 +77,17 @@ def test_a_calibrated_scale_finds_every_failure_as_wide_as_its_resolution(defaul
 def test_a_resolution_plans_the_length_scale():
     assert length_scale_for(15.0) == pytest.approx(15.0 / RESOLUTION_RATIO)
     assert length_scale_for(15.0, calibrated=True) == pytest.approx(15.0 / CALIBRATED_RESOLUTION_RATIO)
+    assert length_scale_for(15.0, calibrated=True, covered=True) == pytest.approx(10.0)
     assert resolution.resolution_of(RESOLUTION_RATIO, (6.0, 2.0)) == pytest.approx((9.0, 3.0))
+
+
+def test_covering_the_resolution_finds_every_failure_as_wide_as_it(default_case):
+    # A calibrated σ alone misses boxes 1.5 ℓ wide (docs/verification.md); covering
+    # them makes the resolution a guarantee instead of a measurement.
+    case, settings = default_case
+    covered = dataclasses.replace(settings, calibrate_sigma=True, cover_resolution=True)
+    table = resolution.measure(case, covered, widths=(RESOLUTION_RATIO,), centres=40, budget=300)
+    assert table.rows[0].detected == 40
 
 
 def test_the_miss_rate_bound_after_trials_without_a_miss():

@@ -14,7 +14,9 @@ it reports:
   axis i, the shape the resolution was measured with, in which every point
   violates); VERIFIED over narrower failures are counted apart
   (``narrow_verified``): the claim does not cover them;
-- the simulations to verdict (median over seeds);
+- the simulations to verdict (median over seeds), and the *floor* at the
+  configuration's resolution (:func:`~test_manager.search.certificate.simulation_floor`: no search
+  verifies with fewer);
 - the normalised errors of the final GP against every valid ground-truth
   point (eq. 24; mean and std, median over seeds), which should be about
   N(0, 1) (std well below 1: under-confident, costs simulations; above 1:
@@ -24,8 +26,9 @@ The configurations are the four factors of the issue: Table 4's fixed
 ``n_conf = 3`` or a stated δ = :data:`DELTA`; validation gate off/on;
 hyperparameters fixed/fitted; and a fifth, the scale of fixed
 hyperparameters calibrated by its upper confidence bound (``cal``,
-``gp.calibrate_sigma``). A false Verified is judged at each configuration's
-own stated resolution.
+``gp.calibrate_sigma``); and a sixth, the stated resolution's boxes covered
+before a Verified (``cover``, ``gp.cover_resolution``). A false Verified is
+judged at each configuration's own stated resolution.
 """
 from __future__ import annotations
 
@@ -34,9 +37,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
-from ..search.certificate import RESOLUTION_RATIO, resolution_ratio
+from ..search import certificate
+from ..search.certificate import RESOLUTION_RATIO
 from ..search.verifier import GPSettings, Verdict
 from . import study
 from .ground_truth import GroundTruth
@@ -45,18 +48,21 @@ from .ground_truth import GroundTruth
 DELTA = 0.01
 
 #: name -> (delta or None for Table 4's n_conf, validation gate, fitted hyperparameters,
-#: calibrated σ).
-CONFIGURATIONS: Mapping[str, tuple[float | None, bool, bool, bool]] = {
-    "table4": (None, False, False, False),
-    "table4+gate": (None, True, False, False),
-    "table4+fit": (None, False, True, False),
-    "table4+gate+fit": (None, True, True, False),
-    "delta": (DELTA, False, False, False),
-    "delta+gate": (DELTA, True, False, False),
-    "delta+fit": (DELTA, False, True, False),
-    "delta+gate+fit": (DELTA, True, True, False),
-    "delta+cal": (DELTA, False, False, True),
-    "delta+gate+cal": (DELTA, True, False, True),
+#: calibrated σ, covered resolution).
+CONFIGURATIONS: Mapping[str, tuple[float | None, bool, bool, bool, bool]] = {
+    "table4": (None, False, False, False, False),
+    "table4+gate": (None, True, False, False, False),
+    "table4+fit": (None, False, True, False, False),
+    "table4+gate+fit": (None, True, True, False, False),
+    "delta": (DELTA, False, False, False, False),
+    "delta+gate": (DELTA, True, False, False, False),
+    "delta+fit": (DELTA, False, True, False, False),
+    "delta+gate+fit": (DELTA, True, True, False, False),
+    "delta+cal": (DELTA, False, False, True, False),
+    "delta+gate+cal": (DELTA, True, False, True, False),
+    "delta+gate+cover": (DELTA, True, False, False, True),
+    "delta+cal+cover": (DELTA, False, False, True, True),
+    "delta+gate+cal+cover": (DELTA, True, False, True, True),
 }
 
 
@@ -65,24 +71,19 @@ def settings_for(name: str, base: GPSettings) -> GPSettings:
     verification bound, gate and fit of configuration ``name``."""
     if name not in CONFIGURATIONS:
         raise study.StudyError(f"unknown configuration {name!r}; known: {', '.join(CONFIGURATIONS)}")
-    delta, gate, fit, calibrate = CONFIGURATIONS[name]
+    delta, gate, fit, calibrate, cover = CONFIGURATIONS[name]
     # n_conf None with delta None is Table 4's n_conf, whatever the base states.
     return dataclasses.replace(base, n_conf=None, delta=delta, validation_gate=gate,
-                               fit_hyperparameters=fit, calibrate_sigma=calibrate)
+                               fit_hyperparameters=fit, calibrate_sigma=calibrate,
+                               cover_resolution=cover)
 
 
 def wide_failure(truth: GroundTruth, requirement: str,
                  ratio: float = RESOLUTION_RATIO) -> bool:
     """True when some box ``ratio``·ℓ_i wide on every axis (grid points with
     |p_i − c_i| ≤ ratio·ℓ_i/2 around a grid point c) violates everywhere."""
-    case = truth.case
     violating = (np.nan_to_num(truth.values(requirement), nan=np.inf) < 0) & truth.valid
-    half = [int(np.floor(ratio * p.length_scale / 2 / p.step + 1e-9))
-            for p in case.parameters]
-    box = np.ones([2 * h + 1 for h in half], dtype=bool)
-    # Outside the grid counts as not violating: a box must fit inside P.
-    return bool(ndimage.binary_erosion(violating.reshape(case.shape), structure=box,
-                                       border_value=0).any())
+    return bool(certificate.box_centres(violating, truth.case, ratio).any())
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,7 @@ class CellResult:
     error_mean: float
     error_std: float
     gate_events: int
+    floor: int
 
 
 def study_cell(truth: GroundTruth, requirement: str, configuration: str, base: GPSettings, *,
@@ -108,7 +110,8 @@ def study_cell(truth: GroundTruth, requirement: str, configuration: str, base: G
     """Algorithm 1 with ``configuration`` on ``requirement`` of ``truth`` for every seed."""
     pair = study.pair_truth(truth, requirement)
     settings = settings_for(configuration, base)
-    wide = wide_failure(truth, requirement, resolution_ratio(settings.calibrate_sigma))
+    ratio = certificate.resolution_ratio(settings.calibrate_sigma, settings.cover_resolution)
+    wide = wide_failure(truth, requirement, ratio)
     verdicts: list[str] = []
     simulations, means, stds = [], [], []
     gate_events = 0
@@ -130,7 +133,8 @@ def study_cell(truth: GroundTruth, requirement: str, configuration: str, base: G
         false_verified=verified if wide else 0,
         narrow_verified=verified if pair.falsifiable and not wide else 0,
         median_simulations=float(np.median(simulations)), error_mean=float(np.median(means)),
-        error_std=float(np.median(stds)), gate_events=gate_events)
+        error_std=float(np.median(stds)), gate_events=gate_events,
+        floor=certificate.simulation_floor(truth.case, ratio))
 
 
 def run_study(truths: Sequence[GroundTruth], base: GPSettings, *, seeds: Sequence[int],
@@ -156,8 +160,8 @@ def table(cells: Sequence[CellResult]) -> str:
     """The study table as Markdown, one row per case × requirement × configuration."""
     lines = ["| case | requirement | truth | failure ≥ resolution | configuration | verdicts "
              "(V/F/I) | false Verified | Verified over narrower failure | simulations (median) "
-             "| vs table4 | error mean | error std | gate events |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| vs table4 | floor | error mean | error std | gate events |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     reference = {(c.case, c.requirement): c.median_simulations for c in cells
                  if c.configuration == "table4"}
     for c in cells:
@@ -165,7 +169,7 @@ def table(cells: Sequence[CellResult]) -> str:
         ratio = "—" if not base else f"{c.median_simulations / base:.2f}×"
         lines.append(f"| {c.case} | {c.requirement} | {c.truth} | {'yes' if c.wide_failure else 'no'}"
                      f" | {c.configuration} | {_verdicts(c)} | {c.false_verified} | "
-                     f"{c.narrow_verified} | {c.median_simulations:g} | {ratio} | "
+                     f"{c.narrow_verified} | {c.median_simulations:g} | {ratio} | {c.floor} | "
                      f"{c.error_mean:+.2f} | {c.error_std:.2f} | {c.gate_events} |")
     return "\n".join(lines)
 

@@ -391,7 +391,8 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
 
     Resolution: :func:`~test_manager.search.certificate.resolution_ratio`
     times the *configured* length scales (docs/verification.md, "Resolution");
-    None with fitted hyperparameters, which established none.
+    None with fitted hyperparameters, which established none, unless the
+    resolution's boxes were covered (``cover_resolution``).
     """
     state = verifier.state
     if state.verdict is not Verdict.VERIFIED:
@@ -437,7 +438,7 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
     else:
         validation = "not run (every grid point observed)" if state.n_obs >= 2 else \
             "not run (fewer than 2 observations)"
-    if settings.fit_hyperparameters:
+    if settings.fit_hyperparameters and not settings.cover_resolution:
         resolution = None
         resolution_text = (
             "No resolution: with fitted hyperparameters Algorithm 1 verified most spike "
@@ -445,14 +446,16 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
             "(docs/verification.md, \"Resolution\"), so a failure region of any width may be "
             "missed.")
     else:
-        ratio = certificate.resolution_ratio(settings.calibrate_sigma)
+        ratio = certificate.resolution_ratio(settings.calibrate_sigma, settings.cover_resolution)
         resolution = {p.name: ratio * p.length_scale for p in case.parameters}
         width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}"
                           for p in case.parameters)
-        resolution_text = (
-            f"Resolution {width} ({ratio:g} length scales): a failure "
-            "region at least that wide on every axis was found in every trial on the spike "
-            "landscapes that measured it (docs/verification.md); a narrower one may be missed.")
+        basis = ("every box that wide holds a simulated point, so a failure region filling "
+                 "one would have been seen" if settings.cover_resolution else
+                 "a failure region at least that wide on every axis was found in every trial "
+                 "on the spike landscapes that measured it (docs/verification.md)")
+        resolution_text = (f"Resolution {width} ({ratio:g} length scales): {basis}; a "
+                           "narrower one may be missed.")
     statement = (f"Under the model ({model}), every one of the {n_points} grid points of "
                  f"{case.name} ({_region(case)}) satisfies {state.requirement} (robustness "
                  f"> 0), except with probability at most {source}. {resolution_text}")

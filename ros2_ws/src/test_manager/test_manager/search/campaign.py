@@ -22,6 +22,8 @@ are complete examples)::
       validation_gate: false   #   check the GP on its own observations before a Verified
       calibrate_sigma: false   #   scale σ by its upper bound from the runs (needs
                                #   confidence; spends δ/2; gp.py "A bounded scale")
+      cover_resolution: false  #   no Verified until every box of the resolution holds
+                               #   a run (the resolution is then guaranteed)
     requirements:              # required, non-empty; names are unique
       - safety                 #   a built-in requirement by name, or
       - name: close_pass       #   a user requirement:
@@ -44,7 +46,7 @@ are complete examples)::
                                #   failure region [unit] not to miss; the bench then takes
                                #   length_scale = r / RESOLUTION_RATIO, or r /
                                #   CALIBRATED_RESOLUTION_RATIO with calibrate_sigma
-                               #   (search/certificate.py)
+                               #   and not cover_resolution (search/certificate.py)
         fixed: {}              #   other scenario parameters -> value (default {})
         requirements: [safety] #   subset of the campaign's (default: all of them)
 
@@ -276,7 +278,7 @@ def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None =
     names = tuple(r.name for r in requirements)
     cases_data = _list(top["cases"], "cases")
     cases = tuple(_case(item, f"cases[{i}]", names, scenario_resolver, scenario_validator,
-                        calibrated=gp.calibrate_sigma)
+                        calibrated=gp.calibrate_sigma, covered=gp.cover_resolution)
                   for i, item in enumerate(cases_data))
     _unique([c.name for c in cases], "cases", "case")
     for i, case in enumerate(cases):
@@ -390,8 +392,9 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
 
 def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
           resolver: ScenarioResolver | None, validator: ScenarioValidator | None, *,
-          calibrated: bool = False) -> CaseDefinition:
-    """One case; ``calibrated``: the gp calibrates σ (a resolution plans another ℓ)."""
+          calibrated: bool = False, covered: bool = False) -> CaseDefinition:
+    """One case; ``calibrated``/``covered``: the gp's calibrate_sigma/cover_resolution
+    (they decide the length scale a resolution plans)."""
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
                     optional=("fixed", "requirements"))
     name = check_name(data["name"], f"{path}.name")
@@ -420,7 +423,7 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
         if "resolution" in fields:
             resolution = check_number(fields["resolution"], f"{key_path}.resolution",
                                       minimum=0.0, strict=True)
-            fields["length_scale"] = length_scale_for(resolution, calibrated)
+            fields["length_scale"] = length_scale_for(resolution, calibrated, covered)
         try:
             parameters.append(ParameterRange(name=key, **fields))
         except CampaignError as error:

@@ -52,9 +52,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy import ndimage, stats
 
-from .case import check_int, check_number
+from .case import CaseDefinition, check_int, check_number
 
 #: Family-wise level of the outlier test on the leave-one-out errors.
 OUTLIER_LEVEL = 0.01
@@ -182,11 +182,44 @@ RESOLUTION_RATIO = 1.5
 CALIBRATED_RESOLUTION_RATIO = 3.0
 
 
-def resolution_ratio(calibrated: bool) -> float:
-    """The resolution in length scales of fixed hyperparameters, scale calibrated or not."""
-    return CALIBRATED_RESOLUTION_RATIO if calibrated else RESOLUTION_RATIO
+def resolution_ratio(calibrated: bool, covered: bool = False) -> float:
+    """The resolution in length scales of fixed hyperparameters: RESOLUTION_RATIO when
+    ``covered`` (guaranteed) or not ``calibrated`` (measured), else the calibrated one."""
+    return CALIBRATED_RESOLUTION_RATIO if calibrated and not covered else RESOLUTION_RATIO
 
 
-def length_scale_for(resolution: float, calibrated: bool = False) -> float:
+def length_scale_for(resolution: float, calibrated: bool = False, covered: bool = False) -> float:
     """The length scale [unit] the bench plans for a requested ``resolution`` [unit]."""
-    return float(resolution) / resolution_ratio(calibrated)
+    return float(resolution) / resolution_ratio(calibrated, covered)
+
+
+def box_points(case: CaseDefinition, ratio: float) -> tuple[int, ...]:
+    """Grid points per axis of a failure box ``ratio`` length scales wide: the points
+    within ratio·ℓ_i/2 of its centre on every axis i."""
+    return tuple(2 * int(math.floor(ratio * p.length_scale / 2 / p.step + 1e-9)) + 1
+                 for p in case.parameters)
+
+
+def box_centres(mask: np.ndarray, case: CaseDefinition, ratio: float) -> np.ndarray:
+    """Flat boolean mask of the grid points whose whole box ``ratio`` length scales
+    wide lies inside the grid and inside ``mask`` (flat, boolean)."""
+    box = np.ones(box_points(case, ratio), dtype=bool)
+    return ndimage.binary_erosion(np.asarray(mask, dtype=bool).reshape(case.shape),
+                                  structure=box, border_value=0).ravel()
+
+
+def uncovered(observed: np.ndarray, case: CaseDefinition, ratio: float) -> np.ndarray:
+    """Flat boolean mask of the grid points that lie in some box ``ratio`` length scales
+    wide holding no observation (``observed``: flat, boolean). All False: every such
+    box of the grid holds an observation, so a failure filling one cannot go unseen."""
+    box = np.ones(box_points(case, ratio), dtype=bool)
+    centres = box_centres(~np.asarray(observed, dtype=bool), case, ratio)
+    return ndimage.binary_dilation(centres.reshape(case.shape), structure=box).ravel()
+
+
+def simulation_floor(case: CaseDefinition, ratio: float) -> int:
+    """The fewest simulations with which *any* search can claim a resolution of
+    ``ratio`` length scales on ``case``'s grid: the number of disjoint failure boxes
+    of that width that fit in it. Each must hold a simulated point, or a failure
+    filling it goes unseen; so no method, GP or not, verifies with fewer."""
+    return int(np.prod([n // w for n, w in zip(case.shape, box_points(case, ratio))]))

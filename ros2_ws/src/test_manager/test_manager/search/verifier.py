@@ -40,6 +40,13 @@ After every observation the verdict is updated, in this order:
   std is scaled by the upper confidence bound of the observations' scale,
   recomputed after each tell (:mod:`test_manager.search.gp`, "A bounded
   scale"), and the grid gets δ/2: c = Φ⁻¹(1 − δ/(2|P|)).
+- With ``cover_resolution``, a passed test (and gate) is a Verified only once
+  every box RESOLUTION_RATIO·ℓ_i wide on every axis (configured ℓ) holds an
+  observation or an excluded point
+  (:func:`~test_manager.search.certificate.uncovered`): a failure region that
+  wide cannot then go unseen, so the resolution is guaranteed, not measured.
+  Until then the next asks go to the points of the uncovered boxes (the
+  argmin of eq. 21 among them), and the check runs again after each tell.
 - With ``validation_gate``, a passed eq. 20 test first runs the surrogate
   check (:func:`~test_manager.search.certificate.surrogate_check`: the
   GP's leave-one-out errors and marginal likelihood on its own
@@ -176,7 +183,9 @@ class GPSettings:
     GP against its observations before any Verified (module docstring);
     ``calibrate_sigma`` (needs ``delta``) adds a constant mean and scales
     every std by the upper confidence bound of the observations' scale
-    (:mod:`test_manager.search.gp`, "A bounded scale"), spending half of δ.
+    (:mod:`test_manager.search.gp`, "A bounded scale"), spending half of δ;
+    ``cover_resolution`` withholds a Verified until every box of the stated
+    resolution holds an observation (module docstring).
     """
 
     n_seed: int = 1
@@ -189,6 +198,7 @@ class GPSettings:
     delta: float | None = None
     validation_gate: bool = False
     calibrate_sigma: bool = False
+    cover_resolution: bool = False
 
     def __post_init__(self) -> None:
         if self.n_conf is not None and self.delta is not None:
@@ -208,6 +218,7 @@ class GPSettings:
             "fit_hyperparameters": check_bool(self.fit_hyperparameters, "fit_hyperparameters"),
             "validation_gate": check_bool(self.validation_gate, "validation_gate"),
             "calibrate_sigma": check_bool(self.calibrate_sigma, "calibrate_sigma"),
+            "cover_resolution": check_bool(self.cover_resolution, "cover_resolution"),
         }
         if self.n_conf is not None:
             values["n_conf"] = check_number(self.n_conf, "n_conf", minimum=0.0, strict=True)
@@ -233,7 +244,7 @@ class GPSettings:
 
     def to_dict(self) -> dict[str, object]:
         """The settings for a fingerprint: ``n_conf`` filled in unless ``delta``
-        is given; ``delta``, ``validation_gate`` and ``calibrate_sigma`` only when used, so
+        is given; ``delta`` and the flags after it only when used, so
         campaigns written before they existed keep their fingerprint."""
         data = asdict(self)
         if self.delta is None:
@@ -241,7 +252,7 @@ class GPSettings:
             del data["delta"]
         else:
             del data["n_conf"]
-        for flag in ("validation_gate", "calibrate_sigma"):
+        for flag in ("validation_gate", "calibrate_sigma", "cover_resolution"):
             if not data[flag]:
                 del data[flag]
         return data
@@ -388,7 +399,7 @@ class Verifier:
                  sigma: float = 0.5, sigma_n: float = 0.02,
                  variance: Variance = "latent", fit_hyperparameters: bool = False,
                  delta: float | None = None, validation_gate: bool = False,
-                 calibrate_sigma: bool = False) -> None:
+                 calibrate_sigma: bool = False, cover_resolution: bool = False) -> None:
         if requirement not in case.requirements:
             raise VerifierError(f"requirement {requirement!r} is not one of case "
                                 f"{case.name!r}'s requirements {list(case.requirements)}")
@@ -398,7 +409,8 @@ class Verifier:
                                    sigma_n=sigma_n, variance=variance,
                                    fit_hyperparameters=fit_hyperparameters, delta=delta,
                                    validation_gate=validation_gate,
-                                   calibrate_sigma=calibrate_sigma)
+                                   calibrate_sigma=calibrate_sigma,
+                                   cover_resolution=cover_resolution)
         self.n_conf = self.settings.multiplier(case.n_points)
         self.budget = check_int(budget, "budget", minimum=1)
         self.seed = check_int(seed, "seed", minimum=0)
@@ -410,6 +422,7 @@ class Verifier:
         self._length_scales = tuple(case.length_scales)  # the gate may shorten them
         self._gate: list[GateEvent] = []
         self._validation: certificate.SurrogateCheck | None = None
+        self._gaps: np.ndarray | None = None  # points of uncovered boxes, while filling them
         self._model = self._new_model()
         self._fitted_at = 0  # observations of the last hyperparameter fit
         self._posterior = self._model.grid_posterior(case.grid, capacity=self._capacity)
@@ -598,6 +611,8 @@ class Verifier:
             return None
         askable = self._available()
         askable[self._pending] = False
+        if self._gaps is not None:
+            askable &= self._gaps
         for index in self._seeds:
             if askable[index]:
                 return Proposal(int(index), MappingProxyType(self.case.point(int(index))), -np.inf)
@@ -649,6 +664,15 @@ class Verifier:
         self._gate.append(GateEvent(self.n_obs, check, tuple(before), tuple(after)))
         return False
 
+    def _uncovered(self) -> np.ndarray:
+        """With ``cover_resolution``: the points of the boxes of the stated resolution
+        that hold no observation (excluded points count as covered: they can never
+        be simulated); all False without it."""
+        if not self.settings.cover_resolution:
+            return np.zeros(self.case.n_points, dtype=bool)
+        return certificate.uncovered(self._observed | self._excluded, self.case,
+                                     certificate.RESOLUTION_RATIO)
+
     def surrogate_check(self) -> certificate.SurrogateCheck:
         """The validation gate's check of the current model against its observations
         (needs >= 2; see the module docstring), whether or not the gate is on."""
@@ -669,10 +693,16 @@ class Verifier:
             return
         seeding = self._seeding()
         min_lcb = self._min_lcb()
+        self._gaps = None
         if not seeding and min_lcb > 0 and self._passes_surrogate_check():
-            self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.n_conf:.3g} std "
-                                           f"= {min_lcb:.4g} > 0")
-            return
+            gaps = self._uncovered()
+            if not gaps.any():
+                covered = (f", and every box {certificate.RESOLUTION_RATIO:g} length scales "
+                           f"wide holds an observation" if self.settings.cover_resolution else "")
+                self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.n_conf:.3g} "
+                                               f"std = {min_lcb:.4g} > 0{covered}")
+                return
+            self._gaps = gaps
         min_lcb = self._min_lcb()  # the surrogate check may have rebuilt the posterior
         # Only once the grid is full: the scan over observations is per tell.
         if self._observed.all() and (lowest := min(o.robustness for o in self._observations)) > 0:
