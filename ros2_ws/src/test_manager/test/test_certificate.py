@@ -210,3 +210,12 @@ def test_excluded_points_count_as_covered_so_a_search_never_stalls_on_them():
     for theta in range(40, 60):  # a box's worth and more that can never be simulated
         verifier.exclude({"theta": float(theta)}, "invalid")
     assert _flat(verifier).verdict is Verdict.VERIFIED
+
+
+def test_a_grid_narrower_than_the_resolution_is_one_box_that_needs_a_run():
+    narrow = CaseDefinition("n", "case1_radial", (ParameterRange("theta", 0, 10, 1, 10, "deg"),),
+                            {}, ("safety",))  # 11 points, a 15-deg box would not fit
+    assert certificate.box_points(narrow, certificate.RESOLUTION_RATIO) == (11,)
+    assert certificate.simulation_floor(narrow, certificate.RESOLUTION_RATIO) == 1
+    assert certificate.uncovered(np.zeros(11, dtype=bool), narrow,
+                                 certificate.RESOLUTION_RATIO).all()

@@ -195,9 +195,10 @@ def length_scale_for(resolution: float, calibrated: bool = False, covered: bool 
 
 def box_points(case: CaseDefinition, ratio: float) -> tuple[int, ...]:
     """Grid points per axis of a failure box ``ratio`` length scales wide: the points
-    within ratio·ℓ_i/2 of its centre on every axis i."""
-    return tuple(2 * int(math.floor(ratio * p.length_scale / 2 / p.step + 1e-9)) + 1
-                 for p in case.parameters)
+    within ratio·ℓ_i/2 of its centre on every axis i, or the whole axis where it is
+    shorter (so that a box always fits, and a small grid still needs a run)."""
+    return tuple(min(2 * int(math.floor(ratio * p.length_scale / 2 / p.step + 1e-9)) + 1,
+                     p.count) for p in case.parameters)
 
 
 def box_centres(mask: np.ndarray, case: CaseDefinition, ratio: float) -> np.ndarray:
