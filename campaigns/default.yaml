@@ -9,9 +9,13 @@ budget: 300              # simulations of the case; the paper needed <= 27 per r
 gp:                      # paper, Table 4 (Case 1), except the verification bound:
   n_seed: 1              # as in the published scripts
   confidence: {delta: 0.01}  # instead of Table 4's n_conf: 3; a Verified is wrong with
-                         # probability <= 0.01 under the model (c = 4.00 on 321 points)
-  validation_gate: true  # check the GP on its observations before any Verified
-                         # (both chosen by the study: docs/RESULTS.md, "Certificate defaults")
+                         # probability <= 0.01 under the model: δ/2 for the grid
+                         # (c = 4.16 on 321 points), δ/2 for the bound on σ
+  calibrate_sigma: true  # every std times the upper confidence bound of the runs' scale
+  cover_resolution: true # no Verified until every 15-deg box holds a run: the
+                         # resolution is guaranteed, not measured
+  validation_gate: false # the report still gives the check at each Verified
+                         # (all chosen by the study: docs/RESULTS.md, "Certificate defaults")
   kappa: 2
   sigma: 0.5
   sigma_n: 0.02

@@ -174,7 +174,10 @@ def test_shared_protocol_with_one_worker_is_the_shared_search():
 
 def test_workers_script_follows_the_campaign_and_counts_the_gate(tmp_path, capsys):
     gt.save(_dip_truth(), tmp_path / "case1.npz")
-    args = ["--workers", "1,2", "--campaign", str(ROOT / "campaigns" / "default.yaml"),
+    campaign = tmp_path / "gated.yaml"  # the default campaign with the validation gate on
+    campaign.write_text((ROOT / "campaigns" / "default.yaml").read_text().replace(
+        "validation_gate: false", "validation_gate: true"))
+    args = ["--workers", "1,2", "--campaign", str(campaign),
             "--quick", "--stride", "1", "--seeds", "2", "--ground-truth", str(tmp_path)]
     script = load_script("study")
     assert script.main(args) == 2  # --quick needs --output
@@ -183,7 +186,7 @@ def test_workers_script_follows_the_campaign_and_counts_the_gate(tmp_path, capsy
     out = tmp_path / "batch.md"
     assert script.main([*args, "--output", str(out)]) == 0
     text = out.read_text()
-    assert "validation gate; shared protocol, budget 300" in text
-    assert "--campaign campaigns/default.yaml" in text
+    assert "calibrated σ, covered resolution, validation gate; shared protocol, budget 300" in text
+    assert f"--campaign {campaign}" in text
     assert "| gate fired, seeds (N = 1 / 2) | mean sims (N = 1 / 2) |" in text
     assert "| case1 | mission | FALSIFIED 2 |" in text

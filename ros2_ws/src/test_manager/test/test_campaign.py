@@ -39,8 +39,8 @@ def load(name):
 def test_default_campaign_loads():
     config = load("default.yaml")
     assert config.name == "default" and config.mode == "shared" and config.budget == 300
-    assert config.gp == GPSettings(n_seed=1, delta=0.01, validation_gate=True, kappa=2,
-                                   sigma=0.5, sigma_n=0.02)
+    assert config.gp == GPSettings(n_seed=1, delta=0.01, calibrate_sigma=True,
+                                   cover_resolution=True, kappa=2, sigma=0.5, sigma_n=0.02)
     assert [r.name for r in config.requirements] == list(BUILT_IN)
     (case,) = config.cases
     assert (case.name, case.scenario, case.names, case.n_points) == ("case1", "case1_radial", ("theta",), 321)
@@ -79,8 +79,8 @@ def test_fingerprint_ignores_formatting_but_not_settings(tmp_path):
     defaulted = {k: v for k, v in data.items() if k not in ("gp", "sim")}
     # gp and sim spelled out with the defaults == gp and sim left out
     assert parse_campaign({**defaulted, "seed": 1, "gp": {
-        "confidence": {"delta": 0.01}, "validation_gate": True}}).fingerprint() == \
-        original.fingerprint()
+        "confidence": {"delta": 0.01}, "calibrate_sigma": True,
+        "cover_resolution": True}}).fingerprint() == original.fingerprint()
 
 
 def base():

@@ -169,7 +169,10 @@ def test_a_box_without_an_observation_is_uncovered_and_its_points_named():
     observed = np.zeros(DEFAULT_CASE1.n_points, dtype=bool)
     observed[7::15] = True  # one point in each of the 21 disjoint boxes, 15 apart
     gaps = certificate.uncovered(observed, DEFAULT_CASE1, certificate.RESOLUTION_RATIO)
-    # Only the ends are open: 315 and 321 - 1 - 307 = 13 points, less than a box.
+    # The last 13 points (148 … 160 deg) hold the box around 160 deg clipped to the grid.
+    assert set(DEFAULT_CASE1.grid[gaps, 0]) == set(np.arange(148.0, 161.0))
+    observed[-1] = True
+    gaps = certificate.uncovered(observed, DEFAULT_CASE1, certificate.RESOLUTION_RATIO)
     assert not gaps.any()
     observed[7 + 15 * 10] = False  # theta = -3: the box -10 … 4 and its neighbours open
     gaps = certificate.uncovered(observed, DEFAULT_CASE1, certificate.RESOLUTION_RATIO)

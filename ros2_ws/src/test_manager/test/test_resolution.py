@@ -22,6 +22,11 @@ def default_case():
     return case, config.gp
 
 
+def _fixed(settings):
+    """``settings`` with the fixed scale and no covering: the paper's model with δ."""
+    return dataclasses.replace(settings, calibrate_sigma=False, cover_resolution=False)
+
+
 def test_a_spike_is_a_box_of_its_width_in_length_scales(default_case):
     case, _ = default_case
     centre = case.index_of({"theta": 40.0})
@@ -65,12 +70,12 @@ def test_a_missed_spike_is_one_the_verifier_never_sampled(default_case):
 def test_a_calibrated_scale_finds_every_failure_as_wide_as_its_resolution(default_case):
     # A calibrated σ verifies flat landscapes sooner, so its stated resolution is wider.
     case, settings = default_case
-    calibrated = dataclasses.replace(settings, calibrate_sigma=True)
+    calibrated = dataclasses.replace(_fixed(settings), calibrate_sigma=True)
     table = resolution.measure(case, calibrated, widths=(1.0, CALIBRATED_RESOLUTION_RATIO),
                                centres=12, budget=300)
     by_width = {row.width: row for row in table.rows}
     assert by_width[CALIBRATED_RESOLUTION_RATIO].detected == 12
-    fixed = resolution.measure(case, settings, widths=(1.0,), centres=12, budget=300)
+    fixed = resolution.measure(case, _fixed(settings), widths=(1.0,), centres=12, budget=300)
     assert by_width[1.0].detected <= fixed.rows[0].detected
 
 
@@ -85,8 +90,8 @@ def test_covering_the_resolution_finds_every_failure_as_wide_as_it(default_case)
     # A calibrated σ alone misses boxes 1.5 ℓ wide (docs/verification.md); covering
     # them makes the resolution a guarantee instead of a measurement.
     case, settings = default_case
-    covered = dataclasses.replace(settings, calibrate_sigma=True, cover_resolution=True)
-    table = resolution.measure(case, covered, widths=(RESOLUTION_RATIO,), centres=40, budget=300)
+    assert settings.calibrate_sigma and settings.cover_resolution  # the default's settings
+    table = resolution.measure(case, settings, widths=(RESOLUTION_RATIO,), centres=40, budget=300)
     assert table.rows[0].detected == 40
 
 

@@ -540,11 +540,14 @@ def modes_table(studies: Sequence[CaseStudy]) -> str:
 
 
 def gp_description(settings: GPSettings) -> str:
-    """The GP settings as one line of text: n_seed, the verification bound, κ, σ, σ_n, variance."""
+    """The GP settings as one line of text: n_seed, the verification bound, κ, σ, σ_n,
+    variance, and the calibrated scale and covered resolution when on."""
     s = settings
     bound = f"δ {s.delta:g}" if s.delta is not None else f"n_conf {s.multiplier(1):g}"
+    flags = "".join(text for on, text in ((s.calibrate_sigma, ", calibrated σ"),
+                                          (s.cover_resolution, ", covered resolution")) if on)
     return (f"n_seed {s.n_seed}, {bound}, κ {s.kappa:g}, σ {s.sigma:g}, σ_n {s.sigma_n:g}, "
-            f"{s.variance} variance")
+            f"{s.variance} variance{flags}")
 
 
 def render(studies: Sequence[CaseStudy], cases: Mapping[str, CaseDefinition],

@@ -202,17 +202,19 @@ def box_points(case: CaseDefinition, ratio: float) -> tuple[int, ...]:
 
 
 def box_centres(mask: np.ndarray, case: CaseDefinition, ratio: float) -> np.ndarray:
-    """Flat boolean mask of the grid points whose whole box ``ratio`` length scales
-    wide lies inside the grid and inside ``mask`` (flat, boolean)."""
+    """Flat boolean mask of the grid points c whose box ``ratio`` length scales wide
+    around c, clipped to the grid, lies inside ``mask`` (flat, boolean). A box at the
+    grid's edge is clipped, not dropped: a failure there is as wide as one inside."""
     box = np.ones(box_points(case, ratio), dtype=bool)
     return ndimage.binary_erosion(np.asarray(mask, dtype=bool).reshape(case.shape),
-                                  structure=box, border_value=0).ravel()
+                                  structure=box, border_value=1).ravel()
 
 
 def uncovered(observed: np.ndarray, case: CaseDefinition, ratio: float) -> np.ndarray:
     """Flat boolean mask of the grid points that lie in some box ``ratio`` length scales
-    wide holding no observation (``observed``: flat, boolean). All False: every such
-    box of the grid holds an observation, so a failure filling one cannot go unseen."""
+    wide (around a grid point, clipped to the grid) holding no observation
+    (``observed``: flat, boolean). All False: every such box holds an observation,
+    so a failure filling one cannot go unseen."""
     box = np.ones(box_points(case, ratio), dtype=bool)
     centres = box_centres(~np.asarray(observed, dtype=bool), case, ratio)
     return ndimage.binary_dilation(centres.reshape(case.shape), structure=box).ravel()
