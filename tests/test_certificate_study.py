@@ -19,10 +19,10 @@ CASE = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -40, 40, 1, 
                       ("safety",))
 
 
-def truth_with_failure(points: int) -> gt.GroundTruth:
-    """0.6 everywhere but ``points`` consecutive grid points from θ = 10 deg at -0.3."""
+def truth_with_failure(points: int, start: float = 10.0) -> gt.GroundTruth:
+    """0.6 everywhere but ``points`` consecutive grid points from θ = ``start`` deg at -0.3."""
     theta = CASE.grid[:, 0]
-    values = np.where((theta >= 10) & (theta < 10 + points), -0.3, 0.6)
+    values = np.where((theta >= start) & (theta < start + points), -0.3, 0.6)
     truth = gt.GroundTruth.empty(CASE, ("safety",), {"code": {"source_digest": "sha256:test"}})
     truth.robustness[:] = values[None, :]
     truth.valid[:] = True
@@ -49,6 +49,12 @@ def test_configurations_set_the_multiplier_gate_and_fit_on_the_campaigns_setting
     assert (calibrated.calibrate_sigma, calibrated.fit_hyperparameters) == (True, False)
     with pytest.raises(ValueError, match=r"unknown configuration 'delta\+magic'"):
         cs.settings_for("delta+magic", base)
+
+
+def test_a_failure_at_the_grid_edge_is_wide_when_it_fills_a_box_clipped_to_the_grid():
+    # The box around θ = -40 deg clipped to the grid is -40 … -37: 4 points.
+    assert cs.wide_failure(truth_with_failure(4, start=-40.0), "safety")
+    assert not cs.wide_failure(truth_with_failure(3, start=-40.0), "safety")
 
 
 def test_a_calibrated_configuration_is_judged_at_its_own_resolution():

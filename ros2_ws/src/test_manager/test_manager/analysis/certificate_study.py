@@ -81,7 +81,8 @@ def settings_for(name: str, base: GPSettings) -> GPSettings:
 def wide_failure(truth: GroundTruth, requirement: str,
                  ratio: float = RESOLUTION_RATIO) -> bool:
     """True when some box ``ratio``·ℓ_i wide on every axis (grid points with
-    |p_i − c_i| ≤ ratio·ℓ_i/2 around a grid point c) violates everywhere."""
+    |p_i − c_i| ≤ ratio·ℓ_i/2 around a grid point c, clipped to the grid) violates
+    everywhere."""
     violating = (np.nan_to_num(truth.values(requirement), nan=np.inf) < 0) & truth.valid
     return bool(certificate.box_centres(violating, truth.case, ratio).any())
 

@@ -450,8 +450,9 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
         resolution = {p.name: ratio * p.length_scale for p in case.parameters}
         width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}"
                           for p in case.parameters)
-        basis = ("every box that wide holds a simulated point, so a failure region filling "
-                 "one would have been seen" if settings.cover_resolution else
+        basis = ("every box that wide around a grid point (clipped at the grid's edge) holds "
+                 "a simulated point, so a failure region filling one would have been seen"
+                 if settings.cover_resolution else
                  "a failure region at least that wide on every axis was found in every trial "
                  "on the spike landscapes that measured it (docs/verification.md)")
         resolution_text = (f"Resolution {width} ({ratio:g} length scales): {basis}; a "
