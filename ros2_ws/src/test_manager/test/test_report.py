@@ -554,33 +554,41 @@ def test_an_exhaustive_verified_claims_the_grid_without_a_model(tmp_path):
     assert claim["not_covered"] == "points between grid points"
 
 
-def test_a_claim_under_fitted_hyperparameters_states_no_resolution(tmp_path):
+def _safety_claim(tmp_path, gp_lines: str) -> tuple[dict, str]:
+    """The safety claim of CLAIM_CAMPAIGN with ``gp_lines`` added to its gp block, and
+    the Claims section of its report.md."""
     text = CLAIM_CAMPAIGN.replace("  validation_gate: true\n",
-                                  "  validation_gate: true\n  fit_hyperparameters: true\n")
+                                  "  validation_gate: true\n" + gp_lines)
     run_dir = make_run_folder(tmp_path / "run", text, claim_simulator)
     write_report(run_dir, backend="direct")
     claim = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["safety"]["claim"]
+    return claim, (run_dir / "report.md").read_text(encoding="utf-8").split("## Claims\n", 1)[1]
+
+
+def test_a_claim_under_fitted_hyperparameters_states_no_resolution(tmp_path):
+    claim, claims = _safety_claim(tmp_path, "  fit_hyperparameters: true\n")
     assert claim["resolution"] is None
     assert "No resolution: with fitted hyperparameters" in claim["statement"]
-    claims = (run_dir / "report.md").read_text(encoding="utf-8").split("## Claims\n", 1)[1]
     assert "Resolution 60 deg" not in claims and "a failure region of any width" in claims
 
 
 def test_a_calibrated_claim_states_the_split_delta_its_scale_and_its_resolution(tmp_path):
-    text = CLAIM_CAMPAIGN.replace("  validation_gate: true\n",
-                                  "  validation_gate: true\n  calibrate_sigma: true\n")
-    run_dir = make_run_folder(tmp_path / "run", text, claim_simulator)
-    write_report(run_dir, backend="direct")
-    claim = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["safety"]["claim"]
+    claim, claims = _safety_claim(tmp_path, "  calibrate_sigma: true\n")
     assert claim["delta"] == 0.01 and claim["delta_given"]
     assert claim["multiplier"] == pytest.approx(3.6127, abs=1e-4)  # Φ⁻¹(1 − 0.005/33)
     assert claim["resolution"] == {"theta": pytest.approx(120.0)}  # 3 length scales
     assert re.search(r"all times s = [0-9.]+, the upper confidence bound of the observations' "
                      r"scale \(δ/2 over the at most 33 checks\)", claim["model"])
-    claims = (run_dir / "report.md").read_text(encoding="utf-8").split("## Claims\n", 1)[1]
     assert ("δ = 0.01 as stated: δ/2 over the grid (c = Φ⁻¹(1 − δ/(2|P|)) = 3.61) and δ/2 "
             "for the bound on the scale") in claims
     assert "Resolution 120 deg in theta (3 length scales)" in claims
+
+
+def test_a_covered_claim_states_its_resolution_as_covered_by_runs(tmp_path):
+    claim, claims = _safety_claim(tmp_path, "  calibrate_sigma: true\n  cover_resolution: true\n")
+    assert claim["resolution"] == {"theta": pytest.approx(60.0)}  # 1.5 length scales again
+    assert ("Resolution 60 deg in theta (1.5 length scales): every box that wide around a grid "
+            "point (clipped at the grid's edge) holds a simulated point") in claims
 
 
 def test_a_fixed_n_conf_claim_states_the_delta_the_union_bound_gives(tmp_path):

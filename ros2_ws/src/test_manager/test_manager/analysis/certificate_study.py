@@ -63,6 +63,7 @@ CONFIGURATIONS: Mapping[str, tuple[float | None, bool, bool, bool, bool]] = {
     "delta+gate+cover": (DELTA, True, False, False, True),
     "delta+cal+cover": (DELTA, False, False, True, True),
     "delta+gate+cal+cover": (DELTA, True, False, True, True),
+    "delta+fit+cover": (DELTA, False, True, False, True),
 }
 
 
