@@ -12,16 +12,17 @@ from campaign_util import load_script
 from test_manager.analysis import certificate_study as cs
 from test_manager.analysis import ground_truth as gt
 from test_manager.search.case import CaseDefinition, ParameterRange
+from test_manager.search.certificate import CALIBRATED_RESOLUTION_RATIO
 from test_manager.search.verifier import GPSettings
 
 CASE = CaseDefinition("c", "case1_radial", (ParameterRange("theta", -40, 40, 1, 5, "deg"),), {},
                       ("safety",))
 
 
-def truth_with_failure(points: int) -> gt.GroundTruth:
-    """0.6 everywhere but ``points`` consecutive grid points from θ = 10 deg at -0.3."""
+def truth_with_failure(points: int, start: float = 10.0) -> gt.GroundTruth:
+    """0.6 everywhere but ``points`` consecutive grid points from θ = ``start`` deg at -0.3."""
     theta = CASE.grid[:, 0]
-    values = np.where((theta >= 10) & (theta < 10 + points), -0.3, 0.6)
+    values = np.where((theta >= start) & (theta < start + points), -0.3, 0.6)
     truth = gt.GroundTruth.empty(CASE, ("safety",), {"code": {"source_digest": "sha256:test"}})
     truth.robustness[:] = values[None, :]
     truth.valid[:] = True
@@ -44,8 +45,29 @@ def test_configurations_set_the_multiplier_gate_and_fit_on_the_campaigns_setting
     delta = cs.settings_for("delta+gate+fit", base)
     assert (delta.delta, delta.n_conf, delta.validation_gate, delta.fit_hyperparameters,
             delta.kappa) == (cs.DELTA, None, True, True, 1.5)
+    calibrated = cs.settings_for("delta+gate+cal", base)
+    assert (calibrated.calibrate_sigma, calibrated.fit_hyperparameters) == (True, False)
     with pytest.raises(ValueError, match=r"unknown configuration 'delta\+magic'"):
         cs.settings_for("delta+magic", base)
+
+
+def test_a_failure_at_the_grid_edge_is_wide_when_it_fills_a_box_clipped_to_the_grid():
+    # The box around θ = -40 deg clipped to the grid is -40 … -37: 4 points.
+    assert cs.wide_failure(truth_with_failure(4, start=-40.0), "safety")
+    assert not cs.wide_failure(truth_with_failure(3, start=-40.0), "safety")
+
+
+def test_a_calibrated_configuration_is_judged_at_its_own_resolution():
+    # 3 length scales of 5 deg: a box of 15 grid points; 7 are wide for 1.5 ℓ only.
+    assert cs.wide_failure(truth_with_failure(7), "safety")
+    assert not cs.wide_failure(truth_with_failure(14), "safety", CALIBRATED_RESOLUTION_RATIO)
+    assert cs.wide_failure(truth_with_failure(15), "safety", CALIBRATED_RESOLUTION_RATIO)
+    cell = cs.study_cell(truth_with_failure(7), "safety", "delta+cal", GPSettings(),
+                         seeds=(0,), budget=81)
+    assert not cell.wide_failure
+    assert cell.floor == 81 // 15  # disjoint boxes 3 ℓ wide; 81 // 7 at 1.5 ℓ
+    assert cs.study_cell(truth_with_failure(7), "safety", "table4", GPSettings(), seeds=(0,),
+                         budget=81).floor == 81 // 7
 
 
 def test_a_verified_over_a_wide_failure_is_counted_false_and_a_narrow_one_apart():

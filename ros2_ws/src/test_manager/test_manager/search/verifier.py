@@ -36,7 +36,17 @@ After every observation the verdict is updated, in this order:
   check also runs after the last simulation of the budget, whose evidence
   Algorithm 1 drops. The multiplier c is ``n_conf`` (default 3, Table 4) or,
   with ``delta``, Φ⁻¹(1 − δ/|P|) for this case's grid
-  (:mod:`test_manager.search.certificate`).
+  (:mod:`test_manager.search.certificate`). With ``calibrate_sigma`` every
+  std is scaled by the upper confidence bound of the observations' scale,
+  recomputed after each tell (:mod:`test_manager.search.gp`, "A bounded
+  scale"), and the grid gets δ/2: c = Φ⁻¹(1 − δ/(2|P|)).
+- With ``cover_resolution``, a passed test (and gate) is a Verified only once
+  every box RESOLUTION_RATIO·ℓ_i wide on every axis (configured ℓ) holds an
+  observation or an excluded point
+  (:func:`~test_manager.search.certificate.uncovered`): a failure region that
+  wide cannot then go unseen, so the resolution is guaranteed, not measured.
+  Until then the next asks go to the points of the uncovered boxes (the
+  argmin of eq. 21 among them), and the check runs again after each tell.
 - With ``validation_gate``, a passed eq. 20 test first runs the surrogate
   check (:func:`~test_manager.search.certificate.surrogate_check`: the
   GP's leave-one-out errors and marginal likelihood on its own
@@ -170,7 +180,12 @@ class GPSettings:
     ``variance`` latent | observation; ``fit_hyperparameters`` fits σ, a
     constant mean and ℓ after every observation (bounded by the configured
     values, :mod:`test_manager.search.gp`); ``validation_gate`` checks the
-    GP against its observations before any Verified (module docstring).
+    GP against its observations before any Verified (module docstring);
+    ``calibrate_sigma`` (needs ``delta``) adds a constant mean and scales
+    every std by the upper confidence bound of the observations' scale
+    (:mod:`test_manager.search.gp`, "A bounded scale"), spending half of δ;
+    ``cover_resolution`` withholds a Verified until every box of the stated
+    resolution holds an observation (module docstring).
     """
 
     n_seed: int = 1
@@ -182,10 +197,18 @@ class GPSettings:
     fit_hyperparameters: bool = False
     delta: float | None = None
     validation_gate: bool = False
+    calibrate_sigma: bool = False
+    cover_resolution: bool = False
 
     def __post_init__(self) -> None:
         if self.n_conf is not None and self.delta is not None:
             raise CampaignError("n_conf", "give either n_conf or confidence.delta, not both")
+        if self.calibrate_sigma is True and self.delta is None:
+            raise CampaignError("calibrate_sigma", "needs confidence.delta: the bound on the "
+                                                   "scale spends half of it")
+        if self.calibrate_sigma is True and self.fit_hyperparameters is True:
+            raise CampaignError("calibrate_sigma", "bounds the scale of fixed hyperparameters; "
+                                                   "it cannot be combined with fit_hyperparameters")
         values = {
             "n_seed": check_int(self.n_seed, "n_seed", minimum=1),
             "kappa": check_number(self.kappa, "kappa", minimum=0.0),
@@ -194,6 +217,8 @@ class GPSettings:
             "variance": check_choice(self.variance, "variance", VARIANCES),
             "fit_hyperparameters": check_bool(self.fit_hyperparameters, "fit_hyperparameters"),
             "validation_gate": check_bool(self.validation_gate, "validation_gate"),
+            "calibrate_sigma": check_bool(self.calibrate_sigma, "calibrate_sigma"),
+            "cover_resolution": check_bool(self.cover_resolution, "cover_resolution"),
         }
         if self.n_conf is not None:
             values["n_conf"] = check_number(self.n_conf, "n_conf", minimum=0.0, strict=True)
@@ -208,12 +233,18 @@ class GPSettings:
     def multiplier(self, n_points: int) -> float:
         """The std multiple c of eq. 20 on a grid of ``n_points`` points."""
         if self.delta is not None:
-            return certificate.confidence_multiplier(self.delta, n_points)
+            grid_delta, _ = certificate.split_delta(self.delta, self.calibrate_sigma)
+            return certificate.confidence_multiplier(grid_delta, n_points)
         return TABLE4_N_CONF if self.n_conf is None else self.n_conf
+
+    def scale_level(self, budget: int) -> float | None:
+        """The scale bound's level per check for a search of ``budget`` simulations
+        (None unless ``calibrate_sigma``)."""
+        return certificate.scale_level(self.delta, budget) if self.calibrate_sigma else None
 
     def to_dict(self) -> dict[str, object]:
         """The settings for a fingerprint: ``n_conf`` filled in unless ``delta``
-        is given; ``delta`` and ``validation_gate`` only when used, so
+        is given; ``delta`` and the flags after it only when used, so
         campaigns written before they existed keep their fingerprint."""
         data = asdict(self)
         if self.delta is None:
@@ -221,8 +252,9 @@ class GPSettings:
             del data["delta"]
         else:
             del data["n_conf"]
-        if not self.validation_gate:
-            del data["validation_gate"]
+        for flag in ("validation_gate", "calibrate_sigma", "cover_resolution"):
+            if not data[flag]:
+                del data[flag]
         return data
 
 
@@ -366,7 +398,8 @@ class Verifier:
                  n_seed: int = 1, n_conf: float | None = None, kappa: float = 2.0,
                  sigma: float = 0.5, sigma_n: float = 0.02,
                  variance: Variance = "latent", fit_hyperparameters: bool = False,
-                 delta: float | None = None, validation_gate: bool = False) -> None:
+                 delta: float | None = None, validation_gate: bool = False,
+                 calibrate_sigma: bool = False, cover_resolution: bool = False) -> None:
         if requirement not in case.requirements:
             raise VerifierError(f"requirement {requirement!r} is not one of case "
                                 f"{case.name!r}'s requirements {list(case.requirements)}")
@@ -375,7 +408,9 @@ class Verifier:
         self.settings = GPSettings(n_seed=n_seed, n_conf=n_conf, kappa=kappa, sigma=sigma,
                                    sigma_n=sigma_n, variance=variance,
                                    fit_hyperparameters=fit_hyperparameters, delta=delta,
-                                   validation_gate=validation_gate)
+                                   validation_gate=validation_gate,
+                                   calibrate_sigma=calibrate_sigma,
+                                   cover_resolution=cover_resolution)
         self.n_conf = self.settings.multiplier(case.n_points)
         self.budget = check_int(budget, "budget", minimum=1)
         self.seed = check_int(seed, "seed", minimum=0)
@@ -387,6 +422,7 @@ class Verifier:
         self._length_scales = tuple(case.length_scales)  # the gate may shorten them
         self._gate: list[GateEvent] = []
         self._validation: certificate.SurrogateCheck | None = None
+        self._gaps: np.ndarray | None = None  # points of uncovered boxes, while filling them
         self._model = self._new_model()
         self._fitted_at = 0  # observations of the last hyperparameter fit
         self._posterior = self._model.grid_posterior(case.grid, capacity=self._capacity)
@@ -525,7 +561,8 @@ class Verifier:
     def _new_model(self) -> GaussianProcess:
         return GaussianProcess(self._length_scales, sigma=self.settings.sigma,
                                sigma_n=self.settings.sigma_n, variance=self.settings.variance,
-                               fit_hyperparameters=self.settings.fit_hyperparameters)
+                               fit_hyperparameters=self.settings.fit_hyperparameters,
+                               scale_level=self.settings.scale_level(self.budget))
 
     def _rebuild_posterior(self) -> None:
         """Refit the model to every observation and rebuild the grid posterior
@@ -574,6 +611,8 @@ class Verifier:
             return None
         askable = self._available()
         askable[self._pending] = False
+        if self._gaps is not None:
+            askable &= self._gaps
         for index in self._seeds:
             if askable[index]:
                 return Proposal(int(index), MappingProxyType(self.case.point(int(index))), -np.inf)
@@ -625,6 +664,15 @@ class Verifier:
         self._gate.append(GateEvent(self.n_obs, check, tuple(before), tuple(after)))
         return False
 
+    def _uncovered(self) -> np.ndarray:
+        """With ``cover_resolution``: the points of the boxes of the stated resolution
+        that hold no observation (excluded points count as covered: they can never
+        be simulated); all False without it."""
+        if not self.settings.cover_resolution:
+            return np.zeros(self.case.n_points, dtype=bool)
+        return certificate.uncovered(self._observed | self._excluded, self.case,
+                                     certificate.RESOLUTION_RATIO)
+
     def surrogate_check(self) -> certificate.SurrogateCheck:
         """The validation gate's check of the current model against its observations
         (needs >= 2; see the module docstring), whether or not the gate is on."""
@@ -634,7 +682,8 @@ class Verifier:
         points, robustness = self.observed()
         return certificate.surrogate_check(
             errors, self._posterior.log_marginal_likelihood(),
-            log_marginal_likelihood(shortened, self.settings.sigma_n, points, robustness))
+            log_marginal_likelihood(shortened, self.settings.sigma_n, points, robustness,
+                                    scale_level=self._posterior.scale_level))
 
     def _update_verdict(self, observation: Observation) -> None:
         if observation.robustness < 0:
@@ -644,10 +693,16 @@ class Verifier:
             return
         seeding = self._seeding()
         min_lcb = self._min_lcb()
+        self._gaps = None
         if not seeding and min_lcb > 0 and self._passes_surrogate_check():
-            self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.n_conf:.3g} std "
-                                           f"= {min_lcb:.4g} > 0")
-            return
+            gaps = self._uncovered()
+            if not gaps.any():
+                covered = (f", and every box {certificate.RESOLUTION_RATIO:g} length scales "
+                           f"wide holds an observation" if self.settings.cover_resolution else "")
+                self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.n_conf:.3g} "
+                                               f"std = {min_lcb:.4g} > 0{covered}")
+                return
+            self._gaps = gaps
         min_lcb = self._min_lcb()  # the surrogate check may have rebuilt the posterior
         # Only once the grid is full: the scan over observations is per tell.
         if self._observed.all() and (lowest := min(o.robustness for o in self._observations)) > 0:
