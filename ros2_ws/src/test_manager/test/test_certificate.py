@@ -222,3 +222,18 @@ def test_a_grid_narrower_than_the_resolution_is_one_box_that_needs_a_run():
     assert certificate.simulation_floor(narrow, certificate.RESOLUTION_RATIO) == 1
     assert certificate.uncovered(np.zeros(11, dtype=bool), narrow,
                                  certificate.RESOLUTION_RATIO).all()
+
+
+def test_excluding_the_last_open_points_of_the_boxes_completes_the_verified():
+    # Once eq. 20 passes, the asks fill the open boxes; if those runs are all invalid
+    # (excluded), the search must end, not wait for a tell that never comes.
+    verifier = Verifier(DEFAULT_CASE1, "safety", budget=321, seed=1, delta=0.01,
+                        calibrate_sigma=True, cover_resolution=True)
+    while verifier.state.detail != "covering the resolution":
+        verifier.tell(verifier.ask(), 0.6)
+    while verifier.verdict is Verdict.RUNNING:
+        point = verifier.ask()
+        assert point is not None, "a covering search asked nothing while running"
+        verifier.exclude(point, "invalid twice")
+    assert verifier.verdict is Verdict.VERIFIED and verifier.state.excluded
+    assert "every box 1.5 length scales wide holds an observation" in verifier.state.detail

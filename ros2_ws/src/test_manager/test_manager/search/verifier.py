@@ -532,6 +532,10 @@ class Verifier:
         self._proposed = False
         if not self._available().any():
             self._decide(Verdict.INCONCLUSIVE, "every grid point is observed or excluded")
+        elif self._gaps is not None:
+            # Eq. 20 passed at the last tell and the posterior has not changed since:
+            # excluding the last open points of the boxes completes the Verified.
+            self._verify_when_covered(self._min_lcb())
 
     @property
     def state(self) -> VerifierState:
@@ -664,6 +668,19 @@ class Verifier:
         self._gate.append(GateEvent(self.n_obs, check, tuple(before), tuple(after)))
         return False
 
+    def _verify_when_covered(self, min_lcb: float) -> bool:
+        """After eq. 20 (and the gate) passed: VERIFIED if every box of the resolution is
+        covered (or covering is off); else keep the uncovered boxes' points for the asks."""
+        gaps = self._uncovered()
+        if gaps.any():
+            self._gaps = gaps
+            return False
+        covered = (f", and every box {certificate.RESOLUTION_RATIO:g} length scales wide "
+                   f"holds an observation" if self.settings.cover_resolution else "")
+        self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.n_conf:.3g} std "
+                                       f"= {min_lcb:.4g} > 0{covered}")
+        return True
+
     def _uncovered(self) -> np.ndarray:
         """With ``cover_resolution``: the points of the boxes of the stated resolution
         that hold no observation (excluded points count as covered: they can never
@@ -694,15 +711,9 @@ class Verifier:
         seeding = self._seeding()
         min_lcb = self._min_lcb()
         self._gaps = None
-        if not seeding and min_lcb > 0 and self._passes_surrogate_check():
-            gaps = self._uncovered()
-            if not gaps.any():
-                covered = (f", and every box {certificate.RESOLUTION_RATIO:g} length scales "
-                           f"wide holds an observation" if self.settings.cover_resolution else "")
-                self._decide(Verdict.VERIFIED, f"min over the grid of mean - {self.n_conf:.3g} "
-                                               f"std = {min_lcb:.4g} > 0{covered}")
-                return
-            self._gaps = gaps
+        if not seeding and min_lcb > 0 and self._passes_surrogate_check() \
+                and self._verify_when_covered(min_lcb):
+            return
         min_lcb = self._min_lcb()  # the surrogate check may have rebuilt the posterior
         # Only once the grid is full: the scan over observations is per tell.
         if self._observed.all() and (lowest := min(o.robustness for o in self._observations)) > 0:
@@ -715,7 +726,8 @@ class Verifier:
             self._decide(Verdict.INCONCLUSIVE, f"every grid point is observed or excluded "
                                                f"(min lower bound {min_lcb:.4g})")
         else:
-            self._detail = "seeding" if seeding else "searching"
+            self._detail = ("seeding" if seeding else "searching" if self._gaps is None
+                            else "covering the resolution")
 
     def _decide(self, verdict: Verdict, detail: str) -> None:
         self._verdict = verdict
