@@ -18,12 +18,16 @@ bounded from the observations (``test_manager.search.gp``, "A bounded
 scale"). δ is then split (:func:`split_delta`): δ/2 for the grid
 (c = Φ⁻¹(1 − δ/(2|P|))) and δ/2 for the scale bound, whose level per check
 is (δ/2)/budget (:func:`scale_level`), a union bound over the at most
-``budget`` checks of a search. Both fail together with probability ≤ δ. The claim covers the grid points, not the points
-between them, and it is only as good as the model (kernel, hyperparameters):
-:func:`surrogate_check` tests the model against its own observations, and
-the resolution (``test_manager.analysis.resolution``) says how narrow a
-failure region the campaign's settings can miss. ``docs/verification.md``
-states all of it for users.
+``budget`` checks of a search. Both fail together with probability ≤ δ.
+
+The claim covers the grid points, not the points between them, and it is
+only as good as the model (kernel, hyperparameters): :func:`surrogate_check`
+tests the model against its own observations, and the resolution
+(``test_manager.analysis.resolution``) says how narrow a failure region the
+campaign's settings can miss; with ``gp.cover_resolution`` the verifier
+makes sure every box of the resolution holds a run (:func:`uncovered`), so
+no failure that wide can be missed. ``docs/verification.md`` states all of
+it for users.
 
 Surrogate check (``gp.validation_gate``)
 ----------------------------------------

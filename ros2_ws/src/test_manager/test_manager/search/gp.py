@@ -280,14 +280,13 @@ class GaussianProcess:
         _check_variance(variance)
         if not isinstance(fit_hyperparameters, bool):
             raise GPError(f"fit_hyperparameters must be a bool, got {fit_hyperparameters!r}")
+        self._prior_kernel = matern52_kernel(sigma, length_scales, fit=fit_hyperparameters)
         if scale_level is not None:
             if fit_hyperparameters:
                 raise GPError("scale_level bounds the scale of fixed hyperparameters; it cannot "
                               "be combined with fit_hyperparameters")
             _check_level(scale_level)
-        self._prior_kernel = matern52_kernel(sigma, length_scales, fit=fit_hyperparameters)
-        if scale_level is not None:  # the bounded scale's model has a constant mean
-            self._prior_kernel = fixed_kernel(sigma, length_scales, sigma)
+            self._prior_kernel = fixed_kernel(sigma, length_scales, sigma)  # a constant mean
         self.scale_level = scale_level
         self.length_scales = tuple(float(s) for s in length_scales)
         self.sigma = float(sigma)
@@ -518,7 +517,8 @@ class GridPosterior:
 
         e_i = (ρ_i − mean_−i)/std_−i, where mean_−i and std_−i predict
         observation i (latent + σ_ε², whatever :attr:`variance`; times
-        :attr:`scale`) from all the others with the same hyperparameters. Closed form from the cached
+        :attr:`scale`) from all the others with the same hyperparameters.
+        Closed form from the cached
         factor (Rasmussen & Williams 2006, eq. 5.12): with α = A⁻¹ρ,
         e_i = α_i / √(A⁻¹)_ii and std_−i = 1/√(A⁻¹)_ii; O(n³/3) for n observations.
         """
