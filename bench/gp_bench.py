@@ -43,7 +43,8 @@ import autosim_env  # noqa: E402
 
 autosim_env.ensure_environment()
 
-from test_manager.search.case import CaseDefinition, ParameterRange, search_memory_bytes  # noqa: E402
+from test_manager.search.case import (CampaignError, CaseDefinition, ParameterRange,  # noqa: E402
+                                      search_memory_bytes)
 from test_manager.search.gp import GaussianProcess  # noqa: E402
 from stl_monitor.core.requirements import requirements_from_spec  # noqa: E402
 from test_manager.orchestration.bench import complete_parameters  # noqa: E402
@@ -72,6 +73,12 @@ def robustness(point: dict[str, float], offset: float = 0.0) -> float:
     return 0.05 + offset + 0.02 * math.sin(point["theta"] / 9.0) + 0.001 * point["obstacle_speed"]
 
 
+def rough_robustness(point: dict[str, float]) -> float:
+    """Positive, and too rough at the 6-deg length scale for even a calibrated σ to
+    verify within 300 observations."""
+    return 0.02 + 0.2 * (1.0 + math.sin(point["theta"] / 1.5 + point["obstacle_speed"]))
+
+
 def imazu_robustness(point: dict[str, float], offset: float) -> float:
     """Like :func:`robustness`: positive, low, so the search runs to the last checkpoint."""
     return 0.05 + offset + 0.02 * math.sin(point["course_offset_1"] / 3.0) \
@@ -81,8 +88,12 @@ def imazu_robustness(point: dict[str, float], offset: float) -> float:
 def bench_grid(k: int) -> None:
     """Shared-mode ask+tell on the k-parameter Imazu grid; prints one line."""
     case = CaseDefinition(f"imazu_02_{k}d", "imazu_02", IMAZU_AXES[:k], {}, REQUIREMENTS)
-    campaign = CampaignVerifier(case, mode="shared", budget=max(GRID_CHECKPOINTS) + WINDOW,
-                                seed=1, settings=GPSettings())
+    try:
+        campaign = CampaignVerifier(case, mode="shared", budget=max(GRID_CHECKPOINTS) + WINDOW,
+                                    seed=1, settings=GPSettings())
+    except CampaignError as error:  # the loader's memory limit refuses it too
+        print(f"{k} parameters, {case.n_points:>9,d} points: refused: {error}")
+        return
 
     def step() -> None:
         ask = campaign.ask()
@@ -118,15 +129,16 @@ def at_checkpoints(times: list[float]) -> dict[int, float]:
             for n in CHECKPOINTS}
 
 
-def bench_verifier(variance: str, pending: int = 0) -> dict[int, float]:
+def bench_verifier(variance: str, pending: int = 0, landscape=robustness,
+                   **settings) -> dict[int, float]:
     verifier = Verifier(CASE2, "safety", budget=400 + pending, seed=1, n_seed=1,
-                        variance=variance)
+                        variance=variance, **settings)
     asked = [verifier.ask() for _ in range(pending)]
 
     def step() -> None:
         asked.append(verifier.ask())
         point = asked.pop(0)  # the oldest pending run finishes first
-        verifier.tell(point, robustness(point))
+        verifier.tell(point, landscape(point))
 
     return at_checkpoints(time_steps(step, max(CHECKPOINTS) + WINDOW))
 
@@ -186,8 +198,7 @@ def bench_surrogate_check(repeats: int = 3) -> float:
 def bench_simulation() -> float:
     """Wall time [ms] of one direct-backend Case-2 run (BC-MPC, monitors)."""
     requirements = requirements_from_spec(list(REQUIREMENTS))
-    parameters = complete_parameters("case2_headon_maneuver", {"theta": 10.0,
-                                                               "obstacle_speed": 10.0})
+    parameters = complete_parameters(CASE2, {"theta": 10.0, "obstacle_speed": 10.0})
     start = time.perf_counter()
     simulate("case2_headon_maneuver", parameters, requirements)
     return 1e3 * (time.perf_counter() - start)
@@ -202,6 +213,10 @@ def main() -> None:
     rows = {f"Verifier variance={v}": bench_verifier(v) for v in ("latent", "observation")}
     for pending in (4, 16):
         rows[f"Verifier latent, {pending} pending"] = bench_verifier("latent", pending)
+    rows["Verifier rough landscape"] = bench_verifier("latent", landscape=rough_robustness)
+    rows["Verifier rough, calibrated, covered"] = bench_verifier(
+        "latent", landscape=rough_robustness, delta=0.01, calibrate_sigma=True,
+        cover_resolution=True)
     rows["shared, 3 GPs, + states"] = bench_shared()
     rows["shared, 3 GPs, + states, 16 pend."] = bench_shared(16)
     for name, result in rows.items():
