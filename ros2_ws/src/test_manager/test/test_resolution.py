@@ -9,7 +9,7 @@ from test_manager.analysis import resolution
 from test_manager.search.campaign import load_campaign
 from test_manager.search.certificate import (CALIBRATED_RESOLUTION_RATIO, RESOLUTION_RATIO,
                                              length_scale_for)
-from test_manager.search.verifier import Verdict, Verifier
+from test_manager.search.verifier import GPSettings, Verdict, Verifier
 
 CAMPAIGNS = Path(__file__).resolve().parents[4] / "campaigns"
 
@@ -81,8 +81,11 @@ def test_a_calibrated_scale_finds_every_failure_as_wide_as_its_resolution(defaul
 
 def test_a_resolution_plans_the_length_scale():
     assert length_scale_for(15.0) == pytest.approx(15.0 / RESOLUTION_RATIO)
-    assert length_scale_for(15.0, calibrated=True) == pytest.approx(15.0 / CALIBRATED_RESOLUTION_RATIO)
-    assert length_scale_for(15.0, calibrated=True, covered=True) == pytest.approx(10.0)
+    calibrated = GPSettings(delta=0.01, calibrate_sigma=True)
+    assert calibrated.resolution_ratio() == CALIBRATED_RESOLUTION_RATIO
+    assert dataclasses.replace(calibrated, cover_resolution=True).resolution_ratio() \
+        == RESOLUTION_RATIO  # covering guarantees 1.5 ℓ again
+    assert length_scale_for(15.0, calibrated.resolution_ratio()) == pytest.approx(5.0)
     assert resolution.resolution_of(RESOLUTION_RATIO, (6.0, 2.0)) == pytest.approx((9.0, 3.0))
 
 

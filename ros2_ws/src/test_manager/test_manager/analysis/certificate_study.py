@@ -112,7 +112,7 @@ def study_cell(truth: GroundTruth, requirement: str, configuration: str, base: G
     """Algorithm 1 with ``configuration`` on ``requirement`` of ``truth`` for every seed."""
     pair = study.pair_truth(truth, requirement)
     settings = settings_for(configuration, base)
-    ratio = certificate.resolution_ratio(settings.calibrate_sigma, settings.cover_resolution)
+    ratio = settings.resolution_ratio()
     wide = wide_failure(truth, requirement, ratio)
     verdicts: list[str] = []
     simulations, means, stds = [], [], []

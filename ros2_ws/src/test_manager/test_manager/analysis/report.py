@@ -446,7 +446,7 @@ def claim_of(case: CaseDefinition, verifier: Verifier) -> dict[str, Any] | None:
             "(docs/verification.md, \"Resolution\"), so a failure region of any width may be "
             "missed.")
     else:
-        ratio = certificate.resolution_ratio(settings.calibrate_sigma, settings.cover_resolution)
+        ratio = settings.resolution_ratio()
         resolution = {p.name: ratio * p.length_scale for p in case.parameters}
         width = ", ".join(f"{resolution[p.name]:.3g} {p.unit} in {p.name}"
                           for p in case.parameters)

@@ -85,7 +85,7 @@ from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml
 
 from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
                    check_choice, check_int, check_name, check_number)
-from .certificate import length_scale_for
+from .certificate import RESOLUTION_RATIO, length_scale_for
 from .verifier import MODES, CampaignSearch, CampaignVerifier, GPSettings, Mode
 
 ScenarioResolver = Callable[[str, str], tuple[str, ScenarioSource]]
@@ -278,7 +278,7 @@ def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None =
     names = tuple(r.name for r in requirements)
     cases_data = _list(top["cases"], "cases")
     cases = tuple(_case(item, f"cases[{i}]", names, scenario_resolver, scenario_validator,
-                        calibrated=gp.calibrate_sigma, covered=gp.cover_resolution)
+                        resolution_ratio=gp.resolution_ratio())
                   for i, item in enumerate(cases_data))
     _unique([c.name for c in cases], "cases", "case")
     for i, case in enumerate(cases):
@@ -392,9 +392,8 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
 
 def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
           resolver: ScenarioResolver | None, validator: ScenarioValidator | None, *,
-          calibrated: bool = False, covered: bool = False) -> CaseDefinition:
-    """One case; ``calibrated``/``covered``: the gp's calibrate_sigma/cover_resolution
-    (they decide the length scale a resolution plans)."""
+          resolution_ratio: float = RESOLUTION_RATIO) -> CaseDefinition:
+    """One case; ``resolution_ratio``: the gp settings' (a resolution plans ℓ by it)."""
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
                     optional=("fixed", "requirements"))
     name = check_name(data["name"], f"{path}.name")
@@ -423,7 +422,7 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
         if "resolution" in fields:
             resolution = check_number(fields["resolution"], f"{key_path}.resolution",
                                       minimum=0.0, strict=True)
-            fields["length_scale"] = length_scale_for(resolution, calibrated, covered)
+            fields["length_scale"] = length_scale_for(resolution, resolution_ratio)
         try:
             parameters.append(ParameterRange(name=key, **fields))
         except CampaignError as error:

@@ -192,9 +192,10 @@ def resolution_ratio(calibrated: bool, covered: bool = False) -> float:
     return CALIBRATED_RESOLUTION_RATIO if calibrated and not covered else RESOLUTION_RATIO
 
 
-def length_scale_for(resolution: float, calibrated: bool = False, covered: bool = False) -> float:
-    """The length scale [unit] the bench plans for a requested ``resolution`` [unit]."""
-    return float(resolution) / resolution_ratio(calibrated, covered)
+def length_scale_for(resolution: float, ratio: float = RESOLUTION_RATIO) -> float:
+    """The length scale [unit] the bench plans for a requested ``resolution`` [unit],
+    with settings whose resolution is ``ratio`` length scales (:func:`resolution_ratio`)."""
+    return float(resolution) / ratio
 
 
 def box_points(case: CaseDefinition, ratio: float) -> tuple[int, ...]:

@@ -88,6 +88,7 @@ and to a direct numpy eq. 19.
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -202,7 +203,13 @@ def scale_bound(quadratic_form: float, n: int, level: float) -> float:
     quadratic form ρᵀA⁻¹ρ is ``quadratic_form`` (module docstring); 1 for n = 0."""
     if n == 0:
         return 1.0
-    return math.sqrt(max(quadratic_form, 0.0) / float(stats.chi2.ppf(level, n)))
+    return math.sqrt(max(quadratic_form, 0.0) / _chi2_quantile(level, n))
+
+
+@functools.lru_cache(maxsize=4096)
+def _chi2_quantile(level: float, n: int) -> float:
+    # Asked for on every std of every tell, always for the same few (level, n).
+    return float(stats.chi2.ppf(level, n))
 
 
 def scaled_log_likelihood(unscaled: float, quadratic_form: float, n: int, scale: float) -> float:

@@ -237,6 +237,10 @@ class GPSettings:
             return certificate.confidence_multiplier(grid_delta, n_points)
         return TABLE4_N_CONF if self.n_conf is None else self.n_conf
 
+    def resolution_ratio(self) -> float:
+        """The stated resolution in length scales (:func:`certificate.resolution_ratio`)."""
+        return certificate.resolution_ratio(self.calibrate_sigma, self.cover_resolution)
+
     def scale_level(self, budget: int) -> float | None:
         """The scale bound's level per check for a search of ``budget`` simulations
         (None unless ``calibrate_sigma``)."""
