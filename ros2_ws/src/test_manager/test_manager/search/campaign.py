@@ -85,7 +85,7 @@ from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml
 
 from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
                    check_choice, check_int, check_name, check_number)
-from .certificate import RESOLUTION_RATIO, length_scale_for
+from .certificate import length_scale_for
 from .verifier import MODES, CampaignSearch, CampaignVerifier, GPSettings, Mode
 
 ScenarioResolver = Callable[[str, str], tuple[str, ScenarioSource]]
@@ -392,7 +392,7 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
 
 def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
           resolver: ScenarioResolver | None, validator: ScenarioValidator | None, *,
-          resolution_ratio: float = RESOLUTION_RATIO) -> CaseDefinition:
+          resolution_ratio: float) -> CaseDefinition:
     """One case; ``resolution_ratio``: the gp settings' (a resolution plans ℓ by it)."""
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
                     optional=("fixed", "requirements"))
