@@ -41,12 +41,13 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+from scipy import stats
 
-from . import certificate
+from . import certificate, noise
 from .case import CampaignError, CaseDefinition, check_number
 from .gp import GaussianProcess, Variance
 
@@ -119,6 +120,9 @@ class Confidence(Part):
     rank = 0
     #: The stated δ (None: the multiplier is fixed, δ is only implied).
     delta: float | None = None
+    #: A claim about the probability of a violation in repeated runs of a stochastic
+    #: case (:class:`ViolationBound`), not about the robustness of a deterministic one.
+    stochastic: ClassVar[bool] = False
 
     @abstractmethod
     def multiplier(self, n_points: int, grid_share: float) -> float:
@@ -642,7 +646,368 @@ class ExhaustiveClaim(Claim):
                 "validation": "not needed (every grid point simulated)"}
 
 
+# --- stochastic cases: the probability of a violation ---------------------------------
+
+
+@dataclass(frozen=True)
+class ViolationBound(Confidence):
+    """A stated 0 < δ < 1 and violation probability 0 < p < 1 for a stochastic case: a
+    Verified (p, δ) claims that, under the model, at every grid point a run violates
+    the requirement with probability at most p, except with probability δ.
+
+    The mean's bound takes c = Φ⁻¹(1 − δ_f/|P|) for the share δ_f of δ the noise
+    model leaves to it (:meth:`multiplier`), and the noise must clear
+    z_p = Φ⁻¹(1 − p) times its upper bound (:attr:`margin`).
+    """
+
+    delta: float = field()  # type: ignore[assignment]  # required here, None on the base
+    violation_probability: float = field()
+
+    key = "confidence.violation_probability"
+    label = "pviol"
+    stochastic = True
+
+    def __post_init__(self) -> None:
+        for name in ("delta", "violation_probability"):
+            value = check_number(getattr(self, name), f"confidence.{name}", minimum=0.0,
+                                 strict=True)
+            if value >= 1.0:
+                raise CampaignError(f"confidence.{name}", f"must be < 1, got {value:g}")
+            object.__setattr__(self, name, value)
+
+    @property
+    def margin(self) -> float:
+        """z_p = Φ⁻¹(1 − p): the noise stds the mean robustness must clear."""
+        return float(stats.norm.isf(self.violation_probability))
+
+    def describe(self) -> str:
+        return f"δ {self.delta:g}, p {self.violation_probability:g}"
+
+    def multiplier(self, n_points: int, grid_share: float) -> float:
+        return certificate.confidence_multiplier(self.delta * grid_share, n_points)
+
+    def delta_on(self, multiplier: float, n_points: int) -> float:
+        return self.delta
+
+    def delta_words(self, settings: GPSettings) -> str:
+        grid = 1.0 - sum(part.delta_share for part in settings.spenders())
+        return (f"δ as stated: {share_text(grid)} for the mean over the grid (c = Φ⁻¹(1 − "
+                f"({share_text(grid)})/|P|)) and "
+                + " and ".join(f"{share_text(part.delta_share)} for {part.delta_purpose}"
+                               for part in settings.spenders()))
+
+    def claim(self, settings: GPSettings, evidence: StochasticEvidence  # type: ignore[override]
+              ) -> Claim:
+        """The claim of a Verified (p, δ): a stochastic verifier's evidence."""
+        return ViolationClaim.of(settings, evidence)
+
+
+class NoiseModel(Part):
+    """How a stochastic case's noise variance g over the grid is modelled and bounded
+    (:mod:`test_manager.search.noise`). It spends half of δ on the bound."""
+
+    key = "noise"
+    rank = 2
+    delta_share = 0.5
+    delta_purpose = "the bound on the noise"
+    delta_for = "noise"
+    #: The ``gp.noise`` value that chooses it.
+    name: ClassVar[str]
+
+    def covariance(self, case: CaseDefinition) -> noise.GridCovariance | None:
+        """What the model keeps of ``case``'s grid between fits (None: nothing)."""
+        return None
+
+    @abstractmethod
+    def fit(self, runs: noise.ReplicateStats, case: CaseDefinition, *, floor: float,
+            delta: float, budget: int, kappa: float,
+            covariance: noise.GridCovariance | None) -> tuple[noise.NoiseFit, noise.NoiseFit]:
+        """The noise at every grid point from the ``runs``: the claim's fit (its upper
+        bound at this part's share of ``delta``) and the acquisition's (its bound at
+        the optimism ``kappa``); every std at least ``floor`` [-]; ``covariance`` what
+        :meth:`covariance` gave for the case."""
+
+    @abstractmethod
+    def model_words(self) -> str:
+        """The noise model in words."""
+
+    def describe(self) -> str:
+        return f"{self.name} noise"
+
+
+@dataclass(frozen=True)
+class HomoscedasticNoise(NoiseModel):
+    """One noise variance g for the whole grid: the pooled within-point variance of the
+    replicated points, bounded by its χ² quantile at (δ·share)/budget, a union bound
+    over the at most ``budget`` checks of a search (:func:`~test_manager.search.noise.pooled_noise`)."""
+
+    label = "homo"
+    name = "homoscedastic"
+
+    def fit(self, runs: noise.ReplicateStats, case: CaseDefinition, *, floor: float,
+            delta: float, budget: int, kappa: float,
+            covariance: noise.GridCovariance | None) -> tuple[noise.NoiseFit, noise.NoiseFit]:
+        claim = noise.pooled_noise(runs, floor=floor, level=delta * self.delta_share / budget)
+        return claim, noise.pooled_noise(runs, floor=floor, level=float(stats.norm.sf(kappa)))
+
+    def model_words(self) -> str:
+        return ("one noise variance for the whole grid, bounded by the χ² quantile of the "
+                "pooled variance of the repeated runs (at (δ·share)/budget: every check of "
+                "the search at once)")
+
+
+@dataclass(frozen=True)
+class HeteroscedasticNoise(NoiseModel):
+    """A noise variance g(x) that varies over the grid: log g a second GP fed by the
+    bias-corrected log sample variances of the replicated points, bounded by its
+    posterior mean + c_g·std with c_g = Φ⁻¹(1 − (δ·share)/|P|)
+    (:func:`~test_manager.search.noise.log_variance_noise`)."""
+
+    label = "het"
+    name = "heteroscedastic"
+
+    def covariance(self, case: CaseDefinition) -> noise.GridCovariance:
+        return noise.log_noise_covariance(case.length_scales, case.grid)
+
+    def fit(self, runs: noise.ReplicateStats, case: CaseDefinition, *, floor: float,
+            delta: float, budget: int, kappa: float,
+            covariance: noise.GridCovariance | None) -> tuple[noise.NoiseFit, noise.NoiseFit]:
+        assert covariance is not None, "the verifier passes what covariance() gave"
+        multiplier = certificate.confidence_multiplier(delta * self.delta_share, case.n_points)
+        return noise.log_variance_noise(runs, covariance, floor=floor, multiplier=multiplier,
+                                        acquisition=kappa)
+
+    def model_words(self) -> str:
+        return ("a noise variance that varies over the grid: its logarithm a second Matérn "
+                "5/2 GP with the same length scales, fed by the log sample variances of the "
+                "repeated runs and bounded by its mean + c_g·std (c_g = Φ⁻¹(1 − "
+                "(δ·share)/|P|))")
+
+
+#: ``gp.noise`` values, by name.
+NOISE_MODELS = {cls.name: cls for cls in (HeteroscedasticNoise, HomoscedasticNoise)}
+
+
+@dataclass(frozen=True)
+class NoiseShape:
+    """The test of a stochastic case's noise against heavy tails
+    (:func:`~test_manager.search.noise.tail_test`: the pooled kurtosis of every
+    point's runs, scale-free point by point, one-sided at ``level``) on ``n``
+    pooled contrasts (Σ (n_i − 1) over the points with 3 or more runs) of
+    ``information`` Σ (n_i − 1)²: ``statistic`` its z and ``p_value`` (None, with
+    ``note``, before the information reaches :data:`NOISE_SHAPE_INFORMATION`)."""
+
+    n: int
+    information: float
+    statistic: float | None
+    p_value: float | None
+    level: float
+    note: str = ""
+
+    @property
+    def passed(self) -> bool:
+        """The test ran and did not reject Gaussian tails."""
+        return self.p_value is not None and self.p_value >= self.level
+
+    @property
+    def rejected(self) -> bool:
+        """The test ran and rejected Gaussian tails."""
+        return self.p_value is not None and self.p_value < self.level
+
+    def describe(self) -> str:
+        """The result in words."""
+        if self.p_value is None:
+            return self.note
+        outcome = "Gaussian tails not rejected" if self.passed else "heavier tails than Gaussian"
+        return (f"{outcome}: pooled kurtosis z {self.statistic:.3g}, p {self.p_value:.3g} (level "
+                f"{self.level:g}) on {self.n} contrasts of information {self.information:.0f}")
+
+
+@dataclass(frozen=True)
+class NoiseShapeCheck(Check):
+    """No Verified (p, δ) once the runs reject Gaussian tails (:class:`NoiseShape` at
+    :data:`NOISE_SHAPE_LEVEL`), nor before their information reaches
+    :data:`NOISE_SHAPE_INFORMATION` (meanwhile the asks go on to the points of the
+    smallest margin, whose repetitions raise it fastest):
+    the bound is a Gaussian tail, and heavy tails or a rare far outcome make it
+    wrong. The test runs when the bound is first met; a rejection is final (its
+    verifier keeps it: testing again until one test passes would let heavy tails
+    through), and the search goes on for a counterexample."""
+
+    key = "noise_check"
+    label = "shape"
+    rank = 1
+
+    def describe(self) -> str:
+        return "noise-shape check"
+
+    def review(self, verifier: Any) -> Review:
+        shape = verifier.noise_shape()
+        if shape.passed:
+            return Review(True, detail=f"the noise-shape check passed ({shape.describe()})")
+        return Review(False, waiting=f"noise-shape check: {shape.describe()}")
+
+    def words(self) -> str:
+        return ("the noise-shape check did not reject Gaussian tails on the pooled repeated "
+                "runs when the bound was first met")
+
+
+#: The noise-shape check's level, and the information Σ (n_i − 1)² it decides on: enough
+#: for a power of about 0.97–0.99 against Student-t noise of 3 degrees of freedom
+#: (e.g. 10 points of 30 runs, or 2 of 80; docs/verification.md, "The noise-shape check").
+NOISE_SHAPE_LEVEL = 0.01
+NOISE_SHAPE_INFORMATION = 10_000.0
+
+
+@dataclass(frozen=True)
+class StochasticEvidence:
+    """What a stochastic verifier hands its confidence at a Verified (p, δ): the
+    ``case``, ``requirement`` and ``budget``; ``runs`` told and ``points_run``
+    grid points with a run; the mean's multiplier c and the margin z_p; the
+    kernel (σ, ℓ, σ_c) of the mean's GP; the noise std at the grid points
+    (``noise_std``: the lowest and highest estimate, ``noise_upper_std`` the
+    highest upper bound) [-]; ``max_bound`` the largest upper bound of the
+    violation probability over the grid; ``shape`` the noise-shape test at the
+    verdict (None: too few runs to run it)."""
+
+    case: CaseDefinition
+    requirement: str
+    budget: int
+    runs: int
+    points_run: int
+    multiplier: float
+    margin: float
+    kernel: tuple[float, tuple[float, ...], float]
+    noise_std: tuple[float, float]
+    noise_upper_std: float
+    max_bound: float
+    shape: NoiseShape | None
+
+
+#: What a Verified (p, δ) does not cover.
+VIOLATION_NOT_COVERED = (
+    "points between grid points; failure regions narrower than the resolution; noise that "
+    "is not Gaussian: the bound is a Gaussian tail, so heavy tails, or a rare second kind of "
+    "outcome (another manoeuvre, a lost track) that the runs at a point have not shown, make "
+    "it too small (the noise-shape check tests the pooled runs; it can refute the shape, "
+    "never prove it); runs of a point that are not independent draws of one distribution; "
+    "the model of the mean and of the noise being wrong (kernel, hyperparameters); and "
+    "whether the scenario's sensor and disturbance models are those of the real ship")
+
+
+@dataclass(frozen=True)
+class ViolationClaim(Claim):
+    """The claim of a Verified (p, δ): under the stochastic model, at every grid point a
+    run violates the requirement (robustness < 0) with probability at most p,
+    except with probability at most δ.
+
+    ``violation_probability`` p and ``delta`` δ with its ``split``; ``multiplier`` c of
+    the mean's bound and ``margin`` z_p; ``noise`` the noise model's name and
+    ``noise_std``/``noise_upper_std`` as in :class:`StochasticEvidence`;
+    ``max_bound`` the largest upper bound of the violation probability; ``runs``
+    and ``points_run``; ``kernel``, ``sigma_n`` (the noise std's floor), ``units``,
+    ``resolution`` as a :class:`BoundClaim`'s; ``shape`` the noise-shape cell;
+    ``settings_words`` the words.
+    """
+
+    violation_probability: float
+    delta: float
+    split: tuple[tuple[str, float], ...]
+    multiplier: float
+    margin: float
+    noise: str
+    noise_std: tuple[float, float]
+    noise_upper_std: float
+    max_bound: float
+    runs: int
+    points_run: int
+    kernel: tuple[float, tuple[float, ...], float]
+    sigma_n: float
+    units: tuple[str, ...]
+    resolution: tuple[tuple[str, float], ...] | None
+    resolution_ratio: float | None
+    shape: str
+    settings_words: str
+
+    kind = "violation_bound"
+    title = "Verified (p, δ) under the stochastic model"
+
+    @classmethod
+    def of(cls, settings: GPSettings, evidence: StochasticEvidence) -> ViolationClaim:
+        """The claim of a Verified (p, δ) under ``settings`` with ``evidence``."""
+        confidence = settings.confidence
+        assert isinstance(confidence, ViolationBound) and settings.noise is not None
+        case = evidence.case
+        resolution = settings.resolution()
+        widths = (None if resolution.ratio is None else
+                  tuple((p.name, resolution.ratio * p.length_scale) for p in case.parameters))
+        checks = "; ".join(words for check in settings.checks if (words := check.words())) \
+            or "the noise-shape check is off; its result at the verdict is stated"
+        words = (f"Under the model (every run's robustness at a grid point is Gaussian around "
+                 f"a mean f with a noise variance g, independently from run to run; f a "
+                 f"Matérn 5/2 GP with length scales ℓ, a constant prior mean of prior std σ_c "
+                 f"and σ; g {settings.noise.model_words()}; every noise std at least σ_ε), at "
+                 f"every grid point the probability that a run violates the requirement "
+                 f"(robustness < 0) is at most p, except with probability at most "
+                 f"{confidence.delta_words(settings)}: the mean's lower bound clears z_p = "
+                 f"Φ⁻¹(1 − p) times the noise std's upper bound at every grid point. "
+                 f"Resolution: {resolution.basis}. Noise shape: {checks}.")
+        shape = ("not run (fewer than 2 runs at any point)" if evidence.shape is None
+                 else evidence.shape.describe())
+        return cls(case=case.name, requirement=evidence.requirement,
+                   grid_points=case.n_points, region=region(case),
+                   violation_probability=confidence.violation_probability,
+                   delta=confidence.delta, split=settings.delta_split(),
+                   multiplier=evidence.multiplier, margin=evidence.margin,
+                   noise=settings.noise.name, noise_std=evidence.noise_std,
+                   noise_upper_std=evidence.noise_upper_std, max_bound=evidence.max_bound,
+                   runs=evidence.runs, points_run=evidence.points_run, kernel=evidence.kernel,
+                   sigma_n=settings.sigma_n, units=tuple(p.unit for p in case.parameters),
+                   resolution=widths, resolution_ratio=resolution.ratio, shape=shape,
+                   settings_words=words)
+
+    def words(self) -> str:
+        return self.settings_words
+
+    def not_covered(self) -> str:
+        return VIOLATION_NOT_COVERED
+
+    def model(self) -> str:
+        """The mean's model and the noise's, in numbers."""
+        sigma, scales, mean_std = self.kernel
+        low, high = self.noise_std
+        return (f"σ {sigma:.3g}, σ_c {mean_std:.3g}, ℓ {_scales(scales, self.units)}; "
+                f"{self.noise} noise std {low:.3g}…{high:.3g} (upper bound ≤ "
+                f"{self.noise_upper_std:.3g}, floor σ_ε {self.sigma_n:g})")
+
+    def numbers(self) -> dict[str, str]:
+        delta = f"{self.delta:g} = " + " + ".join(f"{value:g} ({name})"
+                                                  for name, value in self.split)
+        resolution = "none" if self.resolution is None else (
+            ", ".join(f"{width:.3g} {unit} in {name}" for (name, width), unit
+                      in zip(self.resolution, self.units))
+            + f" ({self.resolution_ratio:g} ℓ)")
+        return {"p": f"{self.violation_probability:g}", "δ": delta,
+                "c": f"{self.multiplier:.3g}", "z_p": f"{self.margin:.3g}",
+                "max bound": f"{self.max_bound:.2g}",
+                "runs": f"{self.runs} at {self.points_run} points", "model": self.model(),
+                "resolution": resolution, "noise shape": self.shape}
+
+    def fields(self) -> dict[str, Any]:
+        return {"violation_probability": self.violation_probability, "delta": self.delta,
+                "delta_given": True, "delta_split": dict(self.split),
+                "multiplier": self.multiplier, "margin": self.margin, "noise": self.noise,
+                "noise_std": list(self.noise_std), "noise_upper_std": self.noise_upper_std,
+                "max_bound": self.max_bound, "runs": self.runs, "points_run": self.points_run,
+                "resolution": None if self.resolution is None else dict(self.resolution),
+                "resolution_ratio": self.resolution_ratio, "model": self.model(),
+                "validation": self.shape}
+
+
 __all__ = ["BOUND_NOT_COVERED", "BoundClaim", "CalibratedScale", "Check", "Claim", "Confidence",
            "CoverResolution", "Evidence", "ExhaustiveClaim", "FittedScale", "FixedMultiplier",
-           "FixedScale", "Part", "Resolution", "Review", "ScaleModel", "StatedDelta",
-           "TABLE4_N_CONF", "Validation", "ValidationGate", "region", "share_text"]
+           "FixedScale", "HeteroscedasticNoise", "HomoscedasticNoise", "NOISE_MODELS",
+           "NOISE_SHAPE_INFORMATION", "NOISE_SHAPE_LEVEL", "NoiseModel", "NoiseShape", "NoiseShapeCheck",
+           "Part", "Resolution", "Review", "ScaleModel", "StatedDelta", "StochasticEvidence",
+           "TABLE4_N_CONF", "VIOLATION_NOT_COVERED", "Validation", "ValidationGate",
+           "ViolationBound", "ViolationClaim", "region", "share_text"]

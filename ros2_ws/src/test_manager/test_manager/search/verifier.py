@@ -114,9 +114,11 @@ import numpy as np
 from . import certificate
 from .case import CampaignError, CaseDefinition, check_choice, check_int, check_number
 from .claims import (TABLE4_N_CONF, Check, Claim, Confidence, Evidence, ExhaustiveClaim,
-                     FixedMultiplier, FixedScale, Part, Resolution, Review, ScaleModel,
-                     Validation, region, share_text)
+                     FixedMultiplier, FixedScale, HeteroscedasticNoise, NoiseModel,
+                     NoiseShapeCheck, Part, Resolution, Review, ScaleModel, Validation,
+                     ValidationGate, region, share_text)
 from .gp import VARIANCES, GaussianProcess, Variance, fixed_kernel, log_marginal_likelihood
+from .noise import ViolationMap
 
 
 class Verdict(IntEnum):
@@ -140,6 +142,44 @@ REFIT_GROWTH = 1.1
 
 
 @dataclass(frozen=True)
+class Repetitions:
+    """How a stochastic case repeats the runs of a grid point (campaign key
+    ``gp.repetitions``): ``initial`` runs when a point is first asked (1: the
+    search decides whether a second pays), at most ``maximum`` runs of one
+    point (None: the budget)."""
+
+    initial: int = 1
+    maximum: int | None = None
+
+    def __post_init__(self) -> None:
+        initial = check_int(self.initial, "repetitions.initial", minimum=1)
+        object.__setattr__(self, "initial", initial)
+        if self.maximum is not None:
+            maximum = check_int(self.maximum, "repetitions.maximum", minimum=1)
+            if maximum < initial:
+                raise CampaignError("repetitions.maximum", f"must be >= repetitions.initial "
+                                                           f"({initial}), got {maximum}")
+            object.__setattr__(self, "maximum", maximum)
+
+    def check_budget(self, budget: int) -> None:
+        """Refuse repetitions that a search of ``budget`` runs cannot hold."""
+        for name in ("initial", "maximum"):
+            value = getattr(self, name)
+            if value is not None and value > budget:
+                raise CampaignError(f"repetitions.{name}", f"must be <= the budget "
+                                                           f"({budget}), got {value}")
+
+    def cap(self, budget: int) -> int:
+        """The most runs of one point in a search of ``budget`` runs."""
+        return budget if self.maximum is None else min(self.maximum, budget)
+
+
+#: The noise model of a stochastic claim unless the campaign names one (the study in
+#: docs/RESULTS.md, "Stochastic verdicts", chose it).
+DEFAULT_NOISE = HeteroscedasticNoise
+
+
+@dataclass(frozen=True)
 class GPSettings:
     """Hyperparameters of Algorithm 1 (paper, Table 4; defaults are its values) and
     what its Verified claims.
@@ -151,7 +191,11 @@ class GPSettings:
     (the multiplier c of eq. 20: Table 4's n_conf, or a stated δ), the
     ``scale`` model (the GP it builds: fixed, fitted or calibrated) and the
     ``checks`` before a Verified (run in the order of their rank, whatever
-    the order given). Validation is here, as scikit-learn's estimators
+    the order given). A stochastic claim (a ``confidence`` that states a
+    violation probability, :class:`~test_manager.search.claims.ViolationBound`)
+    adds the ``noise`` model (default :data:`DEFAULT_NOISE`) and the
+    ``repetitions``; it keeps the fixed scale and refuses the validation gate.
+    Validation is here, as scikit-learn's estimators
     validate in ``fit``: a bad value raises
     :class:`~test_manager.search.case.CampaignError` naming its campaign key.
     """
@@ -164,9 +208,12 @@ class GPSettings:
     confidence: Confidence = FixedMultiplier()
     scale: ScaleModel = FixedScale()
     checks: tuple[Check, ...] = ()
+    noise: NoiseModel | None = None
+    repetitions: Repetitions = Repetitions()
 
     def __post_init__(self) -> None:
-        for name, kind in (("confidence", Confidence), ("scale", ScaleModel)):
+        for name, kind in (("confidence", Confidence), ("scale", ScaleModel),
+                           ("repetitions", Repetitions)):
             if not isinstance(getattr(self, name), kind):
                 raise CampaignError(name, f"must be a {kind.__name__}, got "
                                           f"{getattr(self, name)!r}")
@@ -177,6 +224,7 @@ class GPSettings:
         if len({type(check) for check in checks}) != len(checks):
             raise CampaignError("checks", f"holds a kind of check twice: {checks!r}")
         object.__setattr__(self, "checks", tuple(sorted(checks, key=lambda c: c.rank)))
+        self._check_kind()
         spent = 0.0
         for part in self.spenders():
             where = part.key or type(part).__name__
@@ -197,9 +245,44 @@ class GPSettings:
         for name, value in values.items():
             object.__setattr__(self, name, value)
 
+    @property
+    def stochastic(self) -> bool:
+        """The claim is about the probability of a violation in repeated runs."""
+        return self.confidence.stochastic
+
+    def _check_kind(self) -> None:
+        """A stochastic claim's parts (noise model, repetitions, noise-shape check) only
+        with a stochastic confidence; the deterministic ones it cannot use refused."""
+        if not self.stochastic:
+            if self.noise is not None:
+                raise CampaignError("noise", "applies only to a stochastic claim: give "
+                                             "confidence.violation_probability")
+            if self.repetitions != Repetitions():
+                raise CampaignError("repetitions", "apply only to a stochastic claim: give "
+                                                   "confidence.violation_probability")
+            if any(isinstance(check, NoiseShapeCheck) for check in self.checks):
+                raise CampaignError(NoiseShapeCheck.key, "applies only to a stochastic claim: "
+                                                         "give confidence.violation_probability")
+            return
+        if self.noise is None:
+            object.__setattr__(self, "noise", DEFAULT_NOISE())
+        if not isinstance(self.noise, NoiseModel):
+            raise CampaignError("noise", f"must be a NoiseModel, got {self.noise!r}")
+        if not isinstance(self.scale, FixedScale):
+            raise CampaignError(self.scale.key or "scale",
+                                "is for a deterministic case's GP; a stochastic claim models "
+                                "the noise instead (gp.noise)")
+        if any(isinstance(check, ValidationGate) for check in self.checks):
+            raise CampaignError(ValidationGate.key, "checks a deterministic GP's leave-one-out "
+                                                    "errors; a stochastic claim checks the "
+                                                    "noise's shape instead (gp.noise_check)")
+
     def parts(self) -> tuple[Part, ...]:
-        """The confidence, the scale model and the checks, in the order of their rank."""
-        return tuple(sorted((self.confidence, self.scale, *self.checks), key=lambda p: p.rank))
+        """The confidence, the scale model, the noise model (stochastic claims) and the
+        checks, in the order of their rank."""
+        noise = () if self.noise is None else (self.noise,)
+        return tuple(sorted((self.confidence, self.scale, *noise, *self.checks),
+                            key=lambda p: p.rank))
 
     def spenders(self) -> tuple[Part, ...]:
         """The parts that spend some of δ (besides the grid), in rank order."""
@@ -261,11 +344,13 @@ class GPSettings:
 
 @dataclass(frozen=True)
 class Observation:
-    """One observed robustness at a grid point."""
+    """One observed robustness at a grid point; ``repetition`` numbers the runs of a
+    point of a stochastic case (0 for a deterministic one)."""
 
     index: int
     point: Mapping[str, float]
     robustness: float
+    repetition: int = 0
 
 
 @dataclass(frozen=True)
@@ -296,7 +381,10 @@ class VerifierState:
     ``min_lcb`` is min over P of mean − n_conf·std (NaN before the first
     observation); ``decided_at`` is the number of observations when the
     verdict was reached (None while RUNNING); ``claim`` what a VERIFIED
-    claims (None otherwise).
+    claims (None otherwise). A stochastic case's state has its ``violation``
+    map (:class:`~test_manager.search.noise.ViolationMap`; None for a
+    deterministic case), and its ``min_lcb`` is the smallest margin
+    mean − c·std − z_p·(noise std bound).
     """
 
     case: str
@@ -318,12 +406,15 @@ class VerifierState:
     gate: tuple["GateEvent", ...] = ()
     validation: certificate.SurrogateCheck | None = None
     claim: Claim | None = None
+    violation: ViolationMap | None = None
 
     @property
     def exhaustive(self) -> bool:
         """Every grid point was simulated (none excluded): a verdict on the grid
-        that rests on observations alone."""
-        return len(self.observations) == self.mean.size and not self.excluded
+        that rests on observations alone. Never for a stochastic case: its runs
+        are draws, however many there are."""
+        return (self.violation is None and len(self.observations) == self.mean.size
+                and not self.excluded)
 
 
 @dataclass(frozen=True)
