@@ -4,7 +4,17 @@
 campaign: coastal
 mode: shared
 seed: 1
-budget: 300
+budget: 3000             # runs per case: repetitions of points included
+gp:
+  confidence: {delta: 0.01, violation_probability: 0.001}
+                         # Verified (p, δ): at every grid point a run violates with
+                         # probability <= 0.001, except with probability <= 0.01
+  noise: heteroscedastic # the runs' spread varies over the grid (log-variance GP)
+  noise_check: true      # no Verified if the runs show heavier tails than Gaussian
+  repetitions: {initial: 1, maximum: 3000}
+  kappa: 2
+  sigma: 0.5
+  sigma_n: 0.02          # the floor of every noise std
 requirements: [safety, mission, colreg]
 cases:
   - name: case1

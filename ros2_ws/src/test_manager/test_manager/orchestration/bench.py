@@ -134,10 +134,11 @@ def _corner_scenarios(case: CaseDefinition) -> list[Scenario]:
     return scenarios
 
 
-def check_scenario(case: CaseDefinition) -> None:
+def check_scenario(case: CaseDefinition) -> bool:
     """Raise CampaignError unless the case's parameters exist in its scenario and fit
-    (paths as for :func:`_corner_scenarios`)."""
-    _corner_scenarios(case)
+    (paths as for :func:`_corner_scenarios`); return whether the scenario is
+    stochastic at some corner of the box (``Scenario.is_stochastic``)."""
+    return any(scenario.is_stochastic for scenario in _corner_scenarios(case))
 
 
 def _requirement(spec: RequirementSpec) -> Requirement:

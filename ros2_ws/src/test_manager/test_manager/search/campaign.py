@@ -24,6 +24,17 @@ are complete examples)::
                                #   confidence; spends δ/2; gp.py "A bounded scale")
       cover_resolution: false  #   no Verified until every box of the resolution holds
                                #   a run (the resolution is then guaranteed)
+      # A stochastic case (its scenario has perception or a varying environment) needs
+      # the stochastic claim, Verified (p, δ), and only it takes these keys:
+      # confidence: {delta: 0.01, violation_probability: 0.001}
+                               #   0 < p < 1: at every grid point a run violates with
+                               #   probability <= p, except with probability <= δ
+      # noise: heteroscedastic #   or homoscedastic: the model of the runs' spread
+      # noise_check: true      #   no Verified if the runs show heavier tails than
+                               #   Gaussian (default true with violation_probability)
+      # repetitions: {initial: 1, maximum: 300}  # runs of a point when first asked,
+                               #   and at most (1 <= initial <= maximum <= budget)
+                               # (search/stochastic.py, docs/verification.md)
                                # n_conf | confidence, fit_hyperparameters | calibrate_sigma
                                # and the two checks choose the claim's parts
                                # (search/claims.py; mapped in _gp_settings below)
@@ -76,6 +87,7 @@ change to a scenario file does.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from collections.abc import Callable, Mapping
@@ -90,12 +102,14 @@ from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource
                    check_choice, check_int, check_name, check_number)
 from .campaign_search import MODES, CampaignSearch, CampaignVerifier, Mode
 from .certificate import length_scale_for
-from .claims import (CalibratedScale, CoverResolution, FittedScale, FixedMultiplier,
-                     FixedScale, StatedDelta, ValidationGate)
-from .verifier import GPSettings
+from .claims import (NOISE_MODELS, CalibratedScale, CoverResolution, FittedScale,
+                     FixedMultiplier, FixedScale, NoiseShapeCheck, StatedDelta, ValidationGate,
+                     ViolationBound)
+from .verifier import GPSettings, Repetitions
 
 ScenarioResolver = Callable[[str, str], tuple[str, ScenarioSource]]
-ScenarioValidator = Callable[[CaseDefinition], None]
+#: Checks a case against its scenario; returns True when the scenario is stochastic.
+ScenarioValidator = Callable[[CaseDefinition], bool | None]
 
 
 @dataclass(frozen=True)
@@ -268,7 +282,8 @@ def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None =
     ``scenario_resolver(case, reference)`` turns a case's ``scenario`` (a
     library name or a file path) into the scenario's name and its source;
     without one, ``scenario`` must be a name and the case has no source.
-    ``scenario_validator(case)`` then checks the case against its scenario.
+    ``scenario_validator(case)`` then checks the case against its scenario (True: the
+    scenario is stochastic).
     """
     top = _mapping(data, "", required=("campaign", "budget", "requirements", "cases"),
                    optional=("mode", "seed", "gp", "sim"))
@@ -289,6 +304,7 @@ def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None =
     _unique([c.name for c in cases], "cases", "case")
     for i, case in enumerate(cases):
         _check_search_fits(case, budget, gp, f"cases[{i}]")
+        _check_claim_kind(case, gp, f"cases[{i}]")
     return CampaignConfig(name=name, mode=mode, seed=seed, budget=budget, gp=gp,  # type: ignore[arg-type]
                           requirements=requirements, sim=sim, cases=cases)
 
@@ -343,24 +359,30 @@ def _settings(cls: type, value: object, path: str) -> Any:
 _GP_FIELDS = ("n_seed", "kappa", "sigma", "sigma_n", "variance")
 #: ``gp`` flags that choose a scale model (at most one true) and checks, by their keys.
 _SCALE_MODELS = {cls.key: cls for cls in (FittedScale, CalibratedScale)}
-_CHECKS = {cls.key: cls for cls in (ValidationGate, CoverResolution)}
+_CHECKS = {cls.key: cls for cls in (ValidationGate, NoiseShapeCheck, CoverResolution)}
 
 
 def _gp_settings(value: object) -> GPSettings:
     """``gp``: the :class:`GPSettings` fields, ``n_conf`` or ``confidence: {delta}`` for
-    the confidence, and a true/false flag per scale model and check (the claim's parts,
-    :mod:`test_manager.search.claims`)."""
+    the confidence (``{delta, violation_probability}`` for a stochastic claim, with
+    its ``noise`` model and ``repetitions``), and a true/false flag per scale model
+    and check (the claim's parts, :mod:`test_manager.search.claims`; the noise check
+    is on by default in a stochastic claim)."""
     flags = (*_SCALE_MODELS, *_CHECKS)
     data = dict(_mapping(value, "gp", required=(), optional=(
-        "n_seed", "n_conf", "kappa", "sigma", "sigma_n", "variance", *flags, "confidence")))
+        "n_seed", "n_conf", "kappa", "sigma", "sigma_n", "variance", *flags, "confidence",
+        "noise", "repetitions")))
+    stochastic = False
     if "confidence" in data:
         confidence = _mapping(data["confidence"], "gp.confidence", required=("delta",),
-                              optional=())
+                              optional=("violation_probability",))
+        stochastic = "violation_probability" in confidence
         if "n_conf" in data:
             raise CampaignError("gp.confidence", "give either gp.n_conf or gp.confidence, "
                                                  "not both")
     try:
         chosen = {key: check_bool(data[key], key) for key in flags if key in data}
+        chosen.setdefault(NoiseShapeCheck.key, stochastic)
         scales = [cls for key, cls in _SCALE_MODELS.items() if chosen.get(key)]
         if len(scales) > 1:
             raise CampaignError(CalibratedScale.key, "bounds the scale of fixed hyperparameters; "
@@ -368,13 +390,29 @@ def _gp_settings(value: object) -> GPSettings:
                                                      "fit_hyperparameters")
         return GPSettings(
             **{name: data[name] for name in _GP_FIELDS if name in data},
-            confidence=(StatedDelta(confidence["delta"]) if "confidence" in data
+            confidence=(ViolationBound(confidence["delta"], confidence["violation_probability"])
+                        if stochastic else StatedDelta(confidence["delta"])
+                        if "confidence" in data
                         else FixedMultiplier(data["n_conf"]) if "n_conf" in data
                         else FixedMultiplier()),
             scale=scales[0]() if scales else FixedScale(),
-            checks=tuple(cls() for key, cls in _CHECKS.items() if chosen.get(key)))
+            checks=tuple(cls() for key, cls in _CHECKS.items() if chosen.get(key)),
+            noise=_noise(data["noise"]) if "noise" in data else None,
+            repetitions=_repetitions(data["repetitions"]) if "repetitions" in data
+            else Repetitions())
     except CampaignError as error:
         raise error.within("gp") from None
+
+
+def _noise(value: object):
+    """``gp.noise``: the name of a noise model."""
+    return NOISE_MODELS[check_choice(value, "noise", tuple(NOISE_MODELS))]()
+
+
+def _repetitions(value: object) -> Repetitions:
+    """``gp.repetitions: {initial, maximum}``."""
+    data = _mapping(value, "repetitions", required=(), optional=("initial", "maximum"))
+    return Repetitions(**data)
 
 
 def _gp_dict(gp: GPSettings) -> dict[str, Any]:
@@ -387,6 +425,11 @@ def _gp_dict(gp: GPSettings) -> dict[str, Any]:
     delta = gp.confidence.delta
     data.update({"n_conf": gp.multiplier(1)} if delta is None else {"delta": delta})
     data.update({part.key: True for part in (gp.scale, *gp.checks) if part.key})
+    if gp.stochastic:
+        assert gp.noise is not None
+        data.update(violation_probability=gp.confidence.violation_probability,  # type: ignore[attr-defined]
+                    noise=gp.noise.name, repetitions={"initial": gp.repetitions.initial,
+                                                      "maximum": gp.repetitions.maximum})
     return data
 
 
@@ -485,12 +528,38 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
         raise error.within(path) from None
     if validator is not None:
         # Its own CampaignErrors name items of the case (parameters.theta, fixed.x);
-        # anything else is about the scenario.
-        _call_validator(validator, case, f"{path}.scenario", within=path)
+        # anything else is about the scenario. True: the scenario is stochastic.
+        if _call_validator(validator, case, f"{path}.scenario", within=path) is True:
+            case = dataclasses.replace(case, stochastic=True)
     return case
 
 
+def _check_claim_kind(case: CaseDefinition, gp: GPSettings, path: str) -> None:
+    """Both kinds of claim refuse the other kind of case: a deterministic claim on a
+    stochastic case would rest on one random draw per point as if it were the
+    truth, and a stochastic claim on a deterministic case would repeat identical
+    runs under a noise model that has no noise to learn."""
+    if case.stochastic and not gp.stochastic:
+        raise CampaignError(f"{path}.scenario", "is stochastic (perception or a varying "
+                                                "environment: every run of a point differs), "
+                                                "so its claim must be about the probability "
+                                                "of a violation: give gp.confidence: {delta: "
+                                                "..., violation_probability: ...} "
+                                                "(docs/verification.md, \"Stochastic cases\")")
+    if gp.stochastic and not case.stochastic:
+        raise CampaignError("gp.confidence.violation_probability",
+                            f"states a stochastic claim, but the scenario of {path} "
+                            f"({case.name!r}) is deterministic (no perception, no varying "
+                            f"environment): every run of a point is the same, so give "
+                            f"gp.confidence: {{delta: ...}} alone, or a scenario with a "
+                            f"perception: block")
+
+
 def _check_search_fits(case: CaseDefinition, budget: int, gp: GPSettings, path: str) -> None:
+    try:
+        gp.repetitions.check_budget(budget)
+    except CampaignError as error:
+        raise error.within("gp") from None
     if gp.n_seed > min(budget, case.n_points):
         raise CampaignError("gp.n_seed", f"must be <= budget ({budget}) and <= the "
                                          f"{case.n_points} grid points of {path} "

@@ -28,6 +28,15 @@ A run that cannot be simulated validly is told with
 :meth:`CampaignVerifier.tell_invalid`. It is asked once more, as the very
 next ask (its point stays pending meanwhile); if it is invalid twice, the
 grid point is excluded for the requirements it was meant for.
+
+A stochastic case (``settings.stochastic``: a claim about the probability of
+a violation) has a :class:`~test_manager.search.stochastic.StochasticVerifier`
+per requirement, and a point may be run again: every ask carries its
+``repetition``, numbered 0, 1, … per grid point and run key in ask order
+(so a point's run seed, drawn from the campaign seed, the run key, the point
+and the repetition, is the same however many workers ask), and a tell names
+the (point, repetition) it answers. The retry of an invalid run keeps its
+repetition (same seed). A deterministic case's asks are all repetition 0.
 :class:`CampaignSearch` runs the cases of a campaign in order: a case is
 asked for only once the one before it is done (and its pending runs
 cancelled). Everything is deterministic for a given seed and sequence of
@@ -46,6 +55,7 @@ from types import MappingProxyType
 from typing import Literal
 
 from .case import CampaignError, CaseDefinition, check_choice
+from .stochastic import StochasticVerifier
 from .verifier import GPSettings, Observation, Verdict, Verifier, VerifierError, VerifierState
 
 Mode = Literal["shared", "separate"]
@@ -60,7 +70,8 @@ class Ask:
     parameter (swept, then fixed), in their units. ``run_key`` names the
     search the run belongs to (the case in shared mode, ``case/requirement``
     in separate mode); ``requirements`` are those whose verifiers it feeds;
-    ``attempt`` is 2 for the retry of an invalid run.
+    ``attempt`` is 2 for the retry of an invalid run; ``repetition`` numbers
+    the runs of the point in a stochastic case (0 in a deterministic one).
     """
 
     case: str
@@ -70,6 +81,7 @@ class Ask:
     parameters: Mapping[str, float]
     requirements: tuple[str, ...]
     attempt: int
+    repetition: int = 0
 
 
 class CampaignVerifier:
@@ -88,13 +100,17 @@ class CampaignVerifier:
         self.case = case
         self.mode: Mode = check_choice(mode, "mode", MODES)  # type: ignore[assignment]
         self.settings = settings if settings is not None else GPSettings()
-        self._verifiers = {requirement: Verifier(case, requirement, budget=budget, seed=seed,
-                                                 settings=self.settings)
+        self.stochastic = self.settings.stochastic
+        kind = StochasticVerifier if self.stochastic else Verifier
+        self._verifiers = {requirement: kind(case, requirement, budget=budget, seed=seed,
+                                             settings=self.settings)
                            for requirement in case.requirements}
-        self._pending: dict[int, Ask] = {}  # outstanding asks by grid index, in ask order
+        # Outstanding asks by (grid index, repetition), in ask order.
+        self._pending: dict[tuple[int, int], Ask] = {}
         # Invalid runs to ask again, in order; their points stay pending in the verifiers.
         self._retries: list[Ask] = []
-        self._invalid_attempts: dict[tuple[str, int], int] = {}
+        self._invalid_attempts: dict[tuple[str, int, int], int] = {}
+        self._repetitions: dict[tuple[str, int], int] = {}  # the next, per (run key, point)
         self._simulations = 0
         self._invalid_runs = 0
         self._contradictions: list[tuple[str, Observation]] = []
@@ -145,7 +161,8 @@ class CampaignVerifier:
             retry = self._retries[0]
             return self._make_ask(self.case.index_of(retry.point), retry.run_key,
                                   tuple(r for r in retry.requirements
-                                        if self._verifiers[r].verdict is Verdict.RUNNING))
+                                        if self._verifiers[r].verdict is Verdict.RUNNING),
+                                  retry.repetition)
         if self.mode == "separate":
             proposal, serving = running[0].propose(), [running[0]]
             run_key = f"{self.case.name}/{running[0].requirement}"
@@ -159,13 +176,15 @@ class CampaignVerifier:
             return None
         return self._make_ask(proposal.index, run_key, tuple(v.requirement for v in serving))
 
-    def ask(self, point: Mapping[str, float] | None = None) -> Ask | None:
+    def ask(self, point: Mapping[str, float] | None = None,
+            repetition: int | None = None) -> Ask | None:
         """Ask the next run: it is pending until told. Each call asks another
         run; None when the case is done or nothing can be asked now.
 
         ``point`` asks that grid point instead of the proposal, for the same
-        requirements (e.g. a journaled run on resume); a due retry of an
-        invalid run cannot be replaced.
+        requirements (e.g. a journaled run on resume), and ``repetition``, if
+        given, must be the one that run gets (the journal's, checked); a due
+        retry of an invalid run cannot be replaced.
         """
         ask = self.propose()
         if ask is None:
@@ -177,20 +196,32 @@ class CampaignVerifier:
             if point is not None and self._index(point) != self._index(ask.point):
                 raise VerifierError(f"the retry of the invalid run at {dict(ask.point)} is due in "
                                     f"case {self.case.name!r}; {dict(point)} cannot be asked")
+            self._check_repetition(ask, repetition)
             self._retries.pop(0)  # its point is still pending in the verifiers
         else:
             if point is not None:
-                ask = self._make_ask(self._index(point), ask.run_key, ask.requirements)
+                index = self._index(point)
+                ask = self._make_ask(index, ask.run_key, ask.requirements,
+                                     self._repetitions.get((ask.run_key, index), 0))
+            self._check_repetition(ask, repetition)
             index = self._index(ask.point)
             for requirement in ask.requirements:  # all askable, or none asked
                 self._verifiers[requirement].check_askable(index)
             for requirement in ask.requirements:
                 self._verifiers[requirement].ask(ask.point)
-        self._pending[self._index(ask.point)] = ask
+            self._repetitions[(ask.run_key, index)] = ask.repetition + 1
+        self._pending[(self._index(ask.point), ask.repetition)] = ask
         return ask
 
-    def tell(self, point: Mapping[str, float], robustness: Mapping[str, float]) -> None:
-        """Record a valid run at the pending ``point``: robustness per requirement [-].
+    def _check_repetition(self, ask: Ask, repetition: int | None) -> None:
+        if repetition is not None and repetition != ask.repetition:
+            raise VerifierError(f"the run at {dict(ask.point)} in case {self.case.name!r} is "
+                                f"repetition {ask.repetition}, not {repetition}")
+
+    def tell(self, point: Mapping[str, float], robustness: Mapping[str, float],
+             repetition: int = 0) -> None:
+        """Record a valid run ``repetition`` at the pending ``point``: robustness per
+        requirement [-].
 
         Every requirement the run was asked for must be present; others of
         the case may be (they are kept only to report contradictions), and
@@ -198,19 +229,25 @@ class CampaignVerifier:
         scored against every requirement of the campaign. Requirements
         decided since the ask are not told.
         """
-        index, ask = self._take_pending(point)
+        key, ask = self._take_pending(point, repetition)
         robustness = {r: v for r, v in robustness.items() if r in self._verifiers}
         missing = [r for r in ask.requirements if r not in robustness]
         if missing:
             raise VerifierError(f"robustness for {missing} is missing from the run at {dict(point)}")
-        del self._pending[index]
+        del self._pending[key]
         self._simulations += 1
         told = []
         for requirement in ask.requirements:
-            if self._verifiers[requirement].verdict is Verdict.RUNNING:
-                self._verifiers[requirement].tell(point, robustness[requirement])
+            verifier = self._verifiers[requirement]
+            if verifier.verdict is Verdict.RUNNING:
+                if self.stochastic:
+                    if verifier.is_excluded(key[0]):  # another repetition was invalid twice
+                        continue
+                    verifier.tell(point, robustness[requirement], repetition)
+                else:
+                    verifier.tell(point, robustness[requirement])
                 told.append(requirement)
-        self._note_contradictions(index, ask, robustness, told)
+        self._note_contradictions(key[0], ask, robustness, told)
         self._drop_obsolete()
 
     def warm_start(self, point: Mapping[str, float], robustness: Mapping[str, float]
@@ -224,6 +261,10 @@ class CampaignVerifier:
         system, scenario and requirement definition: ``runs/warm_start.py``).
         It counts as an observation, so towards the budget.
         """
+        if self.stochastic:
+            raise VerifierError(f"case {self.case.name!r} is stochastic: its runs are draws "
+                                f"seeded by this campaign, so another campaign's runs do not "
+                                f"warm-start it")
         if self._pending or self._simulations or self._invalid_runs:
             raise VerifierError(f"case {self.case.name!r} has run already; a warm start comes "
                                 "before its first run")
@@ -235,15 +276,18 @@ class CampaignVerifier:
             self._verifiers[name].tell(point, robustness[name])
         return told
 
-    def tell_invalid(self, point: Mapping[str, float], reason: str) -> None:
-        """Record that the run at the pending ``point`` could not be simulated validly.
+    def tell_invalid(self, point: Mapping[str, float], reason: str,
+                     repetition: int = 0) -> None:
+        """Record that run ``repetition`` at the pending ``point`` could not be simulated
+        validly.
 
-        The point is asked again next; after :attr:`MAX_ATTEMPTS` invalid runs
-        it is excluded for the requirements the run was meant for.
+        The run is asked again next (the same repetition); after
+        :attr:`MAX_ATTEMPTS` invalid runs it is excluded for the requirements
+        the run was meant for.
         """
-        index, ask = self._take_pending(point)
-        del self._pending[index]
-        key = (ask.run_key, index)
+        pending, ask = self._take_pending(point, repetition)
+        del self._pending[pending]
+        key = (ask.run_key, pending[0], ask.repetition)
         self._invalid_attempts[key] = self._invalid_attempts.get(key, 0) + 1
         self._invalid_runs += 1
         running = [r for r in ask.requirements if self._verifiers[r].verdict is Verdict.RUNNING]
@@ -261,24 +305,29 @@ class CampaignVerifier:
         except CampaignError as error:
             raise VerifierError(str(error)) from error
 
-    def _make_ask(self, index: int, run_key: str, requirements: tuple[str, ...]) -> Ask:
+    def _make_ask(self, index: int, run_key: str, requirements: tuple[str, ...],
+                  repetition: int | None = None) -> Ask:
         point = self.case.point(index)
+        if repetition is None:
+            repetition = self._repetitions.get((run_key, index), 0)
         return Ask(case=self.case.name, scenario=self.case.scenario, run_key=run_key,
                    point=MappingProxyType(point),
                    parameters=MappingProxyType(self.case.scenario_parameters(point)),
                    requirements=requirements,
-                   attempt=self._invalid_attempts.get((run_key, index), 0) + 1)
+                   attempt=self._invalid_attempts.get((run_key, index, repetition), 0) + 1,
+                   repetition=repetition)
 
-    def _take_pending(self, point: Mapping[str, float]) -> tuple[int, Ask]:
+    def _take_pending(self, point: Mapping[str, float],
+                      repetition: int) -> tuple[tuple[int, int], Ask]:
         if not self._pending:
             raise VerifierError(f"no run of case {self.case.name!r} is outstanding; "
                                 f"ask() before telling {dict(point)}")
-        index = self._index(point)
-        if index not in self._pending:
-            raise VerifierError(f"told {dict(point)} but the outstanding runs of case "
-                                f"{self.case.name!r} are at "
-                                f"{[dict(a.point) for a in self._pending.values()]}")
-        return index, self._pending[index]
+        key = (self._index(point), repetition)
+        if key not in self._pending:
+            raise VerifierError(f"told {dict(point)} (repetition {repetition}) but the "
+                                f"outstanding runs of case {self.case.name!r} are "
+                                f"{[(dict(a.point), a.repetition) for a in self._pending.values()]}")
+        return key, self._pending[key]
 
     def _drop_obsolete(self) -> None:
         """Cancel pending asks and retries that serve no undecided requirement."""
@@ -292,7 +341,7 @@ class CampaignVerifier:
             if requirement not in told and value < 0 \
                     and self._verifiers[requirement].verdict is Verdict.VERIFIED:
                 self._contradictions.append(
-                    (requirement, Observation(index, ask.point, float(value))))
+                    (requirement, Observation(index, ask.point, float(value), ask.repetition)))
 
 
 class CampaignSearch:
@@ -325,24 +374,27 @@ class CampaignSearch:
         current = self._current()
         return None if current is None else current.propose()
 
-    def ask(self, point: Mapping[str, float] | None = None) -> Ask | None:
-        """Ask the next run of the first unfinished case (``point`` instead of its
-        proposal, see :meth:`CampaignVerifier.ask`); None when all cases are done
-        or nothing can be asked until a pending run is told (see :attr:`done`)."""
+    def ask(self, point: Mapping[str, float] | None = None,
+            repetition: int | None = None) -> Ask | None:
+        """Ask the next run of the first unfinished case (``point`` and ``repetition``
+        instead of its proposal, see :meth:`CampaignVerifier.ask`); None when all
+        cases are done or nothing can be asked until a pending run is told (see
+        :attr:`done`)."""
         current = self._current()
         if current is None:
             if point is not None:
                 raise VerifierError(f"the campaign is done; {dict(point)} cannot be asked")
             return None
-        return current.ask(point)
+        return current.ask(point, repetition)
 
-    def tell(self, point: Mapping[str, float], robustness: Mapping[str, float]) -> None:
+    def tell(self, point: Mapping[str, float], robustness: Mapping[str, float],
+             repetition: int = 0) -> None:
         """Record a valid run of a pending ask (see :meth:`CampaignVerifier.tell`)."""
-        self._require_current().tell(point, robustness)
+        self._require_current().tell(point, robustness, repetition)
 
-    def tell_invalid(self, point: Mapping[str, float], reason: str) -> None:
+    def tell_invalid(self, point: Mapping[str, float], reason: str, repetition: int = 0) -> None:
         """Record an invalid run of a pending ask."""
-        self._require_current().tell_invalid(point, reason)
+        self._require_current().tell_invalid(point, reason, repetition)
 
     def _current(self) -> CampaignVerifier | None:
         # Only the first unfinished case has pending asks: a case is asked for

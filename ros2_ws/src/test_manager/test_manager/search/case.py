@@ -232,7 +232,10 @@ class CaseDefinition:
     when the campaign read one (a case made in Python without it names a
     library scenario). ``parameters`` span the candidate grid P; ``fixed``
     are further scenario parameters held constant (in their own units);
-    ``requirements`` names the requirements this case is tested against.
+    ``requirements`` names the requirements this case is tested against;
+    ``stochastic``: its scenario draws random numbers (perception, a varying
+    environment), so every run of a point differs (set by the campaign loader
+    from the scenario; a search needs a stochastic claim for it).
     """
 
     name: str
@@ -241,6 +244,7 @@ class CaseDefinition:
     fixed: Mapping[str, float]
     requirements: tuple[str, ...]
     scenario_source: ScenarioSource | None = None
+    stochastic: bool = False
 
     def __post_init__(self) -> None:
         check_name(self.name, "name")

@@ -158,6 +158,10 @@ class StochasticVerifier:
         """Whether the grid point of flat ``index`` has a run."""
         return bool(self._runs.count[index] > 0)
 
+    def is_excluded(self, index: int) -> bool:
+        """Whether the grid point of flat ``index`` is excluded."""
+        return bool(self._excluded[index])
+
     def runs_at(self, index: int) -> int:
         """Runs told at the grid point of flat ``index``."""
         return int(self._runs.count[index])
