@@ -8,8 +8,8 @@
 Calibration (``test_manager.studies.stochastic_study.calibrate``): every
 configuration of ``CONFIGURATIONS`` (or ``--configurations``) on every
 synthetic world at δ = 0.05 over ``--trials-05`` trials (default 200) and at
-δ = 0.01 over ``--trials-01`` trials (default 1000), p = 0.001, on the
-81-point calibration grid. Cost (``cost``): the default configuration, per-point
+δ = 0.01 over ``--trials-01`` trials (default 1000; ``--deltas`` chooses
+either or both), p = 0.001, on the 41-point calibration grid. Cost (``cost``): the default configuration, per-point
 Clopper–Pearson and uniform random on the empirical world of every repeated
 ground truth ``docs/results/ground_truth/*-repeated.npz`` and requirement,
 ``--cost-trials`` seeds (default 10) at δ = 0.01.
@@ -115,6 +115,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
                         f"(default: all of {', '.join(ss.CONFIGURATIONS)})")
     parser.add_argument("--trials-05", type=int, default=200, help="trials at δ = 0.05")
     parser.add_argument("--trials-01", type=int, default=1000, help="trials at δ = 0.01")
+    parser.add_argument("--deltas", type=float, nargs="+", default=[0.05, 0.01],
+                        choices=[0.05, 0.01], help="the δ of the calibration (both)")
     parser.add_argument("--budget", type=int, default=3000, help="runs per calibration trial")
     parser.add_argument("--cost-trials", type=int, default=10, help="seeds per cost world")
     parser.add_argument("--cost-budget", type=int, default=10000,
@@ -150,8 +152,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
                  f"{DEFAULT_CONFIGURATION}).\n"]
         if not args.cost_only:
             case = QUICK_CASE if args.quick else ss.CALIBRATION_CASE
-            deltas = [(0.05, 1)] if args.quick else [(0.05, args.trials_05),
-                                                      (0.01, args.trials_01)]
+            trials = {0.05: args.trials_05, 0.01: args.trials_01}
+            deltas = [(0.05, 1)] if args.quick else [(d, trials[d]) for d in args.deltas]
             rows = calibration_rows(configurations, deltas, case,
                                     200 if args.quick else args.budget, args.cache)
             worlds = "\n".join(f"- **{w.name}**: {w.words}; worst point violates with "

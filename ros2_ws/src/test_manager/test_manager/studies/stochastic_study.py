@@ -46,9 +46,11 @@ from .repeated_truth import RepeatedTruth
 
 #: The claim the study tests: p = 10⁻³ (REFERENCE.md's example) at δ = 0.05 and 0.01.
 VIOLATION_PROBABILITY = 1e-3
-#: The calibration grid: Case 1's range every 4 deg (81 points), length scale 10 deg.
+#: The calibration grid: Case 1's range every 8 deg (41 points), length scale 20 deg (16
+#: length scales, as many grid points per length scale as Case 1's 2-deg grid has with
+#: 10 deg: half the runs of Case 1's real grid, for thousands of trials).
 CALIBRATION_CASE = CaseDefinition("synthetic", "synthetic",
-                                  (ParameterRange("theta", -160, 160, 4, 10, "deg"),), {},
+                                  (ParameterRange("theta", -160, 160, 8, 20, "deg"),), {},
                                   ("safety",))
 #: The worst point of a falsely verifiable world violates with this multiple of p.
 EXCESS = 2.0
@@ -131,10 +133,11 @@ def _dip(theta: np.ndarray, centre: float, width: float) -> np.ndarray:
 
 def landscapes(case: CaseDefinition = CALIBRATION_CASE) -> tuple[Landscape, ...]:
     """The calibration worlds on ``case``'s 1-parameter grid (module docstring): a
-    mean of 0.6 with a dip near 40 deg, 15 deg wide, to the depth where the worst
-    point violates with probability EXCESS·p (below it for the safe world)."""
+    mean of 0.6 with a dip at 40 deg, 1.5 length scales wide (one std of a
+    Gaussian bump), to the depth where the worst point violates with probability
+    EXCESS·p (below it for the safe world)."""
     theta = case.grid[:, 0]
-    bump = _dip(theta, 40.0, 15.0)
+    bump = _dip(theta, 40.0, 1.5 * case.parameters[0].length_scale)
     worst = stats.norm.isf(EXCESS * VIOLATION_PROBABILITY)  # f/std at the worst point
     t3_worst = stats.t.isf(EXCESS * VIOLATION_PROBABILITY, 3) / math.sqrt(3.0)
 
