@@ -33,8 +33,8 @@ import sys
 import time
 from pathlib import Path
 
-from ..analysis import ground_truth as gt
-from ..analysis.results_doc import update_block
+from ..studies import ground_truth as gt
+from ..studies.results_doc import update_block
 from ..search.case import CaseDefinition, ParameterRange
 from ..search.verifier import DEFAULT_NOISE
 from ..studies import repeated_truth as rt

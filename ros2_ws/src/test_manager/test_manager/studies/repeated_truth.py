@@ -27,7 +27,7 @@ flat order (first parameter slowest):
 - ``end_reason`` (n_points, R) int16, the run's ``EndReason`` (-1 not done);
 - ``axis_<i>`` the grid values of parameter i [its unit];
 - ``metadata`` a JSON string: ``case`` and ``requirements`` (as in a ground
-  truth, :mod:`test_manager.analysis.ground_truth`), ``repetitions`` R,
+  truth, :mod:`test_manager.studies.ground_truth`), ``repetitions`` R,
   ``campaign_seed`` and ``run_key`` (the run seeds' inputs), ``sim``,
   ``campaign``, ``code``, ``ca`` and ``info`` as a ground truth's.
 
@@ -49,7 +49,7 @@ from scipy import stats
 
 from vessel_sim.core import run_seed
 
-from ..analysis import ground_truth as gt
+from . import ground_truth as gt
 from ..runs.atomic import write_atomic
 from ..search.case import CaseDefinition, ParameterRange
 
