@@ -112,7 +112,7 @@ def theta(config, index=1):
 BAD = {
     "unknown top-level key": (lambda c: c.update(budgett=3), "budgett: unknown key"),
     "unknown range key": (lambda c: theta(c).update(stepp=1), "cases[1].parameters.theta.stepp: unknown key"),
-    "unknown gp key": (lambda c: c["gp"].update(noise=0.1), "gp.noise: unknown key"),
+    "unknown gp key": (lambda c: c["gp"].update(noise_std=0.1), "gp.noise_std: unknown key"),
     "missing key": (lambda c: c["cases"][0].pop("scenario"), "cases[0].scenario: is required"),
     "missing range key": (lambda c: theta(c).pop("unit"), "cases[1].parameters.theta.unit: is required"),
     "string budget": (lambda c: c.update(budget="300"), "budget: must be an integer, got str"),
