@@ -8,6 +8,13 @@ each step asks one more point and tells the oldest pending one, the std
 conditioned on the pending ones), and, for scale, one refit + predict of
 scikit-learn's GaussianProcessRegressor at 300 observations.
 
+A stochastic case's verifier (``search/stochastic.py``: repeated runs, the
+mean's GP on the replicate means and a noise model, refitted after every run)
+is timed the same way, with the homoscedastic and the heteroscedastic noise
+model, with 4 runs pending, and against the documented alternative for the
+noise: a scikit-learn GaussianProcessRegressor with a ``WhiteKernel`` whose
+noise level is fitted by marginal likelihood, on 300 runs.
+
 With ``gp.fit_hyperparameters`` the verifier refits σ, the constant mean and
 the length scales and rebuilds its grid posterior (after each of the first 50
 observations, then on 10 % growth); with ``gp.validation_gate`` it runs the
@@ -51,8 +58,11 @@ from stl_monitor.core.requirements import requirements_from_spec  # noqa: E402
 from test_manager.orchestration.composition import complete_parameters  # noqa: E402
 from test_manager.orchestration.direct import simulate  # noqa: E402
 from test_manager.search.campaign_search import CampaignVerifier  # noqa: E402
-from test_manager.search.claims import (CalibratedScale, CoverResolution, StatedDelta,  # noqa: E402
-                                        ValidationGate)
+from test_manager.search.claims import (CalibratedScale, CoverResolution,  # noqa: E402
+                                        HeteroscedasticNoise, HomoscedasticNoise,
+                                        NoiseShapeCheck, StatedDelta, ValidationGate,
+                                        ViolationBound)
+from test_manager.search.stochastic import StochasticVerifier  # noqa: E402
 from test_manager.search.verifier import GPSettings, Verifier  # noqa: E402
 
 CHECKPOINTS = (10, 100, 300)
@@ -161,6 +171,45 @@ def bench_shared(pending: int = 0) -> dict[int, float]:
     return at_checkpoints(time_steps(step, max(CHECKPOINTS) + WINDOW))
 
 
+def bench_stochastic(noise, pending: int = 0) -> dict[int, float]:
+    """Ask+tell of a stochastic verifier: runs of ``robustness`` + 0.3 + N(0, 0.05²),
+    never verifiable in 300 runs (the search goes on)."""
+    settings = GPSettings(confidence=ViolationBound(0.01, 0.001), noise=noise,
+                          checks=(NoiseShapeCheck(),))
+    verifier = StochasticVerifier(CASE2, "safety", budget=400 + pending, seed=1,
+                                  settings=settings)
+    rng = np.random.default_rng(0)
+    asked = [verifier.ask() for _ in range(pending)]
+
+    def step() -> None:
+        asked.append(verifier.ask())
+        point = asked.pop(0)
+        repetition = verifier.runs_at(CASE2.index_of(point))
+        verifier.tell(point, robustness(point, 0.3) + 0.05 * float(rng.standard_normal()),
+                      repetition)
+
+    return at_checkpoints(time_steps(step, max(CHECKPOINTS) + WINDOW))
+
+
+def bench_white_kernel(n_runs: int = 300, repeats: int = 3) -> float:
+    """scikit-learn's GP with a WhiteKernel noise fitted by marginal likelihood on
+    ``n_runs`` runs (100 points, 3 runs each), and its prediction on the grid [ms]."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+    rng = np.random.default_rng(0)
+    index = np.repeat(rng.choice(CASE2.n_points, n_runs // 3, replace=False), 3)
+    X = CASE2.grid[index]
+    y = np.array([robustness(dict(zip(CASE2.names, x))) for x in X]) \
+        + 0.05 * rng.standard_normal(X.shape[0])
+    kernel = (ConstantKernel(0.25, "fixed") * Matern(CASE2.length_scales, "fixed", nu=2.5)
+              + WhiteKernel(0.01, (1e-6, 1.0)))
+
+    def step() -> None:
+        GaussianProcessRegressor(kernel).fit(X, y).predict(CASE2.grid, return_std=True)
+
+    return statistics.median(time_steps(step, repeats))
+
+
 def bench_sklearn_refit(n_obs: int = 300, repeats: int = 3) -> float:
     rng = np.random.default_rng(0)
     index = rng.choice(CASE2.n_points, n_obs, replace=False)
@@ -226,6 +275,13 @@ def main() -> None:
     rows["shared, 3 GPs, + states, 16 pend."] = bench_shared(16)
     for name, result in rows.items():
         print(f"{name:34s}" + "".join(f"{result[n]:13.2f}" for n in CHECKPOINTS))
+    stochastic = {"stochastic, homoscedastic": bench_stochastic(HomoscedasticNoise()),
+                  "stochastic, heteroscedastic": bench_stochastic(HeteroscedasticNoise()),
+                  "stochastic, heterosc., 4 pending": bench_stochastic(HeteroscedasticNoise(), 4)}
+    for name, result in stochastic.items():
+        print(f"{name:34s}" + "".join(f"{result[n]:13.2f}" for n in CHECKPOINTS))
+    white_ms = bench_white_kernel()
+    print(f"{'sklearn WhiteKernel fit (300 runs)':34s}{white_ms:13.2f}")
     sklearn_ms = bench_sklearn_refit()
     print(f"{'sklearn refit + predict (300 obs)':34s}{sklearn_ms:13.2f}")
     fit_ms, rebuild_ms = bench_fit()
