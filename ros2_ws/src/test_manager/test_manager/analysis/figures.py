@@ -13,6 +13,9 @@
   every requirement against time beside it (Fig. 18).
 - :func:`validation`: histogram of normalised errors against N(0, 1) and
   the normal probability plot (Figs. 19, 20).
+- :func:`violation_map`: a stochastic case, one requirement: the violation
+  probability's estimate and upper bound over the parameters with p, and
+  the runs spent at each grid point (1 or 2 parameters).
 
 Figures are built with the object-oriented API (``matplotlib.figure.Figure``
 and the Agg canvas), never ``pyplot``: no display, no global figure state,
@@ -25,7 +28,7 @@ import io
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import TwoSlopeNorm
+from matplotlib.colors import LogNorm, TwoSlopeNorm
 from matplotlib.figure import Figure
 from scipy import stats
 
@@ -354,3 +357,70 @@ def validation(errors: NormalizedErrors, *, title: str) -> Figure:
 __all__ = ["DPI", "FigureError", "marker_spacing", "png_bytes", "robustness_curve",
            "robustness_slices", "robustness_surface", "time_lapse", "validation",
            "verdict_title", "worst_point"]
+
+
+#: The smallest violation probability the violation map shows (log scale).
+_VIOLATION_FLOOR = 1e-12
+
+
+def violation_map(state: VerifierState, case: CaseDefinition) -> Figure:
+    """A stochastic case's violation probability (``state.violation``, flat grid order):
+    its estimate Φ(−mean/√ĝ) and upper bound Φ(−(mean − c·std)/√g_U) over the
+    parameters on a log scale with the claim's p, the runs spent at each grid
+    point, and the counterexample's point (1 parameter: curves and bars; 2:
+    heat maps of the bound and the runs)."""
+    violation = state.violation
+    if violation is None:
+        raise FigureError(f"{case.name!r}/{state.requirement} is not a stochastic case's state")
+    if len(case.parameters) not in (1, 2):
+        raise FigureError(f"a violation map needs 1 or 2 parameters; {case.name!r} has "
+                          f"{len(case.parameters)}")
+    estimate = np.clip(violation.estimate, _VIOLATION_FLOOR, 1.0)
+    upper = np.clip(violation.upper, _VIOLATION_FLOOR, 1.0)
+    p = violation.violation_probability
+    title = f"{verdict_title(state)}: violation probability (p = {p:g}), {state.n_obs} runs"
+    if len(case.parameters) == 1:
+        x = case.grid[:, 0]
+        figure = Figure(figsize=(8.0, 6.0))
+        top, bottom = figure.subplots(2, 1, sharex=True, height_ratios=(2.2, 1.0))
+        top.semilogy(x, upper, color="tab:red", linewidth=1.4, label="upper bound")
+        top.semilogy(x, estimate, color="tab:blue", linewidth=1.4, label="estimate")
+        top.axhline(p, color="black", linewidth=0.9, linestyle="--", label=f"p = {p:g}")
+        if violation.counterexample is not None:
+            top.plot([x[violation.counterexample.index]], [upper[violation.counterexample.index]],
+                     "*", color=_FALSIFIED_COLOUR, markersize=14, label="counterexample")
+        top.set_ylim(_VIOLATION_FLOOR, 1.5)
+        top.set_ylabel("P(run violates)")
+        top.set_title(title, fontsize=11)
+        top.grid(True, alpha=0.3, which="both")
+        top.legend(loc="lower left", fontsize=8, framealpha=0.9)
+        step = case.parameters[0].step
+        bottom.bar(x, violation.runs, width=0.8 * step, color="0.35")
+        bottom.set_ylabel("runs")
+        bottom.set_xlabel(_axis_label(case, 0))
+        bottom.grid(True, alpha=0.3)
+        figure.tight_layout()
+        return figure
+    x, y = (parameter.values for parameter in case.parameters)
+    figure = Figure(figsize=(12.0, 5.0))
+    left, right = figure.subplots(1, 2)
+    mesh = left.pcolormesh(x, y, upper.reshape(case.shape).T, shading="nearest", cmap="magma_r",
+                           norm=LogNorm(vmin=_VIOLATION_FLOOR, vmax=1.0))
+    figure.colorbar(mesh, ax=left, label="upper bound of P(run violates)")
+    if upper.min() < p < upper.max():
+        left.contour(x, y, upper.reshape(case.shape).T, levels=[p], colors="black",
+                     linewidths=0.9)
+    if violation.counterexample is not None:
+        point = case.grid[violation.counterexample.index]
+        left.plot([point[0]], [point[1]], "*", color=_FALSIFIED_COLOUR, markersize=14)
+    left.set_title(f"upper bound (contour: p = {p:g})", fontsize=10)
+    runs = right.pcolormesh(x, y, violation.runs.reshape(case.shape).T, shading="nearest",
+                            cmap="Greys")
+    figure.colorbar(runs, ax=right, label="runs")
+    right.set_title("runs per grid point", fontsize=10)
+    for ax in (left, right):
+        ax.set_xlabel(_axis_label(case, 0))
+        ax.set_ylabel(_axis_label(case, 1))
+    figure.suptitle(title, fontsize=11)
+    figure.tight_layout()
+    return figure
