@@ -20,7 +20,7 @@ cases:
   - name: case1
     scenario: ../scenarios/coastal/case1_radial_coastal.yaml
     parameters:
-      theta: {low: -160, high: 160, step: 2, length_scale: 10, unit: deg}   # 161 points
+      theta: {low: -160, high: 160, step: 4, length_scale: 10, unit: deg}   # 81 points
   - name: imazu_01
     scenario: ../scenarios/coastal/imazu_01_coastal.yaml
     parameters:
