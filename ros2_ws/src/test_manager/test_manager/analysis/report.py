@@ -159,6 +159,8 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                          f"`{ce['run_id']}` at {format_point(ce['point'], case)}, "
                          f"ρ = {ce['robustness']:+.4f}{_vessel_phrase(ce)}; time-lapse "
                          f"[{ce['time_lapse']['figure']}]({ce['time_lapse']['figure']}).")
+            if entry["violation"] is not None:
+                lines.append(_probability_at(entry, ce))
             if ce["fallbacks"]:
                 lines.append(f"  **From a run with CA fallbacks**: in {ce['fallbacks']} "
                              "decision(s) the planner failed and the CA system answered with "
@@ -173,6 +175,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                 lines.append(f"  Nothing to replay: {ce['time_lapse']['note']}.")
         lines.append("")
     lines += _worst_points_section(summary, cases)
+    lines += _violation_section(summary, cases)
     lines += ["## Figures", ""]
     many = [name for name, case in cases.items() if len(case.parameters) > 2]
     if many:
@@ -225,6 +228,52 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     else:
         lines.append("No runs yet.")
     return "\n".join(lines) + "\n"
+
+
+def _probability_at(entry: Mapping[str, Any], counterexample: Mapping[str, Any]) -> str:
+    """A stochastic counterexample's repetition and the violation probability at its
+    point: from its runs alone, and the model's."""
+    at = entry["violation"]["counterexample"]
+    low, high = at["interval"]
+    return (f"  Repetition {counterexample['repetition']} of its point (its seed replays it "
+            f"exactly). There {at['violations']} of {at['runs']} runs violated: the violation "
+            f"probability is {at['violations'] / at['runs']:.3g} from those runs "
+            f"(Clopper–Pearson {100 * at['confidence']:g} %: {low:.3g}–{high:.3g}); the model "
+            f"estimates {at['estimate']:.3g} (upper bound {at['upper']:.3g}).")
+
+
+def _violation_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
+                       ) -> list[str]:
+    """``## Violation probability``: for every stochastic case and requirement, p, the
+    largest bound and estimate, the points whose bound exceeds p, and where the
+    runs went (the maps are in the figures)."""
+    entries = [e for e in summary["entries"] if e["violation"] is not None]
+    if not entries:
+        return []
+    rows = []
+    for entry in entries:
+        v = entry["violation"]
+        case = cases[entry["case"]]
+        unmet = ("none" if not v["unmet_count"] else
+                 f"{v['unmet_count']}: " + "; ".join(
+                     f"{format_point(u['point'], case)} ({u['upper']:.2g}, {u['runs']} runs)"
+                     for u in v["unmet"]) + ("; …" if v["unmet_count"] > len(v["unmet"]) else ""))
+        busiest = "; ".join(f"{format_point(m['point'], case)} ({m['runs']})"
+                            for m in v["most_runs"])
+        rows.append([entry["case"], entry["requirement"], entry["verdict"],
+                     f"{v['violation_probability']:g}",
+                     f"{v['max_upper']:.2g} at {format_point(v['max_upper_point'], case)}",
+                     f"{v['max_estimate']:.2g}", unmet,
+                     f"{entry['simulations']} at {v['points_run']} points; most: {busiest}"])
+    return ["## Violation probability (stochastic cases)", "",
+            "Every run of a grid point differs (perception or disturbances), so the claim is "
+            "about the probability that a run violates the requirement: upper bound "
+            "Φ(−(mean − c·std)/√g_U) and estimate Φ(−mean/√ĝ) at each grid point "
+            "(docs/verification.md, \"Stochastic cases\"); a Verified (p, δ) needs the bound "
+            "≤ p everywhere. The maps are in the figures (`*_violation.png`).", "",
+            *_markdown_table(["case", "requirement", "verdict", "p", "largest bound",
+                              "largest estimate", "points where the bound exceeds p",
+                              "runs (where most went)"], rows), ""]
 
 
 def _claim_lines(entries: Sequence[Mapping[str, Any]]) -> list[str]:

@@ -27,6 +27,15 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
                   "claim": {"kind", "title", "words", "table": {column: text}, "statement",
                             "not_covered", "grid_points", ...the kind's numbers} | null,
+                  "violation": {"violation_probability", "max_upper", "max_upper_point",
+                                "max_estimate", "unmet": [{"point", "upper", "runs"}],
+                                "unmet_count", "points_run",
+                                "most_runs": [{"point", "runs"}],
+                                "counterexample": {"point", "violations", "runs",
+                                                   "interval", "confidence", "estimate",
+                                                   "upper"} | null} | null (stochastic
+                                cases only; the counterexample's entry also has its
+                                "repetition"),
                   "gate": [{"after_observations", "check", "action"}],
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
@@ -78,7 +87,7 @@ from ..runs.mcap_log import McapLogError
 from ..runs.run_folder import LoadedRun, RunFolder, RunFolderError
 from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
-from ..search.verifier import VerifierState
+from ..search.verifier import Observation, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
@@ -88,6 +97,8 @@ CV_MIN_OBSERVATIONS = 10
 CV_FOLDS = 5
 #: Lowest observations listed per case and requirement (report: cases with > 2 parameters).
 WORST_POINTS = 5
+#: Points listed per stochastic case and requirement: unmet bounds, most runs.
+VIOLATION_POINTS = 5
 #: Resolution of the per-case geometry thumbnails (an 8 in figure: 256 px).
 GEOMETRY_DPI = 32
 
@@ -257,8 +268,9 @@ def _cross_validation(run: ReportRun, case_index: int, requirement: str) -> dict
     return {"k": CV_FOLDS, **_validation_summary(errors)}
 
 
-def _record_of(run: ReportRun, state: VerifierState, point: Mapping[str, float]) -> RunRecord:
-    return run.record_of(state.case, state.requirement, point)
+def _record_of(run: ReportRun, state: VerifierState, observation: Observation) -> RunRecord:
+    return run.record_of(state.case, state.requirement, observation.point,
+                         observation.repetition)
 
 
 def _counterexample(run: ReportRun, state: VerifierState,
@@ -269,13 +281,13 @@ def _counterexample(run: ReportRun, state: VerifierState,
     (drawn once per run: in shared mode one run may falsify several) and the
     target vessel whose robustness is the requirement's minimum in that run."""
     assert state.counterexample is not None
-    record = _record_of(run, state, state.counterexample.point)
+    record = _record_of(run, state, state.counterexample)
     case = run.case(record.case)
     if record.run_id not in time_lapses:
         data, info = _time_lapse(run, record, requirements)
         falsified = tuple(name for (c, name), other in states.items()
                           if c == case.name and other.counterexample is not None
-                          and _record_of(run, other, other.counterexample.point) is record)
+                          and _record_of(run, other, other.counterexample) is record)
         source = "MCAP file" if info["source"] == "mcap" else "re-simulated"
         blamed = ", ".join(f"{name} by {data.minimum_vessel[name]}" for name in falsified
                            if data.minimum_vessel.get(name))
@@ -292,6 +304,7 @@ def _counterexample(run: ReportRun, state: VerifierState,
                       state.requirement) else None)
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
+            "repetition": state.counterexample.repetition,
             "vessel": data.minimum_vessel.get(state.requirement),
             "robustness_by_vessel": per_vessel,
             "fallbacks": record.fallbacks, "mcap": record.mcap or None,
@@ -338,12 +351,15 @@ def _entry(run: ReportRun, case_index: int, state: VerifierState,
     else:
         entry_figures.append(writer.save(
             figures.robustness_slices(state, case, state.n_conf), f"{stem}_slices"))
+    if state.violation is not None and len(case.parameters) <= 2:
+        entry_figures.append(writer.save(figures.violation_map(state, case),
+                                         f"{stem}_violation"))
     worst = sorted(state.observations, key=lambda o: o.robustness)[:WORST_POINTS]
     min_observed = None
     if state.min_observed is not None:
         min_observed = {"point": dict(state.min_observed.point),
                         "robustness": state.min_observed.robustness,
-                        "run_id": _record_of(run, state, state.min_observed.point).run_id}
+                        "run_id": _record_of(run, state, state.min_observed).run_id}
     counterexample = None
     if state.counterexample is not None:
         counterexample = _counterexample(run, state, states, writer, time_lapses, requirements)
@@ -361,12 +377,44 @@ def _entry(run: ReportRun, case_index: int, state: VerifierState,
         "decided_at": state.decided_at, "min_lcb": _number(state.min_lcb),
         "min_observed": min_observed, "counterexample": counterexample,
         "worst_points": [{"point": dict(o.point), "robustness": o.robustness,
-                          "run_id": _record_of(run, state, o.point).run_id} for o in worst],
+                          "run_id": _record_of(run, state, o).run_id} for o in worst],
         "excluded": [{"point": dict(e.point), "reason": e.reason} for e in state.excluded],
         "contradictions": contradictions,
-        "cross_validation": _cross_validation(run, case_index, state.requirement),
+        "cross_validation": (_cross_validation(run, case_index, state.requirement)
+                             if state.violation is None else
+                             {"n": state.n_obs, "note": "not run for a stochastic case (its "
+                                                        "runs are draws around the mean)"}),
+        "violation": None if state.violation is None else _violation(state, case),
         "claim": None if state.claim is None else state.claim.to_dict(),
         "gate": _gate(state), "reference": reference, "figures": entry_figures}
+
+
+def _violation(state: VerifierState, case: CaseDefinition) -> dict[str, Any]:
+    """A stochastic case's violation probability: p, the largest upper bound and where
+    it is, the points whose bound exceeds p (the worst first), where the runs went,
+    and at a counterexample's point the runs, how many violated, their
+    Clopper–Pearson interval and the model's estimate and bound."""
+    violation = state.violation
+    assert violation is not None
+    runs = violation.runs
+    busiest = np.argsort(-runs, kind="stable")[:VIOLATION_POINTS]
+    unmet = violation.unmet
+    worst = int(np.argmax(violation.upper))
+    estimate = violation.counterexample
+    return {
+        "violation_probability": violation.violation_probability,
+        "max_upper": float(violation.upper[worst]), "max_upper_point": case.point(worst),
+        "max_estimate": float(violation.estimate.max()),
+        "unmet": [{"point": case.point(int(i)), "upper": float(violation.upper[i]),
+                   "runs": int(runs[i])} for i in unmet[:VIOLATION_POINTS]],
+        "unmet_count": int(unmet.size), "points_run": int(np.count_nonzero(runs)),
+        "most_runs": [{"point": case.point(int(i)), "runs": int(runs[i])}
+                      for i in busiest if runs[i] > 0],
+        "counterexample": None if estimate is None else {
+            "point": case.point(estimate.index), "violations": estimate.violations,
+            "runs": estimate.runs, "interval": list(estimate.interval),
+            "confidence": estimate.confidence, "estimate": estimate.estimate,
+            "upper": estimate.upper}}
 
 
 def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str, Any]:

@@ -279,12 +279,12 @@ class RunFolder:
                                  f"({journal.fingerprint}), not to {self.campaign} "
                                  f"({config.name!r}, {config.fingerprint()})")
         search = config.build_search()
-        sources = {(record.case, name, _key(record.parameters)): record
+        sources = {(record.case, name, _key(record.parameters), 0): record
                    for record, told in warm_start.apply(search, warm_start.load(self.warm_start))
                    for name in told}
-        sources.update({(slot.ask.case, requirement, _key(slot.ask.point)): record
-                        for record, slot in replay(search, journal.records,
-                                                   workers=journal.workers)
+        sources.update({(slot.ask.case, requirement, _key(slot.ask.point), slot.ask.repetition):
+                        record for record, slot in replay(search, journal.records,
+                                                          workers=journal.workers)
                         if record.status == "valid" for requirement in slot.ask.requirements})
         return LoadedRun(self.path, config, journal, search, sources)
 
@@ -305,16 +305,18 @@ class LoadedRun:
     config: CampaignConfig
     journal: JournalContents
     search: CampaignSearch
-    sources: Mapping[tuple[str, str, PointKey], RunRecord]
-    """The run behind each observation: (case, requirement, point) -> its record."""
+    sources: Mapping[tuple[str, str, PointKey, int], RunRecord]
+    """The run behind each observation: (case, requirement, point, repetition) -> its
+    record (repetition 0 in a deterministic case)."""
 
     def case(self, name: str) -> CaseDefinition:
         return next(c for c in self.config.cases if c.name == name)
 
-    def record_of(self, case: str, requirement: str, point: Mapping[str, float]) -> RunRecord:
+    def record_of(self, case: str, requirement: str, point: Mapping[str, float],
+                  repetition: int = 0) -> RunRecord:
         """The run (journaled, or of the warm start) whose observation of ``requirement``
-        at ``point`` the search holds."""
-        return self.sources[(case, requirement, _key(point))]
+        at ``point`` (its run ``repetition`` in a stochastic case) the search holds."""
+        return self.sources[(case, requirement, _key(point), repetition)]
 
 
 __all__ = ["LoadedRun", "PROVENANCE_VERSION", "Provenance", "RunFolder", "RunFolderError",
