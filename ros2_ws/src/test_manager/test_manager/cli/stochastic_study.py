@@ -9,7 +9,8 @@ Calibration (``test_manager.studies.stochastic_study.calibrate``): every
 configuration of ``CONFIGURATIONS`` (or ``--configurations``) on every
 synthetic world at δ = 0.05 over ``--trials-05`` trials (default 200) and at
 δ = 0.01 over ``--trials-01`` trials (default 1000; ``--deltas`` chooses
-either or both), p = 0.001, on the 41-point calibration grid. Cost (``cost``): the default configuration, per-point
+either or both), p = 0.001, on the 41-point calibration grid. Cost
+(``cost``): the default configuration, per-point
 Clopper–Pearson and uniform random on the empirical world of every repeated
 ground truth ``docs/results/ground_truth/*-repeated.npz`` and requirement,
 ``--cost-trials`` seeds (default 10) at δ = 0.01.

@@ -356,7 +356,8 @@ def _gp_dict(gp: GPSettings) -> dict[str, Any]:
     data.update({part.key: True for part in (gp.scale, *gp.checks) if part.key})
     if gp.stochastic:
         assert gp.noise is not None
-        data.update(violation_probability=gp.confidence.violation_probability,  # type: ignore[attr-defined]
+        confidence: Any = gp.confidence  # a ViolationBound
+        data.update(violation_probability=confidence.violation_probability,
                     noise=gp.noise.name, repetitions={"initial": gp.repetitions.initial,
                                                       "maximum": gp.repetitions.maximum})
     return data

@@ -324,9 +324,9 @@ class CampaignVerifier:
                                 f"ask() before telling {dict(point)}")
         key = (self._index(point), repetition)
         if key not in self._pending:
+            outstanding = [(dict(a.point), a.repetition) for a in self._pending.values()]
             raise VerifierError(f"told {dict(point)} (repetition {repetition}) but the "
-                                f"outstanding runs of case {self.case.name!r} are "
-                                f"{[(dict(a.point), a.repetition) for a in self._pending.values()]}")
+                                f"outstanding runs of case {self.case.name!r} are {outstanding}")
         return key, self._pending[key]
 
     def _drop_obsolete(self) -> None:

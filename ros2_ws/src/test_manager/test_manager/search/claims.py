@@ -739,7 +739,8 @@ class NoiseModel(Part):
 class HomoscedasticNoise(NoiseModel):
     """One noise variance g for the whole grid: the pooled within-point variance of the
     replicated points, bounded by its χ² quantile at (δ·share)/budget, a union bound
-    over the at most ``budget`` checks of a search (:func:`~test_manager.search.noise.pooled_noise`)."""
+    over the at most ``budget`` checks of a search
+    (:func:`~test_manager.search.noise.pooled_noise`)."""
 
     label = "homo"
     name = "homoscedastic"
@@ -1007,7 +1008,8 @@ class ViolationClaim(Claim):
 __all__ = ["BOUND_NOT_COVERED", "BoundClaim", "CalibratedScale", "Check", "Claim", "Confidence",
            "CoverResolution", "Evidence", "ExhaustiveClaim", "FittedScale", "FixedMultiplier",
            "FixedScale", "HeteroscedasticNoise", "HomoscedasticNoise", "NOISE_MODELS",
-           "NOISE_SHAPE_INFORMATION", "NOISE_SHAPE_LEVEL", "NoiseModel", "NoiseShape", "NoiseShapeCheck",
-           "Part", "Resolution", "Review", "ScaleModel", "StatedDelta", "StochasticEvidence",
+           "NOISE_SHAPE_INFORMATION", "NOISE_SHAPE_LEVEL", "NoiseModel", "NoiseShape",
+           "NoiseShapeCheck", "Part", "Resolution", "Review", "ScaleModel", "StatedDelta",
+           "StochasticEvidence",
            "TABLE4_N_CONF", "VIOLATION_NOT_COVERED", "Validation", "ValidationGate",
            "ViolationBound", "ViolationClaim", "region", "share_text"]

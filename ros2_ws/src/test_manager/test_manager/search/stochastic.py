@@ -60,15 +60,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
 from . import noise
-from .case import CampaignError, CaseDefinition, check_int
+from .case import CaseDefinition, check_int
 from .claims import (NOISE_SHAPE_INFORMATION, NOISE_SHAPE_LEVEL, Claim, NoiseShape, Review,
                      StochasticEvidence)
-from .verifier import (Exclusion, GPSettings, Observation, Proposal, Verdict, VerifierError,
-                       VerifierState, latin_hypercube_seeds)
+from .verifier import (AskTell, Exclusion, GPSettings, Observation, Proposal, Verdict,
+                       VerifierError, VerifierState, latin_hypercube_seeds)
 
 #: Confidence of the Clopper–Pearson interval at a counterexample's point.
 COUNTEREXAMPLE_CONFIDENCE = 0.95
@@ -76,7 +77,7 @@ COUNTEREXAMPLE_CONFIDENCE = 0.95
 UNMET_LISTED = 5
 
 
-class StochasticVerifier:
+class StochasticVerifier(AskTell):
     """Algorithm 1 with repeated runs for one requirement of a stochastic case (see the
     module docstring). ``budget`` counts runs; ``seed`` seeds the LHS;
     ``settings`` must state a violation probability (``settings.stochastic``)."""
@@ -100,8 +101,9 @@ class StochasticVerifier:
             raise VerifierError(f"n_seed {settings.n_seed} must be <= the budget "
                                 f"({self.budget}) and the {case.n_points} grid points")
         self.n_conf = settings.multiplier(case.n_points)
-        self.margin = settings.confidence.margin  # type: ignore[attr-defined]
-        self.violation_probability = settings.confidence.violation_probability  # type: ignore[attr-defined]
+        confidence: Any = settings.confidence  # a ViolationBound: settings.stochastic
+        self.margin = confidence.margin
+        self.violation_probability = confidence.violation_probability
         self._cap = settings.repetitions.cap(self.budget)
         self._covariance = noise.mean_covariance(settings.sigma, case.length_scales, case.grid)
         self._noise_covariance = settings.noise.covariance(case)  # type: ignore[union-attr]
@@ -128,26 +130,6 @@ class StochasticVerifier:
         self._refit()
 
     # --- the public interface of Verifier ------------------------------------------------
-
-    @property
-    def verdict(self) -> Verdict:
-        """The current verdict."""
-        return self._verdict
-
-    @property
-    def n_obs(self) -> int:
-        """Runs told so far."""
-        return len(self._observations)
-
-    @property
-    def seeds(self) -> tuple[dict[str, float], ...]:
-        """The LHS seed points, in the order they are asked."""
-        return tuple(self.case.point(int(i)) for i in self._seeds)
-
-    @property
-    def pending(self) -> tuple[dict[str, float], ...]:
-        """The points asked and not yet told, in ask order (a point once per pending run)."""
-        return tuple(self.case.point(i) for i in self._pending)
 
     @property
     def gate_events(self) -> tuple[()]:
@@ -182,40 +164,16 @@ class StochasticVerifier:
             raise VerifierError(f"the budget of {self.budget} runs of {self.requirement!r} is "
                                 f"filled by {self.n_obs} runs and {len(self._pending)} pending")
 
-    def propose(self) -> Proposal | None:
-        """The point :meth:`ask` would ask now and its normalised acquisition value;
-        None when nothing can be asked until a pending run is told."""
-        self._require_running("propose")
-        if not self._proposed:
-            self._proposal = self._next_proposal()
-            self._proposed = True
-        return self._proposal
-
-    def ask(self, point: Mapping[str, float] | None = None) -> dict[str, float] | None:
-        """Ask a run of the next point (or of ``point``): pending until told."""
-        self._require_running("ask")
-        if point is None:
-            proposal = self.propose()
-            if proposal is None:
-                return None
-            index = proposal.index
-        else:
-            index = self._index(point)
-            self.check_askable(index)
+    def _add_pending(self, index: int) -> None:
         self._pending.append(index)
         self._pending_count[index] += 1
-        self._proposed = False
-        return self.case.point(index)
 
     def tell(self, point: Mapping[str, float], robustness: float, repetition: int = 0) -> None:
         """Record the robustness [-] of run ``repetition`` of the grid point ``point``
         (pending or not)."""
         self._require_running("tell")
         index = self._index(point)
-        if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
-                or not np.isfinite(robustness):
-            raise VerifierError(f"robustness of {self.requirement!r} at {dict(point)} must be a "
-                                f"finite number, got {robustness!r}")
+        robustness = self._check_robustness(point, robustness)
         if isinstance(repetition, bool) or not isinstance(repetition, (int, np.integer)) \
                 or repetition < 0:
             raise VerifierError(f"repetition must be an integer >= 0, got {repetition!r}")
@@ -224,12 +182,12 @@ class StochasticVerifier:
                                 f"told for {self.requirement!r}; a run is never told twice")
         if self._excluded[index]:
             raise VerifierError(f"{self.case.point(index)} was excluded for {self.requirement!r}")
-        observation = Observation(index, MappingProxyType(self.case.point(index)),
-                                  float(robustness), int(repetition))
+        observation = Observation(index, MappingProxyType(self.case.point(index)), robustness,
+                                  int(repetition))
         self._observations.append(observation)
         self._told.add((index, int(repetition)))
-        self._runs.add(index, float(robustness))
-        self._by_point.setdefault(index, []).append(float(robustness))
+        self._runs.add(index, robustness)
+        self._by_point.setdefault(index, []).append(robustness)
         if index in self._pending:
             self._pending.remove(index)
             self._pending_count[index] -= 1
@@ -353,7 +311,8 @@ class StochasticVerifier:
         for index in self._seeds:
             if askable[index] and asked[index] == 0:
                 return self._proposal_at(int(index), -np.inf)
-        started = np.flatnonzero(askable & (asked > 0) & (asked < self.settings.repetitions.initial))
+        initial = self.settings.repetitions.initial
+        started = np.flatnonzero(askable & (asked > 0) & (asked < initial))
         if started.size:
             return self._proposal_at(int(started[0]), -np.inf)
         if not askable.any():
@@ -427,7 +386,8 @@ class StochasticVerifier:
         self._decide(Verdict.VERIFIED, f"the violation probability's upper bound is at most "
                                        f"{bound.max():.3g} <= p = {self.violation_probability:g} "
                                        f"at every grid point" + "".join(established))
-        self._claim = self.settings.confidence.claim(self.settings, self._evidence(bound))  # type: ignore[arg-type]
+        confidence: Any = self.settings.confidence
+        self._claim = confidence.claim(self.settings, self._evidence(bound))
         return True
 
     def _evidence(self, bound: np.ndarray) -> StochasticEvidence:
@@ -444,20 +404,5 @@ class StochasticVerifier:
         return sigma, tuple(float(s) for s in self.case.length_scales), sigma
 
     def _decide(self, verdict: Verdict, detail: str) -> None:
-        self._verdict = verdict
-        self._detail = detail
-        self._decided_at = self.n_obs
-        self._pending.clear()
+        super()._decide(verdict, detail)
         self._pending_count[:] = 0
-        self._proposed = False
-
-    def _require_running(self, action: str) -> None:
-        if self._verdict is not Verdict.RUNNING:
-            raise VerifierError(f"cannot {action}: the verifier of {self.requirement!r} in case "
-                                f"{self.case.name!r} is decided ({self._verdict.name})")
-
-    def _index(self, point: Mapping[str, float]) -> int:
-        try:
-            return self.case.index_of(point)
-        except CampaignError as error:
-            raise VerifierError(str(error)) from error

@@ -481,7 +481,111 @@ def latin_hypercube_seeds(case: CaseDefinition, n_seed: int,
     return seeds
 
 
-class Verifier:
+class AskTell:
+    """What every verifier of one case and requirement shares: its verdict, the runs
+    told, the LHS seeds, the pending points and the ask/propose protocol (a
+    subclass gives :meth:`_next_proposal` and :meth:`check_askable`, and keeps
+    ``case``, ``requirement``, ``_verdict``, ``_detail``, ``_decided_at``,
+    ``_observations``, ``_seeds``, ``_pending``, ``_proposal`` and ``_proposed``)."""
+
+    case: CaseDefinition
+    requirement: str
+
+    @property
+    def verdict(self) -> Verdict:
+        """The current verdict."""
+        return self._verdict
+
+    @property
+    def n_obs(self) -> int:
+        """Number of observations (runs) told so far."""
+        return len(self._observations)
+
+    @property
+    def seeds(self) -> tuple[dict[str, float], ...]:
+        """The LHS seed points, in the order they are asked."""
+        return tuple(self.case.point(int(i)) for i in self._seeds)
+
+    @property
+    def pending(self) -> tuple[dict[str, float], ...]:
+        """The points asked and not yet told, in ask order (a point once per pending run)."""
+        return tuple(self.case.point(i) for i in self._pending)
+
+    def check_askable(self, index: int) -> None:
+        """Raise :class:`VerifierError` saying why the grid point of flat ``index``
+        cannot be asked now."""
+        raise NotImplementedError
+
+    def _next_proposal(self) -> Proposal | None:
+        raise NotImplementedError
+
+    def propose(self) -> Proposal | None:
+        """The point :meth:`ask` would ask now and its normalised acquisition
+        value, without asking it; None when nothing can be asked until a
+        pending point is told (every grid point not observed or excluded is
+        pending, or the observations and pending points fill the budget).
+
+        Calling it again without another call in between returns the same
+        proposal.
+        """
+        self._require_running("propose")
+        if not self._proposed:
+            self._proposal = self._next_proposal()
+            self._proposed = True
+        return self._proposal
+
+    def ask(self, point: Mapping[str, float] | None = None) -> dict[str, float] | None:
+        """Ask the next point to simulate: {parameter name: value} in its units.
+
+        The point is pending until it is told. Each call asks another point
+        (the std conditioned on the pending ones); None when nothing can be
+        asked now (see :meth:`propose`). ``point`` asks that grid point
+        instead of the proposal (e.g. a journaled run on resume); it must be
+        askable (:meth:`check_askable`) and fit in the budget.
+        """
+        self._require_running("ask")
+        if point is None:
+            proposal = self.propose()
+            if proposal is None:
+                return None
+            index = proposal.index
+        else:
+            index = self._index(point)
+            self.check_askable(index)
+        self._add_pending(index)
+        self._proposed = False
+        return self.case.point(index)
+
+    def _add_pending(self, index: int) -> None:
+        self._pending.append(index)
+
+    def _check_robustness(self, point: Mapping[str, float], robustness: object) -> float:
+        if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
+                or not np.isfinite(robustness):
+            raise VerifierError(f"robustness of {self.requirement!r} at {dict(point)} must be a "
+                                f"finite number, got {robustness!r}")
+        return float(robustness)
+
+    def _require_running(self, action: str) -> None:
+        if self._verdict is not Verdict.RUNNING:
+            raise VerifierError(f"cannot {action}: the verifier of {self.requirement!r} in case "
+                                f"{self.case.name!r} is decided ({self._verdict.name})")
+
+    def _index(self, point: Mapping[str, float]) -> int:
+        try:
+            return self.case.index_of(point)
+        except CampaignError as error:
+            raise VerifierError(str(error)) from error
+
+    def _decide(self, verdict: Verdict, detail: str) -> None:
+        self._verdict = verdict
+        self._detail = detail
+        self._decided_at = self.n_obs
+        self._pending.clear()  # cancelled: a decided verifier takes no more observations
+        self._proposed = False
+
+
+class Verifier(AskTell):
     """Algorithm 1 for one case and one requirement, as ask/tell.
 
     ``budget`` is the maximum number of observations (simulations); ``seed``
@@ -530,26 +634,6 @@ class Verifier:
         self._counterexample: Observation | None = None
 
     @property
-    def verdict(self) -> Verdict:
-        """The current verdict."""
-        return self._verdict
-
-    @property
-    def n_obs(self) -> int:
-        """Number of observations told so far."""
-        return len(self._observations)
-
-    @property
-    def seeds(self) -> tuple[dict[str, float], ...]:
-        """The LHS seed points, in the order they are asked."""
-        return tuple(self.case.point(int(i)) for i in self._seeds)
-
-    @property
-    def pending(self) -> tuple[dict[str, float], ...]:
-        """The points asked and not yet told, in ask order."""
-        return tuple(self.case.point(i) for i in self._pending)
-
-    @property
     def gate_events(self) -> tuple[GateEvent, ...]:
         """Every Verified the validation gate withheld so far, in order."""
         return tuple(self._gate)
@@ -574,54 +658,14 @@ class Verifier:
                                 f"is filled by {self.n_obs} observations and "
                                 f"{len(self._pending)} pending runs")
 
-    def propose(self) -> Proposal | None:
-        """The point :meth:`ask` would ask now and its normalised acquisition
-        value, without asking it; None when nothing can be asked until a
-        pending point is told (every grid point not observed or excluded is
-        pending, or the observations and pending points fill the budget).
-
-        Calling it again without another call in between returns the same
-        proposal.
-        """
-        self._require_running("propose")
-        if not self._proposed:
-            self._proposal = self._next_proposal()
-            self._proposed = True
-        return self._proposal
-
-    def ask(self, point: Mapping[str, float] | None = None) -> dict[str, float] | None:
-        """Ask the next point to simulate: {parameter name: value} in its units.
-
-        The point is pending until it is told. Each call asks another point
-        (the std conditioned on the pending ones); None when nothing can be
-        asked now (see :meth:`propose`). ``point`` asks that grid point
-        instead of the proposal (e.g. a journaled run on resume); it must be
-        neither observed, excluded nor pending, and fit in the budget.
-        """
-        self._require_running("ask")
-        if point is None:
-            proposal = self.propose()
-            if proposal is None:
-                return None
-            index = proposal.index
-        else:
-            index = self._index(point)
-            self.check_askable(index)
-        self._pending.append(index)
-        self._proposed = False
-        return self.case.point(index)
-
     def tell(self, point: Mapping[str, float], robustness: float) -> None:
         """Record the robustness [-] observed at the grid point ``point``
         (pending or not: a point need not have been asked)."""
         self._require_running("tell")
         index = self._index(point)
-        if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
-                or not np.isfinite(robustness):
-            raise VerifierError(f"robustness of {self.requirement!r} at {dict(point)} must be a "
-                                f"finite number, got {robustness!r}")
+        robustness = self._check_robustness(point, robustness)
         self._check_unused(index)
-        observation = Observation(index, MappingProxyType(self.case.point(index)), float(robustness))
+        observation = Observation(index, MappingProxyType(self.case.point(index)), robustness)
         self._observations.append(observation)
         self._observed[index] = True
         if index in self._pending:
@@ -686,17 +730,6 @@ class Verifier:
         self._fitted_at = self.n_obs
         self._model.fit(*self.observed())
         self._posterior = self._model.grid_posterior(self.case.grid, capacity=self._capacity)
-
-    def _require_running(self, action: str) -> None:
-        if self._verdict is not Verdict.RUNNING:
-            raise VerifierError(f"cannot {action}: the verifier of {self.requirement!r} in case "
-                                f"{self.case.name!r} is decided ({self._verdict.name})")
-
-    def _index(self, point: Mapping[str, float]) -> int:
-        try:
-            return self.case.index_of(point)
-        except CampaignError as error:
-            raise VerifierError(str(error)) from error
 
     def _check_unused(self, index: int) -> None:
         if self._observed[index]:
@@ -836,10 +869,3 @@ class Verifier:
         else:
             self._detail = ("seeding" if seeding else "searching" if self._held is None
                             else self._held.waiting)
-
-    def _decide(self, verdict: Verdict, detail: str) -> None:
-        self._verdict = verdict
-        self._detail = detail
-        self._decided_at = self.n_obs
-        self._pending.clear()  # cancelled: a decided verifier takes no more observations
-        self._proposed = False
