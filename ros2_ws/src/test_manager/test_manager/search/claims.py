@@ -440,6 +440,15 @@ def region(case: CaseDefinition) -> str:
                       for p in case.parameters)
 
 
+def _resolution_cell(resolution: tuple[tuple[str, float], ...] | None, units: Sequence[str],
+                     ratio: float | None) -> str:
+    """A claim's resolution in a table cell: the width per parameter, or ``none``."""
+    if resolution is None:
+        return "none"
+    return (", ".join(f"{width:.3g} {unit} in {name}" for (name, width), unit
+                      in zip(resolution, units)) + f" ({ratio:g} ℓ)")
+
+
 def _scales(values: Sequence[float], units: Sequence[str]) -> str:
     return "(" + ", ".join(f"{v:.3g} {u}" for v, u in zip(values, units)) + ")"
 
@@ -598,10 +607,7 @@ class BoundClaim(Claim):
                                                      for name, value in self.split)
         else:
             delta = f"{self.delta:g}"
-        resolution = "none" if self.resolution is None else (
-            ", ".join(f"{width:.3g} {unit} in {name}" for (name, width), unit
-                      in zip(self.resolution, self.units))
-            + f" ({self.resolution_ratio:g} ℓ)")
+        resolution = _resolution_cell(self.resolution, self.units, self.resolution_ratio)
         return {"δ": delta, "c": f"{self.multiplier:.3g}",
                 **({} if self.scale is None else {"s": f"{self.scale:.3g}"}),
                 "model": self.model(), "resolution": resolution,
@@ -984,10 +990,7 @@ class ViolationClaim(Claim):
     def numbers(self) -> dict[str, str]:
         delta = f"{self.delta:g} = " + " + ".join(f"{value:g} ({name})"
                                                   for name, value in self.split)
-        resolution = "none" if self.resolution is None else (
-            ", ".join(f"{width:.3g} {unit} in {name}" for (name, width), unit
-                      in zip(self.resolution, self.units))
-            + f" ({self.resolution_ratio:g} ℓ)")
+        resolution = _resolution_cell(self.resolution, self.units, self.resolution_ratio)
         return {"p": f"{self.violation_probability:g}", "δ": delta,
                 "c": f"{self.multiplier:.3g}", "z_p": f"{self.margin:.3g}",
                 "max bound": f"{self.max_bound:.2g}",

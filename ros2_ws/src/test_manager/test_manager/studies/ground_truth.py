@@ -138,13 +138,9 @@ class GroundTruth:
     def __post_init__(self) -> None:
         n = self.case.n_points
         self.requirements = tuple(self.requirements)
-        expected = {"robustness": (len(self.requirements), n), "valid": (n,), "done": (n,),
-                    "end_reason": (n,), "samples": (n,)}
-        for name, shape in expected.items():
-            array = np.asarray(getattr(self, name))
-            if array.shape != shape:
-                raise GroundTruthError(f"{name} has shape {array.shape}; case {self.case.name!r} "
-                                       f"with {len(self.requirements)} requirements needs {shape}")
+        check_shapes(self, {"robustness": (len(self.requirements), n), "valid": (n,),
+                            "done": (n,), "end_reason": (n,), "samples": (n,)},
+                     f"case {self.case.name!r} with {len(self.requirements)} requirements")
         self.robustness = np.asarray(self.robustness, dtype=float)
         self.valid = np.asarray(self.valid, dtype=bool)
         self.done = np.asarray(self.done, dtype=bool)
@@ -213,37 +209,45 @@ class GroundTruth:
                            self.done[flat], self.end_reason[flat], self.samples[flat], metadata)
 
 
-def save(truth: GroundTruth, path: str | Path) -> None:
-    """Write ``truth`` to ``path`` (``.npz``) atomically."""
+def check_shapes(owner: object, expected: Mapping[str, tuple[int, ...]], what: str) -> None:
+    """Raise :class:`GroundTruthError` unless every array attribute of ``owner`` named in
+    ``expected`` has its shape; ``what`` names what needs them."""
+    for name, shape in expected.items():
+        array = np.asarray(getattr(owner, name))
+        if array.shape != shape:
+            raise GroundTruthError(f"{name} has shape {array.shape}; {what} needs {shape}")
+
+
+def write_file(path: str | Path, arrays: Mapping[str, np.ndarray], metadata: Mapping[str, Any],
+               case: CaseDefinition, requirements: Sequence[str]) -> None:
+    """Write ``arrays``, the ``metadata`` with ``case`` and ``requirements``, and the
+    grid's axes to ``path`` (``.npz``, compressed, no pickles) atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    metadata = {**truth.metadata, "case": case_to_dict(truth.case),
-                "requirements": list(truth.requirements)}
-    arrays = {"robustness": truth.robustness, "valid": truth.valid, "done": truth.done,
-              "end_reason": truth.end_reason, "samples": truth.samples,
-              "metadata": np.array(json.dumps(metadata, sort_keys=True, allow_nan=False))}
-    for i, parameter in enumerate(truth.case.parameters):
-        arrays[f"axis_{i}"] = parameter.values
+    metadata = {**metadata, "case": case_to_dict(case), "requirements": list(requirements)}
+    contents = {**arrays,
+                "metadata": np.array(json.dumps(metadata, sort_keys=True, allow_nan=False))}
+    for i, parameter in enumerate(case.parameters):
+        contents[f"axis_{i}"] = parameter.values
     data = io.BytesIO()
-    np.savez_compressed(data, **arrays)
+    np.savez_compressed(data, **contents)
     write_atomic(path, data.getvalue())
 
 
-def load(path: str | Path, *, require_complete: bool = True) -> GroundTruth:
-    """Read a ground-truth file written by :func:`save`.
-
-    With ``require_complete`` (the default) a partial file is refused.
-    """
+def read_file(path: str | Path, required: Sequence[str], kind: str
+              ) -> tuple[dict[str, np.ndarray], dict[str, Any], CaseDefinition, tuple[str, ...]]:
+    """The arrays, metadata, case and requirements of a file :func:`write_file` wrote;
+    raises :class:`GroundTruthError` (naming ``kind``) for a file that is not one, lacks
+    one of the ``required`` arrays or whose axes are not its case's grid."""
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {name: data[name] for name in data.files}
     except (OSError, ValueError) as error:
-        raise GroundTruthError(f"{path}: cannot read a ground-truth file: {error}") from error
-    required = ("robustness", "valid", "done", "end_reason", "samples", "metadata")
-    missing = [name for name in required if name not in arrays]
+        raise GroundTruthError(f"{path}: cannot read a {kind}: {error}") from error
+    missing = [name for name in (*required, "metadata") if name not in arrays]
     if missing:
-        raise GroundTruthError(f"{path}: not a ground-truth file, it lacks {missing}")
+        raise GroundTruthError(f"{path}: not a {kind}, it lacks {missing}")
     metadata = json.loads(str(arrays["metadata"]))
     case = case_from_dict(metadata.pop("case"))
     requirements = tuple(metadata.pop("requirements"))
@@ -252,6 +256,23 @@ def load(path: str | Path, *, require_complete: bool = True) -> GroundTruth:
         if stored is None or not np.array_equal(stored, parameter.values):
             raise GroundTruthError(f"{path}: axis_{i} does not match the stored grid of "
                                    f"{parameter.name!r}")
+    return arrays, metadata, case, requirements
+
+
+def save(truth: GroundTruth, path: str | Path) -> None:
+    """Write ``truth`` to ``path`` (``.npz``) atomically."""
+    write_file(path, {"robustness": truth.robustness, "valid": truth.valid, "done": truth.done,
+                      "end_reason": truth.end_reason, "samples": truth.samples},
+               truth.metadata, truth.case, truth.requirements)
+
+
+def load(path: str | Path, *, require_complete: bool = True) -> GroundTruth:
+    """Read a ground-truth file written by :func:`save`.
+
+    With ``require_complete`` (the default) a partial file is refused.
+    """
+    arrays, metadata, case, requirements = read_file(
+        path, ("robustness", "valid", "done", "end_reason", "samples"), "ground-truth file")
     truth = GroundTruth(case, requirements, arrays["robustness"], arrays["valid"], arrays["done"],
                         arrays["end_reason"], arrays["samples"], metadata)
     if require_complete and not truth.complete:

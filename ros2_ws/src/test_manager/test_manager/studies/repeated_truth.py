@@ -37,8 +37,6 @@ A case's file is ``<case>-repeated.npz`` for the built-in BC-MPC and
 from __future__ import annotations
 
 import dataclasses
-import io
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,7 +48,6 @@ from scipy import stats
 from vessel_sim.core import run_seed
 
 from . import ground_truth as gt
-from ..runs.atomic import write_atomic
 from ..search.case import CaseDefinition, ParameterRange
 
 #: The suffix that tells a repeated truth's file from a ground truth's.
@@ -86,16 +83,11 @@ class RepeatedTruth:
             raise gt.GroundTruthError(f"robustness must be (requirements, points, repetitions), "
                                       f"got shape {robustness.shape}")
         n, repetitions = self.case.n_points, robustness.shape[2]
-        expected = {"robustness": (len(self.requirements), n, repetitions),
-                    "valid": (n, repetitions), "done": (n, repetitions),
-                    "end_reason": (n, repetitions)}
-        for name, shape in expected.items():
-            array = np.asarray(getattr(self, name))
-            if array.shape != shape:
-                raise gt.GroundTruthError(f"{name} has shape {array.shape}; case "
-                                          f"{self.case.name!r} with {len(self.requirements)} "
-                                          f"requirements and {repetitions} repetitions needs "
-                                          f"{shape}")
+        gt.check_shapes(self, {"robustness": (len(self.requirements), n, repetitions),
+                               "valid": (n, repetitions), "done": (n, repetitions),
+                               "end_reason": (n, repetitions)},
+                        f"case {self.case.name!r} with {len(self.requirements)} requirements "
+                        f"and {repetitions} repetitions")
         for key in ("campaign_seed", "run_key"):
             if key not in self.metadata:
                 raise gt.GroundTruthError(f"a repeated truth's metadata needs {key!r} (the run "
@@ -202,42 +194,18 @@ class RepeatedTruth:
 
 def save(truth: RepeatedTruth, path: str | Path) -> None:
     """Write ``truth`` to ``path`` (``.npz``) atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    metadata = {**truth.metadata, "case": gt.case_to_dict(truth.case),
-                "requirements": list(truth.requirements), "repetitions": truth.repetitions}
-    arrays = {"robustness": truth.robustness, "valid": truth.valid, "done": truth.done,
-              "end_reason": truth.end_reason,
-              "metadata": np.array(json.dumps(metadata, sort_keys=True, allow_nan=False))}
-    for i, parameter in enumerate(truth.case.parameters):
-        arrays[f"axis_{i}"] = parameter.values
-    data = io.BytesIO()
-    np.savez_compressed(data, **arrays)
-    write_atomic(path, data.getvalue())
+    gt.write_file(path, {"robustness": truth.robustness, "valid": truth.valid,
+                         "done": truth.done, "end_reason": truth.end_reason},
+                  {**truth.metadata, "repetitions": truth.repetitions}, truth.case,
+                  truth.requirements)
 
 
 def load(path: str | Path, *, require_complete: bool = True) -> RepeatedTruth:
     """Read a repeated truth written by :func:`save`; a partial file is refused unless
     ``require_complete`` is False."""
-    path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
-    except (OSError, ValueError) as error:
-        raise gt.GroundTruthError(f"{path}: cannot read a repeated truth: {error}") from error
-    required = ("robustness", "valid", "done", "end_reason", "metadata")
-    missing = [name for name in required if name not in arrays]
-    if missing:
-        raise gt.GroundTruthError(f"{path}: not a repeated truth, it lacks {missing}")
-    metadata = json.loads(str(arrays["metadata"]))
-    case = gt.case_from_dict(metadata.pop("case"))
-    requirements = tuple(metadata.pop("requirements"))
+    arrays, metadata, case, requirements = gt.read_file(
+        path, ("robustness", "valid", "done", "end_reason"), "repeated truth")
     metadata.pop("repetitions", None)  # the arrays' shape says it
-    for i, parameter in enumerate(case.parameters):
-        stored = arrays.get(f"axis_{i}")
-        if stored is None or not np.array_equal(stored, parameter.values):
-            raise gt.GroundTruthError(f"{path}: axis_{i} does not match the stored grid of "
-                                      f"{parameter.name!r}")
     truth = RepeatedTruth(case, requirements, arrays["robustness"], arrays["valid"],
                           arrays["done"], arrays["end_reason"], metadata)
     if require_complete and not truth.complete:
