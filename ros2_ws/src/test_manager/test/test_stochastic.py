@@ -312,7 +312,7 @@ def test_a_rejection_of_gaussian_tails_is_final_and_withholds_the_verified():
     while verifier.verdict is Verdict.RUNNING and (point := verifier.ask()) is not None:
         verifier.tell(point, 0.7 + 0.02 * float(rng.standard_t(2)),
                       verifier.runs_at(coarse.index_of(point)))
-        if rejected_at is None and verifier.state.detail.startswith("noise-shape check: heavier"):
+        if rejected_at is None and verifier.state.detail.startswith("noise-shape check: a heavier"):
             rejected_at = verifier.n_obs
         if rejected_at is not None and verifier.n_obs == rejected_at + 100:
             break

@@ -62,15 +62,18 @@ def _row_key(configuration: str, world: str, delta: float, trials: int) -> str:
 
 
 def calibration_rows(configurations: list[str], deltas: list[tuple[float, int]],
-                     case: CaseDefinition, budget: int, cache: Path | None
-                     ) -> list[ss.CalibrationRow]:
-    """Every (configuration, world, δ) cell, from ``cache`` where it has the cell."""
+                     case: CaseDefinition, budget: int, cache: Path | None,
+                     worlds: list[str] | None = None) -> list[ss.CalibrationRow]:
+    """Every (configuration, world, δ) cell (of the ``worlds`` named, default all), from
+    ``cache`` where it has the cell."""
     stored: dict[str, dict] = {}
     if cache is not None and cache.is_file():
         stored = json.loads(cache.read_text(encoding="utf-8"))
     rows = []
     for delta, trials in deltas:
         for world in ss.landscapes(case):
+            if worlds is not None and world.name not in worlds:
+                continue
             for name in configurations:
                 key = _row_key(name, world.name, delta, trials)
                 if key in stored:
@@ -118,6 +121,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
     parser.add_argument("--trials-01", type=int, default=1000, help="trials at δ = 0.01")
     parser.add_argument("--deltas", type=float, nargs="+", default=[0.05, 0.01],
                         choices=[0.05, 0.01], help="the δ of the calibration (both)")
+    parser.add_argument("--worlds", nargs="+", help="calibration worlds (default: all of "
+                        f"{', '.join(w.name for w in ss.landscapes())})")
     parser.add_argument("--budget", type=int, default=3000, help="runs per calibration trial")
     parser.add_argument("--cost-trials", type=int, default=10, help="seeds per cost world")
     parser.add_argument("--cost-budget", type=int, default=10000,
@@ -155,8 +160,12 @@ def main(argv: list[str], checkout: Checkout) -> int:
             case = QUICK_CASE if args.quick else ss.CALIBRATION_CASE
             trials = {0.05: args.trials_05, 0.01: args.trials_01}
             deltas = [(0.05, 1)] if args.quick else [(d, trials[d]) for d in args.deltas]
+            known = [w.name for w in ss.landscapes(case)]
+            if args.worlds and (unknown := [w for w in args.worlds if w not in known]):
+                raise ScriptError(f"unknown world(s) {', '.join(unknown)}; known: "
+                                  f"{', '.join(known)}")
             rows = calibration_rows(configurations, deltas, case,
-                                    200 if args.quick else args.budget, args.cache)
+                                    200 if args.quick else args.budget, args.cache, args.worlds)
             worlds = "\n".join(f"- **{w.name}**: {w.words}; worst point violates with "
                                f"probability {w.violation.max():.2g}"
                                for w in ss.landscapes(case))

@@ -797,37 +797,53 @@ NOISE_MODELS = {cls.name: cls for cls in (HeteroscedasticNoise, HomoscedasticNoi
 
 @dataclass(frozen=True)
 class NoiseShape:
-    """The test of a stochastic case's noise against heavy tails
+    """The test of a stochastic case's noise against a heavier lower tail than Gaussian
     (:func:`~test_manager.search.noise.tail_test`: the pooled kurtosis of every
-    point's runs, scale-free point by point, one-sided at ``level``) on ``n``
-    pooled contrasts (Σ (n_i − 1) over the points with 3 or more runs) of
-    ``information`` Σ (n_i − 1)²: ``statistic`` its z and ``p_value`` (None, with
-    ``note``, before the information reaches :data:`NOISE_SHAPE_INFORMATION`)."""
+    point's runs and the asymmetry of their tails, scale-free point by point, at
+    ``level``) on ``n`` pooled contrasts (Σ (n_i − 1) over the points with 3 or
+    more runs) of ``information`` Σ (n_i − 1)²: the kurtosis ``statistic`` z and its
+    ``p_value``, and ``asymmetry`` z (None, with ``note``, before the information
+    reaches :data:`NOISE_SHAPE_INFORMATION`). Only the runs of the points whose
+    bound rests on the Gaussian tail are tested: a point whose margin clears the
+    distribution-free Cantelli bound, mean − c·std ≥ √(g_U·(1/p − 1)), has
+    P(ρ < 0) ≤ p for any noise of variance g ≤ g_U; ``needed`` is False when every
+    grid point does."""
 
     n: int
     information: float
     statistic: float | None
     p_value: float | None
+    asymmetry: float | None
     level: float
     note: str = ""
-
-    @property
-    def passed(self) -> bool:
-        """The test ran and did not reject Gaussian tails."""
-        return self.p_value is not None and self.p_value >= self.level
+    needed: bool = True
 
     @property
     def rejected(self) -> bool:
-        """The test ran and rejected Gaussian tails."""
-        return self.p_value is not None and self.p_value < self.level
+        """The test ran and refuted a Gaussian lower tail
+        (:meth:`~test_manager.search.noise.TailTest.rejected`)."""
+        if self.p_value is None or self.asymmetry is None or self.statistic is None:
+            return False
+        return noise.TailTest(self.n, self.information, self.statistic, self.p_value,
+                              self.asymmetry).rejected(self.level)
+
+    @property
+    def passed(self) -> bool:
+        """No point's bound rests on the Gaussian tail (``needed`` False), or the test ran
+        and did not refute a Gaussian lower tail."""
+        return not self.needed or (self.p_value is not None and not self.rejected)
 
     def describe(self) -> str:
         """The result in words."""
         if self.p_value is None:
             return self.note
-        outcome = "Gaussian tails not rejected" if self.passed else "heavier tails than Gaussian"
-        return (f"{outcome}: pooled kurtosis z {self.statistic:.3g}, p {self.p_value:.3g} (level "
-                f"{self.level:g}) on {self.n} contrasts of information {self.information:.0f}")
+        side = ("heavier on the lower side" if self.asymmetry > 0 else
+                "heavier on the upper side")
+        outcome = ("a heavier lower tail than Gaussian" if self.rejected else
+                   "Gaussian lower tail not rejected")
+        return (f"{outcome}: pooled kurtosis z {self.statistic:.3g} (p {self.p_value:.3g}), "
+                f"asymmetry z {self.asymmetry:+.3g} ({side}), level {self.level:g}, on "
+                f"{self.n} contrasts of information {self.information:.0f}")
 
 
 @dataclass(frozen=True)

@@ -352,28 +352,48 @@ def _direction_kurtosis_moments(dof: np.ndarray) -> tuple[np.ndarray, np.ndarray
 @dataclass(frozen=True)
 class TailTest:
     """:func:`tail_test`'s result: ``contrasts`` pooled, their ``information`` Σ ν_i²
-    (the test's power grows with it), ``z`` and the one-sided ``p_value``."""
+    (the test's power grows with it); the kurtosis test's ``z`` and one-sided
+    ``p_value`` (heavier tails than Gaussian, either side), and the asymmetry's
+    ``asymmetry_z`` (> 0: the lower tail heavier than the upper, < 0 the upper)."""
 
     contrasts: int
     information: float
     z: float
     p_value: float
+    asymmetry_z: float
+
+    def rejected(self, level: float) -> bool:
+        """The runs refute a Gaussian *lower* tail at ``level``: the lower tail is
+        heavier than the upper, or the tails are heavy and not shown to be heavy on
+        the upper side only (which makes the Gaussian bound cautious, not wrong)."""
+        threshold = float(stats.norm.isf(level))
+        lower, upper = self.asymmetry_z > threshold, self.asymmetry_z < -threshold
+        return lower or (self.p_value < level and not upper)
 
 
 def tail_test(groups: Sequence[np.ndarray]) -> TailTest | None:
-    """A one-sided test of Gaussian runs against heavier tails, pooled over grid points
-    of any mean and noise; None without a point of 3 or more runs whose runs differ.
+    """A test of Gaussian runs against a heavier lower tail, pooled over grid points of
+    any mean and noise; None without a point of 3 or more runs whose runs differ.
 
-    At a point with n runs, the Helmert contrasts h (ν = n − 1 of them) divided by
-    their norm are a uniform direction on the sphere when the runs are Gaussian,
-    whatever the point's mean and noise variance, independently from point to
-    point. S = Σ_j u_j⁴ then has a known mean and variance, and heavy tails raise
-    it (one contrast dominates). The test pools T = Σ_i ν_i²·(S_i − E S_i), the
-    weight ν² because the shift under heavy tails shrinks as 1/ν and the
-    variance as 1/ν³, and refers T/√Var T to N(0, 1) (its right skew makes the
-    test reject a little too often under Gaussian runs: the cautious side).
+    Kurtosis: at a point with n runs, its Helmert contrasts h (ν = n − 1 of them)
+    divided by their norm are a uniform direction on the sphere when the runs are
+    Gaussian, whatever the point's mean and noise variance, independently from
+    point to point. S = Σ_j u_j⁴ then has a known mean and variance, and heavy
+    tails raise it (one contrast dominates). The test pools T = Σ_i ν_i²·(S_i − E S_i),
+    the weight ν² because the shift under heavy tails shrinks as 1/ν and the
+    variance as 1/ν³, and refers T/√Var T to N(0, 1) (its right skew makes the test
+    reject a little too often under Gaussian runs: the cautious side).
+
+    Asymmetry: at each point, the deviations from its mean run divided by their
+    norm, d_i = Σ (negative parts)⁴ − Σ (positive parts)⁴: the lower tail's fourth
+    moment minus the upper's. Under any noise symmetric about the mean, d_i is as
+    likely −d_i (the runs' signs flipped), so D = Σ ν_i²·d_i over √Σ (ν_i²·d_i)² is
+    about N(0, 1) given the |d_i| (a sign-flip test), whatever the tails' weight.
+    The robustness clipped at its top, or a manoeuvre that sometimes passes wider,
+    puts a heavy tail on the upper, harmless, side: the asymmetry tells it apart.
     """
     stat, mean, var, information, total = 0.0, 0.0, 0.0, 0.0, 0
+    asymmetry, asymmetry_var = 0.0, 0.0
     for values in groups:
         if values.size < 3 or values.min() == values.max():
             continue
@@ -387,7 +407,13 @@ def tail_test(groups: Sequence[np.ndarray]) -> TailTest | None:
         var += weight**2 * float(v[0])
         total += dof
         information += weight
+        deviations = values - values.mean()
+        q = deviations / np.linalg.norm(deviations)
+        tilt = weight * float(np.sum(np.maximum(-q, 0.0) ** 4) - np.sum(np.maximum(q, 0.0) ** 4))
+        asymmetry += tilt
+        asymmetry_var += tilt**2
     if total == 0:
         return None
     z = (stat - mean) / math.sqrt(var)
-    return TailTest(total, information, z, float(stats.norm.sf(z)))
+    asymmetry_z = asymmetry / math.sqrt(asymmetry_var) if asymmetry_var > 0 else 0.0
+    return TailTest(total, information, z, float(stats.norm.sf(z)), asymmetry_z)

@@ -254,23 +254,34 @@ class StochasticVerifier(AskTell):
                                   counterexample)
 
     def noise_shape(self) -> NoiseShape:
-        """The heavy-tail test of the pooled runs (:class:`~test_manager.search.claims.NoiseShape`,
-        :func:`~test_manager.search.noise.tail_test`), over every point with 3 or more
-        runs that differ (runs all equal, a robustness clipped at its end, have no
-        spread to test). A rejection is kept: once the runs reject Gaussian
-        tails, this returns that rejection for good."""
+        """The lower-tail test of the runs whose bound rests on the Gaussian tail
+        (:class:`~test_manager.search.claims.NoiseShape`,
+        :func:`~test_manager.search.noise.tail_test`): those of the points whose margin
+        does not clear the distribution-free Cantelli bound, mean − c·std <
+        √(g_U·(1/p − 1)), with 3 or more runs that differ (runs all equal, a
+        robustness clipped at its end, have no spread to test). A rejection is
+        kept: once the runs refute a Gaussian lower tail, this returns that
+        rejection for good."""
         if self._shape_rejected is not None:
             return self._shape_rejected
-        result = noise.tail_test([np.array(values) for values in self._by_point.values()])
+        cantelli = np.sqrt(self._noise.upper * (1.0 / self.violation_probability - 1.0))
+        reliant = self._lower() < cantelli
+        if not reliant.any():
+            return NoiseShape(0, 0.0, None, None, None, NOISE_SHAPE_LEVEL,
+                              "not needed: every grid point clears the distribution-free "
+                              "(Cantelli) margin", needed=False)
+        result = noise.tail_test([np.array(values) for index, values in self._by_point.items()
+                                  if reliant[index]])
         if result is None or result.information < NOISE_SHAPE_INFORMATION:
             n, information = (0, 0.0) if result is None else (result.contrasts,
                                                               result.information)
-            return NoiseShape(n, information, None, None, NOISE_SHAPE_LEVEL,
+            return NoiseShape(n, information, None, None, None, NOISE_SHAPE_LEVEL,
                               f"not run yet: information {information:.0f} of the "
                               f"{NOISE_SHAPE_INFORMATION:.0f} it needs (Σ (n_i − 1)² over the "
-                              f"points of 3 or more runs)")
+                              f"points of 3 or more runs whose bound rests on the Gaussian "
+                              f"tail)")
         shape = NoiseShape(result.contrasts, result.information, result.z, result.p_value,
-                           NOISE_SHAPE_LEVEL)
+                           result.asymmetry_z, NOISE_SHAPE_LEVEL)
         if shape.rejected:
             self._shape_rejected = shape
         return shape
