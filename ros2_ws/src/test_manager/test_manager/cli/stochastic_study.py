@@ -124,6 +124,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
     parser.add_argument("--worlds", nargs="+", help="calibration worlds (default: all of "
                         f"{', '.join(w.name for w in ss.landscapes())})")
     parser.add_argument("--budget", type=int, default=3000, help="runs per calibration trial")
+    parser.add_argument("--tail-draws", type=int, default=400,
+                        help="draws per cell of the noise-shape check's power table")
     parser.add_argument("--cost-trials", type=int, default=10, help="seeds per cost world")
     parser.add_argument("--cost-budget", type=int, default=10000,
                         help="runs of the verifier per cost trial")
@@ -144,7 +146,7 @@ def main(argv: list[str], checkout: Checkout) -> int:
         if args.calibration_only and args.cost_only:
             raise ScriptError("give at most one of --calibration-only and --cost-only")
         if min(args.trials_05, args.trials_01, args.budget, args.cost_trials,
-               args.cost_budget) < 1:
+               args.cost_budget, args.tail_draws) < 1:
             raise ScriptError("trial counts and budgets must be >= 1")
         configurations = args.configurations or (list(QUICK_CONFIGURATIONS) if args.quick
                                                  else list(ss.CONFIGURATIONS))
@@ -175,6 +177,12 @@ def main(argv: list[str], checkout: Checkout) -> int:
                          f"ℓ {case.parameters[0].length_scale:g} deg), budget "
                          f"{200 if args.quick else args.budget} runs per trial. Worlds:\n\n"
                          f"{worlds}\n\n{ss.calibration_markdown(rows)}\n")
+        if not args.cost_only:
+            draws = 10 if args.quick else args.tail_draws
+            parts.append(f"### The noise-shape check's power\n\nHow often the check "
+                         f"refutes a Gaussian lower tail, by the runs a search leaves (points × "
+                         f"runs) and the noise's shape:\n\n"
+                         f"{ss.tail_power_markdown(ss.tail_power(draws), draws)}\n")
         if not args.calibration_only:
             configuration = DEFAULT_CONFIGURATION
             rows = cost_rows(args.ground_truth, configuration,

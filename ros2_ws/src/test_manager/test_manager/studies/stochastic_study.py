@@ -37,9 +37,9 @@ import numpy as np
 from scipy import stats
 
 from ..search.case import CaseDefinition, ParameterRange
-from ..search.claims import (CoverResolution, HeteroscedasticNoise, HomoscedasticNoise,
-                             NoiseModel, NoiseShapeCheck, ViolationBound)
-from ..search.noise import clopper_pearson
+from ..search.claims import (NOISE_SHAPE_LEVEL, CoverResolution, HeteroscedasticNoise,
+                             HomoscedasticNoise, NoiseModel, NoiseShapeCheck, ViolationBound)
+from ..search.noise import clopper_pearson, tail_test
 from ..search.stochastic import StochasticVerifier
 from ..search.verifier import GPSettings, Repetitions, Verdict
 from .repeated_truth import RepeatedTruth
@@ -382,6 +382,53 @@ def cost(world: World, case: CaseDefinition, configuration: Configuration, delta
     return [_cost_row(f"stochastic verifier ({configuration.name})", world, ours),
             _cost_row("per-point Clopper–Pearson", world, cp),
             _cost_row("uniform random, same budget", world, rand)]
+
+
+# --- the noise-shape check's power --------------------------------------------------------
+
+#: Designs of the check's power table: runs per point, as a search leaves them (a few
+#: points with many runs where the margin is tight, many with a few).
+TAIL_DESIGNS: Mapping[str, tuple[int, ...]] = {
+    "10 × 30 + 70 × 3": (30,) * 10 + (3,) * 70, "2 × 80 + 80 × 3": (80, 80) + (3,) * 80,
+    "40 × 20": (20,) * 40, "1 × 150 + 80 × 3": (150,) + (3,) * 80}
+#: Noise shapes of the power table, standardised draws of n runs.
+TAIL_NOISES: Mapping[str, Callable[[np.random.Generator, int], np.ndarray]] = {
+    "Gaussian": lambda rng, n: rng.standard_normal(n),
+    "Student t, 3 dof": lambda rng, n: rng.standard_t(3, n),
+    "Student t, 5 dof": lambda rng, n: rng.standard_t(5, n),
+    "lower outlier 1 in 33 (−4 std)": lambda rng, n: rng.standard_normal(n) - 4.0 * (
+        rng.random(n) < 0.03),
+    "skewed, heavy lower tail (−gamma)": lambda rng, n: -rng.gamma(2.0, 1.0, n),
+    "skewed, heavy upper tail (gamma)": lambda rng, n: rng.gamma(2.0, 1.0, n)}
+
+
+def tail_power(draws: int, seed: int = 0) -> list[tuple[str, str, float]]:
+    """How often the check refutes a Gaussian lower tail (:func:`~test_manager.search.noise.tail_test`
+    at :data:`~test_manager.search.claims.NOISE_SHAPE_LEVEL`) for every design × noise,
+    over ``draws`` draws, each point with its own mean and scale: (noise, design, rate)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for noise_name, draw in TAIL_NOISES.items():
+        for design_name, design in TAIL_DESIGNS.items():
+            rejected = sum(tail_test([rng.uniform(-1, 1) + rng.uniform(0.01, 0.2) * draw(rng, n)
+                                      for n in design]).rejected(NOISE_SHAPE_LEVEL)
+                           for _ in range(draws))
+            rows.append((noise_name, design_name, rejected / draws))
+    return rows
+
+
+def tail_power_markdown(rows: Sequence[tuple[str, str, float]], draws: int) -> str:
+    """The power table: one row per noise, one column per design."""
+    designs = list(dict.fromkeys(design for _, design, _ in rows))
+    lines = ["| noise | " + " | ".join(f"{d} (Σν² {sum((n - 1) ** 2 for n in TAIL_DESIGNS[d])})"
+                                       for d in designs) + " |",
+             "|---|" + "---|" * len(designs)]
+    for noise_name in dict.fromkeys(name for name, _, _ in rows):
+        rates = {design: rate for name, design, rate in rows if name == noise_name}
+        lines.append(f"| {noise_name} | " + " | ".join(f"{rates[d]:.3f}" for d in designs)
+                     + " |")
+    return "\n".join(lines) + f"\n\n({draws} draws per cell; refuted = the Verified is " \
+                               "withheld.)"
 
 
 # --- tables --------------------------------------------------------------------------------
