@@ -178,7 +178,7 @@ def main(argv: list[str], checkout: Checkout) -> int:
                          f"{200 if args.quick else args.budget} runs per trial. Worlds:\n\n"
                          f"{worlds}\n\n{ss.calibration_markdown(rows)}\n")
         if not args.cost_only:
-            draws = 10 if args.quick else args.tail_draws
+            draws = 4 if args.quick else args.tail_draws
             parts.append(f"### The noise-shape check's power\n\nHow often the check "
                          f"refutes a Gaussian lower tail, by the runs a search leaves (points × "
                          f"runs) and the noise's shape:\n\n"
