@@ -340,13 +340,43 @@ def helmert(values: np.ndarray) -> np.ndarray:
     return (np.cumsum(values)[:-1] - k * values[1:]) / np.sqrt(k * (k + 1))
 
 
-def _direction_kurtosis_moments(dof: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _direction_kurtosis_moments(dof: int) -> tuple[float, float]:
     """Mean and variance of Σ_j u_j⁴ for u uniform on the unit sphere in ``dof`` dimensions:
     3/(ν+2) and (9ν + 96)/((ν+2)(ν+4)(ν+6)) − 9/(ν+2)² (moments of the sphere:
     E u₁⁴ = 3/(ν(ν+2)), E u₁⁸ = 105/(ν(ν+2)(ν+4)(ν+6)), E u₁⁴u₂⁴ = 9/(ν(ν+2)(ν+4)(ν+6)))."""
-    nu = np.asarray(dof, dtype=float)
+    nu = float(dof)
     return 3.0 / (nu + 2.0), ((9.0 * nu + 96.0) / ((nu + 2.0) * (nu + 4.0) * (nu + 6.0))
                               - 9.0 / (nu + 2.0) ** 2)
+
+
+@dataclass(frozen=True)
+class TailTerms:
+    """One grid point's part of :func:`tail_test`, from its runs: its ``dof`` ν = n − 1,
+    the weighted kurtosis statistic ν²·Σu⁴ with its null mean and variance, and the
+    weighted tilt (lower minus upper fourth-power mass of its deviations)."""
+
+    dof: int
+    statistic: float
+    mean: float
+    variance: float
+    tilt: float
+
+
+def tail_terms(values: np.ndarray) -> TailTerms | None:
+    """The :class:`TailTerms` of one point's runs; None for fewer than 3 runs, or runs
+    that are all equal (no spread to test)."""
+    if values.size < 3 or values.min() == values.max():
+        return None
+    h = helmert(values)
+    u = h / math.sqrt(float(h @ h))
+    dof = h.size
+    mean, variance = _direction_kurtosis_moments(dof)
+    weight = float(dof) ** 2
+    deviations = values - values.mean()
+    q = deviations / math.sqrt(float(deviations @ deviations))
+    tilt = float(np.sum(np.maximum(-q, 0.0) ** 4) - np.sum(np.maximum(q, 0.0) ** 4))
+    return TailTerms(dof, weight * float(np.sum(u**4)), weight * mean, weight**2 * variance,
+                     weight * tilt)
 
 
 @dataclass(frozen=True)
@@ -371,9 +401,10 @@ class TailTest:
         return lower or (self.p_value < level and not upper)
 
 
-def tail_test(groups: Sequence[np.ndarray]) -> TailTest | None:
+def tail_test(groups: Sequence[np.ndarray] | Sequence[TailTerms | None]) -> TailTest | None:
     """A test of Gaussian runs against a heavier lower tail, pooled over grid points of
-    any mean and noise; None without a point of 3 or more runs whose runs differ.
+    any mean and noise, from every point's runs (or their :func:`tail_terms`); None
+    without a point of 3 or more runs whose runs differ.
 
     Kurtosis: at a point with n runs, its Helmert contrasts h (ν = n − 1 of them)
     divided by their norm are a uniform direction on the sphere when the runs are
@@ -392,28 +423,13 @@ def tail_test(groups: Sequence[np.ndarray]) -> TailTest | None:
     The robustness clipped at its top, or a manoeuvre that sometimes passes wider,
     puts a heavy tail on the upper, harmless, side: the asymmetry tells it apart.
     """
-    stat, mean, var, information, total = 0.0, 0.0, 0.0, 0.0, 0
-    asymmetry, asymmetry_var = 0.0, 0.0
-    for values in groups:
-        if values.size < 3 or values.min() == values.max():
-            continue
-        h = helmert(values)
-        u = h / np.linalg.norm(h)
-        dof = h.size
-        m, v = _direction_kurtosis_moments(np.array([dof]))
-        weight = float(dof) ** 2
-        stat += weight * float(np.sum(u**4))
-        mean += weight * float(m[0])
-        var += weight**2 * float(v[0])
-        total += dof
-        information += weight
-        deviations = values - values.mean()
-        q = deviations / np.linalg.norm(deviations)
-        tilt = weight * float(np.sum(np.maximum(-q, 0.0) ** 4) - np.sum(np.maximum(q, 0.0) ** 4))
-        asymmetry += tilt
-        asymmetry_var += tilt**2
-    if total == 0:
+    terms = [t if isinstance(t, TailTerms) or t is None else tail_terms(t) for t in groups]
+    terms = [t for t in terms if t is not None]
+    if not terms:
         return None
-    z = (stat - mean) / math.sqrt(var)
-    asymmetry_z = asymmetry / math.sqrt(asymmetry_var) if asymmetry_var > 0 else 0.0
-    return TailTest(total, information, z, float(stats.norm.sf(z)), asymmetry_z)
+    z = (sum(t.statistic for t in terms) - sum(t.mean for t in terms)) \
+        / math.sqrt(sum(t.variance for t in terms))
+    spread = sum(t.tilt**2 for t in terms)
+    asymmetry_z = sum(t.tilt for t in terms) / math.sqrt(spread) if spread > 0 else 0.0
+    return TailTest(sum(t.dof for t in terms), float(sum(float(t.dof) ** 2 for t in terms)),
+                    z, float(stats.norm.sf(z)), asymmetry_z)

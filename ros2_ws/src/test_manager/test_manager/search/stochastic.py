@@ -116,6 +116,7 @@ class StochasticVerifier(AskTell):
         self._observations: list[Observation] = []
         self._told: set[tuple[int, int]] = set()
         self._by_point: dict[int, list[float]] = {}  # every point's runs, in tell order
+        self._tail_cache: dict[int, tuple[int, noise.TailTerms | None]] = {}
         self._exclusions: list[Exclusion] = []
         self._proposal: Proposal | None = None
         self._proposed = False
@@ -270,7 +271,7 @@ class StochasticVerifier(AskTell):
             return NoiseShape(0, 0.0, None, None, None, NOISE_SHAPE_LEVEL,
                               "not needed: every grid point clears the distribution-free "
                               "(Cantelli) margin", needed=False)
-        result = noise.tail_test([np.array(values) for index, values in self._by_point.items()
+        result = noise.tail_test([self._tail_terms(index) for index in self._by_point
                                   if reliant[index]])
         if result is None or result.information < NOISE_SHAPE_INFORMATION:
             n, information = (0, 0.0) if result is None else (result.contrasts,
@@ -285,6 +286,15 @@ class StochasticVerifier(AskTell):
         if shape.rejected:
             self._shape_rejected = shape
         return shape
+
+    def _tail_terms(self, index: int) -> noise.TailTerms | None:
+        """The point's part of the tail test, computed once per run count."""
+        values = self._by_point[index]
+        cached = self._tail_cache.get(index)
+        if cached is None or cached[0] != len(values):
+            cached = (len(values), noise.tail_terms(np.array(values)))
+            self._tail_cache[index] = cached
+        return cached[1]
 
     def _refit(self) -> None:
         settings = self.settings
