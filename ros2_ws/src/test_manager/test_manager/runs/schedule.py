@@ -153,9 +153,10 @@ class AskSchedule:
         if not slot.cancelled:
             assert slot.outcome is not None
             if slot.outcome.valid:
-                self.search.tell(slot.ask.point, slot.outcome.robustness)
+                self.search.tell(slot.ask.point, slot.outcome.robustness, slot.ask.repetition)
             else:
-                self.search.tell_invalid(slot.ask.point, slot.outcome.reason)
+                self.search.tell_invalid(slot.ask.point, slot.outcome.reason,
+                                         slot.ask.repetition)
         self.resolved += 1
         pending = self.search.pending
         for other in self.slots[self.resolved:]:
