@@ -51,7 +51,21 @@ def test_trigonometry_is_in_degrees_and_literals_are_floats():
     ("lambda: 1", ["lambda is not allowed"]),
     ("sqrt", ["sqrt is a function; call it"]),
     ("sqrt(1, 2)", ["sqrt() takes 1 argument, got 2"]),
-    ("max()", ["max() takes one or more arguments, got 0"]),
+    ("max()", ["max() takes 2 or more arguments, got 0"]),
+    # One argument once passed the check and then failed with Python's TypeError
+    # ("'float' object is not iterable") when the scenario was built.
+    ("min(t_cpa)", ["'min(t_cpa)': min() takes 2 or more arguments, got 1"]),
+    ("max(x)", ["max() takes 2 or more arguments, got 1"]),
+    ("abs()", ["abs() takes 1 argument, got 0"]),
+    ("abs(1, 2)", ["abs() takes 1 argument, got 2"]),
+    ("hypot(3)", ["hypot() takes 2 arguments, got 1"]),
+    ("atan2d(1, 2, 3)", ["atan2d() takes 2 arguments, got 3"]),
+    ("min(*x)", ["argument unpacking is not allowed"]),
+    ("x @ y", ["the operator @ is not allowed"]),
+    ("x << 2", ["the operator << is not allowed"]),
+    ("x & y", ["the operator & is not allowed"]),
+    ("~x", ["the operator ~ is not allowed"]),
+    ("not x", ["not is not allowed"]),
     ("hypot(x=1, y=2)", ["positional arguments only"]),
     ("(1, 2)", ["tuples are not allowed"]),
     ("1" * 400, ["too long"]),
@@ -70,6 +84,10 @@ def test_everything_outside_the_language_is_refused_by_name(text, pieces):
     ("sqrt(a)", {"a": -1.0}, "cannot be evaluated with a = -1: math domain error"),
     ("a * 1e300 * 1e300", {"a": 1.0}, "is not finite"),
     ("acosd(2)", {}, "math domain error"),
+    # An overflow inside the expression once gave a finite, wrong value (0 here, 1 below).
+    ("1 / (a * 1e300 * 1e300)", {"a": 1.0},
+     "'1 / (a * 1e300 * 1e300)': its part 'a * 1e300 * 1e300' = inf is not finite with a = 1"),
+    ("min(1, a * 1e300 * 1e300 - a * 1e300 * 1e300)", {"a": 1.0}, "= inf is not finite"),
 ])
 def test_evaluation_failures_quote_the_expression_and_the_values(text, values, piece):
     with pytest.raises(ExpressionError) as error:

@@ -15,8 +15,9 @@ and return degrees (``sind``, ``atan2d``, MATLAB-style names, so nobody
 mistakes them for radian ``sin``).
 
 Evaluation is in float arithmetic. Division by zero, a math domain error
-and a non-finite result raise ExpressionError, whose message quotes the
-expression; the caller adds where it is.
+and a non-finite value, of the whole or of any part (an overflow inside
+``min``), raise ExpressionError, whose message quotes the expression; the
+caller adds where it is.
 """
 from __future__ import annotations
 
@@ -39,19 +40,20 @@ def _degrees_result(function: Callable[..., float]) -> Callable[..., float]:
     return lambda *args: math.degrees(function(*args))
 
 
-#: name -> (function, number of arguments; None = one or more)
-FUNCTIONS: Mapping[str, tuple[Callable[..., float], int | None]] = {
-    "abs": (abs, 1),
-    "min": (min, None),
-    "max": (max, None),
-    "sqrt": (math.sqrt, 1),
-    "hypot": (math.hypot, 2),
-    "sind": (lambda x: math.sin(math.radians(x)), 1),
-    "cosd": (lambda x: math.cos(math.radians(x)), 1),
-    "tand": (lambda x: math.tan(math.radians(x)), 1),
-    "asind": (_degrees_result(math.asin), 1),
-    "acosd": (_degrees_result(math.acos), 1),
-    "atan2d": (_degrees_result(math.atan2), 2),
+#: name -> (function, fewest arguments, most arguments; None = no limit).
+#: min and max take two or more: Python's min(x) of one number wants an iterable.
+FUNCTIONS: Mapping[str, tuple[Callable[..., float], int, int | None]] = {
+    "abs": (abs, 1, 1),
+    "min": (min, 2, None),
+    "max": (max, 2, None),
+    "sqrt": (math.sqrt, 1, 1),
+    "hypot": (math.hypot, 2, 2),
+    "sind": (lambda x: math.sin(math.radians(x)), 1, 1),
+    "cosd": (lambda x: math.cos(math.radians(x)), 1, 1),
+    "tand": (lambda x: math.tan(math.radians(x)), 1, 1),
+    "asind": (_degrees_result(math.asin), 1, 1),
+    "acosd": (_degrees_result(math.acos), 1, 1),
+    "atan2d": (_degrees_result(math.atan2), 2, 2),
 }
 
 _OPERATORS: Mapping[type, Callable[[float, float], float]] = {
@@ -67,7 +69,10 @@ _REFUSED = {
     ast.IfExp: "if/else is", ast.Attribute: "attribute access is", ast.Subscript: "subscripts are",
     ast.Lambda: "lambda is", ast.List: "lists are", ast.Tuple: "tuples are",
     ast.Dict: "mappings are", ast.Set: "sets are", ast.JoinedStr: "strings are",
-    ast.Starred: "argument unpacking is",
+    ast.Starred: "argument unpacking is", ast.MatMult: "the operator @ is",
+    ast.LShift: "the operator << is", ast.RShift: "the operator >> is",
+    ast.BitAnd: "the operator & is", ast.BitOr: "the operator | is",
+    ast.BitXor: "the operator ^ is", ast.Invert: "the operator ~ is", ast.Not: "not is",
 }
 
 ALLOWED_SYNTAX = "numbers, names, + - * /, unary -, parentheses and the functions " \
@@ -93,15 +98,17 @@ class Expression:
         """The value [float] with ``values`` for the names; every name in
         ``names`` must be given. Raises ExpressionError."""
         try:
-            result = _evaluate(self._tree, values)
+            return _evaluate(self._tree, values)
         except ZeroDivisionError:
             raise ExpressionError(f"{self.text!r} divides by zero{_with(self.names, values)}") from None
         except (ValueError, OverflowError) as error:
             raise ExpressionError(
                 f"{self.text!r} cannot be evaluated{_with(self.names, values)}: {error}") from None
-        if not math.isfinite(result):
-            raise ExpressionError(f"{self.text!r} = {result} is not finite{_with(self.names, values)}")
-        return result
+        except _NotFinite as overflow:
+            part = ast.get_source_segment(self.text.strip(), overflow.node)
+            where = "" if overflow.node is self._tree or part is None else f": its part {part!r}"
+            raise ExpressionError(f"{self.text!r}{where} = {overflow.value} is not finite"
+                                  f"{_with(self.names, values)}") from None
 
 
 def _with(names: frozenset[str], values: Mapping[str, float]) -> str:
@@ -170,14 +177,23 @@ def _check_call(node: ast.Call, text: str, names: set[str]) -> None:
                               f"{', '.join(FUNCTIONS)}")
     if node.keywords:
         raise ExpressionError(f"{text!r}: {node.func.id}() takes positional arguments only")
-    _, arity = FUNCTIONS[node.func.id]
-    count = len(node.args)
-    if (arity is None and count < 1) or (arity is not None and count != arity):
-        wanted = "one or more arguments" if arity is None else \
-            f"{arity} argument{'s' if arity > 1 else ''}"
-        raise ExpressionError(f"{text!r}: {node.func.id}() takes {wanted}, got {count}")
     for argument in node.args:
         _check(argument, text, names)
+    _, fewest, most = FUNCTIONS[node.func.id]
+    count = len(node.args)
+    if count < fewest or (most is not None and count > most):
+        wanted = f"{fewest} or more arguments" if most is None else \
+            f"{fewest} argument{'s' if fewest > 1 else ''}"
+        raise ExpressionError(f"{text!r}: {node.func.id}() takes {wanted}, got {count}")
+
+
+class _NotFinite(Exception):
+    """Internal: the value of ``node`` overflowed to inf or became NaN."""
+
+    def __init__(self, node: ast.expr, value: float) -> None:
+        super().__init__()
+        self.node = node
+        self.value = value
 
 
 def _evaluate(node: ast.expr, values: Mapping[str, float]) -> float:
@@ -186,9 +202,16 @@ def _evaluate(node: ast.expr, values: Mapping[str, float]) -> float:
     if isinstance(node, ast.Name):
         return values[node.id]
     if isinstance(node, ast.BinOp):
-        return _OPERATORS[type(node.op)](_evaluate(node.left, values), _evaluate(node.right, values))
-    if isinstance(node, ast.UnaryOp):
+        result = _OPERATORS[type(node.op)](_evaluate(node.left, values),
+                                           _evaluate(node.right, values))
+    elif isinstance(node, ast.UnaryOp):
         operand = _evaluate(node.operand, values)
-        return -operand if isinstance(node.op, ast.USub) else operand
-    function, _ = FUNCTIONS[node.func.id]  # type: ignore[attr-defined]
-    return float(function(*(_evaluate(argument, values) for argument in node.args)))
+        result = -operand if isinstance(node.op, ast.USub) else operand
+    else:
+        function, _, _ = FUNCTIONS[node.func.id]  # type: ignore[attr-defined]
+        result = float(function(*(_evaluate(argument, values) for argument in node.args)))
+    # Checked at every step: an overflow hidden inside min(), max() or a division
+    # (1 / (x * 1e300 * 1e300) = 0) would otherwise give a finite, wrong value.
+    if not math.isfinite(result):
+        raise _NotFinite(node, result)
+    return result
