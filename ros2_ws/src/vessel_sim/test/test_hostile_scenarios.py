@@ -4,12 +4,18 @@ Every case goes through ``load_scenario_file`` exactly as the simulator and
 ``check_scenario.py`` read a file; ``tests/test_scenario_files.py`` feeds bad
 files and values to ``check_scenario.py`` on the command line as well.
 """
+import os
+import signal
+from pathlib import Path
+
 import pytest
 
 from scenario_texts import base_scenario
 from vessel_sim.core import ScenarioError, ScenarioFileError, load_scenario_file
+from vessel_sim.core.library import library_root
 
 BASE = base_scenario("hostile")
+NOT_REGULAR = "is not a regular file (a device, FIFO or socket), so not a scenario file"
 
 
 def edited(old, new):
@@ -127,6 +133,14 @@ HOSTILE = {
     "CPA without relative motion": (
         edited("course: 180 + theta, speed: speed}", "course: 0, speed: 10, cpa: 50}"),
         ('cpa: 50', ["targets[0].initial.cpa: a CPA distance needs relative motion"])),
+    # Found by tests/properties: a key or value that cannot be shown as it is.
+    "empty key": (BASE + "'': 1\n", ("'': 1", ["hostile.yaml:", ": '': unknown key; allowed here"])),
+    "key of text with spaces": (BASE + "0# a comment: 1\n", ("0# a", [": '0# a comment': unknown key"])),
+    "long name": (edited("name: hostile", "name: " + "a" * 3000),
+                  ("name: aaa", [": name: 'aaaaaaaaaa", "... is not allowed: it must match"])),
+    "long choice": (edited("type: relative", "type: " + "p" * 3000),
+                    ("type: ppp", ["targets[1].initial.type: 'pppppp", "... is not allowed; "
+                                   "it must be one of: absolute"])),
     "unknown initial form": (edited("type: relative", "type: polar"),
                              ('type: polar', ["targets[1].initial.type: 'polar' is not allowed; it must "
                                    "be one of: absolute, relative, collision"])),
@@ -155,6 +169,21 @@ def test_hostile_scenario_file_is_refused_in_one_line_naming_the_item(case, tmp_
         assert fragment in message, message
 
 
+def test_min_of_one_argument_is_refused_when_the_file_is_read(tmp_path):
+    """It once passed the check and raised Python's TypeError while the scenario
+    was built; now the file is refused with the expression, its key and line."""
+    text = (library_root() / "imazu" / "imazu_01.yaml").read_text()
+    text = text.replace("duration: t_cpa + 150", "derived: {z: 'min(t_cpa)'}\n"
+                        "duration: t_cpa + 150").replace("time: t_cpa", "time: z")
+    path = tmp_path / "imazu_01.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioFileError) as error:
+        load_scenario_file(path)
+    line = text[:text.index("derived:")].count("\n") + 1
+    assert str(error.value) == (f"{path}:{line}: derived.z: 'min(t_cpa)': min() takes 2 or "
+                                "more arguments, got 1")
+
+
 def test_there_are_at_least_25_hostile_files():
     assert len(HOSTILE) >= 25
 
@@ -164,9 +193,23 @@ def test_there_are_at_least_25_hostile_files():
     (lambda tmp: tmp / "absent.yaml", "cannot be read: No such file or directory"),
     (lambda tmp: (tmp / "big.yaml").write_text("#" * 1_000_001) and tmp / "big.yaml",
      "is 1,000,001 bytes; a scenario file may have at most 1,000,000"),
+    # Devices and FIFOs once were read: /dev/zero until memory ran out, a FIFO forever.
+    (lambda tmp: Path("/dev/null"), NOT_REGULAR),
+    (lambda tmp: os.mkfifo(tmp / "fifo.yaml") or tmp / "fifo.yaml", NOT_REGULAR),
+    (lambda tmp: tmp / "nul\x00.yaml", "cannot be read: embedded null byte"),
 ])
 def test_paths_that_are_no_scenario_file_are_refused(make, fragment, tmp_path):
     path = make(tmp_path)
-    with pytest.raises(ScenarioError) as error:
-        load_scenario_file(path)
+
+    def blocked(_signal, _frame):
+        raise AssertionError(f"reading {path} blocked")
+
+    previous = signal.signal(signal.SIGALRM, blocked)
+    signal.alarm(10)  # a FIFO without a writer blocks its reader
+    try:
+        with pytest.raises(ScenarioError) as error:
+            load_scenario_file(path)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
     assert str(error.value) == f"{path}: {fragment}"

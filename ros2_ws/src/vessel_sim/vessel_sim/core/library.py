@@ -162,7 +162,8 @@ def scenario_path(reference: str, base: str | Path | None = None) -> Path:
     if not path.is_file():
         where = "" if given.is_absolute() or base is None else \
             f" (relative to {Path(base)})"
-        problem = "is a directory" if path.is_dir() else "does not exist"
+        problem = ("is a directory" if path.is_dir() else "is not a regular file"
+                   if path.exists() else "does not exist")
         raise ScenarioError(f"scenario file {reference!r}{where} {problem}: {path}")
     return path
 

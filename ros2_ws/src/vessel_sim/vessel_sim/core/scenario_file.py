@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import re
+import stat
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -155,8 +156,24 @@ class _Field:
 
 # --- the structure reader -------------------------------------------------------
 
-def _join(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
+def _join(path: str, key: object) -> str:
+    return f"{path}.{_key(key)}" if path else _key(key)
+
+
+_PLAIN_KEY = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+
+
+def _key(key: object) -> str:
+    """A key as a key path shows it: plain keys as they are, any other (empty,
+    long, with spaces or punctuation, not text) quoted and cut, so that the
+    path is never empty and the message stays one readable line."""
+    return key if isinstance(key, str) and _PLAIN_KEY.match(key) else _shown(key)
+
+
+def _shown(value: object) -> str:
+    """``repr(value)`` cut to a readable length."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _describe(value: object) -> str:
@@ -182,7 +199,7 @@ class _Reader:
         allowed = tuple(required) + tuple(optional)
         for key in value:
             if key not in allowed:
-                raise _Problem(value.line_of(key), _join(path, str(key)),
+                raise _Problem(value.line_of(key), _join(path, key),
                                f"unknown key; allowed here: {', '.join(allowed)}")
         for key in required:
             if key not in value:
@@ -208,7 +225,7 @@ class _Reader:
                            f"must be non-empty text, got {_describe(value)}")
         if pattern is not None and not pattern.match(value):
             raise _Problem(data.line_of(key), _join(path, key),
-                           f"{value!r} is not allowed: it must match {pattern.pattern}")
+                           f"{_shown(value)} is not allowed: it must match {pattern.pattern}")
         return value
 
     def number(self, data: LocatedDict | LocatedList, key: Any, path: str, kind: _Kind,
@@ -253,7 +270,7 @@ class _Reader:
         value = data[key]
         if value not in options:
             raise _Problem(data.line_of(key), _join(path, key),
-                           f"{value!r} is not allowed; it must be one of: {', '.join(options)}")
+                           f"{_shown(value)} is not allowed; it must be one of: {', '.join(options)}")
         return value
 
     def exactly_one(self, data: LocatedDict, path: str, options: Sequence[str]) -> str:
@@ -602,20 +619,30 @@ def load_scenario_file(path: str | Path) -> ScenarioSpec:
 
 
 def read_scenario_text(path: str | Path) -> str:
-    """The text of the scenario file at ``path``: a readable file of at most
-    ``MAX_FILE_BYTES`` of UTF-8, else ScenarioFileError naming it."""
+    """The text of the scenario file at ``path``: a readable regular file of at
+    most ``MAX_FILE_BYTES`` of UTF-8, else ScenarioFileError naming it."""
     path = Path(path)
     source = str(path)
     try:
-        size = path.stat().st_size
-        if path.is_dir():
-            raise ScenarioFileError(source, None, "", "is a directory, not a scenario file")
-        if size > MAX_FILE_BYTES:
-            raise ScenarioFileError(source, None, "", f"is {size:,} bytes; a scenario file may "
-                                                      f"have at most {MAX_FILE_BYTES:,}")
-        raw = path.read_bytes()
-    except OSError as error:
-        raise ScenarioFileError(source, None, "", f"cannot be read: {error.strerror}") from None
+        status = path.stat()
+        regular = stat.S_ISREG(status.st_mode)
+        raw = b""
+        if regular and status.st_size <= MAX_FILE_BYTES:
+            with path.open("rb") as file:  # bounded: /proc files report size 0, files grow
+                raw = file.read(MAX_FILE_BYTES + 1)
+    except (OSError, ValueError) as error:  # ValueError: a NUL byte in the path
+        reason = getattr(error, "strerror", None) or str(error)
+        raise ScenarioFileError(source, None, "", f"cannot be read: {reason}") from None
+    if stat.S_ISDIR(status.st_mode):
+        raise ScenarioFileError(source, None, "", "is a directory, not a scenario file")
+    if not regular:  # reading a device or a FIFO never ends, or blocks
+        raise ScenarioFileError(source, None, "", "is not a regular file (a device, FIFO or "
+                                                  "socket), so not a scenario file")
+    if max(status.st_size, len(raw)) > MAX_FILE_BYTES:
+        size = f"{status.st_size:,}" if status.st_size > MAX_FILE_BYTES else \
+            f"more than {MAX_FILE_BYTES:,}"
+        raise ScenarioFileError(source, None, "", f"is {size} bytes; a scenario file may have "
+                                                  f"at most {MAX_FILE_BYTES:,}")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -660,10 +687,10 @@ def _parameters(reader: _Reader, top: LocatedDict) -> tuple[ParameterSpec, ...]:
                                                     f"most {MAX_PARAMETERS} are allowed")
     specs = []
     for name, body in declared.items():
-        path = f"parameters.{name}"
+        path = _join("parameters", name)
         line = declared.line_of(name)
         if not is_valid_name(name):
-            raise _Problem(line, path, f"{name!r} cannot be a parameter name: it must be an "
+            raise _Problem(line, path, f"{_shown(name)} cannot be a parameter name: it must be an "
                                        "identifier, not a Python keyword or a function name")
         item = reader.mapping(body, line, path, ("unit", "range", "default", "description"))
         unit = reader.text(item, "unit", path)
@@ -708,10 +735,10 @@ def _derived(reader: _Reader, top: LocatedDict) -> tuple[tuple[str, _Field], ...
                        f"must be a mapping name -> expression, got {_describe(declared)}")
     result = []
     for name, value in declared.items():
-        path = f"derived.{name}"
+        path = _join("derived", name)
         line = declared.line_of(name)
         if not is_valid_name(name) or name in reader.parameters:
-            raise _Problem(line, path, f"{name!r} cannot be a derived name: it must be an "
+            raise _Problem(line, path, f"{_shown(name)} cannot be a derived name: it must be an "
                                        "identifier that is not a parameter, a Python keyword "
                                        "or a function name")
         expression = _derived_expression(reader, value, line, path, name, list(declared))
