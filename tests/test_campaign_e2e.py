@@ -146,6 +146,19 @@ def test_every_run_file_is_read_by_an_independent_reader(dds_campaign):
             assert all(c.ext.offered_qos_profiles for c in reader.connections)
 
 
+def test_no_run_file_holds_a_channel_without_messages(dds_campaign):
+    """A channel is recorded with its first message: the simulator's odometry
+    (published on request only) is not in a file of the bench's graphs."""
+    run_dir, _ = dds_campaign
+    for record in journal(run_dir):
+        with (run_dir / record["mcap"]).open("rb") as stream:
+            summary = make_reader(stream).get_summary()
+        counts = summary.statistics.channel_message_counts
+        topics = {c.topic: counts.get(c.id, 0) for c in summary.channels.values()}
+        assert topics and all(topics.values()), (record["mcap"], topics)
+        assert "/sim/ownship/odom" not in topics
+
+
 def test_summary_and_figures_match_the_journal(dds_campaign):
     run_dir, _ = dds_campaign
     summary = json.loads((run_dir / "summary.json").read_text())

@@ -2,14 +2,18 @@
 
 ``run_campaign.py --live`` runs a real campaign (four node processes over
 DDS) and serves it with foxglove-sdk's server; the test is a real
-WebSocket client in this process (``websockets``, subprotocol
-``foxglove.sdk.v1``) that subscribes to every advertised channel and
-decodes what it receives by the advertised schemas only. The recorded run
+WebSocket client in this process (``websockets``, offering only the
+subprotocol ``foxglove.sdk.v1``) that subscribes to every advertised
+channel and decodes what it receives by the advertised schemas only, and
+a client offering only ``foxglove.websocket.v1``, which is refused. Every
+scene, live and in a recorded run, validates against the advertised
+``foxglove.SceneUpdate`` JSON schema. The recorded run
 converted with ``replay.py --foxglove`` is read back with the ``mcap``
 reader: the shipped layout's topics are in both.
 """
 from __future__ import annotations
 
+import asyncio
 import json
 import re
 import socket
@@ -17,18 +21,23 @@ import subprocess
 import sys
 import time
 
+import jsonschema
 import pytest
+import websockets
 from mcap.reader import make_reader
 
 import run_campaign
 from campaign_util import ROOT, campaign_args, exit_code, journal, run_dir_of
 from test_manager.analysis.live_client import collect, decode
+from test_manager.orchestration.live_scene import SCENE_JSON_SCHEMA
 from test_manager.orchestration.live_view import LiveView, layout, served_topics
 
 pytestmark = [pytest.mark.dds]
 
 LIVE_CAMPAIGN = ROOT / "tests" / "data" / "live.yaml"
 LAYOUT = ROOT / "docs" / "foxglove" / "autosim_layout.json"
+SDK_SUBPROTOCOL = "foxglove.sdk.v1"  # what foxglove-sdk's server speaks
+LEGACY_SUBPROTOCOL = "foxglove.websocket.v1"  # what older viewers offer
 SERVED = {"/autosim/scene", "/sim/traffic", "/mission/route", "/monitor/robustness",
           "/sim/run_event", "/test_manager/status"}
 
@@ -75,16 +84,39 @@ def live_campaign(tmp_path_factory):
             stderr=subprocess.STDOUT)
     try:
         url = _announced_url(log, bench, timeout=60)
-        received = collect(url, timeout=120)  # returns when the campaign's server closes
+        legacy = _refusal(url, LEGACY_SUBPROTOCOL, timeout=60)
+        # Only foxglove.sdk.v1, as the Foxglove app and Lichtblick (since PR #819) offer it.
+        received = collect(url, timeout=120, subprotocols=(SDK_SUBPROTOCOL,))  # until it closes
         assert exit_code(bench, 60, log.read_text) == 0, log.read_text()
     finally:
         if bench.poll() is None:
             bench.kill()
-    return run_dir_of(log.read_text()), received
+    return run_dir_of(log.read_text()), received, legacy
+
+
+def _refusal(url: str, subprotocol: str, timeout: float) -> websockets.InvalidStatus:
+    """How the live view answers a client that offers only ``subprotocol`` (the
+    handshake's refusal; the test fails if the server accepts)."""
+    async def offer() -> websockets.InvalidStatus:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                async with websockets.connect(url, subprotocols=[subprotocol],
+                                              open_timeout=timeout) as socket:
+                    pytest.fail(f"the live view accepted a client offering only {subprotocol} "
+                                f"(subprotocol {socket.subprotocol!r})")
+            except websockets.InvalidStatus as refused:
+                return refused
+            except OSError:  # not listening yet
+                if time.monotonic() > deadline:
+                    raise
+                await asyncio.sleep(0.1)
+    return asyncio.run(offer())
 
 
 def test_a_client_receives_every_channel_with_decodable_schemas(live_campaign):
-    run_dir, received = live_campaign
+    run_dir, received, _legacy = live_campaign
+    assert received.subprotocol == SDK_SUBPROTOCOL
     assert received.server["name"] == "autosim"
     channels = {c["topic"]: c for c in received.channels.values()}
     assert set(channels) == SERVED
@@ -115,8 +147,57 @@ def test_a_client_receives_every_channel_with_decodable_schemas(live_campaign):
         [e["verdict"] for e in summary["entries"]]
 
 
+def test_a_client_offering_only_the_older_subprotocol_is_refused_at_the_handshake(
+        live_campaign):
+    """foxglove-sdk's server speaks foxglove.sdk.v1 only: a client that offers only
+    foxglove.websocket.v1 (older viewers) gets HTTP 400 and no connection
+    (docs/foxglove/README.md, "Which viewers connect")."""
+    _run_dir, _received, legacy = live_campaign
+    assert legacy.response.status_code == 400
+    assert b"sec-websocket-protocol" in bytes(legacy.response.body)
+
+
+def test_every_scene_validates_against_foxglove_scene_update_schema(live_campaign, tmp_path):
+    run_dir, received, _legacy = live_campaign
+    (channel,) = [c for c in received.channels.values() if c["topic"] == "/autosim/scene"]
+    assert (channel["schemaEncoding"], channel["schema"]) == ("jsonschema", SCENE_JSON_SCHEMA)
+    validator = _scene_validator()
+    live = [m for _t, m in decode(received)["/autosim/scene"]]
+    out = tmp_path / "foxglove.mcap"
+    _foxglove_copy(run_dir / journal(run_dir)[0]["mcap"], out)
+    with open(out, "rb") as f:
+        reader = make_reader(f)
+        recorded = [(schema, json.loads(message.data)) for schema, channel, message
+                    in reader.iter_messages(topics=["/autosim/scene"])]
+    assert live and recorded
+    assert {(s.name, s.encoding, s.data.decode()) for s, _m in recorded} == {
+        ("foxglove.SceneUpdate", "jsonschema", SCENE_JSON_SCHEMA)}
+    for scene in live + [m for _s, m in recorded]:
+        errors = [f"{'/'.join(map(str, e.absolute_path))}: {e.message}"
+                  for e in validator.iter_errors(scene)]
+        assert not errors, errors[:5]
+    # The check can fail: a scene that breaks the schema is caught.
+    broken = json.loads(json.dumps(live[-1]))
+    broken["entities"][0]["cubes"] = [{"size": "large"}]
+    assert list(validator.iter_errors(broken))
+
+
+def _scene_validator():
+    schema = json.loads(SCENE_JSON_SCHEMA)
+    cls = jsonschema.validators.validator_for(schema)
+    cls.check_schema(schema)
+    return cls(schema)
+
+
+def _foxglove_copy(run_file, out) -> None:
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "replay.py"), str(run_file),
+                           "--foxglove", str(out)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
 def test_the_scene_shows_both_vessels_with_tracks_and_the_route(live_campaign):
-    _run_dir, received = live_campaign
+    _run_dir, received, _legacy = live_campaign
     scenes = [m for _t, m in decode(received)["/autosim/scene"]]
     entities = {}
     for update in scenes:
@@ -139,17 +220,13 @@ def test_the_scene_shows_both_vessels_with_tracks_and_the_route(live_campaign):
 
 
 def test_the_layout_opens_the_live_view_and_a_converted_recorded_run(live_campaign, tmp_path):
-    run_dir, received = live_campaign
+    run_dir, received, _legacy = live_campaign
     shipped = json.loads(LAYOUT.read_text())
     assert shipped == json.loads(layout())  # docs/ holds what the code generates
     topics = _layout_topics(shipped)
     assert topics and topics <= received.topics()
-    run_file = run_dir / journal(run_dir)[0]["mcap"]
     out = tmp_path / "foxglove.mcap"
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "replay.py"), str(run_file),
-                           "--foxglove", str(out)], cwd=ROOT, capture_output=True, text=True,
-                          timeout=120)
-    assert done.returncode == 0, done.stdout + done.stderr
+    _foxglove_copy(run_dir / journal(run_dir)[0]["mcap"], out)
     with open(out, "rb") as f:
         summary = make_reader(f).get_summary()
     recorded = {c.topic for c in summary.channels.values()}

@@ -378,6 +378,28 @@ def test_rosbags_reads_bare_mcap_from_embedded_schemas(recording):
             assert deserialize_message(raw, type(msg)) == msg
 
 
+def test_a_channel_without_messages_is_not_in_the_file(tmp_path):
+    """Channels go into the file at their first message, so a registered topic on
+    which nothing was published (the simulator's odometry, off by default) leaves
+    no empty channel for a reader to trip over."""
+    path = tmp_path / "run.mcap"
+    with McapRunRecorder(path) as rec:
+        for topic, (type_name, qos) in TOPICS.items():
+            rec.add_channel(topic, type_name, ros2msg_schema(type_name, [SHARE]), qos)
+        rec.add_channel("/unused", "std_msgs/msg/String",
+                        ros2msg_schema("std_msgs/msg/String", [SHARE]), RELIABLE_KEEP_ALL)
+        for topic, _type, msg, t in _messages():
+            rec.write(topic, serialize_message(msg), t, t + 7)
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    counts = summary.statistics.channel_message_counts
+    assert {c.topic for c in summary.channels.values()} == set(TOPICS)
+    assert all(counts[channel_id] > 0 for channel_id in summary.channels)
+    with AnyReader([path]) as reader:  # and an independent reader reads the file whole
+        assert {c.topic for c in reader.connections} == set(TOPICS)
+        assert sum(1 for _ in reader.messages()) == len(_messages())
+
+
 def test_channel_qos_metadata_is_parseable_yaml(recording):
     log = open_run(recording)
     for topic, (_type, qos) in TOPICS.items():

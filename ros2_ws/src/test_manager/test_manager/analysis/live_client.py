@@ -21,7 +21,7 @@ import asyncio
 import json
 import struct
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,6 +38,7 @@ MESSAGE_DATA = 0x01
 class Received:
     """What a client got: the advertised channels by id and every message frame."""
 
+    subprotocol: str | None = None  # the one the server chose
     server: dict[str, Any] = field(default_factory=dict)
     channels: dict[int, dict[str, Any]] = field(default_factory=dict)
     messages: list[tuple[str, int, bytes]] = field(default_factory=list)  # topic, log ns, data
@@ -46,20 +47,21 @@ class Received:
         return {channel["topic"] for channel in self.channels.values()}
 
 
-async def _collect(url: str, timeout: float, until: Callable[[Received], bool] | None
-                   ) -> Received:
+async def _collect(url: str, timeout: float, until: Callable[[Received], bool] | None,
+                   subprotocols: Sequence[str]) -> Received:
     received = Received()
     subscribed: dict[int, str] = {}  # subscription id -> topic
     deadline = time.monotonic() + timeout
     while True:  # the server may not be up yet: retry until the deadline
         try:
-            socket = await websockets.connect(url, subprotocols=list(SUBPROTOCOLS),
+            socket = await websockets.connect(url, subprotocols=list(subprotocols),
                                               max_size=None, open_timeout=timeout)
             break
         except OSError:
             if time.monotonic() > deadline:
                 raise
             await asyncio.sleep(0.1)
+    received.subprotocol = socket.subprotocol
     async with socket:
         while (left := deadline - time.monotonic()) > 0:
             try:
@@ -88,10 +90,11 @@ async def _collect(url: str, timeout: float, until: Callable[[Received], bool] |
     return received
 
 
-def collect(url: str, *, timeout: float, until: Callable[[Received], bool] | None = None
-            ) -> Received:
-    """Connect to ``url`` (``ws://host:port``), subscribe to every channel, collect (module doc)."""
-    return asyncio.run(_collect(url, timeout, until))
+def collect(url: str, *, timeout: float, until: Callable[[Received], bool] | None = None,
+            subprotocols: Sequence[str] = SUBPROTOCOLS) -> Received:
+    """Connect to ``url`` (``ws://host:port``) offering ``subprotocols``, subscribe to
+    every channel, collect (module doc)."""
+    return asyncio.run(_collect(url, timeout, until, subprotocols))
 
 
 def decode(received: Received) -> dict[str, list[tuple[int, Any]]]:

@@ -14,19 +14,19 @@ several workers' vessels share one scene.
 """
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 SCENE_TOPIC = "/autosim/scene"
 SCENE_SCHEMA = "foxglove.SceneUpdate"
 FRAME = "enu"
-#: The parts of the foxglove.SceneUpdate JSON schema that the scene uses.
-SCENE_JSON_SCHEMA = json.dumps({
-    "title": SCENE_SCHEMA, "type": "object",
-    "description": "AutoSim vessels, tracks and route (frame enu: x east, y north) [m]",
-    "properties": {"deletions": {"type": "array"}, "entities": {"type": "array"}}})
+#: The foxglove.SceneUpdate JSON schema as Foxglove publishes it (vendored, unchanged:
+#: ``schemas/README.md`` names its source and version), so that schema-driven tools
+#: can validate and render the scene.
+SCENE_JSON_SCHEMA = (Path(__file__).parent / "schemas" / f"{SCENE_SCHEMA}.json").read_text(
+    encoding="utf-8")
 
 _COLORS = {"ownship": (0.12, 0.47, 0.71), "obstacle": (0.84, 0.15, 0.16),
            "route": (0.5, 0.5, 0.5)}

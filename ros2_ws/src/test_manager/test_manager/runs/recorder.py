@@ -439,7 +439,9 @@ class McapRunRecorder:
                     qos: OfferedQos | Sequence[OfferedQos]) -> None:
         """Register ``topic`` (fully qualified, e.g. ``/sim/traffic``) of
         ``type_name`` (``pkg/msg/Type``) with its ros2msg ``schema_text``
-        (see :func:`ros2msg_schema`) and the QoS its publishers offer."""
+        (see :func:`ros2msg_schema`) and the QoS its publishers offer. The
+        channel (and its schema) goes into the file with its first message,
+        so a topic on which nothing was published is not in the file."""
         self._check_open()
         if not isinstance(topic, str) or _TOPIC.fullmatch(topic) is None:
             raise RecordingInputError(
@@ -557,6 +559,7 @@ class McapRunRecorder:
     def _run_writer(self) -> None:
         """Writer thread: the only code that touches the MCAP writer after start."""
         writer = self._writer
+        channels: dict[str, tuple] = {}  # topic -> (type name, schema text, QoS YAML)
         channel_ids: dict[str, int] = {}
         sequences: dict[int, int] = {}
         schema_ids: dict[str, int] = {}
@@ -566,20 +569,23 @@ class McapRunRecorder:
                 kind = command[0]
                 if kind == _MESSAGE:
                     _, topic, data, log, pub = command
+                    if topic not in channel_ids:
+                        # Written at its first message: a file holds no channel without
+                        # messages (e.g. odometry, which the simulator publishes on request).
+                        type_name, text, qos_yaml = channels[topic]
+                        if type_name not in schema_ids:
+                            schema_ids[type_name] = writer.register_schema(
+                                type_name, SCHEMA_ENCODING, text.encode("utf-8"))
+                        channel_ids[topic] = writer.register_channel(
+                            topic, MESSAGE_ENCODING, schema_ids[type_name],
+                            {"offered_qos_profiles": qos_yaml})
                     cid = channel_ids[topic]
-                    seq = sequences[cid]
+                    seq = sequences.get(cid, 0)
                     sequences[cid] = seq + 1
                     writer.add_message(cid, log, data, pub, seq)
                 elif kind == _CHANNEL:
-                    _, topic, type_name, text, qos_yaml = command
-                    if type_name not in schema_ids:
-                        schema_ids[type_name] = writer.register_schema(
-                            type_name, SCHEMA_ENCODING, text.encode("utf-8"))
-                    cid = writer.register_channel(
-                        topic, MESSAGE_ENCODING, schema_ids[type_name],
-                        {"offered_qos_profiles": qos_yaml})
-                    channel_ids[topic] = cid
-                    sequences[cid] = 0
+                    _, topic, *registration = command
+                    channels[topic] = tuple(registration)
                 elif kind == _METADATA:
                     writer.add_metadata(command[1], command[2])
                 else:
