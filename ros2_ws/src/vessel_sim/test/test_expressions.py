@@ -97,6 +97,7 @@ def test_evaluation_failures_quote_the_expression_and_the_values(text, values, p
 
 def test_names_must_be_identifiers_that_are_not_keywords_or_functions():
     assert is_valid_name("theta_1")
-    for bad in ("lambda", "sqrt", "1st", "with-dash", "", "θ", 3):
+    assert is_valid_name("a" * 64)
+    for bad in ("lambda", "sqrt", "1st", "with-dash", "", "θ", 3, "a" * 65):
         assert not is_valid_name(bad)
     assert math.isfinite(compile_expression("theta_1").evaluate({"theta_1": 1.0}))

@@ -138,6 +138,9 @@ HOSTILE = {
     "key of text with spaces": (BASE + "0# a comment: 1\n", ("0# a", [": '0# a comment': unknown key"])),
     "long name": (edited("name: hostile", "name: " + "a" * 3000),
                   ("name: aaa", [": name: 'aaaaaaaaaa", "... is not allowed: it must match"])),
+    "long parameter name": (edited("  theta: {", "  " + "t" * 65 + ": {"),
+                            ("t" * 65, ["cannot be a parameter name: it must be an identifier "
+                                        "of at most 64 characters"])),
     "long choice": (edited("type: relative", "type: " + "p" * 3000),
                     ("type: ppp", ["targets[1].initial.type: 'pppppp", "... is not allowed; "
                                    "it must be one of: absolute"])),

@@ -79,11 +79,17 @@ ALLOWED_SYNTAX = "numbers, names, + - * /, unary -, parentheses and the function
                  + ", ".join(FUNCTIONS)
 
 
+#: Longest name of a parameter or derived value [characters]: a message lists them all.
+MAX_NAME_LENGTH = 64
+
+
 def is_valid_name(name: object) -> bool:
-    """True for a name an expression can refer to: an identifier that is not
-    a Python keyword and not one of ``FUNCTIONS``."""
+    """True for a name an expression can refer to: an ASCII identifier of at most
+    ``MAX_NAME_LENGTH`` characters that is not a Python keyword and not one of
+    ``FUNCTIONS``."""
     return (isinstance(name, str) and name.isidentifier() and name.isascii()
-            and not keyword.iskeyword(name) and name not in FUNCTIONS)
+            and len(name) <= MAX_NAME_LENGTH and not keyword.iskeyword(name)
+            and name not in FUNCTIONS)
 
 
 @dataclass(frozen=True, eq=False)

@@ -38,7 +38,8 @@ from .contact import hulls_in_contact
 from .cpa import velocity
 from .engine import DEFAULT_DT
 from .errors import BehaviourError, ParamsError, ScenarioError
-from .expressions import Expression, ExpressionError, compile_expression, constant, is_valid_name
+from .expressions import (MAX_NAME_LENGTH, Expression, ExpressionError, compile_expression,
+                          constant, is_valid_name)
 from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange,
                         ObstacleBehaviour, RangeBelow, ScriptedManoeuvre, TcpaBelow,
                         WaypointFollower)
@@ -691,7 +692,8 @@ def _parameters(reader: _Reader, top: LocatedDict) -> tuple[ParameterSpec, ...]:
         line = declared.line_of(name)
         if not is_valid_name(name):
             raise _Problem(line, path, f"{_shown(name)} cannot be a parameter name: it must be an "
-                                       "identifier, not a Python keyword or a function name")
+                                       f"identifier of at most {MAX_NAME_LENGTH} characters, not "
+                                       "a Python keyword or a function name")
         item = reader.mapping(body, line, path, ("unit", "range", "default", "description"))
         unit = reader.text(item, "unit", path)
         description = reader.text(item, "description", path)
@@ -739,8 +741,8 @@ def _derived(reader: _Reader, top: LocatedDict) -> tuple[tuple[str, _Field], ...
         line = declared.line_of(name)
         if not is_valid_name(name) or name in reader.parameters:
             raise _Problem(line, path, f"{_shown(name)} cannot be a derived name: it must be an "
-                                       "identifier that is not a parameter, a Python keyword "
-                                       "or a function name")
+                                       f"identifier of at most {MAX_NAME_LENGTH} characters that "
+                                       "is not a parameter, a Python keyword or a function name")
         expression = _derived_expression(reader, value, line, path, name, list(declared))
         result.append((name, _Field(line, path, expression, ANY)))
         reader.derived.append(name)
