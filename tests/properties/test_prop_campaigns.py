@@ -1,0 +1,165 @@
+"""Property: any campaign file loads, or is refused with CampaignError naming a key path.
+
+The documents are the real campaigns (``campaigns/`` and the test suites'
+campaigns with user requirements), mutated as a tree and as text (see
+``fuzz_util``), and campaigns whose user requirement carries generated or
+mutated STL text (the built-in requirements' formulas with characters
+changed, and token soup of the STL language) with any normalisation. Each is
+loaded exactly as ``run_campaign.py --campaign`` loads it
+(``load_bench_campaign``: the campaign, its scenarios, the requirements
+compiled by the monitor's parser, the simulator's timing).
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from hypothesis import event, example, given
+from hypothesis import strategies as st
+
+from fuzz_util import (CAMPAIGN_FILES, NUMBERS, ROOT, TEXT, VALUES, assert_one_line, dump, fuzz,
+                       mutated_text, mutated_tree, names_a_key, source_document)
+from stl_monitor.core.requirements import (BOOLEAN_SIGNALS, COLREG_TEXT, MISSION_TEXT,
+                                           REAL_SIGNALS, SAFETY_TEXT)
+from test_manager.orchestration.bench import load_bench_campaign
+from test_manager.search.case import CampaignError
+
+E2E_FILE = ROOT / "tests" / "data" / "e2e.yaml"  # a built-in and a user requirement
+TOP_KEYS = {"campaign", "mode", "seed", "budget", "gp", "requirements", "sim", "cases"}
+FILES = st.sampled_from(CAMPAIGN_FILES)
+
+
+# Three classes of refusal break the property in test_manager/search (campaign.py, case.py),
+# whose fixes belong to that package's branch: each is pinned by a strict xfail test at the
+# end of this file, and tolerated here, by name and counted in the statistics, until then.
+HUGE_INTEGER = re.compile(r"\d{309}")
+PLAIN_PATH = re.compile(r"[\w.\[\]-]+")
+
+
+def _owned_elsewhere(error: CampaignError) -> str | None:
+    first = str(error).split("\n")[0]
+    if error.problem.startswith("unknown key") and not PLAIN_PATH.fullmatch(error.path):
+        return "search: an odd key (empty, a control character) is shown as it is"
+    if len(first) >= 1000:
+        return "search: a long value or key quoted whole"
+    return None
+
+
+def load_or_refuse(path: Path, text: str | None) -> None:
+    """Load the campaign ``text`` (None: the file ``path``), or check its refusal."""
+    try:
+        load_bench_campaign(path, text=text)
+    except OverflowError:
+        assert text is not None and HUGE_INTEGER.search(text), "an OverflowError escaped"
+        event("search: OverflowError on an integer beyond float range")
+        return
+    except CampaignError as error:
+        known = _owned_elsewhere(error)
+        if known:
+            event(known)
+            return
+        event("refused")
+        message = str(error)
+        assert_one_line(message)
+        if error.path.startswith(str(path)):  # the file as a whole: YAML, encoding, depth
+            return
+        if not error.path:
+            assert error.problem.startswith("the campaign must be a mapping"), message
+            return
+        assert names_a_key(error.path, text or "", TOP_KEYS), message
+        return
+    event("loaded")
+
+
+@fuzz(examples=120)
+@given(st.data())
+def test_a_mutated_campaign_tree_loads_or_is_refused_naming_a_key(data):
+    path = data.draw(FILES)
+    document = data.draw(mutated_tree(source_document(path)))
+    load_or_refuse(path, dump(document))
+
+
+@fuzz(examples=80)
+@given(st.data())
+def test_a_mutated_campaign_text_loads_or_is_refused_naming_a_line(tmp_path_factory, data):
+    path = data.draw(FILES)
+    # A campaign file has no size limit: 100 kB of comment is as hostile as 1 MB, and faster.
+    mutant = data.draw(mutated_text(path.read_text(encoding="utf-8"), huge=100_000))
+    if isinstance(mutant, bytes):  # read from a file, as run_campaign.py reads it
+        path = tmp_path_factory.mktemp("fuzz") / path.name
+        path.write_bytes(mutant)
+        mutant = None
+    load_or_refuse(path, mutant)
+
+
+STL_WORDS = sorted(REAL_SIGNALS | BOOLEAN_SIGNALS) + [
+    "always", "eventually", "G", "F", "X", "next", "until", "U", "release", "R", "not", "!",
+    "and", "&", "or", "|", "->", "implies", "true", "false", "in", "abs", "inf", "(", ")", "[",
+    "]", ",", "<=", "<", ">=", ">", "=", "+", "-", "*", "0", "1", "2.5", "-3", "1e400", "nan",
+    "#", "\n", "é", "\x00", "9" * 400, "d_cpa_", "theta"]
+
+
+@st.composite
+def mutated_formula(draw: st.DrawFn) -> str:
+    text = draw(st.sampled_from([SAFETY_TEXT, MISSION_TEXT, COLREG_TEXT, "always (d >= 1000)"]))
+    for _ in range(draw(st.integers(1, 3))):
+        at = draw(st.integers(0, len(text)))
+        cut = draw(st.integers(0, 3))
+        text = text[:at] + draw(st.sampled_from(STL_WORDS) | TEXT) + text[at + cut:]
+    return text
+
+
+FORMULAS = st.one_of(mutated_formula(), st.lists(st.sampled_from(STL_WORDS), max_size=60).map(
+    " ".join), st.text(max_size=200), st.sampled_from(
+    ["always " * 3000 + "d >= 1", "(" * 5000 + "d >= 1" + ")" * 5000,
+     "always (" + " and ".join(f"d >= {i}" for i in range(3000)) + ")"]))
+NORMALIZATION = st.one_of(
+    st.dictionaries(st.sampled_from(sorted(REAL_SIGNALS | BOOLEAN_SIGNALS) + ["x", ""]),
+                    NUMBERS | st.sampled_from([100, 0.5]), max_size=4),
+    VALUES)
+
+
+@fuzz(examples=150)
+@given(FORMULAS, NORMALIZATION, st.sampled_from([None, True, False, "yes", 1]))
+@example("always (d >= 1000)", {"d": 100}, None)  # loads: the case's own requirement
+def test_a_user_requirement_loads_or_is_refused_naming_its_key(formula, normalization,
+                                                               per_obstacle):
+    path = E2E_FILE
+    document = source_document(path)
+    requirement = {"name": "fuzzed", "formula": formula, "normalization": normalization}
+    if per_obstacle is not None:
+        requirement["per_obstacle"] = per_obstacle
+    document["requirements"].append(requirement)
+    load_or_refuse(path, dump(document))
+
+
+E2E = E2E_FILE.read_text(encoding="utf-8")
+OWNED_BY_SEARCH = "a defect of test_manager/search, fixed on its own branch"
+
+
+@pytest.mark.xfail(strict=True, raises=OverflowError, reason=OWNED_BY_SEARCH)
+def test_an_integer_beyond_float_range_is_refused_naming_its_key():
+    text = E2E.replace("{d: 100}", "{d: 1" + "0" * 400 + "}")
+    try:
+        load_bench_campaign(E2E_FILE, text=text)
+    except CampaignError as error:
+        assert error.path == "requirements[1].normalization.d", str(error)
+
+
+@pytest.mark.xfail(strict=True, reason=OWNED_BY_SEARCH)
+def test_an_empty_key_is_named_in_the_refusal():
+    try:
+        load_bench_campaign(E2E_FILE, text=E2E + "'': 1\n")
+    except CampaignError as error:
+        assert error.path, str(error)
+
+
+@pytest.mark.xfail(strict=True, reason=OWNED_BY_SEARCH)
+def test_a_long_value_is_cut_in_the_refusal():
+    text = E2E.replace("campaign: e2e", "campaign: [" + "a" * 3000 + "]")
+    try:
+        load_bench_campaign(E2E_FILE, text=text)
+    except CampaignError as error:
+        assert len(str(error)) < 300, str(error)
