@@ -21,56 +21,33 @@ import numpy as np
 import pytest
 from stl_monitor.core.requirements import requirements_from_spec
 
-from test_manager.analysis import report as report_module
+import campaign_texts as texts
+from test_manager.runs import atomic
 from test_manager.orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
 from test_manager.orchestration.direct import simulate
 from test_manager.runs.journal import read_journal
 from test_manager.runs.schedule import replay
 from test_manager.runs.session import CampaignSession, PlannedRun
+from test_manager.search.campaign_search import CampaignSearch
 from test_manager.search.validation import cross_validation_errors, normalized_errors
-from test_manager.search.verifier import CampaignSearch, Verdict
+from test_manager.search.verifier import Verdict
 from test_manager.analysis.report import ReportError, format_point, print_verdicts, write_report
 
 # Two cases (1 and 2 parameters), two paper requirements and one user
 # requirement that close encounters violate, so there are counterexamples.
-CAMPAIGN = """\
-campaign: report-test
-mode: shared
-seed: 3
-budget: 5
-requirements:
-  - safety
-  - mission
-  - name: wide_berth
-    formula: "always (d >= 400)"
-    normalization: {d: 100}
-cases:
-  - name: radial
-    scenario: case1_radial
-    parameters:
-      theta: {low: -160, high: 160, step: 40, length_scale: 40, unit: deg}
-    fixed: {duration: 40, time_to_collision: 30}
-  - name: headon
-    scenario: case2_headon_maneuver
-    parameters:
-      theta: {low: -60, high: 60, step: 30, length_scale: 30, unit: deg}
-      obstacle_speed: {low: 0, high: 20, step: 10, length_scale: 10, unit: m/s}
-    fixed: {duration: 40, start_range: 600, trigger_range: 400}
-"""
+CAMPAIGN = texts.campaign(
+    "report-test", mode="shared", seed=3, budget=5,
+    requirements=["safety", "mission", texts.WIDE_BERTH],
+    cases=[texts.radial(-160, 160, 40, 40, fixed={"duration": 40, "time_to_collision": 30}),
+           texts.case("headon", "case2_headon_maneuver",
+                      {"theta": texts.sweep(-60, 60, 30, 30, "deg"),
+                       "obstacle_speed": texts.sweep(0, 20, 10, 10, "m/s")},
+                      {"duration": 40, "start_range": 600, "trigger_range": 400})])
 
 # One case whose robustness is a known function, searched long enough for
 # cross-validation (>= 10 observations) without ever being decided early.
-FUNCTION_CAMPAIGN = """\
-campaign: function-test
-seed: 1
-budget: 12
-requirements: [safety, mission]
-cases:
-  - name: radial
-    scenario: case1_radial
-    parameters:
-      theta: {low: -160, high: 160, step: 20, length_scale: 20, unit: deg}
-"""
+FUNCTION_CAMPAIGN = texts.campaign(
+    "function-test", budget=12, cases=[texts.radial(-160, 160, 20, 20)])
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 INJECTED = "CA timeout (injected by the test)"
@@ -362,14 +339,14 @@ def test_a_crash_while_writing_leaves_the_previous_summary_intact(function_run, 
     shutil.copytree(function_run, copy)
     write_report(copy, backend="direct", wall_time_s=2.0)
     before = (copy / "summary.json").read_bytes()
-    real_replace = report_module.os.replace
+    real_replace = atomic.os.replace
 
     def crash_on_summary(source: Path, target: Path) -> None:
         if Path(target).name == "summary.json":
             raise OSError(28, "No space left on device")
         real_replace(source, target)
 
-    monkeypatch.setattr(report_module.os, "replace", crash_on_summary)
+    monkeypatch.setattr(atomic.os, "replace", crash_on_summary)
     with pytest.raises(OSError, match="No space left"):
         write_report(copy, backend="direct", wall_time_s=1.0)
     assert (copy / "summary.json").read_bytes() == before
@@ -491,20 +468,9 @@ def test_separate_mode_attributes_each_observation_to_its_own_run(tmp_path):
         summary["entries"][1]["min_observed"]["run_id"]
 
 
-CLAIM_CAMPAIGN = """\
-campaign: claim-test
-seed: 1
-budget: 33
-gp:
-  confidence: {delta: 0.01}
-  validation_gate: true
-requirements: [safety, mission]
-cases:
-  - name: radial
-    scenario: case1_radial
-    parameters:
-      theta: {low: -160, high: 160, step: 10, length_scale: 40, unit: deg}
-"""
+CLAIM_CAMPAIGN = texts.campaign(
+    "claim-test", budget=33, gp=["confidence: {delta: 0.01}", "validation_gate: true"],
+    cases=[texts.radial(-160, 160, 10, 40)])
 
 
 def claim_simulator(planned: PlannedRun, mission: float = 0.0) -> dict[str, object]:
@@ -523,19 +489,27 @@ def test_a_verified_entry_states_its_claim_with_delta_resolution_and_validation(
     assert (safety["verdict"], mission["verdict"]) == ("VERIFIED", "INCONCLUSIVE")
     assert mission["claim"] is None
     claim = safety["claim"]
+    assert claim["kind"] == "bound" and claim["title"] == "Verified under the GP model"
     assert claim["delta"] == 0.01 and claim["delta_given"] and claim["grid_points"] == 33
     assert claim["multiplier"] == pytest.approx(3.4289, abs=1e-4)  # Φ⁻¹(1 − 0.01/33)
     assert claim["resolution"] == {"theta": pytest.approx(60.0)}  # 1.5 length scales
     assert claim["validation"].startswith("leave-one-out errors of ")
     assert claim["validation"].endswith("; passed")
+    assert claim["statement"].startswith(claim["words"])
+    assert "For safety on the 33 grid points of radial (theta -160…160 deg (step 10)): " \
+        "δ 0.01; c 3.43; model σ 0.5, ℓ (40 deg), σ_ε 0.02; resolution 60 deg in theta " \
+        "(1.5 ℓ); validation passed: LOO std " in claim["statement"]
     text = (run_dir / "report.md").read_text(encoding="utf-8")
     claims = text.split("## Claims\n", 1)[1].split("\n## ", 1)[0]
-    assert ("every one of the 33 grid points of radial (theta -160…160 deg (step 10)) "
-            "satisfies safety (robustness > 0), except with probability at most δ = 0.01 "
-            "as stated (c = Φ⁻¹(1 − δ/|P|) = 3.43)") in claims
-    assert "Resolution 60 deg in theta (1.5 length scales)" in claims
+    assert claims.count("**Verified under the GP model.**") == 1  # the words once
+    assert ("every grid point satisfies the requirement (robustness > 0), except with "
+            "probability at most δ as stated (c = Φ⁻¹(1 − δ/|P|))") in claims
+    assert "Resolution: a failure region at least that wide on every axis was found" in claims
+    assert "Validation: the validation gate passed the check" in claims
     assert "Not covered: points between grid points" in claims
-    assert "Validation check: leave-one-out errors of" in claims
+    assert "| case | requirement | grid | δ | c | model | resolution | validation |" in claims
+    assert ("| radial | safety | 33 points: theta -160…160 deg (step 10) | 0.01 | 3.43 | "
+            "σ 0.5, ℓ (40 deg), σ_ε 0.02 | 60 deg in theta (1.5 ℓ) | passed: LOO std ") in claims
     assert "mission" not in claims
 
 
@@ -547,11 +521,18 @@ def test_an_exhaustive_verified_claims_the_grid_without_a_model(tmp_path):
     mission = {e["requirement"]: e for e in summary_of(run_dir)["entries"]}["mission"]
     assert mission["verdict"] == "VERIFIED" and mission["simulations"] == 33
     claim = mission["claim"]
+    assert claim["kind"] == "exhaustive" and claim["title"] == "Verified exhaustively"
     assert claim["delta"] == 0.0 and claim["resolution"] is None
-    assert claim["statement"].startswith(
-        "Every one of the 33 grid points of radial (theta -160…160 deg (step 10)) was "
-        "simulated and satisfies mission (min robustness 0.05 > 0).")
+    assert claim["words"].startswith("Every grid point was simulated and satisfies the "
+                                     "requirement (its minimum robustness > 0).")
+    assert claim["table"] == {"case": "radial", "requirement": "mission",
+                              "grid": "33 points: theta -160…160 deg (step 10)",
+                              "min robustness": "0.05"}
+    assert claim["min_robustness"] == 0.05
     assert claim["not_covered"] == "points between grid points"
+    claims = (run_dir / "report.md").read_text(encoding="utf-8").split("## Claims\n", 1)[1]
+    assert "**Verified exhaustively.** Every grid point was simulated" in claims
+    assert "| radial | mission | 33 points: theta -160…160 deg (step 10) | 0.05 |" in claims
 
 
 def _safety_claim(tmp_path, gp_lines: str) -> tuple[dict, str]:
@@ -567,28 +548,33 @@ def _safety_claim(tmp_path, gp_lines: str) -> tuple[dict, str]:
 
 def test_a_claim_under_fitted_hyperparameters_states_no_resolution(tmp_path):
     claim, claims = _safety_claim(tmp_path, "  fit_hyperparameters: true\n")
-    assert claim["resolution"] is None
-    assert "No resolution: with fitted hyperparameters" in claim["statement"]
-    assert "Resolution 60 deg" not in claims and "a failure region of any width" in claims
+    assert claim["resolution"] is None and claim["resolution_ratio"] is None
+    assert "no resolution: with fitted hyperparameters" in claim["words"]
+    assert claim["table"]["resolution"] == "none"
+    assert "60 deg in theta" not in claims and "a failure region of any width" in claims
 
 
 def test_a_calibrated_claim_states_the_split_delta_its_scale_and_its_resolution(tmp_path):
     claim, claims = _safety_claim(tmp_path, "  calibrate_sigma: true\n")
     assert claim["delta"] == 0.01 and claim["delta_given"]
+    assert claim["delta_split"] == {"grid": 0.005, "scale": 0.005}
     assert claim["multiplier"] == pytest.approx(3.6127, abs=1e-4)  # Φ⁻¹(1 − 0.005/33)
     assert claim["resolution"] == {"theta": pytest.approx(120.0)}  # 3 length scales
-    assert re.search(r"all times s = [0-9.]+, the upper confidence bound of the observations' "
-                     r"scale \(δ/2 over the at most 33 checks\)", claim["model"])
-    assert ("δ = 0.01 as stated: δ/2 over the grid (c = Φ⁻¹(1 − δ/(2|P|)) = 3.61) and δ/2 "
-            "for the bound on the scale") in claims
-    assert "Resolution 120 deg in theta (3 length scales)" in claims
+    assert claim["scale"] > 0 and claim["table"]["s"] == f"{claim['scale']:.3g}"
+    assert ("all times s, the upper confidence bound of the observations' scale (δ/2 over "
+            "the at most 33 checks)") in claim["words"]
+    assert ("δ as stated: δ/2 over the grid (c = Φ⁻¹(1 − (δ/2)/|P|)) and δ/2 for the bound "
+            "on the scale") in claims
+    assert (f"| 0.01 = 0.005 (grid) + 0.005 (scale) | 3.61 | {claim['table']['s']} | "
+            f"σ 0.5, σ_c 0.5, ℓ (40 deg), σ_ε 0.02 | 120 deg in theta (3 ℓ) |") in claims
 
 
 def test_a_covered_claim_states_its_resolution_as_covered_by_runs(tmp_path):
     claim, claims = _safety_claim(tmp_path, "  calibrate_sigma: true\n  cover_resolution: true\n")
     assert claim["resolution"] == {"theta": pytest.approx(60.0)}  # 1.5 length scales again
-    assert ("Resolution 60 deg in theta (1.5 length scales): every box that wide around a grid "
-            "point (clipped at the grid's edge) holds a simulated point") in claims
+    assert ("Resolution: every box that wide around a grid point (clipped at the grid's edge) "
+            "holds a simulated point") in claims
+    assert claim["table"]["resolution"] == "60 deg in theta (1.5 ℓ)"
 
 
 def test_a_fixed_n_conf_claim_states_the_delta_the_union_bound_gives(tmp_path):
@@ -601,4 +587,6 @@ def test_a_fixed_n_conf_claim_states_the_delta_the_union_bound_gives(tmp_path):
     assert claim["delta"] == pytest.approx(33 * 0.0013499, rel=1e-4)  # 33·Φ(−3)
     assert claim["validation"].startswith("validation_gate is off; at the verdict: "
                                           "leave-one-out errors of ")
-    assert "δ = 0.0445 (n_conf = 3: the union bound" in (run_dir / "report.md").read_text()
+    claims = (run_dir / "report.md").read_text(encoding="utf-8").split("## Claims\n", 1)[1]
+    assert "the union bound over the grid for the fixed multiplier c = n_conf" in claims
+    assert "| 0.0445 (union bound) | 3 |" in claims

@@ -1,11 +1,13 @@
 """Robustness of a run: signals -> situation FSMs -> STL monitors, per requirement.
 
 :class:`RunScorer` is the single source of truth for a run's robustness. It
-is fed one traffic sample at a time (the DDS monitor node and the in-process
-direct backend both use it) and runs, per sample: the signals
-(:func:`signals.traffic_signals`), one COLREG situation FSM per obstacle, and
-one online monitor per requirement, or per requirement *and* obstacle for a
-per-obstacle requirement. A per-obstacle requirement's result is the minimum
+is fed the traffic one sample at a time (:meth:`RunScorer.update`) or in
+batches of columnar state rows (:meth:`RunScorer.update_batch`), in any mix,
+with bit-identical results (the DDS monitor node and the in-process direct
+backend both use it), and runs, per sample: the signals
+(:func:`signals.row_signals`, :func:`signals.batch_signals`), one COLREG
+situation FSM per obstacle, and one online monitor per requirement, or per
+requirement *and* obstacle for a per-obstacle requirement. A per-obstacle requirement's result is the minimum
 over obstacles (value, lower and upper each), or ``VACUOUS_ROBUSTNESS`` for a
 run without obstacles (see :mod:`requirements`).
 
@@ -16,12 +18,13 @@ report blames for a counterexample).
 
 :func:`score_trace` scores a whole recorded trace offline (vectorised
 signals, offline robustness) and gives exactly the floats of the stream:
-the signals are bit-identical by construction, the FSM is the same code,
-and the online monitor's final value equals the offline rho0.
+the signals are bit-identical by construction, the FSM's batch advance
+(:func:`colreg.advance_fsms`) gives the states of its per-sample update, and
+the online monitor's final value equals the offline rho0.
 
 Every robustness either gives, final and online (value, lower, upper), is
-clipped into [-1, 1] by :func:`clip_robustness`, the one place that does
-it. Normalised predicates already lie there; what the clip changes is the
+clipped into [-1, 1] by :func:`clip_robustness` (elementwise, its numpy twin
+in a vectorised batch). Normalised predicates already lie there; what the clip changes is the
 value of an empty window, which the STL semantics make infinite: an
 ``eventually`` over a window with no sample in it (a run that ended early,
 e.g. in a collision, before the window began) is the maximum over an empty
@@ -39,22 +42,36 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .colreg import FLAG_NAMES, Situation, SituationFSM, situation_flags, situation_history
-from .offline import check_times, rho0
-from .online import OnlineMonitor, OnlineResult
+from .colreg import Situation, SituationFSM, advance_fsms, flag_arrays, situation_flags
+from .formula import TraceError
+from .offline import batch_times, check_times, rho0
+from .online import BatchResult, OnlineMonitor, OnlineResult, advance_lanes
 from .requirements import VACUOUS_ROBUSTNESS, Requirement, check_requirement_set
 from .signals import (
     DEFAULT_ACCEPTANCE_RADIUS,
-    CrossTrack,
     PlannedRoute,
+    SampleSignals,
     SignalInputError,
+    batch_signals,
+    check_state_values,
     cross_track,
     encounter_signal_arrays,
-    traffic_signals,
+    row_signals,
+    state_rows,
+    valid_state_lists,
+    vessel_row,
 )
 
-_VACUOUS = OnlineResult(VACUOUS_ROBUSTNESS, VACUOUS_ROBUSTNESS, VACUOUS_ROBUSTNESS)
+_VACUOUS = (VACUOUS_ROBUSTNESS, VACUOUS_ROBUSTNESS, VACUOUS_ROBUSTNESS)
 _VESSEL_FIELDS = ("north", "east", "course", "speed")
+_FSM_SIGNALS = ("d_cpa", "t_cpa", "beta_r", "rel_heading")  # SituationFSM.update's inputs, in order
+
+
+VECTOR_MIN_ROWS = 48
+"""A batch of n samples with K obstacles is scored with numpy once it has this
+many vessel rows, n (1 + K), and sample by sample in plain floats below: numpy
+costs a fixed few hundred us a batch, the per-sample path about 10 us per
+sample and vessel (``bench/scoring_bench.py``)."""
 
 
 class ScoringError(ValueError):
@@ -66,18 +83,6 @@ def clip_robustness(value: float) -> float:
     return min(max(value, -1.0), 1.0)
 
 
-def _clipped(result: OnlineResult) -> OnlineResult:
-    return OnlineResult(*(clip_robustness(v) for v in result))
-
-
-def _min_result(results: Sequence[OnlineResult]) -> OnlineResult:
-    if len(results) == 1:
-        return results[0]
-    return OnlineResult(
-        min(r.value for r in results), min(r.lower for r in results), min(r.upper for r in results)
-    )
-
-
 class RunScorer:
     """Streaming robustness of one run for a fixed set of requirements.
 
@@ -85,6 +90,14 @@ class RunScorer:
     metres; the Route message), ``acceptance_radius`` [m] its waypoint
     switching radius (see :class:`signals.PlannedRoute`). The number and
     order of obstacles is fixed by the first sample.
+
+    Samples come one at a time (:meth:`update`: message-like objects) or in
+    batches (:meth:`update_batch`: columnar arrays), in any mix: the results
+    are the same floats, bit for bit. A short batch is scored sample by
+    sample in plain floats, a long one (:data:`VECTOR_MIN_ROWS`) with numpy
+    over the whole batch: the signals of all obstacles at once, the FSMs by
+    their transitions, the monitors of a per-obstacle requirement as parallel
+    lanes.
     """
 
     def __init__(
@@ -95,10 +108,15 @@ class RunScorer:
         acceptance_radius: float = DEFAULT_ACCEPTANCE_RADIUS,
     ) -> None:
         self.requirements = check_requirement_set(requirements)
-        self._cross_track = CrossTrack(route_north, route_east, acceptance_radius)
+        self.names = tuple(requirement.name for requirement in self.requirements)
+        """Requirement names, the column order of :meth:`update_batch`'s arrays."""
+        self._route = PlannedRoute(route_north, route_east, acceptance_radius)
+        self._segment = 0  # active route segment of the cross-track error
+        self._flags = sorted(set().union(*(r.boolean_signals for r in self.requirements)))
+        self._lanes_read_e = any(r.per_obstacle and "e" in r.signals for r in self.requirements)
         self._fsms: list[SituationFSM] | None = None
         self._monitors: list[list[OnlineMonitor]] = []
-        self._situations: list[list[Situation]] = []
+        self._situations: list[list[int]] = []
         self._times: list[float] = []
         self._finished = False
 
@@ -115,7 +133,7 @@ class RunScorer:
     @property
     def situations(self) -> list[list[Situation]]:
         """FSM state after each sample, per obstacle (a copy, for plotting)."""
-        return [list(history) for history in self._situations]
+        return [[Situation(state) for state in history] for history in self._situations]
 
     def _start(self, obstacle_count: int) -> None:
         self._fsms = [SituationFSM() for _ in range(obstacle_count)]
@@ -124,6 +142,17 @@ class RunScorer:
             [OnlineMonitor(r.formula, r.normalization) for _ in range(obstacle_count if r.per_obstacle else 1)]
             for r in self.requirements
         ]
+
+    def _check(self, first: float, obstacle_count: int) -> None:
+        """Refuse samples from time ``first`` on, with ``obstacle_count`` obstacles, that cannot follow."""
+        if self._finished:
+            raise ScoringError("update() after finish(): the run has been scored")
+        if self._times and first <= self._times[-1]:
+            raise ScoringError(f"sample time {first} is not after the previous sample time {self._times[-1]}")
+        if self._fsms is not None and obstacle_count != len(self._fsms):
+            raise ScoringError(
+                f"sample at t={first} has {obstacle_count} obstacles; the run started with {len(self._fsms)}"
+            )
 
     def update(self, t: float, ownship: Any, obstacles: Sequence[Any]) -> dict[str, OnlineResult]:
         """Score the sample at time ``t`` [s] (strictly increasing).
@@ -134,43 +163,114 @@ class RunScorer:
         [-1, 1]. A rejected sample (ScoringError, SignalInputError) leaves
         the scorer unchanged.
         """
-        if self._finished:
-            raise ScoringError("update() after finish(): the run has been scored")
         t = float(t)
         if not math.isfinite(t):
             raise ScoringError(f"sample time must be finite, got {t}")
-        if self._times and t <= self._times[-1]:
-            raise ScoringError(f"sample time {t} is not after the previous sample time {self._times[-1]}")
-        if self._fsms is not None and len(obstacles) != len(self._fsms):
-            raise ScoringError(
-                f"sample at t={t} has {len(obstacles)} obstacles; the run started with {len(self._fsms)}"
-            )
-        sample = traffic_signals(ownship, obstacles, self._cross_track)
+        self._check(t, len(obstacles))
+        own = vessel_row(ownship, None)
+        rows = [vessel_row(obstacle, index) for index, obstacle in enumerate(obstacles)]
+        sample, segment = row_signals(own, rows, self._route, self._segment)
+        self._segment = segment
+        return {name: OnlineResult(*result) for name, result in zip(self.names, self._score(t, sample))}
+
+    def update_batch(self, times: ArrayLike, ownship: ArrayLike, obstacles: ArrayLike) -> BatchResult:
+        """Score n samples at once: ``times`` [s] (n,) strictly increasing;
+        ``ownship`` (n, F) and ``obstacles`` (n, K, F) state rows whose first
+        columns are ``signals.VESSEL_COLUMNS`` (north [m], east [m], course
+        [rad], speed [m/s]: ``vessel_sim.core.state.STATE_FIELDS``, whose
+        ``yaw_rate`` column is not read), K fixed by the run's first sample.
+
+        Returns (n, R) arrays, column r for requirement ``names[r]``: for
+        every sample, what :meth:`update` returns for it, bit for bit. A
+        rejected batch (ScoringError, SignalInputError, naming the sample)
+        leaves the scorer unchanged.
+        """
+        try:
+            stamps = batch_times(times)
+        except TraceError as error:
+            raise ScoringError(f"batch times: {error}") from None
+        own = state_rows(ownship, "ownship", obstacles=False)
+        rows = state_rows(obstacles, "obstacles", obstacles=True)
+        if own.shape[0] != len(stamps) or rows.shape[0] != len(stamps):
+            raise ScoringError(f"the batch has {len(stamps)} times, {own.shape[0]} own-ship rows and "
+                               f"{rows.shape[0]} obstacle rows; they must be equally many")
+        self._check(stamps[0], rows.shape[1])
+        if len(stamps) * (1 + rows.shape[1]) < VECTOR_MIN_ROWS:
+            own_rows, obstacle_rows = own[:, :4].tolist(), rows[:, :, :4].tolist()
+            if valid_state_lists(own_rows) and all(map(valid_state_lists, obstacle_rows)):
+                return self._by_sample(stamps, own_rows, obstacle_rows)
+        check_state_values(own, "ownship", obstacles=False)  # names what is wrong
+        check_state_values(rows, "obstacles", obstacles=True)
+        return self._vectorised(stamps, own, rows)
+
+    def _by_sample(self, times: list[float], own: list, obstacles: list) -> BatchResult:
+        samples, segment = [], self._segment
+        for own_row, obstacle_rows in zip(own, obstacles):  # all signals first: a rejected batch changes nothing
+            sample, segment = row_signals(own_row, obstacle_rows, self._route, segment)
+            samples.append(sample)
+        self._segment = segment
+        scored = np.array([self._score(t, sample) for t, sample in zip(times, samples)], dtype=np.float64)
+        return BatchResult(scored[:, :, 0], scored[:, :, 1], scored[:, :, 2])
+
+    def _score(self, t: float, sample: SampleSignals) -> list[tuple[float, float, float]]:
+        """Advance FSMs and monitors by one sample whose signals are known; the
+        (value, lower, upper) of each requirement, clipped."""
         if self._fsms is None:
-            self._start(len(obstacles))
-        assert self._fsms is not None
+            self._start(len(sample.obstacles))
         self._times.append(t)
-        own_values = {"e": sample.e}
+        e = sample.e
+        own_values = {"e": e}
         obstacle_values = []
-        for signals, fsm, history in zip(sample.obstacles, self._fsms, self._situations):
-            state = fsm.update(signals.d_cpa, signals.t_cpa, signals.beta_r, signals.rel_heading)
+        for (d, d_cpa, t_cpa, beta_r, rel_heading), fsm, history in zip(sample.obstacles, self._fsms,
+                                                                        self._situations):
+            state = fsm._step(d_cpa, t_cpa, beta_r, rel_heading)
             history.append(state)
-            obstacle_values.append({
-                "e": sample.e, "d": signals.d, "d_cpa": signals.d_cpa, "t_cpa": signals.t_cpa,
-                "beta_r": signals.beta_r, **situation_flags(state),
-            })
-        results: dict[str, OnlineResult] = {}
+            obstacle_values.append({**situation_flags(state), "e": e, "d": d, "d_cpa": d_cpa, "t_cpa": t_cpa,
+                                    "beta_r": beta_r})
+        results = []
         for requirement, monitors in zip(self.requirements, self._monitors):
             if not requirement.per_obstacle:
-                result = monitors[0].update(t, own_values)
+                result = monitors[0]._step(t, own_values)
+            elif len(monitors) == 1:
+                result = monitors[0]._step(t, obstacle_values[0])
             elif monitors:
-                result = _min_result(
-                    [monitor.update(t, values) for monitor, values in zip(monitors, obstacle_values)]
-                )
+                # min over obstacles, each of value, lower and upper
+                result = tuple(map(min, *[m._step(t, v) for m, v in zip(monitors, obstacle_values)]))
             else:
                 result = _VACUOUS
-            results[requirement.name] = _clipped(result)
+            value, lower, upper = result
+            results.append((clip_robustness(value), clip_robustness(lower), clip_robustness(upper)))
         return results
+
+    def _vectorised(self, stamps: list[float], own: np.ndarray, obstacles: np.ndarray) -> BatchResult:
+        signals = batch_signals(own, obstacles, self._route, self._segment)
+        if self._fsms is None:
+            self._start(obstacles.shape[1])
+        columns = signals.obstacles
+        states = advance_fsms(self._fsms, columns["d_cpa"], columns["t_cpa"], columns["beta_r"],
+                              columns["rel_heading"])
+        self._segment = signals.segment
+        self._times.extend(stamps)
+        for history, column in zip(self._situations, states.T.tolist()):
+            history.extend(column)
+        size, count = len(stamps), obstacles.shape[1]
+        own_columns = {"e": signals.e[:, None]}
+        obstacle_columns = {**columns, **flag_arrays(states, self._flags)}
+        if self._lanes_read_e:
+            obstacle_columns["e"] = np.broadcast_to(own_columns["e"], (size, count))
+        fields = np.empty((3, size, len(self.requirements)))  # value, lower, upper
+        for r, (requirement, monitors) in enumerate(zip(self.requirements, self._monitors)):
+            if not requirement.per_obstacle:
+                for out, part in zip(fields, advance_lanes(monitors, stamps, own_columns)):
+                    out[:, r] = part[:, 0]
+            elif monitors:  # the minimum over obstacles
+                for out, part in zip(fields, advance_lanes(monitors, stamps, obstacle_columns)):
+                    np.minimum.reduce(part, axis=1, out=out[:, r])
+            else:
+                fields[:, :, r] = VACUOUS_ROBUSTNESS
+        np.minimum(np.maximum(fields, -1.0, out=fields), 1.0, out=fields)  # clip_robustness, elementwise
+        value, lower, upper = fields
+        return BatchResult(value, lower, upper)
 
     def finish(self) -> dict[str, float]:
         """End the run; final robustness per requirement name, each in [-1, 1]."""
@@ -253,15 +353,10 @@ def trace_signals(
     per_obstacle, situations = [], []
     for index, arrays in enumerate(obstacle_arrays):
         signals = encounter_signal_arrays(*own, *_vessel_columns(arrays, f"obstacle {index}", samples))
-        history = tuple(situation_history(
-            signals["d_cpa"].tolist(), signals["t_cpa"].tolist(),
-            signals["beta_r"].tolist(), signals["rel_heading"].tolist(),
-        ))
-        flags = [situation_flags(state) for state in history]
-        for flag in FLAG_NAMES:
-            signals[flag] = np.array([row[flag] for row in flags], dtype=np.float64)
+        states = advance_fsms([SituationFSM()], *(signals[name][:, None] for name in _FSM_SIGNALS))[:, 0]
+        signals.update(flag_arrays(states))
         per_obstacle.append(signals)
-        situations.append(history)
+        situations.append(tuple(Situation(state) for state in states.tolist()))
     return TraceSignals(e, tuple(per_obstacle), tuple(situations))
 
 
