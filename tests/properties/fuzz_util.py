@@ -53,6 +53,10 @@ NUMBERS = st.one_of(
     st.sampled_from([0, -0.0, 1e308, -1e308, 5e-324, -(10 ** 30), 2 ** 63, float("nan"),
                      float("inf"), 1e-300, 86401, 1e6 + 1]),
     st.integers(300, 500).map(lambda digits: 10 ** digits))
+#: Numbers as text only: more digits than Python converts (4300), or integers that YAML
+#: builds by arithmetic (hex, base 60) beyond what Python can write out again.
+NUMBER_TEXT = NUMBERS.map(str) | st.sampled_from([
+    "1" * 5000, "-" + "9" * 4301, "0x" + "f" * 5000, "1" + ":59" * 3000, "0b" + "1" * 20000])
 EXPRESSION_TEXT = st.sampled_from([
     "min(t_cpa)", "max(t_cpa)", "min()", "abs()", "hypot(1)", "atan2d(1, 2, 3)",
     "1 / 0", "sqrt(-1)", "acosd(2)", "1e300 * 1e300", "1 / (1e300 * 1e300)", "theta", "x ** 2",
@@ -159,7 +163,7 @@ def mutated_text(draw: st.DrawFn, text: str, huge: int = 1_000_001) -> str | byt
         elif kind == "truncate":
             lines = lines[:index]
         elif kind == "replace number":
-            lines[index] = re.sub(r"-?\d+(\.\d+)?", lambda _m: str(draw(NUMBERS)), lines[index],
+            lines[index] = re.sub(r"-?\d+(\.\d+)?", lambda _m: draw(NUMBER_TEXT), lines[index],
                                   count=1)
         elif kind == "binary":
             raw = "".join(lines).encode()

@@ -11,7 +11,6 @@ compiled by the monitor's parser, the simulator's timing).
 """
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import pytest
@@ -31,42 +30,15 @@ TOP_KEYS = {"campaign", "mode", "seed", "budget", "gp", "requirements", "sim", "
 FILES = st.sampled_from(CAMPAIGN_FILES)
 
 
-# Three classes of refusal break the property in test_manager/search (campaign.py, case.py),
-# whose fixes belong to that package's branch: each is pinned by a strict xfail test at the
-# end of this file, and tolerated here, by name and counted in the statistics, until then.
-HUGE_INTEGER = re.compile(r"\d{309}")
-PLAIN_PATH = re.compile(r"[\w.\[\]-]+")
-
-
-def _owned_elsewhere(error: CampaignError) -> str | None:
-    first = str(error).split("\n")[0]
-    if error.problem.startswith("unknown key") and not PLAIN_PATH.fullmatch(error.path):
-        return "search: an odd key (empty, a control character) is shown as it is"
-    if len(first) >= 1000:
-        return "search: a long value or key quoted whole"
-    return None
-
-
 def load_or_refuse(path: Path, text: str | None) -> None:
     """Load the campaign ``text`` (None: the file ``path``), or check its refusal."""
     try:
         load_bench_campaign(path, text=text)
-    except OverflowError:
-        assert text is not None and HUGE_INTEGER.search(text), "an OverflowError escaped"
-        event("search: OverflowError on an integer beyond float range")
-        return
     except CampaignError as error:
-        known = _owned_elsewhere(error)
-        if known:
-            event(known)
-            return
         event("refused")
         message = str(error)
         assert_one_line(message)
-        if error.path.startswith(str(path)):  # the file as a whole: YAML, encoding, depth
-            return
-        if not error.path:
-            assert error.problem.startswith("the campaign must be a mapping"), message
+        if error.path.startswith(str(path)):  # the file as a whole: YAML, encoding, empty
             return
         assert names_a_key(error.path, text or "", TOP_KEYS), message
         return
@@ -136,30 +108,33 @@ def test_a_user_requirement_loads_or_is_refused_naming_its_key(formula, normaliz
 
 
 E2E = E2E_FILE.read_text(encoding="utf-8")
-OWNED_BY_SEARCH = "a defect of test_manager/search, fixed on its own branch"
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason=OWNED_BY_SEARCH)
+# Minimal examples the suite found, each once a defect of test_manager/search.
+
 def test_an_integer_beyond_float_range_is_refused_naming_its_key():
+    """It raised OverflowError from check_number."""
     text = E2E.replace("{d: 100}", "{d: 1" + "0" * 400 + "}")
-    try:
+    with pytest.raises(CampaignError) as error:
         load_bench_campaign(E2E_FILE, text=text)
-    except CampaignError as error:
-        assert error.path == "requirements[1].normalization.d", str(error)
+    assert error.value.path == "requirements[1].normalization.d", str(error.value)
+    assert error.value.problem.startswith("must be a finite number, got int 1000"), \
+        str(error.value)
+    assert_one_line(str(error.value))
 
 
-@pytest.mark.xfail(strict=True, reason=OWNED_BY_SEARCH)
 def test_an_empty_key_is_named_in_the_refusal():
-    try:
+    """The message had no key path at all (": unknown key; ...")."""
+    with pytest.raises(CampaignError) as error:
         load_bench_campaign(E2E_FILE, text=E2E + "'': 1\n")
-    except CampaignError as error:
-        assert error.path, str(error)
+    assert error.value.path == "''", str(error.value)
+    assert str(error.value).startswith("'': unknown key; allowed here: campaign, ")
 
 
-@pytest.mark.xfail(strict=True, reason=OWNED_BY_SEARCH)
 def test_a_long_value_is_cut_in_the_refusal():
+    """The 3000-character list was quoted whole."""
     text = E2E.replace("campaign: e2e", "campaign: [" + "a" * 3000 + "]")
-    try:
+    with pytest.raises(CampaignError) as error:
         load_bench_campaign(E2E_FILE, text=text)
-    except CampaignError as error:
-        assert len(str(error)) < 300, str(error)
+    assert error.value.path == "campaign", str(error.value)
+    assert len(str(error.value)) < 200, str(error.value)

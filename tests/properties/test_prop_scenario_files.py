@@ -27,7 +27,8 @@ TOP_KEYS = set(_TOP_REQUIRED) | set(_TOP_OPTIONAL)
 #: The problems of a document as a whole, which no key path can name.
 WHOLE_DOCUMENT = ("is not valid YAML", "is not UTF-8 text", "is nested too deeply",
                   "a scenario file may have at most", "the scenario must be a mapping",
-                  "alias *", "merge keys", "duplicate key", "cannot be a key")
+                  "alias *", "merge keys", "duplicate key", "cannot be a key",
+                  "digits; at most")
 FILES = st.sampled_from(SCENARIO_FILES)
 
 

@@ -85,7 +85,8 @@ BAD_CAMPAIGNS = {
     "binary": ("\x00\x01\x02 not text", ["is not valid YAML", "special characters"]),
     "a bare string": ("just some words\n",
                       ["the campaign must be a mapping, got str 'just some words'"]),
-    "empty file": ("", ["the campaign must be a mapping, got NoneType None"]),
+    "empty file": ("", ["campaign.yaml: the campaign must be a mapping, got nothing (the file "
+                        "is empty)"]),
     "deeply nested YAML": ("[" * 50_000, ["is nested too deeply"]),
     "unknown scenario": (edited("scenario: case1_radial", "scenario: case9"),
                          ["cases[0].scenario: unknown scenario 'case9'; known scenarios: "]),
@@ -157,9 +158,9 @@ def test_unreadable_campaign_path_is_refused(what, tmp_path, capsys):
     code, error = run_main(run_campaign, ["--campaign", str(path), "--out", str(tmp_path / "o")],
                            capsys)
     assert code == 2
-    reason = "Is a directory" if what == "a directory" else "No such file or directory"
-    assert f"run_campaign: {path}: cannot read the campaign file: [Errno" in error
-    assert reason in error
+    reason = ("is a directory, not a campaign file" if what == "a directory"
+              else "cannot be read: No such file or directory")
+    assert f"run_campaign: {path}: {reason}" in error
     assert not (tmp_path / "o").exists()
 
 

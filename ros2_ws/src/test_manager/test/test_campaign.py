@@ -1,5 +1,6 @@
 """Campaign YAML: the example files load; bad input names its key path."""
 import copy
+import os
 from pathlib import Path
 
 import pytest
@@ -179,6 +180,33 @@ BAD = {
                                             "cases[1].parameters.theta: give exactly one of length_scale and resolution"),
     "zero resolution": (lambda c: theta(c).pop("length_scale") and theta(c).update(resolution=0),
                         "cases[1].parameters.theta.resolution: must be > 0"),
+    # Integers beyond float range gave an OverflowError (found by tests/properties).
+    "huge integer sigma": (lambda c: c["gp"].update(sigma=10 ** 400),
+                           "gp.sigma: must be a finite number, got int 1000000000"),
+    "huge integer low": (lambda c: theta(c).update(low=-10 ** 400),
+                         "cases[1].parameters.theta.low: must be a finite number"),
+    "huge integer fixed": (lambda c: c["cases"][1].update(fixed={"range": 10 ** 309}),
+                           "cases[1].fixed.range: must be a finite number"),
+    "huge integer normalization": (
+        lambda c: c["requirements"].append({"name": "x", "formula": "always (d > 1)",
+                                            "normalization": {"d": 10 ** 400}}),
+        "requirements[2].normalization.d: must be a finite number"),
+    "huge integer period": (lambda c: c["sim"].update(sample_period=10 ** 400),
+                            "sim.sample_period: must be a finite number"),
+    # Odd keys are quoted in the key path (an empty one gave a message with no path).
+    "empty key": (lambda c: c.update({"": 1}), "'': unknown key; allowed here: campaign"),
+    "control character key": (lambda c: c["gp"].update({"\x07": 1}), "gp.'\\x07': unknown key"),
+    "empty range key": (lambda c: theta(c).update({"": 1}),
+                        "cases[1].parameters.theta.'': unknown key"),
+    # A range or step count beyond float range raised OverflowError (round(inf)).
+    "range beyond float range": (lambda c: theta(c).update(low=-1.7e308, high=1.7e308),
+                                 "cases[1].parameters.theta.step: high - low = inf in steps of 2"),
+    "subnormal step": (lambda c: theta(c).update(step=5e-324),
+                       "cases[1].parameters.theta.step: high - low = 120 in steps of 4.94066e-324 "
+                       "is more values than any grid holds"),
+    "name with a newline": (lambda c: c.update(campaign="t\n"), "campaign: must match"),
+    "name too long": (lambda c: c["cases"][0].update(name="c" * 129),
+                      "cases[0].name: must match ^[A-Za-z][A-Za-z0-9_-]{0,127}$"),
 }
 
 
@@ -295,5 +323,46 @@ def test_example_files_fit_the_simulators_scenario_registry():
 
 
 def test_missing_file_is_a_campaign_error(tmp_path):
-    with pytest.raises(CampaignError, match="cannot read the campaign file"):
+    with pytest.raises(CampaignError, match="absent.yaml: cannot be read: No such file"):
         load_campaign(tmp_path / "absent.yaml")
+
+
+def test_a_long_value_or_key_is_cut_in_the_message():
+    """A 3000-character value was quoted whole (found by tests/properties)."""
+    for mutate, where in ((lambda c: c.update(campaign=["a" * 3000]), "campaign: "),
+                          (lambda c: c.update({"k" * 3000: 1}), "'kkkk"),
+                          (lambda c: c["gp"].update(sigma="s" * 3000), "gp.sigma: "),
+                          (lambda c: c["cases"].append("x" * 3000), "cases[2]: ")):
+        config = base()
+        mutate(config)
+        with pytest.raises(CampaignError) as error:
+            parse_campaign(config)
+        assert str(error.value).startswith(where) and len(str(error.value)) < 200, \
+            str(error.value)[:400]
+
+
+@pytest.mark.parametrize("make, problem", [
+    (lambda tmp: Path("/dev/zero"), "is not a regular file (a device, FIFO or socket), so "
+                                    "not a campaign file"),
+    (lambda tmp: (os.mkfifo(tmp / "fifo.yaml"), tmp / "fifo.yaml")[1],
+     "is not a regular file (a device, FIFO or socket), so not a campaign file"),
+    (lambda tmp: tmp, "is a directory, not a campaign file"),
+    (lambda tmp: (tmp / "big.yaml").write_text("#" * 1_000_001) and tmp / "big.yaml",
+     "is 1,000,001 bytes; a campaign file may have at most 1,000,000"),
+    (lambda tmp: (tmp / "bin.yaml").write_bytes(b"campaign: \xff") and tmp / "bin.yaml",
+     "is not UTF-8 text (byte 10)"),
+    (lambda tmp: (tmp / "empty.yaml").write_text("") == 0 and tmp / "empty.yaml",
+     "the campaign must be a mapping, got nothing (the file is empty)"),
+    (lambda tmp: (tmp / "list.yaml").write_text("[1]") and tmp / "list.yaml",
+     "the campaign must be a mapping, got list [1]"),
+    (lambda tmp: (tmp / "digits.yaml").write_text("budget: " + "1" * 5000) and
+     tmp / "digits.yaml", ":1: the integer '11111"),
+])
+def test_a_file_that_is_no_campaign_text_is_refused_naming_it(tmp_path, make, problem):
+    """/dev/zero was read until memory ran out and a FIFO blocked (found by issue 29's
+    fuzzer); an empty file's refusal did not name it; 5000 digits raised ValueError."""
+    path = make(tmp_path)
+    with pytest.raises(CampaignError) as error:
+        load_campaign(path)
+    assert str(error.value).startswith(str(path)), str(error.value)
+    assert problem in str(error.value)

@@ -59,11 +59,15 @@ have one name, and errors name the key the user wrote.
 
 Every problem raises :class:`~test_manager.search.case.CampaignError` naming
 the key path, e.g. ``cases[1].parameters.theta.step: must be > 0, got -1``:
-unknown keys, missing keys, wrong types (bool is not a number; integers
-must be integers), NaN/inf, impossible values, empty lists or mappings,
-duplicate names and duplicate YAML keys, aliases and merge keys (the YAML
-is read by ``vessel_sim.core.strict_yaml``, the bench's one strict loader),
-and grids too large for memory. Scenario, requirement and simulator-timing
+unknown keys (an empty or odd key quoted: ``gp.'': unknown key``), missing
+keys, wrong types (bool is not a number; integers must be integers),
+NaN/inf and integers beyond float range, impossible values, empty lists or
+mappings, duplicate names and duplicate YAML keys, aliases and merge keys
+(the YAML is read by ``vessel_sim.core.strict_yaml``, the bench's one
+strict loader, which also cuts long values in messages), and grids too
+large for memory. A problem with the file as a whole names the file: not
+a regular file (a device or FIFO is never read), more than
+``MAX_CAMPAIGN_BYTES``, not UTF-8, not YAML, empty. Scenario, requirement and simulator-timing
 checks come from callables passed in, so this module knows neither the
 simulator nor the monitor; their exceptions are re-raised as CampaignError
 with the key path.
@@ -84,7 +88,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml
+from vessel_sim.core.strict_yaml import (InputFileError, StrictYamlError, describe, join_path,
+                                         load_strict_yaml, read_input_text, shown)
 
 from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
                    check_choice, check_int, check_name, check_number)
@@ -93,6 +98,9 @@ from .certificate import length_scale_for
 from .claims import (CalibratedScale, CoverResolution, FittedScale, FixedMultiplier,
                      FixedScale, StatedDelta, ValidationGate)
 from .verifier import GPSettings
+
+#: Largest campaign file [bytes] (a formula of 5000 conjuncts is about 70 kB).
+MAX_CAMPAIGN_BYTES = 1_000_000
 
 ScenarioResolver = Callable[[str, str], tuple[str, ScenarioSource]]
 ScenarioValidator = Callable[[CaseDefinition], None]
@@ -245,18 +253,23 @@ def load_campaign(path: str | Path, *, text: str | None = None,
     path = Path(path)
     if text is None:
         try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            raise CampaignError(str(path), f"cannot read the campaign file: {error}") from error
+            text = read_input_text(path, "campaign file", MAX_CAMPAIGN_BYTES)
+        except InputFileError as error:
+            raise CampaignError(str(path), error.problem) from None
     try:
         data = load_strict_yaml(text)
     except StrictYamlError as error:
         location = f"{path}:{error.line}" if error.line else str(path)
         raise CampaignError(location, error.problem) from None
-    return parse_campaign(data, scenario_resolver=scenario_resolver,
-                          scenario_validator=scenario_validator,
-                          requirement_validator=requirement_validator,
-                          sim_validator=sim_validator)
+    try:
+        return parse_campaign(data, scenario_resolver=scenario_resolver,
+                              scenario_validator=scenario_validator,
+                              requirement_validator=requirement_validator,
+                              sim_validator=sim_validator)
+    except CampaignError as error:
+        if error.path:
+            raise
+        raise CampaignError(str(path), error.problem) from None  # the file as a whole
 
 
 def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None = None,
@@ -297,35 +310,32 @@ def _mapping(value: object, path: str, *, required: tuple[str, ...],
              optional: tuple[str, ...]) -> Mapping[str, Any]:
     if not isinstance(value, Mapping):
         subject = "must" if path else "the campaign must"
-        raise CampaignError(path, f"{subject} be a mapping, got {type(value).__name__} {value!r}")
+        found = "nothing (the file is empty)" if value is None and not path else describe(value)
+        raise CampaignError(path, f"{subject} be a mapping, got {found}")
     allowed = required + optional
     for key in value:
         if key not in allowed:
-            raise CampaignError(_join(path, str(key)),
+            raise CampaignError(join_path(path, key),
                                 f"unknown key; allowed here: {', '.join(allowed)}")
     for key in required:
         if key not in value:
-            raise CampaignError(_join(path, key), "is required but missing")
+            raise CampaignError(join_path(path, key), "is required but missing")
     return value
 
 
 def _list(value: object, path: str) -> list[Any]:
     if not isinstance(value, list):
-        raise CampaignError(path, f"must be a list, got {type(value).__name__} {value!r}")
+        raise CampaignError(path, f"must be a list, got {describe(value)}")
     if not value:
         raise CampaignError(path, "must not be empty")
     return value
-
-
-def _join(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
 
 
 def _unique(names: list[str], path: str, what: str) -> None:
     seen: set[str] = set()
     for name in names:
         if name in seen:
-            raise CampaignError(path, f"{what} {name!r} is defined twice")
+            raise CampaignError(path, f"{what} {shown(name)} is defined twice")
         seen.add(name)
 
 
@@ -417,11 +427,11 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
         return RequirementSpec(name)
     formula = data["formula"]
     if not isinstance(formula, str) or not formula.strip():
-        raise CampaignError(f"{path}.formula", f"must be non-empty STL text, got {formula!r}")
+        raise CampaignError(f"{path}.formula", f"must be non-empty STL text, got {describe(formula)}")
     normalization_data = data.get("normalization", {})
     if not isinstance(normalization_data, Mapping):
         raise CampaignError(f"{path}.normalization", f"must be a mapping signal -> ν, got "
-                                                     f"{normalization_data!r}")
+                                                     f"{describe(normalization_data)}")
     normalization = {check_name(signal, f"{path}.normalization"):
                      check_number(nu, f"{path}.normalization.{signal}", minimum=0.0, strict=True)
                      for signal, nu in normalization_data.items()}
@@ -444,16 +454,16 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     else:
         if not isinstance(reference, str) or not reference.strip():
             raise CampaignError(f"{path}.scenario", f"must be a scenario name or the path of a "
-                                                    f"scenario file, got {reference!r}")
+                                                    f"scenario file, got {describe(reference)}")
         scenario, source = _call_validator(lambda ref: resolver(name, ref), reference,
                                            f"{path}.scenario")
     parameters_data = data["parameters"]
     if not isinstance(parameters_data, Mapping) or not parameters_data:
         raise CampaignError(f"{path}.parameters", f"must be a non-empty mapping of parameter "
-                                                  f"name -> range, got {parameters_data!r}")
+                                                  f"name -> range, got {describe(parameters_data)}")
     parameters = []
     for key, range_data in parameters_data.items():
-        key_path = f"{path}.parameters.{key}"
+        key_path = join_path(f"{path}.parameters", key)
         check_name(key, key_path)
         fields = dict(_mapping(range_data, key_path, required=("low", "high", "step", "unit"),
                                optional=("length_scale", "resolution")))
@@ -470,12 +480,12 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     fixed = data.get("fixed", {})
     if not isinstance(fixed, Mapping):
         raise CampaignError(f"{path}.fixed", f"must be a mapping of parameter name -> value, "
-                                             f"got {fixed!r}")
+                                             f"got {describe(fixed)}")
     requirements = data.get("requirements", list(campaign_requirements))
     for i, requirement in enumerate(_list(requirements, f"{path}.requirements")):
         if requirement not in campaign_requirements:
             raise CampaignError(f"{path}.requirements[{i}]",
-                                f"{requirement!r} is not a campaign requirement; "
+                                f"{shown(requirement)} is not a campaign requirement; "
                                 f"defined: {', '.join(campaign_requirements)}")
     try:
         case = CaseDefinition(name=name, scenario=scenario, parameters=tuple(parameters),

@@ -30,9 +30,12 @@ from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
+from vessel_sim.core.strict_yaml import describe, shown
 
-#: Names of cases, parameters and requirements.
-NAME_PATTERN = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+#: Names of campaigns, cases, parameters and requirements: at most 128 characters, so
+#: that a run folder ``<campaign>-<time>`` or a scenario copy ``<case>.yaml`` is a file
+#: name every file system takes (255 bytes).
+NAME_PATTERN = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,127}$")
 
 #: Largest grid a case may define. The grid itself is small (k floats per
 #: point) but the search keeps one posterior row per observation for every
@@ -79,50 +82,61 @@ def check_number(value: object, path: str, *, minimum: float | None = None,
         if isinstance(value, str) and _parses_as_float(value):
             # PyYAML (YAML 1.1) reads 1e3 as text; 1.0e3 is a float.
             hint = " (YAML reads exponents without a decimal point as text; write e.g. 1.0e3)"
-        raise CampaignError(path, f"must be a number, got {type(value).__name__} {value!r}{hint}")
-    number = float(value)
+        raise CampaignError(path, f"must be a number, got {describe(value)}{hint}")
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond float range (~1.8e308)
+        raise CampaignError(path, f"must be a finite number, got {describe(value)}, beyond "
+                                  "the range of a float") from None
     if not math.isfinite(number):
         raise CampaignError(path, f"must be finite, got {number}")
     if minimum is not None:
         if strict and not number > minimum:
-            raise CampaignError(path, f"must be > {minimum:g}, got {value!r}")
+            raise CampaignError(path, f"must be > {minimum:g}, got {shown(value)}")
         if not strict and not number >= minimum:
-            raise CampaignError(path, f"must be >= {minimum:g}, got {value!r}")
+            raise CampaignError(path, f"must be >= {minimum:g}, got {shown(value)}")
     return number
 
 
 def check_int(value: object, path: str, *, minimum: int | None = None) -> int:
     """``value`` as an int (no bool, no float) with an optional lower bound."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise CampaignError(path, f"must be an integer, got {type(value).__name__} {value!r}")
+        raise CampaignError(path, f"must be an integer, got {describe(value)}")
     number = int(value)
     if minimum is not None and number < minimum:
-        raise CampaignError(path, f"must be >= {minimum}, got {number}")
+        raise CampaignError(path, f"must be >= {minimum}, got {shown(number)}")
     return number
 
 
 def check_bool(value: object, path: str) -> bool:
     """``value`` as a bool (YAML true/false only)."""
     if not isinstance(value, bool):
-        raise CampaignError(path, f"must be true or false, got {type(value).__name__} {value!r}")
+        raise CampaignError(path, f"must be true or false, got {describe(value)}")
     return value
 
 
 def check_name(value: object, path: str) -> str:
     """``value`` as a name matching :data:`NAME_PATTERN`."""
     if not isinstance(value, str):
-        raise CampaignError(path, f"must be a string, got {type(value).__name__} {value!r}")
-    if not NAME_PATTERN.match(value):
-        raise CampaignError(path, f"must match {NAME_PATTERN.pattern} "
-                                  f"(a letter, then letters, digits, _ or -), got {value!r}")
+        raise CampaignError(path, f"must be a string, got {describe(value)}")
+    if not NAME_PATTERN.fullmatch(value):  # match() would take a trailing newline
+        raise CampaignError(path, f"must match {NAME_PATTERN.pattern} (a letter, then "
+                                  f"letters, digits, _ or -; at most 128 characters), "
+                                  f"got {shown(value)}")
     return value
 
 
 def check_choice(value: object, path: str, choices: tuple[str, ...]) -> str:
     """``value`` as one of ``choices``."""
     if not isinstance(value, str) or value not in choices:
-        raise CampaignError(path, f"must be one of {', '.join(choices)}, got {value!r}")
+        raise CampaignError(path, f"must be one of {', '.join(choices)}, got {shown(value)}")
     return value
+
+
+def _count(number: int) -> str:
+    """A count for a message: exact up to 10^15, else in scientific notation (a step of
+    1e-300 makes a grid of some 10^302 points)."""
+    return f"{number:,}" if number < 10 ** 15 else f"{number:.2e}"
 
 
 def _parses_as_float(text: str) -> bool:
@@ -161,10 +175,14 @@ class ParameterRange:
         step = check_number(self.step, f"{path}.step", minimum=0.0, strict=True)
         check_number(self.length_scale, f"{path}.length_scale", minimum=0.0, strict=True)
         if not isinstance(self.unit, str) or not self.unit:
-            raise CampaignError(f"{path}.unit", f"must be a non-empty string, got {self.unit!r}")
+            raise CampaignError(f"{path}.unit", f"must be a non-empty string, got {shown(self.unit)}")
         if low > high:
             raise CampaignError(f"{path}.high", f"must be >= low ({low:g}), got {high:g}")
         intervals = (high - low) / step
+        if not math.isfinite(intervals):  # the range or its count of steps beyond float range
+            raise CampaignError(f"{path}.step", f"high - low = {high - low:g} in steps of "
+                                                f"{step:g} is more values than any grid holds: "
+                                                f"use a coarser step or a smaller range")
         if abs(intervals - round(intervals)) > _GRID_TOLERANCE * max(1.0, intervals):
             raise CampaignError(f"{path}.step", f"high - low = {high - low:g} must be a whole "
                                                 f"number of steps, got step {step:g}")
@@ -245,7 +263,7 @@ class CaseDefinition:
     def __post_init__(self) -> None:
         check_name(self.name, "name")
         if not isinstance(self.scenario, str) or not self.scenario:
-            raise CampaignError("scenario", f"must be a non-empty string, got {self.scenario!r}")
+            raise CampaignError("scenario", f"must be a non-empty string, got {shown(self.scenario)}")
         parameters = tuple(self.parameters)
         if not parameters:
             raise CampaignError("parameters", "must define at least one swept parameter, got none")
@@ -275,9 +293,10 @@ class CaseDefinition:
                                                    f"{self.scenario_source!r}")
         n_points = math.prod(p.count for p in parameters)
         if n_points > MAX_GRID_POINTS:
-            raise CampaignError("parameters", f"the grid has {n_points:,} points; the limit is "
-                                              f"{MAX_GRID_POINTS:,} (a search keeps {8 * n_points:,} "
-                                              f"bytes per observation): use coarser steps")
+            raise CampaignError("parameters", f"the grid has {_count(n_points)} points; the limit "
+                                              f"is {MAX_GRID_POINTS:,} (a search keeps "
+                                              f"{_count(8 * n_points)} bytes per observation): "
+                                              f"use coarser steps")
         object.__setattr__(self, "parameters", parameters)
         object.__setattr__(self, "fixed", MappingProxyType(fixed))
         object.__setattr__(self, "requirements", requirements)

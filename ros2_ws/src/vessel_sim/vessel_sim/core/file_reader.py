@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .expressions import Expression, ExpressionError, compile_expression, constant
-from .strict_yaml import LocatedDict, LocatedList
+from .strict_yaml import LocatedDict, LocatedList, describe, join_path, shown
 
 #: Most points of one list of [north, east] pairs.
 MAX_WAYPOINTS = 1000
@@ -98,34 +98,6 @@ class Field:
 
 # --- the structure reader -------------------------------------------------------
 
-def join_path(path: str, key: object) -> str:
-    return f"{path}.{path_key(key)}" if path else path_key(key)
-
-
-_PLAIN_KEY = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
-
-
-def path_key(key: object) -> str:
-    """A key as a key path shows it: plain keys as they are, any other (empty,
-    long, with spaces or punctuation, not text) quoted and cut, so that the
-    path is never empty and the message stays one readable line."""
-    return key if isinstance(key, str) and _PLAIN_KEY.match(key) else shown(key)
-
-
-def shown(value: object) -> str:
-    """``repr(value)`` cut to a readable length."""
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def describe(value: object) -> str:
-    """``type value`` for a message, in YAML's words, cut to a readable length."""
-    kind = {LocatedDict: "mapping", LocatedList: "list"}.get(type(value), type(value).__name__)
-    text = repr(dict(value) if isinstance(value, dict) else
-                list(value) if isinstance(value, list) else value)
-    return f"{kind} {text if len(text) <= 60 else text[:57] + '...'}"
-
-
 class Reader:
     """Reads the loaded YAML tree; knows the names an expression may use."""
 
@@ -165,7 +137,7 @@ class Reader:
         if not isinstance(value, str) or not value.strip():
             raise Problem(data.line_of(key), join_path(path, key),
                            f"must be non-empty text, got {describe(value)}")
-        if pattern is not None and not pattern.match(value):
+        if pattern is not None and not pattern.fullmatch(value):  # match() takes a final \n
             raise Problem(data.line_of(key), join_path(path, key),
                            f"{shown(value)} is not allowed: it must match {pattern.pattern}")
         return value

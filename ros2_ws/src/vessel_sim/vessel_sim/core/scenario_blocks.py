@@ -31,12 +31,12 @@ from typing import Any, Callable
 
 from .environment import Current, Environment, Variation, Wind, check_current
 from .errors import ScenarioError
-from .file_reader import Field, Kind, Problem, Reader, describe, join_path
+from .file_reader import Field, Kind, Problem, Reader
 from .perception.config import (TRACKERS, TRANSPONDER_CLASSES, AISConfig, NavigationConfig,
                                 PERFECT_NAVIGATION, PerceptionConfig, RadarConfig, TrackerConfig,
                                 m_of_n_problem)
 from .presets import ENVIRONMENT_PRESETS, PERCEPTION_PRESETS
-from .strict_yaml import LocatedDict
+from .strict_yaml import LocatedDict, describe, join_path
 
 #: The first MMSI of a scenario's targets (257: Norway's MID); target k gets this + k.
 FIRST_MMSI = 257_000_001

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import math
 import re
-import stat
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,7 +41,7 @@ from .expressions import (MAX_NAME_LENGTH, Expression, ExpressionError, compile_
                           is_valid_name)
 from .file_reader import (ACCELERATION, ANGLE, ANY, DISTANCE, DURATION, HULL_BEAM, HULL_LENGTH,
                           MIN_RANGE, POSITION, SIGNED_DISTANCE, SPEED, TIME, TURN_RATE, Field,
-                          Kind, Problem, Reader, describe, join_path, shown)
+                          Kind, Problem, Reader)
 from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange,
                         ObstacleBehaviour, RangeBelow, ScriptedManoeuvre, TcpaBelow,
                         WaypointFollower)
@@ -52,7 +51,8 @@ from .scenario_blocks import (EnvironmentBlock, PerceptionBlock, read_environmen
                               read_perception)
 from .scenarios import ParameterSpec, ScenarioSpec
 from .state import VesselState, wrap_angle
-from .strict_yaml import LocatedDict, LocatedList, StrictYamlError, load_strict_yaml
+from .strict_yaml import (InputFileError, LocatedDict, LocatedList, StrictYamlError, describe,
+                          join_path, load_strict_yaml, read_input_text, shown)
 
 #: Size limits of one file; beyond them a file is a mistake or an attack.
 MAX_FILE_BYTES = 1_000_000
@@ -426,34 +426,10 @@ def load_scenario_file(path: str | Path) -> ScenarioSpec:
 def read_scenario_text(path: str | Path) -> str:
     """The text of the scenario file at ``path``: a readable regular file of at
     most ``MAX_FILE_BYTES`` of UTF-8, else ScenarioFileError naming it."""
-    path = Path(path)
-    source = str(path)
     try:
-        status = path.stat()
-        regular = stat.S_ISREG(status.st_mode)
-        raw = b""
-        if regular and status.st_size <= MAX_FILE_BYTES:
-            with path.open("rb") as file:  # bounded: /proc files report size 0, files grow
-                raw = file.read(MAX_FILE_BYTES + 1)
-    except (OSError, ValueError) as error:  # ValueError: a NUL byte in the path
-        reason = getattr(error, "strerror", None) or str(error)
-        raise ScenarioFileError(source, None, "", f"cannot be read: {reason}") from None
-    if stat.S_ISDIR(status.st_mode):
-        raise ScenarioFileError(source, None, "", "is a directory, not a scenario file")
-    if not regular:  # reading a device or a FIFO never ends, or blocks
-        raise ScenarioFileError(source, None, "", "is not a regular file (a device, FIFO or "
-                                                  "socket), so not a scenario file")
-    if max(status.st_size, len(raw)) > MAX_FILE_BYTES:
-        size = f"{status.st_size:,}" if status.st_size > MAX_FILE_BYTES else \
-            f"more than {MAX_FILE_BYTES:,}"
-        raise ScenarioFileError(source, None, "", f"is {size} bytes; a scenario file may have "
-                                                  f"at most {MAX_FILE_BYTES:,}")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise ScenarioFileError(source, None, "", f"is not UTF-8 text (byte {error.start})") \
-            from None
-    return text
+        return read_input_text(path, "scenario file", MAX_FILE_BYTES)
+    except InputFileError as error:
+        raise ScenarioFileError(str(path), None, "", error.problem) from None
 
 
 def _parse(data: object, source: str) -> ScenarioDefinition:

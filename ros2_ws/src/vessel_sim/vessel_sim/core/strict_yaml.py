@@ -9,7 +9,9 @@ What ``yaml.safe_load`` would accept quietly and this refuses, with the line:
 - aliases (``*name``): a file that says the same thing twice should say it
   twice, and expanding aliases is the classic way to make a small file
   huge; merge keys (``<<``) for the same reason;
-- unhashable keys (a list or mapping as a key).
+- unhashable keys (a list or mapping as a key);
+- an integer of more digits than Python converts (``sys.int_info``), which
+  PyYAML lets escape as a ValueError.
 
 Mappings come back as :class:`LocatedDict` and sequences as
 :class:`LocatedList`, ordinary ``dict``/``list`` subclasses that also know
@@ -17,10 +19,20 @@ the line of each key or item, so a schema check can say where a bad value
 is. Nesting deeper than Python's recursion limit is refused as well.
 Errors are :class:`StrictYamlError` with one-line messages; no module here
 knows what the document means.
+
+:func:`read_input_text` reads such a file (bounded, regular files only,
+UTF-8), and :func:`shown`, :func:`describe` and :func:`join_path` put a
+value or key of the loaded tree into a message, cut to one readable line,
+so that a scenario file and a campaign file are read and refused alike
+(:func:`as_typed` the same for a command-line value).
 """
 from __future__ import annotations
 
+import re
+import stat
+import sys
 from collections.abc import Hashable
+from pathlib import Path
 
 import yaml
 
@@ -99,8 +111,18 @@ def _construct_sequence(loader: _StrictLoader, node: yaml.SequenceNode) -> Locat
                        _line(node), [_line(child) for child in node.value])
 
 
+def _construct_int(loader: _StrictLoader, node: yaml.ScalarNode) -> int:
+    try:
+        return yaml.SafeLoader.construct_yaml_int(loader, node)
+    except ValueError:  # Python converts at most sys.int_info.str_digits_check_threshold
+        raise StrictYamlError(_line(node), f"the integer {shown(node.value)} has "
+                                           f"{len(node.value):,} digits; at most "
+                                           f"{sys.get_int_max_str_digits():,} are read") from None
+
+
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
+_StrictLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 
 
 def load_strict_yaml(text: str) -> object:
@@ -117,3 +139,86 @@ def load_strict_yaml(text: str) -> object:
     except RecursionError:
         raise StrictYamlError(None, "is nested too deeply (beyond Python's recursion "
                                     "limit)") from None
+
+
+class InputFileError(ValueError):
+    """A file cannot be read as an input file's text; ``problem`` says why (the
+    caller names the file, in its own error type)."""
+
+    def __init__(self, problem: str) -> None:
+        super().__init__(problem)
+        self.problem = problem
+
+
+def read_input_text(path: str | Path, kind: str, max_bytes: int) -> str:
+    """The text of the ``kind`` (e.g. "scenario file") at ``path``: a readable
+    regular file of at most ``max_bytes`` of UTF-8, else InputFileError."""
+    path = Path(path)
+    try:
+        status = path.stat()
+        regular = stat.S_ISREG(status.st_mode)
+        raw = b""
+        if regular and status.st_size <= max_bytes:
+            with path.open("rb") as file:  # bounded: /proc files report size 0, files grow
+                raw = file.read(max_bytes + 1)
+    except (OSError, ValueError) as error:  # ValueError: a NUL byte in the path
+        raise InputFileError(f"cannot be read: {getattr(error, 'strerror', None) or error}") \
+            from None
+    if stat.S_ISDIR(status.st_mode):
+        raise InputFileError(f"is a directory, not a {kind}")
+    if not regular:  # reading a device or a FIFO never ends, or blocks
+        raise InputFileError(f"is not a regular file (a device, FIFO or socket), so not a {kind}")
+    if max(status.st_size, len(raw)) > max_bytes:
+        size = f"{status.st_size:,}" if status.st_size > max_bytes else f"more than {max_bytes:,}"
+        raise InputFileError(f"is {size} bytes; a {kind} may have at most {max_bytes:,}")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise InputFileError(f"is not UTF-8 text (byte {error.start})") from None
+
+
+# --- values of the tree in messages ---------------------------------------------
+
+#: Longest value or key a message shows; a longer one is cut.
+SHOWN_LENGTH = 60
+
+
+def shown(value: object) -> str:
+    """``repr(value)`` cut to a readable length (an integer too long for Python to
+    write out is described instead)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int beyond sys.get_int_max_str_digits() digits, or holding one
+        what = "" if isinstance(value, int) else "holding an integer of "
+        return f"<{what}more than {sys.get_int_max_str_digits():,} digits>"
+    return text if len(text) <= SHOWN_LENGTH else text[:SHOWN_LENGTH - 3] + "..."
+
+
+def as_typed(text: str) -> str:
+    """A command-line value for a message, as the user typed it: plain when it is
+    printable text without spaces of readable length, else quoted and cut."""
+    plain = text and text.isprintable() and not any(c.isspace() for c in text)
+    return text if plain and len(text) <= 4 * SHOWN_LENGTH else shown(text)
+
+
+def describe(value: object) -> str:
+    """``type value`` for a message, in YAML's words, cut to a readable length."""
+    kind = {LocatedDict: "mapping", LocatedList: "list"}.get(type(value), type(value).__name__)
+    plain = dict(value) if isinstance(value, dict) else list(value) \
+        if isinstance(value, list) else value
+    return f"{kind} {shown(plain)}"
+
+
+_PLAIN_KEY = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+
+
+def path_key(key: object) -> str:
+    """A key as a key path shows it: plain keys as they are, any other (empty,
+    long, with spaces or punctuation, not text) quoted and cut, so that the
+    path is never empty and the message stays one readable line."""
+    return key if isinstance(key, str) and _PLAIN_KEY.match(key) else shown(key)
+
+
+def join_path(path: str, key: object) -> str:
+    """The key path of ``key`` inside the item at ``path`` ("" the document)."""
+    return f"{path}.{path_key(key)}" if path else path_key(key)
