@@ -122,12 +122,30 @@ def test_bad_scenario_input_of_a_campaign_is_refused_in_one_line(
 
 
 @pytest.mark.parametrize("extra, fragment", [
-    (["--sweep", "phi"], "--sweep 'phi': 'phi' is not a parameter of the scenario; its "
+    (["--sweep", "phi"], "--sweep phi: 'phi' is not a parameter of the scenario; its "
                          "parameters: theta, speed"),
-    (["--sweep", "theta=-90:90"], "--sweep 'theta=-90:90': expected NAME=LOW:STEP:HIGH"),
-    (["--sweep", "theta=-90:x:90"], "--sweep 'theta=-90:x:90': 'x' is not a number"),
-    (["--sweep", "theta=-90:70:90"], "cases[0].parameters.theta.step: high - low = 180 must "
-                                     "be a whole number of steps"),
+    (["--sweep", "theta=-90:90"], "--sweep theta=-90:90: expected NAME=LOW:STEP:HIGH"),
+    (["--sweep", "theta=-90:x:90"], "--sweep theta=-90:x:90: step 'x' is not a number"),
+    # Issue 29: these named keys of the generated campaign the user never wrote.
+    (["--sweep", "theta=-90:70:90"], "--sweep theta=-90:70:90: high - low = 180 must be a "
+                                     "whole number of steps, got step 70"),
+    (["--sweep", "theta=nan:1:90"], "--sweep theta=nan:1:90: low must be a finite number, "
+                                    "got nan"),
+    (["--sweep", "theta=-90:1:1e400"], "--sweep theta=-90:1:1e400: high must be a finite "
+                                       "number, got 1e400"),
+    (["--sweep", "theta=-90:1e-300:90"], "--sweep theta=-90:1e-300:90: the grid has 1.80e+302 "
+                                         "points; the limit is 1,000,000"),
+    (["--sweep", "theta=-90:5e-324:90"], "--sweep theta=-90:5e-324:90: high - low = 180 in "
+                                         "steps of 4.94066e-324 is more values than any grid"),
+    (["--sweep", "theta=-90:-1:90"], "--sweep theta=-90:-1:90: step must be > 0, got -1"),
+    (["--sweep", "theta=90:1:-90"], "--sweep theta=90:1:-90: high must be >= low (90), got -90"),
+    (["--sweep", "theta=-100:1:90"], "--sweep theta=-100:1:90: sweeps [-100, 90] but the "
+                                     "scenario allows [-90, 90] deg"),
+    (["--sweep", "theta=-90:0.01:90", "--sweep", "speed=1:0.01:15"],
+     "--sweep theta=-90:0.01:90 --sweep speed=1:0.01:15: the grid has 25,219,401 points"),
+    (["--sweep", "theta", "--sweep", "theta=-90:1:90"], "--sweep theta=-90:1:90: theta is swept "
+                                                        "twice"),
+    (["--sweep", "theta=-100 :1:90"], "--sweep 'theta=-100 :1:90': sweeps [-100, 90]"),
     (["--budget", "0"], "--budget: must be >= 1, got 0"),
 ])
 def test_bad_quick_campaign_input_is_refused_in_one_line(extra, fragment, tmp_path, capsys):

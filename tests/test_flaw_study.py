@@ -149,8 +149,9 @@ def test_workers_script_quick_table(tmp_path):
     assert out.read_text() in result.stdout
 
 
-def test_workers_script_refuses_a_bad_list(capsys):
-    assert study_cli.main(["--workers", "1,x", "--quick", "--output", "/dev/null"], checkout()) == 2
+def test_workers_script_refuses_a_bad_list(capsys, tmp_path):
+    assert study_cli.main(["--workers", "1,x", "--quick", "--output", str(tmp_path / "s.md")],
+                          checkout()) == 2
     assert "--workers must be a comma-separated list of integers >= 1, got '1,x'" in \
         capsys.readouterr().err
 

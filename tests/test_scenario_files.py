@@ -219,7 +219,8 @@ def test_check_scenario_draws_nothing_unless_asked(tmp_path):
                         "before it"),
     (None, ["--set", "t_cpa=1000"], "parameter 't_cpa' = 1000.0 of scenario 'imazu_01' is not "
                                     "allowed: it must be a finite number in [90, 240] s"),
-    (None, ["--set", "theta"], "--set 'theta': expected NAME=VALUE"),
+    (None, ["--set", "theta"], "--set theta: expected NAME=VALUE"),
+    (None, ["--set", "t_cpa=1e400"], "--set t_cpa=1e400: '1e400' is not a finite number"),
 ])
 def test_check_scenario_refuses_bad_input_in_one_line_without_a_picture(content, args,
                                                                          message, tmp_path):

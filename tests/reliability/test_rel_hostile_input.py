@@ -292,9 +292,9 @@ def test_output_folder_that_cannot_be_made_is_refused(what, tmp_path, capsys):
     code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out", str(out),
                                           "--backend", "direct"], capsys)
     assert code == 2
-    assert error.startswith(f"run_campaign: --out {out}: cannot create the run folder {out}/rel-")
-    assert error.rstrip().endswith("Not a directory" if what == "a file"
-                                   else "No such file or directory")
+    assert error == (f"run_campaign: --out {out}: is a file, not a folder\n" if what == "a file"
+                     else f"run_campaign: --out {out}: cannot be written: nothing can be created "
+                          "in /proc: No such file or directory\n")
 
 
 def test_unusable_domain_id_leaves_no_run_folder(tmp_path, capsys):

@@ -24,9 +24,12 @@ from vessel_sim.core import ScenarioError, VesselParams, load_scenario_file
 from vessel_sim.core.nominal import nominal_tracks
 from vessel_sim.core.scenario import Scenario
 from vessel_sim.core.scenarios import ScenarioSpec
+from vessel_sim.core.strict_yaml import as_typed, shown
 
 from ..runs.atomic import write_atomic
 from .checkout import Checkout
+from .outputs import OutputError, output_file
+from .parser import ArgumentParser, input_path
 
 
 class InputError(Exception):
@@ -34,11 +37,11 @@ class InputError(Exception):
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="check_scenario.py",
+    parser = ArgumentParser(prog="check_scenario.py",
                                      description=__doc__.split("\n\n")[1],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("file", type=Path, help="scenario YAML file")
-    parser.add_argument("--png", type=Path, default=None,
+    parser.add_argument("file", type=input_path, help="scenario YAML file")
+    parser.add_argument("--png", default=None,
                         help="draw the scenario into this PNG file (default: no picture)")
     parser.add_argument("--set", dest="values", action="append", default=[],
                         metavar="NAME=VALUE",
@@ -51,14 +54,17 @@ def overrides(pairs: list[str]) -> dict[str, float]:
     values: dict[str, float] = {}
     for pair in pairs:
         name, sep, text = pair.partition("=")
+        where = f"--set {as_typed(pair)}"
         if not sep or not name:
-            raise InputError(f"--set {pair!r}: expected NAME=VALUE, e.g. --set theta=20")
+            raise InputError(f"{where}: expected NAME=VALUE, e.g. --set theta=20")
         try:
             value = float(text)
         except ValueError:
-            raise InputError(f"--set {pair!r}: {text!r} is not a number") from None
+            raise InputError(f"{where}: {shown(text)} is not a number") from None
+        if not math.isfinite(value):  # 1e400 is read as inf
+            raise InputError(f"{where}: {shown(text)} is not a finite number")
         if name in values:
-            raise InputError(f"--set {pair!r}: {name} is set twice")
+            raise InputError(f"{where}: {shown(name)} is set twice")
         values[name] = value
     return values
 
@@ -161,6 +167,7 @@ def write_png(scenario: Scenario, path: Path) -> None:
     from vessel_sim.preview import scenario_figure
 
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         write_atomic(path, png_bytes(scenario_figure(scenario)))
     except OSError as error:
         raise InputError(f"cannot write the picture {path}: {error.strerror or error}") from None
@@ -171,16 +178,17 @@ def main(argv: list[str], checkout: Checkout) -> int:
     del checkout  # a scenario file names everything it needs
     args = parse_args(argv)
     try:
+        png = output_file("--png", args.png)
         given = overrides(args.values)
         spec = load_scenario_file(args.file)
         scenario = spec.make(spec.with_defaults(given))
         text = describe(spec, scenario, given)
-        if args.png is not None:
-            write_png(scenario, args.png)
-    except (ScenarioError, InputError) as error:
+        if png is not None:
+            write_png(scenario, png)
+    except (ScenarioError, InputError, OutputError) as error:
         print(f"check_scenario: {error}", file=sys.stderr)
         return 2
     print(text)
-    if args.png is not None:
-        print(f"picture: {args.png}")
+    if png is not None:
+        print(f"picture: {png}")
     return 0

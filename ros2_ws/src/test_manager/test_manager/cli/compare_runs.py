@@ -17,25 +17,25 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from ..analysis.compare import CompareError, compare_runs, regressions, render_markdown
 from ..runs.journal import JournalError
 from ..runs.run_folder import WarmStartError
 from ..search.case import CampaignError
 from .checkout import Checkout
+from .outputs import OutputError, output_file
+from .parser import ArgumentParser, input_path
 
 EXIT_NO_REGRESSION, EXIT_REGRESSION, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="compare_runs.py", description=__doc__.split("\n\n")[1],
+    parser = ArgumentParser(prog="compare_runs.py", description=__doc__.split("\n\n")[1],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("run_a", type=Path, metavar="RUN_A", help="the earlier run folder")
-    parser.add_argument("run_b", type=Path, metavar="RUN_B", help="the later run folder")
-    parser.add_argument("--json", type=Path, metavar="FILE", help="also write the comparison "
-                                                                  "as JSON")
-    parser.add_argument("--markdown", type=Path, metavar="FILE",
+    parser.add_argument("run_a", type=input_path, metavar="RUN_A", help="the earlier run folder")
+    parser.add_argument("run_b", type=input_path, metavar="RUN_B", help="the later run folder")
+    parser.add_argument("--json", metavar="FILE", help="also write the comparison as JSON")
+    parser.add_argument("--markdown", metavar="FILE",
                         help="write the Markdown to FILE instead of stdout")
     return parser.parse_args(argv)
 
@@ -45,18 +45,22 @@ def main(argv: list[str], checkout: Checkout) -> int:
     not needed."""
     args = parse_args(argv)
     try:
+        outputs = {"json": output_file("--json", args.json),
+                   "markdown": output_file("--markdown", args.markdown)}
         comparison = compare_runs(args.run_a, args.run_b)
-    except (CompareError, CampaignError, JournalError, WarmStartError, OSError) as error:
+    except (CompareError, CampaignError, JournalError, WarmStartError, OSError,
+            OutputError) as error:
         print(f"compare_runs: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     text = render_markdown(comparison)
+    documents = {"json": json.dumps(comparison, indent=2, allow_nan=False) + "\n",
+                 "markdown": text}
     try:
-        if args.json is not None:
-            args.json.write_text(json.dumps(comparison, indent=2, allow_nan=False) + "\n",
-                                 encoding="utf-8")
-        if args.markdown is not None:
-            args.markdown.write_text(text, encoding="utf-8")
-        else:
+        for kind, path in outputs.items():
+            if path is not None:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_text(documents[kind], encoding="utf-8")
+        if outputs["markdown"] is None:
             print(text, end="")
     except OSError as error:
         print(f"compare_runs: cannot write {error.filename}: {error.strerror}", file=sys.stderr)

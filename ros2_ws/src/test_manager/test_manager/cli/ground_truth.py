@@ -38,7 +38,6 @@ map per requirement for a 2-parameter one.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import subprocess
 import sys
@@ -54,8 +53,10 @@ from ..orchestration.bench import complete_parameters, load_bench_campaign, requ
 from ..orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant
 from ..orchestration.pool import Job, PoolError, SimSettings, open_pool
 from ..search.campaign import CampaignConfig
-from ..search.case import CaseDefinition, ParameterRange
+from ..search.case import CampaignError, CaseDefinition, ParameterRange
 from .checkout import Checkout
+from .outputs import OutputError, output_folder
+from .parser import ArgumentParser, input_path
 
 # The paper's Fig. 17 grid and window half-widths about the lowest point.
 ZOOM_SHAPE = (71, 41)
@@ -251,10 +252,11 @@ def plot(path: Path, figures: Path) -> Path:
 
 def main(argv: list[str], checkout: Checkout) -> int:
     """``ground_truth.py ARGV`` in ``checkout``: the exit status (module docstring)."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("case", help="case name in the campaign, e.g. case1 or case2")
-    parser.add_argument("--campaign", type=Path, default=checkout.campaign("paper_case_study"))
-    parser.add_argument("--out", type=Path, default=checkout.ground_truths,
+    parser.add_argument("--campaign", type=input_path,
+                        default=checkout.campaign("paper_case_study"))
+    parser.add_argument("--out", default=checkout.ground_truths,
                         help="folder of the .npz files")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                         help="simulations at once (default: the cores); > 1 runs them on Ray")
@@ -279,6 +281,9 @@ def main(argv: list[str], checkout: Checkout) -> int:
             raise GroundTruthScriptError(f"--checkpoint must be >= 1, got {args.checkpoint}")
         if args.window is not None and not args.zoom:
             raise GroundTruthScriptError("--window only applies with --zoom")
+        args.out = output_folder("--out", args.out)
+        if args.plot:
+            output_folder("--plot", checkout.figures)
         bcmpc_variant(args.ca)  # refuses an unknown or external CA system
         config = load_bench_campaign(args.campaign)
         cases = {case.name: case for case in config.cases}
@@ -310,7 +315,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
                             args.fresh, checkout, args.ray_address)
         if args.plot:
             plot(final, checkout.figures)
-    except (GroundTruthScriptError, gt.GroundTruthError, PoolError, CAChoiceError) as error:
+    except (GroundTruthScriptError, gt.GroundTruthError, PoolError, CAChoiceError,
+            CampaignError, OutputError) as error:
         print(f"ground_truth: {error}", file=sys.stderr)
         return 2
     except GroundTruthInterrupted as interrupted:

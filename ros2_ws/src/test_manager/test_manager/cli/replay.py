@@ -38,6 +38,8 @@ import yaml
 from ..analysis.replay import ReplayError, RescoreResult, rescore, resimulate_run_file
 from ..runs.mcap_log import McapLogError, RunLog, open_run
 from .checkout import Checkout
+from .outputs import OutputError, output_file
+from .parser import ArgumentParser, input_path
 
 EXIT_REPRODUCED = 0
 EXIT_MISMATCH = 1
@@ -57,12 +59,12 @@ def _positive(text: str) -> float:
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[1],
+    parser = ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[1],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("mcap", type=Path, help="a run file, runs/<case>/<run_id>.mcap")
-    parser.add_argument("--plot", type=Path, metavar="OUT.png",
+    parser.add_argument("mcap", type=input_path, help="a run file, runs/<case>/<run_id>.mcap")
+    parser.add_argument("--plot", metavar="OUT.png",
                         help="write the run's time-lapse figure to OUT.png")
-    parser.add_argument("--foxglove", type=Path, metavar="OUT.mcap",
+    parser.add_argument("--foxglove", metavar="OUT.mcap",
                         help="write a copy with the live view's /autosim/scene for Foxglove")
     parser.add_argument("--resimulate", action="store_true",
                         help="also simulate the run again from the file alone (built-in "
@@ -232,22 +234,25 @@ def main(argv: list[str], checkout: Checkout) -> int:
     args = parse_args(argv)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
+        plot_file = output_file("--plot", args.plot)
+        foxglove_file = output_file("--foxglove", args.foxglove)
         result = rescore(args.mcap)
         status = report(result)
         if args.resimulate:
             status = max(status, compare_resimulated(result, args.mcap))
-        if args.plot is not None:
-            plot(result, args.plot)
-        if args.foxglove is not None:
+        if plot_file is not None:
+            plot(result, plot_file)
+        if foxglove_file is not None:
             from ..analysis.foxglove_export import export
 
-            counts = export(args.mcap, args.foxglove)
+            foxglove_file.parent.mkdir(parents=True, exist_ok=True)
+            counts = export(args.mcap, foxglove_file)
             scenes = counts.pop("/autosim/scene")
-            print(f"Foxglove copy written to {args.foxglove}: {sum(counts.values())} recorded "
+            print(f"Foxglove copy written to {foxglove_file}: {sum(counts.values())} recorded "
                   f"messages and {scenes} scene updates")
         if args.publish:
             publish(args.mcap, args.rate, args.wait)
-    except (McapLogError, ReplayError) as error:
+    except (McapLogError, ReplayError, OutputError) as error:
         print(f"{PROG}: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as error:

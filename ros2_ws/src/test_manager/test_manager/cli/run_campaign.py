@@ -77,24 +77,26 @@ from ..runs.session import SessionError, check_journal
 from ..search.campaign import CampaignConfig, campaign_differences
 from ..search.case import CampaignError
 from .checkout import Checkout
+from .outputs import OutputError, output_file, output_folder
+from .parser import ArgumentParser, input_path
 
 
 def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
     """The options of ``argv``, each checked on its own and against the others (an
     argparse refusal, exit status 2, otherwise); ``args.checkout`` is ``checkout``."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="run_campaign.py", description=__doc__.split("\n\n")[1],
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="Outputs: RUN_DIR/provenance.json (the CA system under test), "
                "RUN_DIR/journal.jsonl, "
                "RUN_DIR/runs/<case>/<run_id>.mcap, "
                "RUN_DIR/summary.json, RUN_DIR/report.md, RUN_DIR/figures/, RUN_DIR/logs/.")
-    parser.add_argument("--campaign", type=Path, default=None,
+    parser.add_argument("--campaign", type=input_path, default=None,
                         help="campaign YAML file (default: campaigns/default.yaml; with "
                              "--resume, the run folder's own copy)")
-    parser.add_argument("--resume", type=Path, metavar="RUN_DIR", default=None,
+    parser.add_argument("--resume", type=input_path, metavar="RUN_DIR", default=None,
                         help="continue the campaign in RUN_DIR from its journal")
-    parser.add_argument("--scenario", type=Path, metavar="FILE", default=None,
+    parser.add_argument("--scenario", type=input_path, metavar="FILE", default=None,
                         help="a quick single-case campaign on the scenario file FILE (the "
                              "three built-in requirements, shared mode, the GP settings: the "
                              "claim of campaigns/default.yaml)")
@@ -104,7 +106,7 @@ def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
     parser.add_argument("--budget", type=int, default=None, metavar="N",
                         help="with --scenario: at most N simulations (default: the budget "
                              "of campaigns/default.yaml)")
-    parser.add_argument("--out", type=Path, default=checkout.runs,
+    parser.add_argument("--out", default=checkout.runs,
                         help="where new run folders are created (default: runs/)")
     parser.add_argument("--backend", choices=("dds", "direct"), default="dds",
                         help="dds: ROS 2 node processes (default); direct: in-process cores")
@@ -144,7 +146,7 @@ def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
     parser.add_argument("--ca-version", metavar="TEXT", default=None,
                         help="with --ca external: your CA system's version, recorded in the run "
                              "folder; needed to --warm-start from or to its campaigns")
-    parser.add_argument("--warm-start", type=Path, metavar="RUN_DIR", default=None,
+    parser.add_argument("--warm-start", type=input_path, metavar="RUN_DIR", default=None,
                         help="start a new campaign with the observations of RUN_DIR, an earlier "
                              "campaign of the same CA system and version, bench and simulator "
                              "settings (refused otherwise); they count towards the budget")
@@ -160,7 +162,7 @@ def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
                              "terminal, or the verdicts and a progress line every 30 s "
                              "elsewhere)")
     gate = parser.add_argument_group("CI gate")
-    gate.add_argument("--junit", type=Path, metavar="FILE", default=None,
+    gate.add_argument("--junit", metavar="FILE", default=None,
                       help="write JUnit XML: one test case per case and requirement (also "
                            "for a partial campaign)")
     gate.add_argument("--fail-on", metavar="VERDICTS", default=format_fail_on(DEFAULT_FAIL_ON),
@@ -171,8 +173,6 @@ def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
         args.fail_on = parse_fail_on(args.fail_on)
     except GateError as error:
         parser.error(str(error))
-    if args.junit is not None and args.junit.is_dir():
-        parser.error(f"--junit {args.junit}: is a directory; name the XML file to write")
     if args.backend == "direct" and args.ca == EXTERNAL:
         parser.error("--ca external needs --backend dds")
     if args.workers is not None and args.workers < 1:
@@ -185,6 +185,8 @@ def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
         parser.error(f"--remote-workers {args.remote_workers} exceeds --workers {args.workers}")
     if (args.interface is not None or args.peers is not None) and args.backend != "dds":
         parser.error("--interface and --peers need --backend dds")
+    if args.domain_id is not None and args.backend != "dds":
+        parser.error("--domain-id needs --backend dds: the direct backend uses no ROS domain")
     if args.ray_address is not None and args.backend != "direct":
         parser.error("--ray-address needs --backend direct")
     if args.ca_version is not None and args.ca != "external":
@@ -231,15 +233,20 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     """The campaign, once every input of the run is known to be acceptable.
 
     Nothing is created before this passes, so a refused input leaves no
-    output behind. For ``--resume``, the run folder's own campaign copy is
+    output behind; ``--junit`` and ``--out`` must be writable
+    (``cli/outputs.py``). For ``--resume``, the run folder's own campaign copy is
     the campaign, and the folder's journal must be that campaign's, replay
     without error and have been written with ``--workers`` workers. Fills in
-    ``args.workers`` (default 1, on resume the journal's),
+    ``args.junit`` and ``args.out`` (paths), ``args.workers`` (default 1, on
+    resume the journal's),
     ``args.journal_warnings`` (the replay's warnings, to be shown) and
     ``args.ca`` (default ``bcmpc``; on resume the CA system recorded in the
     run folder, which never mixes two).
     """
     args.journal_warnings = ()
+    # Before any work: a result that cannot be written would waste the campaign.
+    args.junit = output_file("--junit", args.junit)
+    args.out = output_folder("--out", args.out) if args.resume is None else Path(args.out)
     if args.ca is not None:
         check_ca(args.ca)
     args.network = None
@@ -398,7 +405,7 @@ def main(argv: list[str], checkout: Checkout) -> int:
                         live=live).run()
         wall = time.monotonic() - started
     except (CampaignError, SessionError, JournalError, DomainAllocationError,
-            RunFolderError, LiveViewError, CAChoiceError, NetworkError) as error:
+            RunFolderError, LiveViewError, CAChoiceError, NetworkError, OutputError) as error:
         print(f"run_campaign: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except CampaignFailed as error:

@@ -26,7 +26,6 @@ import re
 import signal
 import sys
 import time
-from pathlib import Path
 
 from ..orchestration.isolation import (LOCALHOST, DomainAllocationError, NetworkError,
                                        check_domain_id, domain_env, isolate_process,
@@ -35,6 +34,8 @@ from ..orchestration.orchestrator import CampaignFailed, StatusListener, wait_fo
 from ..orchestration.supervisor import Supervisor
 from ..orchestration.workers import WorkerConfigError, WorkerGraph, check_worker_config
 from .checkout import Checkout
+from .outputs import OutputError, output_folder
+from .parser import ArgumentParser
 
 NAMESPACE = re.compile(r"/[A-Za-z_][A-Za-z0-9_]*")
 
@@ -44,7 +45,7 @@ class WorkerFailed(RuntimeError):
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="run_worker.py", description=__doc__.split("\n\n")[1],
+    parser = ArgumentParser(prog="run_worker.py", description=__doc__.split("\n\n")[1],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--namespace", required=True, metavar="/wK",
                         help="this worker's namespace, as the campaign's host printed it")
@@ -59,7 +60,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--max-restarts", type=int, default=2,
                         help="how often the worker graph is restarted after a node died "
                              "(default 2)")
-    parser.add_argument("--logs", type=Path, default=None, metavar="DIR",
+    parser.add_argument("--logs", default=None, metavar="DIR",
                         help="node logs (default: runs/worker-<K>-<time>/)")
     args = parser.parse_args(argv)
     if NAMESPACE.fullmatch(args.namespace) is None:
@@ -76,13 +77,13 @@ def say(line: str) -> None:
 
 
 def run(args: argparse.Namespace, checkout: Checkout) -> None:
+    logs = output_folder("--logs", args.logs or checkout.runs /
+                         f"worker-{args.namespace.strip('/')}-{time.strftime('%Y%m%d-%H%M%S')}")
     domain = check_domain_id(args.domain_id)
     peers = [p for p in (args.peers or "").split(",") if p]
     where = network_mode(args.interface, peers) if args.interface or peers else LOCALHOST
     env = domain_env(domain, where, base=checkout.env)
     isolate_process(env)  # the listener below is a participant too
-    logs = args.logs or checkout.runs / \
-        f"worker-{args.namespace.strip('/')}-{time.strftime('%Y%m%d-%H%M%S')}"
     say(f"{args.namespace} joins ROS domain {domain} ({where.describe()}); waiting up to "
         f"{args.wait_timeout:g} s for the campaign's bench; node logs in {logs}")
     listener = StatusListener(domain)
@@ -130,7 +131,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
     args = parse_args(argv)
     try:
         run(args, checkout)
-    except (DomainAllocationError, NetworkError, WorkerConfigError, CampaignFailed) as error:
+    except (DomainAllocationError, NetworkError, WorkerConfigError, CampaignFailed,
+            OutputError) as error:
         print(f"run_worker: {error}", file=sys.stderr)
         return 2
     except WorkerFailed as error:

@@ -50,7 +50,6 @@ With ``--quick`` both run on the sub-grid with few seeds and write only
 """
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
@@ -68,6 +67,8 @@ from ..search.case import CampaignError
 from ..search.claims import ValidationGate
 from ..search.verifier import Verdict
 from .checkout import Checkout
+from .outputs import OutputError, output_file, output_folder
+from .parser import ArgumentParser, input_path
 
 #: The study's campaign (``campaigns/<name>.yaml``); docs/RESULTS.md's blocks are its.
 DEFAULT_CAMPAIGN = "paper_case_study"
@@ -415,9 +416,9 @@ def batch_study(args, config, settings: study.StudySettings) -> str:
 
 def main(argv: list[str], checkout: Checkout) -> int:
     """``study.py ARGV`` in ``checkout``: the exit status (module docstring)."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--campaign", type=Path, default=checkout.campaign(DEFAULT_CAMPAIGN))
-    parser.add_argument("--ground-truth", type=Path, default=checkout.ground_truths,
+    parser = ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--campaign", type=input_path, default=checkout.campaign(DEFAULT_CAMPAIGN))
+    parser.add_argument("--ground-truth", type=input_path, default=checkout.ground_truths,
                         help="folder of <case>.npz ground truths")
     parser.add_argument("--cases", nargs="+", help="cases to study (default: the campaign's)")
     parser.add_argument("--seeds", type=int, help=f"seeds for everything random "
@@ -425,8 +426,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
     parser.add_argument("--n-lhs", type=int, default=10, help="LHS points of the LHS variants")
     parser.add_argument("--quick", action="store_true", help="coarse sub-grid, few seeds")
     parser.add_argument("--stride", type=int, default=2, help="--quick: keep every n-th grid value")
-    parser.add_argument("--output", type=Path, help="write the tables here (required with --quick)")
-    parser.add_argument("--figures", type=Path,
+    parser.add_argument("--output", help="write the tables here (required with --quick)")
+    parser.add_argument("--figures",
                         help=f"figure folder (full mode: {checkout.relative(checkout.figures)})")
     parser.add_argument("--ca", default=BCMPC, metavar="CA",
                         help="whose ground truths: bcmpc (default) or bcmpc:VARIANT")
@@ -439,6 +440,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
     args.checkout = checkout
     started = time.monotonic()
     try:
+        args.output = output_file("--output", args.output)
+        args.figures = output_folder("--figures", args.figures)
         if args.quick and args.output is None:
             raise StudyScriptError("--quick needs --output PATH (it never writes docs/RESULTS.md)")
         flawed = bcmpc_variant(args.ca) != UNFLAWED
@@ -467,7 +470,7 @@ def main(argv: list[str], checkout: Checkout) -> int:
             update_block(checkout.results, block, *markers(option))
             print(f"tables -> {checkout.relative(checkout.results)}", file=sys.stderr)
     except (StudyScriptError, gt.GroundTruthError, study.StudyError, CAChoiceError,
-            ResultsDocError) as error:
+            ResultsDocError, CampaignError, OutputError) as error:
         print(f"study: {error}", file=sys.stderr)
         return 2
     print(f"study: done in {time.monotonic() - started:.1f} s", file=sys.stderr)

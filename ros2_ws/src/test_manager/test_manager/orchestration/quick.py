@@ -25,45 +25,60 @@ run folder is an ordinary one (resume, report):
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 from vessel_sim.core import ScenarioError, load_scenario_file
-from vessel_sim.core.strict_yaml import load_strict_yaml
+from vessel_sim.core.strict_yaml import as_typed, load_strict_yaml, shown
 
 from ..search.campaign import load_campaign
-from ..search.case import CampaignError
+from ..search.case import CampaignError, CaseDefinition, ParameterRange
 
 REQUIREMENTS = ("safety", "mission", "colreg")
 DEFAULT_INTERVALS = 40
 LENGTH_SCALE_DIVISOR = 20.0
 
 
-def _number(text: str, option: str) -> float:
+def _number(text: str, part: str, where: str) -> float:
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
-        raise CampaignError(option, f"{text!r} is not a number") from None
+        raise CampaignError(where, f"{part} {shown(text)} is not a number") from None
+    if not math.isfinite(value):
+        raise CampaignError(where, f"{part} must be a finite number, got {as_typed(text)}")
+    return value
 
 
-def _sweep(option: str, declared: dict) -> tuple[str, dict[str, object]]:
-    """One ``--sweep`` value as (name, range mapping of the campaign schema)."""
+def _sweep(option: str, declared: dict) -> tuple[str, ParameterRange]:
+    """One ``--sweep`` value as (name, its grid); a bad one raises CampaignError naming
+    the option as typed (the campaign it makes would name keys the user never wrote)."""
     name, sep, grid = option.partition("=")
-    where = f"--sweep {option!r}"
+    where = f"--sweep {as_typed(option)}"
     if name not in declared:
-        raise CampaignError(where, f"{name!r} is not a parameter of the scenario; its "
+        raise CampaignError(where, f"{shown(name)} is not a parameter of the scenario; its "
                                    f"parameters: {', '.join(declared) or 'none'}")
     parameter = declared[name]
     if sep:
         parts = grid.split(":")
         if len(parts) != 3:
             raise CampaignError(where, "expected NAME=LOW:STEP:HIGH, e.g. --sweep theta=-160:2:160")
-        low, step, high = (_number(part, where) for part in parts)
+        low, step, high = (_number(text, part, where)
+                           for text, part in zip(parts, ("low", "step", "high")))
     else:
         low, high = parameter.minimum, parameter.maximum
         step = (high - low) / DEFAULT_INTERVALS if high > low else 1.0
     length_scale = (high - low) / LENGTH_SCALE_DIVISOR if high > low else 1.0
-    return name, {"low": low, "high": high, "step": step, "length_scale": length_scale,
-                  "unit": parameter.unit}
+    try:
+        axis = ParameterRange(name=name, low=low, high=high, step=step,
+                              length_scale=length_scale, unit=parameter.unit)
+    except CampaignError as error:  # error.path is NAME.FIELD
+        field = error.path.rpartition(".")[2]
+        raise CampaignError(where, f"{field} {error.problem}" if error.problem.startswith(
+            "must") else error.problem) from None
+    if not parameter.minimum <= low <= high <= parameter.maximum:
+        raise CampaignError(where, f"sweeps [{low:g}, {high:g}] but the scenario allows "
+                                   f"{parameter.allowed()}")
+    return name, axis
 
 
 def quick_campaign(scenario_file: Path, sweeps: list[str], budget: int | None,
@@ -71,7 +86,13 @@ def quick_campaign(scenario_file: Path, sweeps: list[str], budget: int | None,
     """The YAML text of the quick campaign (module docstring), with the claim and the
     budget of ``default_campaign`` (a campaign file); raises CampaignError naming the
     option, or the scenario file's or the default campaign's own error."""
-    default = load_campaign(default_campaign)  # refused here, with its key path, if bad
+    try:  # its cases are not used, so their scenarios are not read
+        default = load_campaign(default_campaign,
+                                scenario_resolver=lambda _case, reference: (reference, None))
+    except CampaignError as error:  # named by the file: the user did not write it here
+        if error.path.startswith(str(default_campaign)):
+            raise
+        raise CampaignError(str(default_campaign), str(error)) from None
     gp = load_strict_yaml(Path(default_campaign).read_text(encoding="utf-8")).get("gp", {})
     try:
         spec = load_scenario_file(scenario_file)
@@ -83,13 +104,25 @@ def quick_campaign(scenario_file: Path, sweeps: list[str], budget: int | None,
                                           "needs at least one to sweep")
     if budget is not None and budget < 1:
         raise CampaignError("--budget", f"must be >= 1, got {budget}")
-    parameters: dict[str, dict[str, object]] = {}
-    for option in sweeps or [next(iter(declared))]:
-        name, grid = _sweep(option, declared)
-        if name in parameters:
-            raise CampaignError(f"--sweep {option!r}", f"{name} is swept twice")
-        parameters[name] = grid
+    options = sweeps or [next(iter(declared))]
+    axes: dict[str, ParameterRange] = {}
+    for option in options:
+        name, axis = _sweep(option, declared)
+        if name in axes:
+            raise CampaignError(f"--sweep {as_typed(option)}", f"{name} is swept twice")
+        axes[name] = axis
+    budget = budget if budget is not None else default.budget
+    try:
+        case = CaseDefinition(name=spec.name, scenario=spec.name, parameters=tuple(axes.values()),
+                              fixed={}, requirements=REQUIREMENTS)
+        case.check_memory(min(budget, case.n_points))
+    except CampaignError as error:  # the grid of every --sweep together is too large
+        sweep = " ".join(f"--sweep {as_typed(option)}" for option in sweeps) or "the sweep"
+        raise CampaignError(sweep, error.problem) from None
     # JSON is YAML: every value is written exactly (floats by repr) and quoted safely.
+    parameters = {name: {"low": axis.low, "high": axis.high, "step": axis.step,
+                         "length_scale": axis.length_scale, "unit": axis.unit}
+                  for name, axis in axes.items()}
     case = {"name": spec.name, "scenario": str(Path(scenario_file).resolve()),
             "parameters": parameters}
     return "\n".join([
@@ -98,7 +131,7 @@ def quick_campaign(scenario_file: Path, sweeps: list[str], budget: int | None,
         f"campaign: {json.dumps('quick-' + spec.name)}",
         "mode: shared",
         "seed: 0",
-        f"budget: {budget if budget is not None else default.budget}",
+        f"budget: {budget}",
         f"gp: {json.dumps(gp, ensure_ascii=False)}",
         f"requirements: {json.dumps(list(REQUIREMENTS))}",
         f"cases: [{json.dumps(case)}]", ""])

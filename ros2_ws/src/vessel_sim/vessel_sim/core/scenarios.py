@@ -20,6 +20,7 @@ from typing import Callable, Iterable, Mapping
 from .checks import is_finite_real
 from .errors import ScenarioError
 from .scenario import Scenario
+from .strict_yaml import shown
 
 
 @dataclass(frozen=True)
@@ -70,7 +71,8 @@ class ScenarioSpec:
         unknown = [n for n in names if n not in self.parameter_names]
         if unknown:
             raise ScenarioError(
-                f"scenario '{self.name}' has no parameter(s) {', '.join(repr(n) for n in unknown)}; "
+                f"scenario '{self.name}' has no parameter(s) "
+                f"{', '.join(shown(n) for n in unknown)}; "
                 f"its parameters are: {self._listing()}")
 
     def defaults(self) -> dict[str, float]:
