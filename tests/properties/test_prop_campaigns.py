@@ -22,7 +22,7 @@ from fuzz_util import (CAMPAIGN_FILES, NUMBERS, ROOT, TEXT, VALUES, assert_one_l
                        mutated_text, mutated_tree, names_a_key, source_document)
 from stl_monitor.core.requirements import (BOOLEAN_SIGNALS, COLREG_TEXT, MISSION_TEXT,
                                            REAL_SIGNALS, SAFETY_TEXT)
-from test_manager.orchestration.bench import load_bench_campaign
+from test_manager.orchestration.composition import load_bench_campaign
 from test_manager.search.case import CampaignError
 
 E2E_FILE = ROOT / "tests" / "data" / "e2e.yaml"  # a built-in and a user requirement

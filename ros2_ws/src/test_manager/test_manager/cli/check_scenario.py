@@ -38,8 +38,8 @@ class InputError(Exception):
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = ArgumentParser(prog="check_scenario.py",
-                                     description=__doc__.split("\n\n")[1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+                            description=__doc__.split("\n\n")[1],
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("file", type=input_path, help="scenario YAML file")
     parser.add_argument("--png", default=None,
                         help="draw the scenario into this PNG file (default: no picture)")

@@ -31,7 +31,7 @@ EXIT_NO_REGRESSION, EXIT_REGRESSION, EXIT_BAD_INPUT = 0, 1, 2
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = ArgumentParser(prog="compare_runs.py", description=__doc__.split("\n\n")[1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_a", type=input_path, metavar="RUN_A", help="the earlier run folder")
     parser.add_argument("run_b", type=input_path, metavar="RUN_B", help="the later run folder")
     parser.add_argument("--json", metavar="FILE", help="also write the comparison as JSON")

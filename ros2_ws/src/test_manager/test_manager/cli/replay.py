@@ -60,7 +60,7 @@ def _positive(text: str) -> float:
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("mcap", type=input_path, help="a run file, runs/<case>/<run_id>.mcap")
     parser.add_argument("--plot", metavar="OUT.png",
                         help="write the run's time-lapse figure to OUT.png")

@@ -59,7 +59,7 @@ from pathlib import Path
 from ..analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT, EXIT_BENCH_ERROR,
                              EXIT_INTERRUPTED, GateError, exit_code, format_fail_on,
                              parse_fail_on)
-from ..orchestration.bench import load_bench_campaign, load_run_campaign
+from ..orchestration.composition import load_bench_campaign, load_run_campaign
 from ..orchestration.ca import (BCMPC, EXTERNAL, CAChoiceError, check_ca, known_choices,
                                 recorded_ca)
 from ..orchestration.console import CampaignConsole
@@ -346,7 +346,7 @@ def start_live_view(port: int, workers: int) -> LiveView:
     """The Foxglove server of ``--live`` for ``workers`` worker graphs, serving the
     message definitions of this build."""
     from ..runs.manager import worker_namespaces
-    from ..runs.recorder import ament_share_dirs, ros2msg_schema
+    from ..runs.msg_schema import ament_share_dirs, ros2msg_schema
 
     shares = ament_share_dirs()
     return LiveView(port=port, schema_of=lambda type_name: ros2msg_schema(type_name, shares),
@@ -449,7 +449,8 @@ def finish(args: argparse.Namespace, run_dir: Path | None, wall: float | None, *
     if run_dir is None:
         return code
     from ..analysis.junit import junit_xml
-    from ..analysis.report import ReportError, load_summary, print_verdicts, write_report
+    from ..analysis.report import print_verdicts, write_report
+    from ..analysis.summary import ReportError, load_summary
     try:
         report = write_report(run_dir, backend=args.backend, ca=args.ca, wall_time_s=wall,
                               stopped=stopped)

@@ -46,7 +46,7 @@ class WorkerFailed(RuntimeError):
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = ArgumentParser(prog="run_worker.py", description=__doc__.split("\n\n")[1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--namespace", required=True, metavar="/wK",
                         help="this worker's namespace, as the campaign's host printed it")
     parser.add_argument("--domain-id", type=int, required=True, metavar="D",
