@@ -23,6 +23,7 @@ from fuzz_util import (CAMPAIGN_FILES, NUMBERS, ROOT, TEXT, VALUES, assert_one_l
 from stl_monitor.core.requirements import (BOOLEAN_SIGNALS, COLREG_TEXT, MISSION_TEXT,
                                            REAL_SIGNALS, SAFETY_TEXT)
 from test_manager.orchestration.composition import load_bench_campaign
+from test_manager.search.campaign import parse_campaign
 from test_manager.search.case import CampaignError
 
 E2E_FILE = ROOT / "tests" / "data" / "e2e.yaml"  # a built-in and a user requirement
@@ -105,6 +106,26 @@ def test_a_user_requirement_loads_or_is_refused_naming_its_key(formula, normaliz
         requirement["per_obstacle"] = per_obstacle
     document["requirements"].append(requirement)
     load_or_refuse(path, dump(document))
+
+
+@fuzz(examples=200)
+@given(NUMBERS, NUMBERS, NUMBERS, st.sampled_from(["length_scale", "resolution"]), NUMBERS)
+def test_any_numbers_of_a_range_make_a_grid_or_are_refused_naming_the_range(
+        low, step, high, scale_key, scale):
+    """A range or a step count beyond float range raised OverflowError (found here)."""
+    grid = {"low": low, "step": step, "high": high, "unit": "deg", scale_key: scale}
+    campaign = {"campaign": "t", "budget": 3, "requirements": ["safety"],
+                "cases": [{"name": "c", "scenario": "s", "parameters": {"theta": grid}}]}
+    try:
+        case = parse_campaign(campaign).cases[0]
+    except CampaignError as error:
+        event("refused")
+        assert_one_line(str(error))
+        assert error.path.startswith("cases[0].parameters"), str(error)
+        return
+    event("a grid")
+    (axis,) = case.parameters
+    assert axis.count == case.n_points >= 1 and axis.values[-1] == axis.high
 
 
 E2E = E2E_FILE.read_text(encoding="utf-8")

@@ -122,8 +122,9 @@ def edited(draw: st.DrawFn, base: list[list[str]], options: dict[str, st.SearchS
     one), an option dropped or repeated, one token of an option dropped, or junk."""
     groups = [list(group) for group in base]
     for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["option"] * 4 + ["extra"] + [
-            "drop option", "drop token", "repeat", "junk"]))
+        # Mostly edits that make the command line hostile: an accepted one runs (~1 s).
+        kind = draw(st.sampled_from(["option"] * 5 + ["extra", "drop option", "repeat"]
+                                    + ["drop token", "junk"] * 2))
         at = draw(st.integers(0, len(groups)))
         if kind in ("option", "extra"):
             table = options if kind == "option" else extra
@@ -231,18 +232,8 @@ FOUND_RUN_CAMPAIGN = [
     ["--budget", "-" + "9" * 5000, "--campaign", "{root}/campaigns/default.yaml"],  # quoted whole
     ["\r", "{root}/campaigns/default.yaml"],  # the carriage return broke argparse's line
     ["--scenario", "{root}/campaigns/tiny.yaml", "--sweep", "course=170:5e-324:190"],
+    ["--campaign", "a\nb.yaml"], ["--resume", "{root}/\r"],  # file names on one line
 ]
-
-
-@pytest.mark.parametrize("argv", FOUND_RUN_CAMPAIGN, ids=lambda argv: " ".join(argv)[:60])
-def test_a_command_line_found_by_the_suite_is_refused(argv, tmp_path):
-    make_checkout(tmp_path)
-    before = listing(tmp_path)
-    code, _stdout, stderr = run(run_campaign, [*concrete(argv, tmp_path), "--backend", "direct"],
-                                tmp_path)
-    assert code == 2, stderr
-    check_refusal("run_campaign.py", stderr)
-    assert listing(tmp_path) == before
 
 
 def test_a_quick_campaign_takes_a_default_campaign_whose_case_names_a_file(tmp_path):
@@ -298,14 +289,20 @@ FOUND_CHECK_SCENARIO = [
     ["{root}/campaigns/tiny.yaml", "--set", "course=1e400"],
     ["{root}/fifo"],
     ["--set", "course=-" + "9" * 5000, "{root}/campaigns/tiny.yaml"],  # quoted whole
+    ["--png", "{root}/picture.png", "\x1e"],  # the deep profile's: printed raw, a line break
 ]
 
 
-@pytest.mark.parametrize("argv", FOUND_CHECK_SCENARIO, ids=lambda argv: " ".join(argv)[:60])
-def test_a_check_scenario_command_line_found_by_the_suite_is_refused(argv, tmp_path):
+FOUND = [*((run_campaign, [*argv, "--backend", "direct"]) for argv in FOUND_RUN_CAMPAIGN),
+         *((check_scenario, argv) for argv in FOUND_CHECK_SCENARIO)]
+
+
+@pytest.mark.parametrize("command, argv", FOUND,
+                         ids=[" ".join(argv)[:60] for _command, argv in FOUND])
+def test_a_command_line_found_by_the_suite_is_refused(command, argv, tmp_path):
     make_checkout(tmp_path)
     before = listing(tmp_path)
-    code, stdout, stderr = run(check_scenario, concrete(argv, tmp_path), tmp_path)
+    code, stdout, stderr = run(command, concrete(argv, tmp_path), tmp_path)
     assert (code, stdout) == (2, ""), stderr
-    check_refusal("check_scenario.py", stderr)
+    check_refusal(command.__name__.rsplit(".", 1)[1] + ".py", stderr)
     assert listing(tmp_path) == before

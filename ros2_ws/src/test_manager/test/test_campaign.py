@@ -204,6 +204,11 @@ BAD = {
     "subnormal step": (lambda c: theta(c).update(step=5e-324),
                        "cases[1].parameters.theta.step: high - low = 120 in steps of 4.94066e-324 "
                        "is more values than any grid holds"),
+    # A step far beyond the range passed the whole-steps check and dropped high from the
+    # grid (found by tests/properties).
+    "step beyond the range": (lambda c: theta(c).update(low=0, high=1, step=1e9),
+                              "cases[1].parameters.theta.step: high - low = 1 is less than one "
+                              "step 1e+09: the grid would end at low"),
     "name with a newline": (lambda c: c.update(campaign="t\n"), "campaign: must match"),
     "name too long": (lambda c: c["cases"][0].update(name="c" * 129),
                       "cases[0].name: must match ^[A-Za-z][A-Za-z0-9_-]{0,127}$"),

@@ -215,4 +215,5 @@ def test_paths_that_are_no_scenario_file_are_refused(make, fragment, tmp_path):
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
-    assert str(error.value) == f"{path}: {fragment}"
+    shown = str(path).replace("\x00", "\\x00")  # a file name stays on one printable line
+    assert str(error.value) == f"{shown}: {fragment}"

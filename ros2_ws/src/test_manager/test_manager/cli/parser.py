@@ -15,6 +15,8 @@ import argparse
 from pathlib import Path
 from typing import NoReturn
 
+from vessel_sim.core.strict_yaml import printable
+
 #: Longest refusal message argparse's text is cut to [characters].
 MESSAGE_LENGTH = 300
 
@@ -22,7 +24,7 @@ MESSAGE_LENGTH = 300
 def one_line(message: str) -> str:
     """``message`` with every control character escaped (``\\r``, ``\\x00``), cut to
     :data:`MESSAGE_LENGTH`."""
-    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+    text = printable(message)
     return text if len(text) <= MESSAGE_LENGTH else text[:MESSAGE_LENGTH - 3] + "..."
 
 

@@ -56,6 +56,8 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from vessel_sim.core.strict_yaml import printable
+
 from ..analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT, EXIT_BENCH_ERROR,
                              EXIT_INTERRUPTED, GateError, exit_code, format_fail_on,
                              parse_fail_on)
@@ -260,7 +262,8 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
         return load_bench_campaign(campaign_path(args), text=campaign_text(args))
     run_dir = args.resume.resolve()
     if not RunFolder(run_dir).campaign.is_file():
-        raise SessionError(f"{run_dir} is not a campaign run folder (no {RunFolder.campaign.name})")
+        raise SessionError(f"{printable(str(run_dir))} is not a campaign run folder (no "
+                           f"{RunFolder.campaign.name})")
     stored = load_run_campaign(run_dir)
     if args.campaign is not None:
         differences = campaign_differences(stored, load_bench_campaign(args.campaign))
@@ -313,8 +316,8 @@ def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
         return Origin(provenance, None)
     source = RunFolder(args.warm_start.resolve())
     if not source.campaign.is_file():
-        raise SessionError(f"--warm-start {source.path}: is not a campaign run folder "
-                           f"(no {RunFolder.campaign.name})")
+        raise SessionError(f"--warm-start {printable(str(source.path))}: is not a campaign run "
+                           f"folder (no {RunFolder.campaign.name})")
     earlier = source.warm_start_for(load_run_campaign(source.path), config, provenance)
     if not earlier.records:
         raise SessionError(f"--warm-start {source.path}: none of its valid runs is one this "

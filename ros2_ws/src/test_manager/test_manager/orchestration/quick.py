@@ -104,18 +104,17 @@ def quick_campaign(scenario_file: Path, sweeps: list[str], budget: int | None,
                                           "needs at least one to sweep")
     if budget is not None and budget < 1:
         raise CampaignError("--budget", f"must be >= 1, got {budget}")
-    options = sweeps or [next(iter(declared))]
     axes: dict[str, ParameterRange] = {}
-    for option in options:
+    for option in sweeps or [next(iter(declared))]:
         name, axis = _sweep(option, declared)
         if name in axes:
             raise CampaignError(f"--sweep {as_typed(option)}", f"{name} is swept twice")
         axes[name] = axis
     budget = budget if budget is not None else default.budget
     try:
-        case = CaseDefinition(name=spec.name, scenario=spec.name, parameters=tuple(axes.values()),
+        grid = CaseDefinition(name=spec.name, scenario=spec.name, parameters=tuple(axes.values()),
                               fixed={}, requirements=REQUIREMENTS)
-        case.check_memory(min(budget, case.n_points))
+        grid.check_memory(min(budget, grid.n_points))
     except CampaignError as error:  # the grid of every --sweep together is too large
         sweep = " ".join(f"--sweep {as_typed(option)}" for option in sweeps) or "the sweep"
         raise CampaignError(sweep, error.problem) from None

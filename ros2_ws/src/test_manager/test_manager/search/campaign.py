@@ -363,7 +363,8 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
         return RequirementSpec(name)
     formula = data["formula"]
     if not isinstance(formula, str) or not formula.strip():
-        raise CampaignError(f"{path}.formula", f"must be non-empty STL text, got {describe(formula)}")
+        raise CampaignError(f"{path}.formula", f"must be non-empty STL text, got "
+                                               f"{describe(formula)}")
     normalization_data = data.get("normalization", {})
     if not isinstance(normalization_data, Mapping):
         raise CampaignError(f"{path}.normalization", f"must be a mapping signal -> ν, got "

@@ -30,7 +30,7 @@ from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
-from vessel_sim.core.strict_yaml import describe, shown
+from vessel_sim.core.strict_yaml import describe, printable, shown
 
 #: Names of campaigns, cases, parameters and requirements: at most 128 characters, so
 #: that a run folder ``<campaign>-<time>`` or a scenario copy ``<case>.yaml`` is a file
@@ -59,7 +59,8 @@ class CampaignError(ValueError):
     """
 
     def __init__(self, path: str, problem: str) -> None:
-        super().__init__(f"{path}: {problem}" if path else problem)
+        # A file's name may hold any character but a message stays one line.
+        super().__init__(f"{printable(path)}: {problem}" if path else problem)
         self.path = path
         self.problem = problem
 
@@ -175,7 +176,8 @@ class ParameterRange:
         step = check_number(self.step, f"{path}.step", minimum=0.0, strict=True)
         check_number(self.length_scale, f"{path}.length_scale", minimum=0.0, strict=True)
         if not isinstance(self.unit, str) or not self.unit:
-            raise CampaignError(f"{path}.unit", f"must be a non-empty string, got {shown(self.unit)}")
+            raise CampaignError(f"{path}.unit", f"must be a non-empty string, got "
+                                                f"{shown(self.unit)}")
         if low > high:
             raise CampaignError(f"{path}.high", f"must be >= low ({low:g}), got {high:g}")
         intervals = (high - low) / step
@@ -183,6 +185,10 @@ class ParameterRange:
             raise CampaignError(f"{path}.step", f"high - low = {high - low:g} in steps of "
                                                 f"{step:g} is more values than any grid holds: "
                                                 f"use a coarser step or a smaller range")
+        if high > low and round(intervals) == 0:  # the grid would be [low], dropping high
+            raise CampaignError(f"{path}.step", f"high - low = {high - low:g} is less than "
+                                                f"one step {step:g}: the grid would end "
+                                                f"at low")
         if abs(intervals - round(intervals)) > _GRID_TOLERANCE * max(1.0, intervals):
             raise CampaignError(f"{path}.step", f"high - low = {high - low:g} must be a whole "
                                                 f"number of steps, got step {step:g}")
@@ -263,7 +269,8 @@ class CaseDefinition:
     def __post_init__(self) -> None:
         check_name(self.name, "name")
         if not isinstance(self.scenario, str) or not self.scenario:
-            raise CampaignError("scenario", f"must be a non-empty string, got {shown(self.scenario)}")
+            raise CampaignError("scenario", f"must be a non-empty string, got "
+                                            f"{shown(self.scenario)}")
         parameters = tuple(self.parameters)
         if not parameters:
             raise CampaignError("parameters", "must define at least one swept parameter, got none")

@@ -24,7 +24,8 @@ knows what the document means.
 UTF-8), and :func:`shown`, :func:`describe` and :func:`join_path` put a
 value or key of the loaded tree into a message, cut to one readable line,
 so that a scenario file and a campaign file are read and refused alike
-(:func:`as_typed` the same for a command-line value).
+(:func:`as_typed` the same for a command-line value, :func:`printable` for
+a file name).
 """
 from __future__ import annotations
 
@@ -192,6 +193,13 @@ def shown(value: object) -> str:
         what = "" if isinstance(value, int) else "holding an integer of "
         return f"<{what}more than {sys.get_int_max_str_digits():,} digits>"
     return text if len(text) <= SHOWN_LENGTH else text[:SHOWN_LENGTH - 3] + "..."
+
+
+def printable(text: str) -> str:
+    """``text`` with every character that is not printable (a newline, a carriage
+    return, ``\x1e``) escaped as Python writes it: a file name in a message keeps the
+    message on one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def as_typed(text: str) -> str:
