@@ -233,6 +233,7 @@ FOUND_RUN_CAMPAIGN = [
     ["\r", "{root}/campaigns/default.yaml"],  # the carriage return broke argparse's line
     ["--scenario", "{root}/campaigns/tiny.yaml", "--sweep", "course=170:5e-324:190"],
     ["--campaign", "a\nb.yaml"], ["--resume", "{root}/\r"],  # file names on one line
+    ["--campaign", "c" * 5000], ["--resume", "r/" * 2500],  # and of readable length
 ]
 
 
@@ -290,6 +291,7 @@ FOUND_CHECK_SCENARIO = [
     ["{root}/fifo"],
     ["--set", "course=-" + "9" * 5000, "{root}/campaigns/tiny.yaml"],  # quoted whole
     ["--png", "{root}/picture.png", "\x1e"],  # the deep profile's: printed raw, a line break
+    ["course=-" + "9" * 5000],  # the deep profile's: a 5000-character file name shown whole
 ]
 
 

@@ -56,7 +56,7 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from vessel_sim.core.strict_yaml import printable
+from vessel_sim.core.strict_yaml import shown_path
 
 from ..analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT, EXIT_BENCH_ERROR,
                              EXIT_INTERRUPTED, GateError, exit_code, format_fail_on,
@@ -262,7 +262,7 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
         return load_bench_campaign(campaign_path(args), text=campaign_text(args))
     run_dir = args.resume.resolve()
     if not RunFolder(run_dir).campaign.is_file():
-        raise SessionError(f"{printable(str(run_dir))} is not a campaign run folder (no "
+        raise SessionError(f"{shown_path(run_dir)} is not a campaign run folder (no "
                            f"{RunFolder.campaign.name})")
     stored = load_run_campaign(run_dir)
     if args.campaign is not None:
@@ -316,7 +316,7 @@ def check_origin(args: argparse.Namespace, config: CampaignConfig) -> Origin:
         return Origin(provenance, None)
     source = RunFolder(args.warm_start.resolve())
     if not source.campaign.is_file():
-        raise SessionError(f"--warm-start {printable(str(source.path))}: is not a campaign run "
+        raise SessionError(f"--warm-start {shown_path(source.path)}: is not a campaign run "
                            f"folder (no {RunFolder.campaign.name})")
     earlier = source.warm_start_for(load_run_campaign(source.path), config, provenance)
     if not earlier.records:
@@ -415,8 +415,9 @@ def main(argv: list[str], checkout: Checkout) -> int:
         print(f"run_campaign: {error}", file=sys.stderr)
         stopped, code = "bench error", EXIT_BENCH_ERROR
     except OSError as error:  # e.g. the direct backend's journal on a full disk
-        if run_dir is None:
-            print(f"run_campaign: {error}", file=sys.stderr)
+        if run_dir is None:  # an input path that cannot even be looked at (too long)
+            where = f"{shown_path(error.filename)}: " if error.filename else ""
+            print(f"run_campaign: {where}{error.strerror or error}", file=sys.stderr)
             return EXIT_BAD_INPUT
         print(f"run_campaign: cannot write to the run folder {run_dir}: "
               f"{error.strerror or error}; every finished run is journaled. Free space, then "

@@ -30,7 +30,7 @@ from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
-from vessel_sim.core.strict_yaml import describe, printable, shown
+from vessel_sim.core.strict_yaml import describe, shown, shown_path
 
 #: Names of campaigns, cases, parameters and requirements: at most 128 characters, so
 #: that a run folder ``<campaign>-<time>`` or a scenario copy ``<case>.yaml`` is a file
@@ -59,8 +59,8 @@ class CampaignError(ValueError):
     """
 
     def __init__(self, path: str, problem: str) -> None:
-        # A file's name may hold any character but a message stays one line.
-        super().__init__(f"{printable(path)}: {problem}" if path else problem)
+        # A file's name may be long and hold any character; the message stays one line.
+        super().__init__(f"{shown_path(path)}: {problem}" if path else problem)
         self.path = path
         self.problem = problem
 

@@ -52,7 +52,7 @@ from .scenario_blocks import (EnvironmentBlock, PerceptionBlock, read_environmen
 from .scenarios import ParameterSpec, ScenarioSpec
 from .state import VesselState, wrap_angle
 from .strict_yaml import (InputFileError, LocatedDict, LocatedList, StrictYamlError, describe,
-                          join_path, load_strict_yaml, printable, read_input_text, shown)
+                          join_path, load_strict_yaml, read_input_text, shown, shown_path)
 
 #: Size limits of one file; beyond them a file is a mistake or an attack.
 MAX_FILE_BYTES = 1_000_000
@@ -70,7 +70,7 @@ class ScenarioFileError(ScenarioError):
     """A scenario file is invalid: ``source:line: path: problem`` in one line."""
 
     def __init__(self, source: str, line: int | None, path: str, problem: str) -> None:
-        location = f"{printable(source)}:{line}" if line else printable(source)
+        location = f"{shown_path(source)}:{line}" if line else shown_path(source)
         super().__init__(": ".join(part for part in (location, path, problem) if part))
         self.source = source
         self.line = line

@@ -24,7 +24,7 @@ knows what the document means.
 UTF-8), and :func:`shown`, :func:`describe` and :func:`join_path` put a
 value or key of the loaded tree into a message, cut to one readable line,
 so that a scenario file and a campaign file are read and refused alike
-(:func:`as_typed` the same for a command-line value, :func:`printable` for
+(:func:`as_typed` the same for a command-line value, :func:`shown_path` for
 a file name).
 """
 from __future__ import annotations
@@ -200,6 +200,20 @@ def printable(text: str) -> str:
     return, ``\x1e``) escaped as Python writes it: a file name in a message keeps the
     message on one line."""
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+#: Longest file name a message shows; a longer one keeps its start and its end.
+PATH_LENGTH = 300
+
+
+def shown_path(path: object) -> str:
+    """A file name for a message: :func:`printable`, and a name longer than
+    :data:`PATH_LENGTH` (a path may have 4096 bytes) cut in the middle."""
+    text = printable(str(path))
+    if len(text) <= PATH_LENGTH:
+        return text
+    half = PATH_LENGTH // 2 - 2
+    return f"{text[:half]}...{text[-half:]}"
 
 
 def as_typed(text: str) -> str:
