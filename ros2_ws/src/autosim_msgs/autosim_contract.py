@@ -19,12 +19,19 @@ from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile,
 FRAME_ID = "ned"  # x north, y east, angles clockwise from north [rad], SI units
 
 CLOCK = "clock"
+# The CA system's input, at decision samples (TrafficState; every sample only
+# with the simulator's traffic_every_sample), and with perception its perceived
+# picture (PerceivedTraffic), just before it.
 TRAFFIC = "sim/traffic"
+PERCEPTION = "sim/perception"
+# The truth of every sample, in batches (TruthBatch), off the CA system's path:
+# for the monitor, the recorder and the live view.
+TRUTH = "sim/truth"
 ROUTE = "mission/route"
 SETPOINT = "ca/setpoint"
 RUN_EVENT = "sim/run_event"
 ODOMETRY = "sim/ownship/odom"
-ROBUSTNESS = "monitor/robustness"
+ROBUSTNESS = "monitor/robustness"  # RobustnessBatch, one per TruthBatch
 VERDICT = "monitor/verdict"
 NEXT_RUN = "/test_manager/next_run"
 STATUS = "/test_manager/status"
@@ -60,6 +67,8 @@ TOPIC_QOS = {
     CLOCK: STREAM_QOS,  # compatible with the best-effort /clock readers of use_sim_time
     ODOMETRY: STREAM_QOS,
     TRAFFIC: STREAM_QOS,
+    PERCEPTION: STREAM_QOS,
+    TRUTH: STREAM_QOS,
     ROUTE: LATCHED_QOS,
     SETPOINT: STREAM_QOS,
     RUN_EVENT: STREAM_QOS,

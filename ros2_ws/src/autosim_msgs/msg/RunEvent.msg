@@ -21,4 +21,4 @@ string[] parameter_names            # scenario parameter names, e.g. ["theta"]
 float64[] parameter_values          # scenario parameter values in the scenario's declared units (deg, m/s, ...)
 uint8 end_reason                    # one of REASON_*; REASON_NONE on START
 string detail                       # human-readable explanation of the end reason; may be empty
-uint32 sample_count                 # END: number of TrafficState samples published in the run; START: 0
+uint32 sample_count                 # END: number of samples of the run (each in the sim/truth batches); START: 0
