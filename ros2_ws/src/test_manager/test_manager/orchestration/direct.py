@@ -2,7 +2,12 @@
 
 No DDS: the same cores the nodes wrap are called in the same order with
 the same values, so a point's robustness here equals the DDS graph's
-(``tests/test_campaign_e2e.py::test_direct_backend_gives_identical_robustness`` proves it). Used for dense ground-truth grids
+(``tests/test_campaign_e2e.py::test_direct_backend_gives_identical_robustness`` proves it):
+the simulator node's driver loop (``vessel_sim.core.LockStepLoop``) runs
+here with the CA system in-process, answering each request from the
+request's CA input, and the monitor's scorer is fed the loop's truth
+batches (``RunScorer.update_batch``), as the monitor node scores each
+``sim/truth`` message. Used for dense ground-truth grids
 (with a process pool), quick campaigns (``run_campaign.py --backend
 direct``) and fast tests. Nothing is recorded to MCAP.
 
@@ -20,7 +25,8 @@ from bcmpc_ca.core.planner import BCMPCPlanner
 from bcmpc_ca.core.variants import make_planner
 from stl_monitor.core.requirements import Requirement
 from stl_monitor.core.scoring import RunScorer
-from vessel_sim.core import EndReason, PerceivedInput, SimConfig, SimEnv, Trace, make_scenario
+from vessel_sim.core import (EndReason, LockStepLoop, LoopSettings, PerceivedInput, SimConfig,
+                             SimEnv, Trace, make_scenario)
 from vessel_sim.core.setpoint import Setpoint
 
 from .ca import BCMPC, bcmpc_variant
@@ -50,7 +56,8 @@ def simulate(scenario: str, parameters: Mapping[str, float],
              requirements: Sequence[Requirement], *, sample_period: float = 0.5,
              ca_period: float = 1.0, run_id: str = "direct", ca: str = BCMPC,
              scenario_source: str | None = None,
-             planner: BCMPCPlanner | None = None, seed: int | None = None) -> DirectResult:
+             planner: BCMPCPlanner | None = None, seed: int | None = None,
+             loop: LoopSettings | None = None) -> DirectResult:
     """Simulate one run with CA system ``ca`` (the built-in BC-MPC or one of its
     flawed variants, see ``ca.py``), or with ``planner`` if given (one that has
     not planned yet), and score it.
@@ -60,36 +67,43 @@ def simulate(scenario: str, parameters: Mapping[str, float],
     ``scenario_source`` is the scenario file's text the run is built from,
     as the simulator node gets it with each run (None: the library scenario
     ``scenario``). ``seed`` is the run seed (``vessel_sim.core.run_seed``),
-    required when the scenario is stochastic. BC-MPC plans with its own model of the default vessel,
+    required when the scenario is stochastic. ``loop``: how the driver loop
+    batches the truth (the simulator node's settings; no result depends on
+    them). BC-MPC plans with its own model of the default vessel,
     whatever ``ownship.vessel`` the scenario simulates: the CA system under
     test brings its own model, like any other CA node.
     """
     planner = make_planner(bcmpc_variant(ca)) if planner is None else planner
     world = make_scenario(scenario, parameters, source=scenario_source)
-    env = SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period))
+    driver = LockStepLoop(SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period)),
+                          loop)
     fallbacks = 0
     perceived = []
     route = world.route
     scorer = RunScorer(requirements, route.waypoints_north, route.waypoints_east)
-    observations = [env.reset(world, run_id, seed)]
-    scorer.update(observations[0].t, observations[0].ownship, observations[0].obstacles)
-    while not observations[-1].done:
-        obs = observations[-1]
+    step = driver.start(world, run_id, seed)
+    observations = [step.observation]
+    while True:
+        if step.perception is not None:
+            perceived.append(step.perception.perceived)
+        if step.truth is not None:
+            batch = step.truth
+            scorer.update_batch(batch.times, batch.ownship, batch.obstacles)
+        if step.done:
+            break
         setpoint = None
-        if obs.setpoint_requested:
-            ownship, obstacles = obs.ca_input()
-            if obs.perceived is not None:
-                perceived.append(obs.perceived)
-            decision = planner.plan_or_fallback(ownship, obstacles, route.waypoints_north,
-                                                route.waypoints_east, route.cruise_speed)
+        request = step.request
+        if request is not None:
+            decision = planner.plan_or_fallback(
+                step.traffic.ownship, step.traffic.obstacles, route.waypoints_north,
+                route.waypoints_east, route.cruise_speed)
             setpoint = Setpoint(decision.course, decision.speed)
             fallbacks += int(decision.fallback)
-        new = env.step(setpoint)
-        if new.sample_index == obs.sample_index:
-            observations[-1] = new  # ended without advancing (invalid setpoint)
+        step = driver.step(setpoint)
+        if step.observation.sample_index == observations[-1].sample_index:
+            observations[-1] = step.observation  # ended without advancing (invalid setpoint)
         else:
-            observations.append(new)
-            scorer.update(new.t, new.ownship, new.obstacles)
+            observations.append(step.observation)
     final = observations[-1]
     valid = final.end_reason in VALID_ENDS
     return DirectResult(

@@ -4,8 +4,9 @@ Own-ship dynamics and autopilot (``model``), obstacle behaviours
 (``obstacles``), current and wind drift (``environment``), what the CA
 system perceives (``perception``), scenarios and their files (``scenario``,
 ``scenario_file``, the library of files by name in ``library``), the run
-seed and its random streams (``seeding``) and the lock-step run engine
-(``engine``). Frame everywhere: NED, x = north, y = east, angles in radians
+seed and its random streams (``seeding``), the lock-step run engine
+(``engine``) and the driver loop both the simulator node and the direct
+backend run it with (``lockstep``). Frame everywhere: NED, x = north, y = east, angles in radians
 clockwise from north, SI units (scenario files: angles in degrees).
 """
 from .contact import hulls_in_contact
@@ -16,6 +17,8 @@ from .errors import (BehaviourError, InvalidSetpointError, LockStepError, Params
                      ScenarioError, VesselSimError)
 from .expressions import ExpressionError, compile_expression
 from .kinematics import advance_pose
+from .lockstep import (CAInput, ClockTick, LockStepLoop, LoopSettings, PerceptionInput,
+                       Publication, Step, TruthBatch)
 from .library import (LIBRARY_ENV, SCENARIOS, ScenarioLibrary, is_path_reference, library_root,
                       make_scenario, scenario_path, spec_from_source)
 from .model import autopilot_command, step_ownship
@@ -23,8 +26,9 @@ from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange
                         ManoeuvreProgress, ObstacleBehaviour, RangeBelow, ScriptedManoeuvre,
                         TcpaBelow, WaypointFollower)
 from .params import VesselParams
-from .perception import (AISConfig, MeasuredOwnShip, NavigationConfig, PerceivedInput,
-                         PerceptionConfig, RadarConfig, Track, TrackerConfig, TrackSource)
+from .perception import (AISConfig, AISReceived, MeasuredOwnShip, NavigationConfig,
+                         PerceivedInput, PerceptionConfig, RadarConfig, RadarPicture, Track,
+                         TrackerConfig, TrackSource)
 from .scenario import EarlyStop, Obstacle, Route, Scenario, check_vessel_state
 from .scenario_file import (ScenarioFileError, load_scenario_file, parse_scenario,
                             read_scenario_text)
@@ -34,15 +38,16 @@ from .setpoint import Setpoint, SupportsCourseSpeed, validate_setpoint
 from .state import STATE_FIELDS, VesselState, wrap_angle
 
 __all__ = [
-    "AISConfig", "AfterPrevious", "Approach", "AtTime", "BehaviourError", "ConstantVelocity",
-    "Current", "EarlyStop", "EndReason", "Environment", "ExpressionError",
-    "InvalidSetpointError", "LIBRARY_ENV", "LockStepError", "ManoeuvreChange",
+    "AISConfig", "AISReceived", "AfterPrevious", "Approach", "AtTime", "BehaviourError",
+    "CAInput", "ClockTick", "ConstantVelocity", "Current", "EarlyStop", "EndReason", "Environment", "ExpressionError",
+    "InvalidSetpointError", "LIBRARY_ENV", "LockStepError", "LockStepLoop", "LoopSettings",
+    "ManoeuvreChange",
     "ManoeuvreProgress", "MeasuredOwnShip", "NavigationConfig", "Observation", "Obstacle",
     "ObstacleBehaviour", "ParameterSpec", "ParamsError", "PerceivedInput", "PerceptionConfig",
-    "RadarConfig", "RandomStreams", "RangeBelow", "Route", "SCENARIOS", "STATE_FIELDS",
+    "PerceptionInput", "Publication", "RadarConfig", "RadarPicture", "RandomStreams", "RangeBelow", "Route", "SCENARIOS", "STATE_FIELDS",
     "Scenario", "ScenarioError", "ScenarioFileError", "ScenarioLibrary", "ScenarioSpec",
-    "ScriptedManoeuvre", "Setpoint", "SimConfig", "SimEnv", "SupportsCourseSpeed", "TcpaBelow",
-    "Trace", "Track", "TrackSource", "TrackerConfig", "Variation", "VesselParams",
+    "ScriptedManoeuvre", "Setpoint", "SimConfig", "SimEnv", "Step", "SupportsCourseSpeed",
+    "TcpaBelow", "Trace", "Track", "TrackSource", "TrackerConfig", "TruthBatch", "Variation", "VesselParams",
     "VesselSimError", "VesselState", "WaypointFollower", "Wind",
     "advance_pose", "autopilot_command", "check_vessel_state", "closest_approach",
     "compile_expression", "hulls_in_contact", "is_path_reference", "library_root",

@@ -210,6 +210,9 @@ class Observation:
     (EndReason.NONE and "" while running).
     perceived: with perception on, at a decision sample, what the CA system
     perceives (None otherwise).
+    headings: with an environment, each vessel's heading [rad] (own ship
+    first), which then differs from its course over ground; None without
+    one (heading = course).
     """
 
     run_id: str
@@ -223,6 +226,7 @@ class Observation:
     end_reason: EndReason
     detail: str
     perceived: PerceivedInput | None = None
+    headings: tuple[float, ...] | None = None
 
     def ca_input(self) -> tuple[VesselState, tuple[VesselState, ...]]:
         """(own ship, obstacles) as the CA system is given them at this decision
@@ -482,8 +486,15 @@ class SimEnv:
                 perceived = self._perception.perceive(truth)
         self._observation = Observation(
             self._run_id, t_ns, t, self._sample, own, obstacles, requested, done, reason,
-            detail, perceived)
+            detail, perceived, self._headings())
         return self._observation
+
+    def _headings(self) -> tuple[float, ...] | None:
+        """Every vessel's heading [rad] with an environment (the through-water
+        course), None without one."""
+        if self._drift is None:
+            return None
+        return (self._ownship.course,) + tuple(state.course for state in self._obstacles)
 
     def _ground(self, step_index: int) -> tuple[VesselState, tuple[VesselState, ...]]:
         """The vessels over ground during integration step ``step_index`` (the
@@ -511,7 +522,7 @@ class SimEnv:
         previous = self.observation
         self._observation = Observation(
             previous.run_id, previous.t_ns, previous.t, previous.sample_index, previous.ownship,
-            previous.obstacles, False, True, reason, detail)
+            previous.obstacles, False, True, reason, detail, headings=previous.headings)
         return self._observation
 
 

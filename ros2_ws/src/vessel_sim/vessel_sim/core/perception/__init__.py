@@ -10,8 +10,9 @@ scipy; every random number comes from a named stream of the run seed
 from .config import (AISConfig, NavigationConfig, PERFECT_NAVIGATION, PerceptionConfig,
                      RadarConfig, TrackerConfig)
 from .layer import PerceptionLayer
-from .types import MeasuredOwnShip, PerceivedInput, Track, TrackSource
+from .types import (AISReceived, MeasuredOwnShip, PerceivedInput, RadarPicture, Track,
+                    TrackSource)
 
-__all__ = ["AISConfig", "MeasuredOwnShip", "NavigationConfig", "PERFECT_NAVIGATION",
-           "PerceivedInput", "PerceptionConfig", "PerceptionLayer", "RadarConfig", "Track",
+__all__ = ["AISConfig", "AISReceived", "MeasuredOwnShip", "NavigationConfig", "PERFECT_NAVIGATION",
+           "PerceivedInput", "PerceptionConfig", "PerceptionLayer", "RadarConfig", "RadarPicture", "Track",
            "TrackSource", "TrackerConfig"]

@@ -10,7 +10,8 @@ an event between samples is interpolated (``truth.py``). AIS reports sent
 before t = 0 are generated at construction. ``perceive`` gives the
 CA system's input at the sample: the measured own ship and the confirmed
 tracks predicted to that time (Kalman tracker), or the truth as tracks
-(perfect tracker).
+(perfect tracker), with the AIS reports received and the radar scans made
+since the previous input (what the recording keeps beside the truth).
 """
 from __future__ import annotations
 
@@ -21,10 +22,10 @@ from ..seeding import RandomStreams
 from .ais import AISReport, AISTransponder
 from .config import PerceptionConfig
 from .navigation import Navigation
-from .radar import Radar, RadarScan
+from .radar import Radar
 from .tracker import KalmanTracker, radar_measurements
 from .truth import TruthSample, truth_at
-from .types import PerceivedInput, Track, TrackSource
+from .types import AISReceived, PerceivedInput, RadarPicture, Track, TrackSource
 
 if TYPE_CHECKING:  # the scenario module imports the perception settings
     from ..scenario import Scenario
@@ -57,11 +58,13 @@ class PerceptionLayer:
                                           {a.mmsi: a for a in config.ais if a is not None})
         self._pending: list[AISReport] = []
         self._previous: TruthSample | None = None
+        self._received: list[AISReceived] = []  # since the previous input
+        self._scans: list[RadarPicture] = []
         self.advance(start)
 
-    def advance(self, truth: TruthSample) -> tuple[AISReport | RadarScan, ...]:
-        """Process the sensor events after the previous sample up to ``truth.t``;
-        returns the AIS reports received and the radar scans made, in order."""
+    def advance(self, truth: TruthSample) -> None:
+        """Process the sensor events after the previous sample up to ``truth.t``
+        (kept for the next input: :meth:`perceive`)."""
         before = self._previous
         for transponder in self._transponders:
             self._pending.extend(transponder.reports(before, truth))
@@ -72,12 +75,13 @@ class PerceptionLayer:
             events.extend((r.received, 0, r.mmsi, r) for r in arrived)
         if self._radar is not None:
             events.extend((t, 1, 0, None) for t in self._radar.scan_times(truth.t))
-        processed = []
         for time, kind, _, report in sorted(events, key=lambda e: e[:3]):
             if kind == 0:
                 if self._tracker is not None:
                     self._tracker.ais_report(report)
-                processed.append(report)
+                self._received.append(AISReceived(
+                    report.mmsi, report.time, report.received, report.north, report.east,
+                    report.sog, report.cog, report.length, report.beam))
                 continue
             world = truth_at(truth, None, time) if before is None else truth_at(before, truth,
                                                                                 time)
@@ -87,9 +91,10 @@ class PerceptionLayer:
                 z, r = radar_measurements(scan, position, heading, self.config.radar,
                                           self.config.navigation)
                 self._tracker.radar_scan(time, z, r, position)
-            processed.append(scan)
+            self._scans.append(RadarPicture(time, float(position[0]), float(position[1]),
+                                            float(heading), tuple(scan.range.tolist()),
+                                            tuple(scan.bearing.tolist())))
         self._previous = truth
-        return tuple(processed)
 
     def perceive(self, truth: TruthSample) -> PerceivedInput:
         """The CA system's input at ``truth.t``, the sample last given to ``advance``."""
@@ -103,4 +108,7 @@ class PerceptionLayer:
                                  s.course, s.speed, _ZERO_COVARIANCE, truth.t, 0.0, s.length,
                                  s.beam, 0)
                            for k, s in enumerate(truth.states[1:], start=1))
-        return PerceivedInput(truth.t, own, tracks, tracker.assumed_length, tracker.assumed_beam)
+        received, scans = tuple(self._received), tuple(self._scans)
+        self._received, self._scans = [], []
+        return PerceivedInput(truth.t, own, tracks, tracker.assumed_length, tracker.assumed_beam,
+                              received, scans)

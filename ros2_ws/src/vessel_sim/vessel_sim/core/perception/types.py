@@ -5,6 +5,11 @@ each field 1:1 into a message field. Frame NED (x north, y east), angles in
 radians clockwise from north, SI units. "Unknown" is 0 where a message has
 no null: ``length``/``beam`` 0 = no AIS static data, ``mmsi`` 0 = no AIS.
 
+Besides the tracks, an input carries the raw sensor data behind it: the AIS
+reports received and the radar scans made since the previous input
+(:class:`AISReceived`, :class:`RadarPicture`), as the own ship has them
+(no record names the target it came from).
+
 ``PerceivedInput.obstacles()`` turns the tracks into plain
 ``VesselState``s, what a CA node that knows only today's ``TrafficState``
 reads (ids ``track_<id>``, the tracker's assumed hull where the size is
@@ -97,16 +102,52 @@ class MeasuredOwnShip:
 
 
 @dataclass(frozen=True, slots=True)
+class AISReceived:
+    """One AIS position report as received: ``mmsi``; ``time`` of its position
+    and ``received`` [s]; ``north``, ``east`` [m]; ``sog`` [m/s]; ``cog`` [rad,
+    [0, 2 pi)]; ``length``, ``beam`` [m] from static data."""
+
+    mmsi: int
+    time: float
+    received: float
+    north: float
+    east: float
+    sog: float
+    cog: float
+    length: float
+    beam: float
+
+
+@dataclass(frozen=True, slots=True)
+class RadarPicture:
+    """One radar scan as the own ship has it: at ``t`` [s], its GNSS fix
+    (``own_north``, ``own_east`` [m]) and gyro heading ``own_heading`` [rad],
+    and the detections' ``range`` [m] and ``bearing`` [rad, relative to the
+    heading, clockwise], targets and clutter alike."""
+
+    t: float
+    own_north: float
+    own_east: float
+    own_heading: float
+    range: tuple[float, ...]
+    bearing: tuple[float, ...]
+
+
+@dataclass(frozen=True, slots=True)
 class PerceivedInput:
     """The CA system's input at one decision sample: t [s], the measured own
     ship and the confirmed tracks (by id); assumed_length/beam [m] stand in
-    for a track's unknown hull in :meth:`obstacles`."""
+    for a track's unknown hull in :meth:`obstacles`. ``ais_reports`` and
+    ``radar_scans``: the sensor data since the previous input (the first
+    input: since the run started), in time order."""
 
     t: float
     ownship: MeasuredOwnShip
     tracks: tuple[Track, ...]
     assumed_length: float
     assumed_beam: float
+    ais_reports: tuple[AISReceived, ...] = ()
+    radar_scans: tuple[RadarPicture, ...] = ()
 
     def obstacles(self) -> tuple[VesselState, ...]:
         """The tracks as VesselStates, in track order."""
