@@ -3,12 +3,15 @@
     python scripted_manager.py RUNS_JSON
 
 Serves ``test_manager/next_run`` with the runs in RUNS_JSON (a list of
-{"run_id", "scenario", "parameters": {name: value}}), then DONE. Subscribes
-to ``sim/traffic`` and ``sim/run_event`` and prints one JSON line per
-message ("traffic" lines carry run_id, sample_index, stamp, t_own, and the
-setpoint_requested flag; the simulator's start-up probe prints "probe" lines
-of the same fields; "event" lines the RunEvent fields). Exits after the
-last END, or after 120 s with "TIMEOUT".
+{"run_id", "scenario", "parameters": {name: value}}, optionally "source":
+the scenario text, and "seed": the run seed), then DONE. Subscribes to
+``sim/traffic``, ``sim/truth`` and ``sim/run_event`` and prints one JSON
+line per traffic message, per sample of a truth batch and per event
+("traffic" lines carry run_id, sample_index, stamp, the own ship's north,
+east, course and speed, and the setpoint_requested flag; the simulator's
+start-up probe prints "probe" lines of the same fields; "truth" lines the
+same per sample, with the batch's first_sample_index; "event" lines the
+RunEvent fields). Exits after the last END, or after 120 s with "TIMEOUT".
 """
 from __future__ import annotations
 
@@ -17,8 +20,8 @@ import sys
 import time
 
 import rclpy
-from autosim_contract import NEXT_RUN, PROBE_RUN_ID, RUN_EVENT, TOPIC_QOS, TRAFFIC
-from autosim_msgs.msg import RunEvent, TrafficState
+from autosim_contract import NEXT_RUN, PROBE_RUN_ID, RUN_EVENT, TOPIC_QOS, TRAFFIC, TRUTH
+from autosim_msgs.msg import RunEvent, TrafficState, TruthBatch
 from autosim_msgs.srv import NextRun
 from rclpy.executors import SingleThreadedExecutor
 
@@ -39,6 +42,9 @@ def main() -> None:
             response.scenario = run["scenario"]
             response.parameter_names = list(run["parameters"])
             response.parameter_values = [float(v) for v in run["parameters"].values()]
+            response.scenario_source = run.get("source", "")
+            if "seed" in run:
+                response.seeded, response.seed = True, run["seed"]
         else:
             response.action = NextRun.Response.DONE
         return response
@@ -52,6 +58,16 @@ def main() -> None:
                           "course": msg.ownship.course, "speed": msg.ownship.speed,
                           "requested": msg.setpoint_requested}), flush=True)
 
+    def on_truth(msg: TruthBatch) -> None:
+        vessels = len(msg.vessel_ids)
+        for row, stamp in enumerate(msg.stamps):
+            own = msg.states[row * vessels * 5:row * vessels * 5 + 4]
+            print(json.dumps({"kind": "truth", "run_id": msg.run_id,
+                              "sample_index": msg.first_sample_index + row,
+                              "first_sample_index": msg.first_sample_index,
+                              "stamp": [stamp.sec, stamp.nanosec], "north": own[0],
+                              "east": own[1], "course": own[2], "speed": own[3]}), flush=True)
+
     def on_event(msg: RunEvent) -> None:
         print(json.dumps({"kind": "event", "event": msg.event, "run_id": msg.run_id,
                           "end_reason": msg.end_reason, "detail": msg.detail,
@@ -61,6 +77,7 @@ def main() -> None:
 
     node.create_service(NextRun, NEXT_RUN, next_run)
     node.create_subscription(TrafficState, TRAFFIC, on_traffic, TOPIC_QOS[TRAFFIC])
+    node.create_subscription(TruthBatch, TRUTH, on_truth, TOPIC_QOS[TRUTH])
     node.create_subscription(RunEvent, RUN_EVENT, on_event, TOPIC_QOS[RUN_EVENT])
     print("READY", flush=True)
     executor = SingleThreadedExecutor()

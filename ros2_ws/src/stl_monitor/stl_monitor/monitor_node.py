@@ -1,12 +1,17 @@
 """stl_monitor node: streams STL robustness of every run and publishes its verdict.
 
-Subscribes to ``sim/traffic``, ``mission/route`` and ``sim/run_event``. For
-each run it scores every TrafficState with the pure core's ``RunScorer``
-and streams ``monitor/robustness``; once it has scored exactly the number
-of samples that ``END`` announced, it publishes ``monitor/verdict``.
+Subscribes to ``sim/truth``, ``mission/route`` and ``sim/run_event``. For
+each run it scores every TruthBatch (the samples since the previous one)
+with the pure core's ``RunScorer.update_batch``, bit for bit what scoring
+them one by one gives, and streams one ``monitor/robustness``
+(RobustnessBatch) per batch; once it has scored exactly the number of
+samples that ``END`` announced, it publishes ``monitor/verdict``. It never
+reads ``sim/traffic``: that is the CA system's input (perceived, with
+perception), not the truth.
 
-A run's verdict is INVALID (never to be fed to a GP) when a sample is
-missing or out of order, when fewer samples than announced arrive within
+A run's verdict is INVALID (never to be fed to a GP) when a batch is
+missing or out of order (its first sample is not the next one), when fewer
+samples than announced arrive within
 ``verdict_timeout`` seconds (wall clock) of END, or when the run ended in a
 fault (CA timeout, invalid setpoint, simulator fault, abort). Messages of a
 run that arrive before its START or route (different topics carry no common
@@ -22,14 +27,16 @@ objects (the campaign file's ``requirements`` list, as JSON).
 """
 from __future__ import annotations
 
+import array
 import json
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
 import rclpy
 from autosim_contract import (FRAME_ID, PROBE_RUN_ID, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS,
-                              TRAFFIC, VERDICT, spin_until_shutdown)
-from autosim_msgs.msg import Robustness, Route, RunEvent, RunVerdict, TrafficState
+                              TRUTH, VERDICT, spin_until_shutdown)
+from autosim_msgs.msg import RobustnessBatch, Route, RunEvent, RunVerdict, TruthBatch
 from autosim_time import seconds, stamp_nanoseconds
 from rclpy.node import Node
 
@@ -40,6 +47,8 @@ from stl_monitor.core.scoring import RunScorer
 VALID_ENDS = (RunEvent.REASON_COMPLETED, RunEvent.REASON_COLLISION)
 # Finished runs, and runs that never started, kept per kind (the newest ones).
 KEPT_RUNS = 4
+# Columns of a vessel's row in TruthBatch.states (north, east, course, speed, yaw rate).
+STATE_COLUMNS = 5
 
 
 @dataclass
@@ -54,7 +63,7 @@ class RunState:
     scorer: RunScorer | None = None
     scored: int = 0
     problem: str = ""
-    held: list[TrafficState] = field(default_factory=list)
+    held: list[TruthBatch] = field(default_factory=list)
     done: bool = False
 
 
@@ -67,12 +76,12 @@ class MonitorNode(Node):
         self.requirements = requirements_from_spec(json.loads(spec))
         self.names = [r.name for r in self.requirements]
         self.runs: dict[str, RunState] = {}
-        self.robustness_pub = self.create_publisher(Robustness, ROBUSTNESS,
+        self.robustness_pub = self.create_publisher(RobustnessBatch, ROBUSTNESS,
                                                     TOPIC_QOS[ROBUSTNESS])
         self.verdict_pub = self.create_publisher(RunVerdict, VERDICT, TOPIC_QOS[VERDICT])
         self.create_subscription(Route, ROUTE, self.on_route, TOPIC_QOS[ROUTE])
         self.create_subscription(RunEvent, RUN_EVENT, self.on_event, TOPIC_QOS[RUN_EVENT])
-        self.create_subscription(TrafficState, TRAFFIC, self.on_traffic, TOPIC_QOS[TRAFFIC])
+        self.create_subscription(TruthBatch, TRUTH, self.on_truth, TOPIC_QOS[TRUTH])
         self.create_timer(0.5, self.check_overdue)
         self.get_logger().info(f"scoring requirements: {', '.join(self.names)}")
 
@@ -91,7 +100,8 @@ class MonitorNode(Node):
                 self.finish_unstarted(old)
                 continue
             self.get_logger().warning(
-                f"run {old.run_id}: dropped its {len(old.held)} held samples: {_missing(old)} "
+                f"run {old.run_id}: dropped its {sum(len(b.stamps) for b in old.held)} held "
+                f"samples: {_missing(old)} "
                 f"of the run never arrived, and {KEPT_RUNS} newer runs wait to start")
             del self.runs[old.run_id]
 
@@ -115,7 +125,7 @@ class MonitorNode(Node):
             state.end_wall = time.monotonic()
         self.advance(state)
 
-    def on_traffic(self, msg: TrafficState) -> None:
+    def on_truth(self, msg: TruthBatch) -> None:
         if msg.run_id == PROBE_RUN_ID:
             return
         state = self.run(msg.run_id)
@@ -125,7 +135,7 @@ class MonitorNode(Node):
     def rerun(self, old: RunState) -> RunState:
         """A START for a run that has its verdict: the manager, which did not get
         that verdict, has the run simulated again under the same run id. Score
-        the new attempt afresh, with the route and the samples that came after
+        the new attempt afresh, with the route and the batches that came after
         the verdict (they travel on other topics than START)."""
         self.get_logger().info(f"run {old.run_id}: simulated again; scoring the new attempt")
         state = self.runs[old.run_id] = RunState(old.run_id, route=old.route, held=old.held)
@@ -146,23 +156,36 @@ class MonitorNode(Node):
         if state.end is not None and state.scored >= state.end.sample_count:
             self.finish(state)
 
-    def score(self, state: RunState, msg: TrafficState) -> None:
-        if msg.sample_index != state.scored:
+    def score(self, state: RunState, msg: TruthBatch) -> None:
+        count = len(msg.stamps)
+        if msg.first_sample_index != state.scored:
             state.problem = state.problem or (
-                f"sample {msg.sample_index} arrived where sample {state.scored} was expected "
-                "(a sample was lost or reordered)")
-        state.scored += 1
+                f"sample {msg.first_sample_index} arrived where sample {state.scored} was "
+                "expected (a truth batch was lost or reordered)")
+        state.scored += count
         if state.problem:
             return  # an incomplete trace has no meaningful robustness
-        t = seconds(stamp_nanoseconds(msg.header.stamp.sec, msg.header.stamp.nanosec))
-        results = state.scorer.update(t, msg.ownship, msg.obstacles)
-        out = Robustness(run_id=msg.run_id, sample_index=msg.sample_index,
-                         requirement_names=self.names)
+        vessels = len(msg.vessel_ids)
+        states = np.frombuffer(msg.states, dtype=np.float64)
+        if vessels < 1 or states.size != count * vessels * STATE_COLUMNS:
+            state.problem = (f"the truth batch from sample {msg.first_sample_index} holds "
+                             f"{states.size} state values; {count} samples of {vessels} "
+                             f"vessels need {count * vessels * STATE_COLUMNS}")
+            return
+        states = states.reshape(count, vessels, STATE_COLUMNS)
+        times = [seconds(stamp_nanoseconds(s.sec, s.nanosec)) for s in msg.stamps]
+        try:
+            results = state.scorer.update_batch(times, states[:, 0], states[:, 1:])
+        except ValueError as error:  # ScoringError, SignalInputError: the data are not a trace
+            state.problem = f"the truth batch from sample {msg.first_sample_index}: {error}"
+            return
+        out = RobustnessBatch(run_id=msg.run_id, first_sample_index=msg.first_sample_index,
+                              stamps=msg.stamps, requirement_names=self.names,
+                              robustness=array.array("d", results.value.tobytes()),
+                              lower=array.array("d", results.lower.tobytes()),
+                              upper=array.array("d", results.upper.tobytes()))
         out.header.stamp = msg.header.stamp
         out.header.frame_id = FRAME_ID
-        out.robustness = [float(results[n].value) for n in self.names]
-        out.lower = [float(results[n].lower) for n in self.names]
-        out.upper = [float(results[n].upper) for n in self.names]
         self.robustness_pub.publish(out)
 
     def finish(self, state: RunState, timeout_reason: str = "") -> None:

@@ -1,4 +1,4 @@
-"""The stl_monitor node over real DDS: streamed and final robustness, lost samples."""
+"""The stl_monitor node over real DDS: truth batches in, streamed and final robustness out, lost batches."""
 from __future__ import annotations
 
 import json
@@ -64,10 +64,13 @@ def _records(proc, kind):
                         if line.startswith("{")) if r["kind"] == kind]
 
 
-def test_streamed_and_final_robustness_equal_the_core(spawn, trace_file):
+@pytest.mark.parametrize("batch", [2, 7])
+def test_streamed_and_final_robustness_equal_the_core(spawn, trace_file, batch):
+    """Scored in batches of any length, every sample's robustness is what scoring
+    the samples one by one gives."""
     path, trace = trace_file
     spawn("stl_monitor", "-m", "stl_monitor.monitor_node")
-    player = spawn("player", str(PEERS / "trace_player.py"), str(path))
+    player = spawn("player", str(PEERS / "trace_player.py"), str(path), "--batch", str(batch))
     assert player.wait(timeout=120) == 0, player.output()
     streamed, final = _offline(trace)
     robustness = sorted(_records(player, "robustness"), key=lambda r: r["sample_index"])
@@ -92,7 +95,9 @@ def test_a_lost_sample_makes_the_verdict_invalid(spawn, trace_file):
     assert player.wait(timeout=120) == 0, player.output()
     verdict = _records(player, "verdict")[0]
     assert verdict["status"] == 1  # RunVerdict.STATUS_INVALID
-    assert "sample 18 arrived where sample 17 was expected" in verdict["reason"]
+    # Sample 17 is in the batch of samples 16 and 17.
+    assert verdict["reason"] == ("sample 18 arrived where sample 16 was expected (a truth "
+                                 "batch was lost or reordered)")
 
 
 def test_a_run_simulated_again_under_its_run_id_is_scored_again(spawn, trace_file):

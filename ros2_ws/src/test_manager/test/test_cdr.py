@@ -1,13 +1,16 @@
 """The run id read from raw CDR (runs/cdr.py) equals the one rclpy decodes, for every
 message type of the bench that leads with header and run_id, and every padding of ``frame_id``; where the bytes
-are not plain CDR of such a message, it declines (None) instead of guessing."""
+are not plain CDR of such a message, it declines (None) instead of guessing. So does a
+truth batch's sample count."""
 import struct
 
 import autosim_msgs.msg as msgs
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
-from test_manager.runs.cdr import leads_with_run_id, run_id_of
+from builtin_interfaces.msg import Time
+
+from test_manager.runs.cdr import batch_samples_of, leads_with_run_id, run_id_of
 
 TAGGED = [getattr(msgs, name) for name in dir(msgs)
           if isinstance(getattr(msgs, name), type)
@@ -19,7 +22,8 @@ LEADING = [t for t in TAGGED if leads_with_run_id(t.get_fields_and_field_types()
 
 def test_the_per_sample_messages_lead_with_header_and_run_id():
     names = {t.__name__ for t in LEADING}
-    assert {"TrafficState", "Robustness", "Route", "CourseSpeedSetpoint", "RunVerdict"} <= names
+    assert {"TrafficState", "PerceivedTraffic", "TruthBatch", "RobustnessBatch", "Route",
+            "CourseSpeedSetpoint", "RunVerdict"} <= names
     assert "RunEvent" not in names  # header, event, run_id: decoded (the manager handles it)
     assert not leads_with_run_id(msgs.VesselState.get_fields_and_field_types())
 
@@ -65,3 +69,22 @@ def test_big_endian_plain_cdr_is_read():
         "frame-no-nul", "xcdr2", "pl-cdr"])
 def test_anything_else_is_left_to_a_full_decode(data):
     assert run_id_of(data) is None
+
+
+@pytest.mark.parametrize("run_id", ["", "r", "case1-0001", "ünïcode-run"])
+@pytest.mark.parametrize("samples", [0, 1, 2, 20])
+def test_a_truth_batchs_sample_count_equals_rclpys_decode(run_id, samples):
+    msg = msgs.TruthBatch(run_id=run_id, first_sample_index=7,
+                          stamps=[Time(sec=k) for k in range(samples)],
+                          vessel_ids=["ownship"], states=[0.5] * (5 * samples))
+    msg.header.frame_id = "ned"
+    data = serialize_message(msg)
+    assert batch_samples_of(data) == len(deserialize_message(data, msgs.TruthBatch).stamps)
+
+
+def test_a_batch_whose_stamps_run_past_the_data_is_left_to_a_full_decode():
+    prefix = plain_cdr(b"run-7\0")
+    prefix += b"\0" * (-(len(prefix) - 4) % 4)
+    assert batch_samples_of(prefix + struct.pack("<II", 3, 2) + b"\0" * 16) == 2
+    assert batch_samples_of(prefix + struct.pack("<II", 3, 2) + b"\0" * 15) is None
+    assert batch_samples_of(prefix + struct.pack("<I", 3)) is None

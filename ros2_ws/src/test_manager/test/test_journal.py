@@ -220,6 +220,9 @@ def test_record_round_trips_exactly(tmp_path):
     ({"fallbacks": -1}, "fallbacks must be an integer >= 0"),
     ({"fallbacks": True}, "fallbacks must be an integer >= 0"),
     ({"run_id": ""}, "run_id must not be empty"),
+    ({"seed": 5}, "seed and repetition go together"),
+    ({"seed": 2**64, "repetition": 0}, "seed must be an integer >= 0 and < 2\\*\\*64"),
+    ({"seed": 1, "repetition": -1}, "repetition must be an integer >= 0"),
 ])
 def test_bad_records_are_refused(fields, message):
     good = dict(run_id="r1", case="case1", run_key="case1", parameters={"theta": 0.0},
@@ -241,6 +244,23 @@ def test_fallbacks_round_trip_and_a_journal_without_them_reads_as_none(tmp_path)
     old = {k: v for k, v in json.loads(line).items() if k != "fallbacks"}
     path.write_text(f"{header}\n{json.dumps(old)}\n")
     assert read_journal(path).records[0] == dataclasses.replace(record, fallbacks=0)
+
+
+def test_a_seed_is_journaled_only_for_a_seeded_run_and_round_trips(tmp_path):
+    config = parse_campaign(campaign_data())
+    path = tmp_path / "j.jsonl"
+    search = config.build_search()
+    plain = record_for(search.ask(), {"safety": 0.5}, 1)
+    seeded = dataclasses.replace(record_for(search.ask(), {"safety": 0.4}, 2),
+                                 seed=2**64 - 1, repetition=0)
+    with Journal.open(path, config.fingerprint(), campaign=config.name) as journal:
+        journal.append(plain)
+        journal.append(seeded)
+    _header, first, second = path.read_text().splitlines()
+    assert "seed" not in json.loads(first) and "repetition" not in json.loads(first)
+    assert first == plain.to_json()
+    assert json.loads(second)["seed"] == 2**64 - 1 and json.loads(second)["repetition"] == 0
+    assert read_journal(path).records == (plain, seeded)
 
 
 def test_corrupt_middle_line_is_an_error_not_a_silent_skip(tmp_path):

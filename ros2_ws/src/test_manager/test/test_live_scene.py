@@ -57,3 +57,30 @@ def test_tracks_grow_and_long_ones_are_thinned_keeping_the_newest_point(samples)
     points = [p["y"] for p in track["points"]]
     assert len(points) <= 10 and points == sorted(points) and points[-1] == samples - 1
     assert points[0] == 0.0  # the track still starts where the run did
+
+
+def test_perceived_tracks_come_with_their_covariance_ellipse_and_vanish_when_dropped():
+    from test_manager.orchestration.live_scene import (ELLIPSE_SIGMAS, PerceivedTrack,
+                                                        covariance_ellipse)
+    scene = SceneBuilder()
+    scene.add_sample("r1", [vessel("ownship", 0.0, 0.0, 0.0)])
+    # 100 m² north, 25 m² east, uncorrelated: semi-axes 10 and 5 sigmas along north and east.
+    scene.set_perception("r1", [PerceivedTrack("track_1", 500.0, 20.0, math.pi, 4.0,
+                                               (100.0, 0.0, 25.0))], [(257000001, 498.0, 21.0)])
+    entities = {e["id"]: e for e in scene.update(0)["entities"]}
+    assert set(entities) == {"/ownship", "/perceived/track_1", "/ais/257000001"}
+    (outline,) = entities["/perceived/track_1"]["lines"]
+    xs = [p["x"] for p in outline["points"]]
+    ys = [p["y"] for p in outline["points"]]
+    assert max(ys) - 500.0 == pytest.approx(10.0 * ELLIPSE_SIGMAS)  # north is ENU y
+    assert max(xs) - 20.0 == pytest.approx(5.0 * ELLIPSE_SIGMAS)
+    assert entities["/ais/257000001"]["spheres"][0]["pose"]["position"]["y"] == 498.0
+    # A correlated covariance tilts the ellipse: its major axis along north-east.
+    tilted = covariance_ellipse(0.0, 0.0, (50.0, 40.0, 50.0), sigmas=1.0)
+    far = max(tilted, key=lambda p: math.hypot(*p))
+    assert far[0] == pytest.approx(far[1], abs=0.2) and math.hypot(*far) == pytest.approx(
+        math.sqrt(90.0), rel=1e-3)
+    scene.set_perception("r1", [], [])  # the tracker dropped the track
+    update = scene.update(1)
+    assert [d["id"] for d in update["deletions"]] == ["/perceived/track_1"]
+    assert {e["id"] for e in update["entities"]} == {"/ownship", "/ais/257000001"}

@@ -273,3 +273,39 @@ def test_recording_grace_closes_an_incomplete_recording(make):
     core.check()
     log = open_run(core.session.run_dir / core.session.journal.records[0].mcap)
     assert "recording incomplete" in log.metadata["autosim.recording"]["detail"]
+
+
+def test_the_samples_of_truth_batches_complete_a_recording_whose_channels_all_have_messages(
+        tmp_path):
+    """END counts samples; the recorder counts them in the truth batches it records.
+    A file has channels only for topics that had messages (no perception here), and a
+    seeded run's metadata names its seed and repetition."""
+    share = ament_share_dirs()
+    channels = [Channel(topic, name, ros2msg_schema(name, share), QOS) for topic, name in (
+        ("sim/truth", "autosim_msgs/msg/TruthBatch"),
+        ("sim/traffic", "autosim_msgs/msg/TrafficState"),
+        ("sim/perception", "autosim_msgs/msg/PerceivedTraffic"))]
+    cfg = config()
+    session = CampaignSession(cfg, tmp_path / "run", lambda _s, p: dict(p), resume=False,
+                              run_seed=lambda c, case, parameters, ask: 2**64 - 1)
+    core = ManagerCore(cfg, session, ["/"], channels, ca="bcmpc", sample_topic="sim/truth",
+                       requirement_specs=["safety", "mission"], log=logging.getLogger("core"),
+                       now=Clock())
+    run = core.serve("/").run
+    core.started("/", run.run_id)
+    core.record("/", "sim/truth", CDR, 1, samples=1)
+    core.record("/", "sim/traffic", CDR, 1)
+    core.record("/", "sim/truth", CDR, 1, samples=2)
+    core.ended("/", RunEnd(run.run_id, "completed", 4))
+    core.verdict("/", MonitorVerdict(run.run_id, True, {"safety": 0.5, "mission": 0.6}, "", 4))
+    assert core.runs  # 3 of 4 samples recorded: the last batch is still on its way
+    core.record("/", "sim/truth", CDR, 1, samples=1)
+    core.check()
+    (record,) = session.journal.records
+    assert (record.seed, record.repetition) == (2**64 - 1, 0)
+    log = open_run(session.run_dir / record.mcap)
+    assert set(log.channels) == {"/sim/truth", "/sim/traffic"}
+    assert log.channels["/sim/truth"].message_count == 3
+    assert log.metadata["autosim.run"]["seed"] == str(2**64 - 1)
+    assert log.metadata["autosim.run"]["repetition"] == "0"
+    core.close()

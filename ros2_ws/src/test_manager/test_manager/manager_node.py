@@ -17,9 +17,12 @@ files are finished with status ``aborted``.
 
 Every RUN answer carries the text of the case's scenario file
 (``scenario_source``), so a simulator needs no scenario files of its own,
-and every run file holds it too (``autosim.scenario`` metadata), with the
-parameters, requirements and simulator timing: a run file alone can be
-re-scored and re-simulated.
+and the run seed of a stochastic scenario (``seeded``, ``seed``,
+``repetition``); every run file holds them too (``autosim.scenario`` and
+``autosim.run`` metadata), with the parameters, requirements and simulator
+timing: a run file alone can be re-scored and re-simulated. The run's
+samples are counted in its truth batches (their sample count read from
+the CDR bytes, ``runs/cdr.py``), as the simulator's END counts them.
 
 Parameters: ``campaign`` (path of the campaign YAML), ``run_dir``, ``ca``
 (the CA system under test, e.g. ``bcmpc:late_reaction``, recorded in every
@@ -39,10 +42,11 @@ import time
 from pathlib import Path
 
 import rclpy
-from autosim_contract import (CLOCK, NEXT_RUN, ODOMETRY, ROBUSTNESS, ROUTE, RUN_EVENT,
-                              SETPOINT, STATUS, TOPIC_QOS, TRAFFIC, VERDICT)
-from autosim_msgs.msg import (CampaignStatus, CourseSpeedSetpoint, Robustness, Route,
-                              RunEvent, RunVerdict, TrafficState)
+from autosim_contract import (CLOCK, NEXT_RUN, ODOMETRY, PERCEPTION, ROBUSTNESS, ROUTE,
+                              RUN_EVENT, SETPOINT, STATUS, TOPIC_QOS, TRAFFIC, TRUTH, VERDICT)
+from autosim_msgs.msg import (CampaignStatus, CourseSpeedSetpoint, PerceivedTraffic,
+                              RobustnessBatch, Route, RunEvent, RunVerdict, TrafficState,
+                              TruthBatch)
 from autosim_msgs.srv import NextRun
 from nav_msgs.msg import Odometry
 from rclpy.executors import ExternalShutdownException
@@ -56,15 +60,16 @@ from rosgraph_msgs.msg import Clock
 from test_manager.orchestration.bench import complete_parameters, load_bench_campaign, requirement_specs
 from test_manager.orchestration.ca import check_ca
 from test_manager.orchestration.supervisor import CONFIG_ERROR_EXIT
-from test_manager.runs.cdr import leads_with_run_id, run_id_of
+from test_manager.runs.cdr import batch_samples_of, leads_with_run_id, run_id_of
 from test_manager.runs.manager import (Channel, ManagerCore, MonitorVerdict, RunEnd, Status,
                                        worker_topic)
 from test_manager.runs.recorder import OfferedQos, ament_share_dirs, ros2msg_schema
 from test_manager.runs.session import CampaignSession, SessionError
 from test_manager.search.case import CampaignError
 
-RECORDED = {CLOCK: Clock, TRAFFIC: TrafficState, ROUTE: Route, SETPOINT: CourseSpeedSetpoint,
-            RUN_EVENT: RunEvent, ODOMETRY: Odometry, ROBUSTNESS: Robustness,
+RECORDED = {CLOCK: Clock, TRAFFIC: TrafficState, PERCEPTION: PerceivedTraffic,
+            TRUTH: TruthBatch, ROUTE: Route, SETPOINT: CourseSpeedSetpoint,
+            RUN_EVENT: RunEvent, ODOMETRY: Odometry, ROBUSTNESS: RobustnessBatch,
             VERDICT: RunVerdict}
 END_REASONS = {getattr(RunEvent, n): n[len("REASON_"):].lower()
                for n in dir(RunEvent) if n.startswith("REASON_")}
@@ -102,7 +107,7 @@ class ManagerNode(Node):
         self.status_pub = self.create_publisher(CampaignStatus, STATUS, TOPIC_QOS[STATUS])
         channels = [Channel(topic, type_name(t), ros2msg_schema(type_name(t), ament_share_dirs()),
                             offered(TOPIC_QOS[topic])) for topic, t in RECORDED.items()]
-        self.core = ManagerCore(config, session, workers, channels, ca=ca, sample_topic=TRAFFIC,
+        self.core = ManagerCore(config, session, workers, channels, ca=ca, sample_topic=TRUTH,
                                 requirement_specs=requirement_specs(config),
                                 log=self.get_logger(), record=p("record", True).value,
                                 on_status=self.publish_status)
@@ -139,6 +144,9 @@ class ManagerNode(Node):
             response.scenario_source = run.scenario_source or ""
             response.parameter_names = list(run.scenario_parameters)
             response.parameter_values = [float(v) for v in run.scenario_parameters.values()]
+            response.seeded = run.seed is not None
+            response.seed = run.seed or 0
+            response.repetition = run.repetition
         return response
 
     def _raw_callback(self, worker: str, topic: str, msg_type: type, handler=None):
@@ -150,14 +158,17 @@ class ManagerNode(Node):
         fields = msg_type.get_fields_and_field_types()
         tagged = "run_id" in fields
         readable = handler is None and leads_with_run_id(fields)
+        batch = topic == TRUTH
 
         def record(data: bytes) -> None:
             run_id = run_id_of(data) if readable else None
+            samples = batch_samples_of(data) if batch else 1
             msg = None
-            if handler is not None or (tagged and run_id is None):
+            if handler is not None or (tagged and run_id is None) or samples is None:
                 msg = deserialize_message(data, msg_type)
                 run_id = msg.run_id if tagged else None
-            self.core.record(worker, topic, data, time.time_ns(), run_id)
+                samples = len(msg.stamps) if batch else 1
+            self.core.record(worker, topic, data, time.time_ns(), run_id, samples)
             if handler is not None:
                 handler(worker, msg)
         return record

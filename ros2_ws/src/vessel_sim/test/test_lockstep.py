@@ -4,11 +4,12 @@ import textwrap
 import numpy as np
 import pytest
 
-from vessel_sim.core import (SCENARIOS, CAInput, ClockTick, EndReason, LockStepError,
+from vessel_sim.core import (DEFAULT_TRUTH_BATCH_PERIOD, SCENARIOS, CAInput, ClockTick, EndReason, LockStepError,
                              LockStepLoop, LoopSettings, ParamsError, PerceptionInput, Setpoint,
                              SimConfig, SimEnv, TruthBatch, make_scenario, parse_scenario)
 
 CASE1 = SCENARIOS["case1_radial"]
+PER_DECISION = LoopSettings(truth_batch_period=0.0)
 
 
 def case1(**values):
@@ -37,7 +38,7 @@ def batches(steps):
 
 
 def test_the_truth_batches_hold_every_sample_once_in_order_and_equal_the_engine_trace():
-    steps = drive(LockStepLoop(SimEnv()), case1())
+    steps = drive(LockStepLoop(SimEnv(), PER_DECISION), case1())
     trace = SimEnv().run(case1(), hold, "r1")
     found = batches(steps)
     indices = [b.first_sample_index + k for b in found for k in range(len(b.t_ns))]
@@ -53,7 +54,7 @@ def test_the_truth_batches_hold_every_sample_once_in_order_and_equal_the_engine_
 
 
 def test_a_batch_goes_out_at_every_decision_and_at_the_end():
-    steps = drive(LockStepLoop(SimEnv()), case1())
+    steps = drive(LockStepLoop(SimEnv(), PER_DECISION), case1())
     for step in steps:
         expected = step.observation.setpoint_requested or step.done
         assert (step.truth is not None) == expected, step.observation.sample_index
@@ -61,6 +62,7 @@ def test_a_batch_goes_out_at_every_decision_and_at_the_end():
 
 
 def test_a_batch_period_makes_longer_batches_ending_at_decisions():
+    assert LoopSettings().truth_batch_period == DEFAULT_TRUTH_BATCH_PERIOD > 0
     steps = drive(LockStepLoop(SimEnv(), LoopSettings(truth_batch_period=5.0)), case1())
     found = batches(steps)
     assert [len(b.t_ns) for b in found] == [1] + [10] * 8  # 81 samples, 40 s

@@ -1,4 +1,4 @@
-"""vessel_sim node: the clock master and lock-step loop of the AutoSim graph.
+"""vessel_sim node: the clock master of the AutoSim graph; it translates the core's lock-step loop.
 
 Before its first run, and whenever the CA node's ``ca/setpoint`` writers
 change (a CA node restarted), it sends the start-up probe: a request of run
@@ -8,20 +8,32 @@ reply published then is lost (docs/interface.md, "Start-up probe").
 For every run it asks ``test_manager/next_run``, builds the scenario with
 the pure core (``vessel_sim.core``) from the scenario text the answer
 carries (``scenario_source``; empty: the library scenario of that name),
-publishes the route and ``START``,
-waits until its peers have matched, then steps the world: each sample is
-published on ``clock`` and ``sim/traffic`` (and own-ship odometry in ENU);
-at every CA decision sample it blocks until the ``ca/setpoint`` carrying
-that sample's exact stamp arrives (wall-clock timeout → ``CA_TIMEOUT``).
-``END`` carries the number of samples published. ``DONE`` from the manager
-ends the node with exit code 0.
+with the answer's run seed when it is seeded (a stochastic scenario: its
+perception or environment draws random numbers), publishes the route and
+``START``, waits until its peers have matched, then runs the core's driver
+loop (``vessel_sim.core.LockStepLoop``) and only translates what each step
+says into messages, in its order: ``sim/perception`` (with perception),
+``sim/traffic`` (at decision samples; at every sample with
+``traffic_every_sample:=true``), ``clock`` (at decisions, unless
+``publish_clock:=false``), ``sim/truth`` (every sample, in batches: at
+decisions at least ``truth_batch_period`` s of simulation time apart, and
+at the run's end) and own-ship odometry in ENU at decisions
+(``publish_odometry:=true``). At a decision it blocks until the
+``ca/setpoint`` carrying that sample's exact stamp arrives (wall-clock
+timeout → ``CA_TIMEOUT``). ``END`` carries the number of samples of the
+run. A run whose scenario cannot be built or started (a stochastic one
+without a seed, a vessel the timing cannot simulate) starts and ends at
+once with ``REASON_FAULT`` and the reason in its detail: an invalid run,
+never a crash. ``DONE`` from the manager ends the node with exit code 0.
 
 With ``free_running:=true`` it does not wait for setpoints but paces itself
 on the wall clock at ``real_time_factor`` and uses the latest setpoint
-received, for CA nodes that cannot honour lock-step (not reproducible).
+received, for CA nodes that cannot honour lock-step (not reproducible); the
+truth then goes out at every decision.
 """
 from __future__ import annotations
 
+import array
 import itertools
 import math
 import signal
@@ -31,9 +43,10 @@ from typing import Callable
 
 import rclpy
 import rclpy.duration
-from autosim_contract import (CLOCK, FRAME_ID, NEXT_RUN, ODOMETRY, PROBE_RUN_ID, ROUTE,
-                              RUN_EVENT, SETPOINT, TOPIC_QOS, TRAFFIC)
-from autosim_msgs.msg import CourseSpeedSetpoint, Route, RunEvent, TrafficState
+from autosim_contract import (CLOCK, FRAME_ID, NEXT_RUN, ODOMETRY, PERCEPTION, PROBE_RUN_ID,
+                              ROUTE, RUN_EVENT, SETPOINT, TOPIC_QOS, TRAFFIC, TRUTH)
+from autosim_msgs.msg import (AisReport, CourseSpeedSetpoint, PerceivedTraffic, RadarScan,
+                              Route, RunEvent, Track, TrafficState, TruthBatch)
 from autosim_msgs.msg import VesselState as VesselStateMsg
 from autosim_msgs.srv import NextRun
 from autosim_time import stamp_fields
@@ -44,8 +57,11 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
-from vessel_sim.core import (EndReason, Observation, ScenarioError, SimConfig, SimEnv,
-                             VesselParams, VesselState, make_scenario)
+from vessel_sim.core import (DEFAULT_TRUTH_BATCH_PERIOD, CAInput, ClockTick, EndReason,
+                             LockStepLoop, LoopSettings,
+                             Observation, PerceptionInput, SimConfig, SimEnv, Step,
+                             VesselParams, VesselSimError, VesselState, make_scenario)
+from vessel_sim.core import TruthBatch as TruthBatchCore
 
 
 # How often the start-up probe is repeated until answered [s, wall clock].
@@ -70,6 +86,56 @@ def vessel_msg(state: VesselState) -> VesselStateMsg:
     return VesselStateMsg(id=state.id, north=state.north, east=state.east,
                           course=state.course, speed=state.speed, yaw_rate=state.yaw_rate,
                           length=state.length, beam=state.beam)
+
+
+def traffic_msg(item: CAInput) -> TrafficState:
+    """``sim/traffic`` of a step: the CA system's input at its sample."""
+    obs = item.observation
+    msg = TrafficState(run_id=obs.run_id, sample_index=obs.sample_index,
+                       ownship=vessel_msg(item.ownship),
+                       obstacles=[vessel_msg(o) for o in item.obstacles],
+                       setpoint_requested=obs.setpoint_requested)
+    msg.header.stamp = to_time(obs.t_ns)
+    msg.header.frame_id = FRAME_ID
+    return msg
+
+
+def perception_msg(item: PerceptionInput) -> PerceivedTraffic:
+    """``sim/perception`` of a step: what the CA system perceives at its decision sample."""
+    obs, perceived = item.observation, item.perceived
+    own = perceived.ownship
+    msg = PerceivedTraffic(
+        run_id=obs.run_id, sample_index=obs.sample_index, ownship=vessel_msg(own.vessel_state()),
+        ownship_heading=own.heading, ownship_speed_through_water=own.speed_through_water,
+        tracks=[Track(id=f"track_{t.id}", source=int(t.source), mmsi=t.mmsi, north=t.north,
+                      east=t.east, velocity_north=t.velocity_north,
+                      velocity_east=t.velocity_east, course=t.course, speed=t.speed,
+                      covariance=t.covariance, age=t.age,
+                      time_since_update=t.time_since_update, length=t.length, beam=t.beam)
+                for t in perceived.tracks],
+        ais_reports=[AisReport(mmsi=r.mmsi, time=r.time, received=r.received, north=r.north,
+                               east=r.east, sog=r.sog, cog=r.cog, length=r.length, beam=r.beam)
+                     for r in perceived.ais_reports],
+        radar_scans=[RadarScan(time=s.t, own_north=s.own_north, own_east=s.own_east,
+                               own_heading=s.own_heading, range=s.range, bearing=s.bearing)
+                     for s in perceived.radar_scans],
+        setpoint_requested=True)
+    msg.header.stamp = to_time(obs.t_ns)
+    msg.header.frame_id = FRAME_ID
+    return msg
+
+
+def truth_msg(batch: TruthBatchCore) -> TruthBatch:
+    """``sim/truth`` of a step: its batch of samples, the arrays row-major."""
+    msg = TruthBatch(run_id=batch.run_id, first_sample_index=batch.first_sample_index,
+                     stamps=[to_time(t) for t in batch.t_ns], vessel_ids=list(batch.vessel_ids),
+                     lengths=batch.lengths, beams=batch.beams,
+                     states=array.array("d", batch.states.tobytes()))
+    if batch.headings is not None:
+        msg.headings = array.array("d", batch.headings.tobytes())
+    msg.header.stamp = to_time(batch.t_ns[-1])
+    msg.header.frame_id = FRAME_ID
+    return msg
 
 
 def odometry_enu(state: VesselState, stamp: Time) -> Odometry:
@@ -116,15 +182,25 @@ class SimNode(Node):
         # Own ship as nav_msgs/Odometry (ENU) for standard viewers; off by
         # default because every extra stream costs the lock-step loop.
         self.publish_odometry = p("publish_odometry", False).value
-        # Who must be listening before a run starts. Ours: traffic → CA, monitor,
-        # recorder; run events → monitor, manager.
-        self.traffic_subscribers = p("traffic_subscribers", 3).value
+        # Who must be listening before a run starts. Ours: traffic → CA node,
+        # recorder; truth → monitor, recorder; perception (with perception on)
+        # → recorder; run events → monitor, manager.
+        self.traffic_subscribers = p("traffic_subscribers", 2).value
+        self.truth_subscribers = p("truth_subscribers", 2).value
+        self.perception_subscribers = p("perception_subscribers", 1).value
         self.event_subscribers = p("event_subscribers", 2).value
-        self.env = SimEnv(SimConfig(sample_period=p("sample_period", 0.5).value,
-                                    ca_period=p("ca_period", 1.0).value,
-                                    dt=p("dt", 0.1).value))
+        self.loop = LockStepLoop(
+            SimEnv(SimConfig(sample_period=p("sample_period", 0.5).value,
+                             ca_period=p("ca_period", 1.0).value, dt=p("dt", 0.1).value)),
+            LoopSettings(traffic_every_sample=p("traffic_every_sample", False).value,
+                         truth_batch_period=0.0 if self.free_running else
+                         float(p("truth_batch_period", DEFAULT_TRUTH_BATCH_PERIOD).value),
+                         publish_clock=p("publish_clock", True).value))
         self.clock_pub = self.create_publisher(Clock, CLOCK, TOPIC_QOS[CLOCK])
         self.traffic_pub = self.create_publisher(TrafficState, TRAFFIC, TOPIC_QOS[TRAFFIC])
+        self.perception_pub = self.create_publisher(PerceivedTraffic, PERCEPTION,
+                                                    TOPIC_QOS[PERCEPTION])
+        self.truth_pub = self.create_publisher(TruthBatch, TRUTH, TOPIC_QOS[TRUTH])
         self.route_pub = self.create_publisher(Route, ROUTE, TOPIC_QOS[ROUTE])
         self.event_pub = self.create_publisher(RunEvent, RUN_EVENT, TOPIC_QOS[RUN_EVENT])
         self.odom_pub = self.create_publisher(Odometry, ODOMETRY, TOPIC_QOS[ODOMETRY])
@@ -140,7 +216,7 @@ class SimNode(Node):
         self.probed_writers: frozenset[tuple[int, ...]] = frozenset()
         self.probes = 0
         self.run: NextRun.Response | None = None
-        self.observation: Observation | None = None
+        self.in_run = False  # a run has started and not ended
         self.stop_requested = False
 
     # --- plumbing ---------------------------------------------------------------
@@ -174,10 +250,16 @@ class SimNode(Node):
             self.get_logger().warning("next_run call got no answer in 10 s; retrying")
         raise PeerTimeout(f"service {self.next_run.srv_name} accepted no call in 5 attempts")
 
-    def wait_for_peers(self) -> None:
+    def wait_for_peers(self, perception: bool = False) -> None:
+        """Until every peer of a run has matched (``perception``: its scenario has a
+        ``perception:`` block, whose stream the recorder must get too)."""
         links = (
             (TRAFFIC, lambda: self.traffic_pub.get_subscription_count(),
-             self.traffic_subscribers, "subscribers (CA node, monitor, recorder)"),
+             self.traffic_subscribers, "subscribers (CA node, recorder)"),
+            (TRUTH, lambda: self.truth_pub.get_subscription_count(),
+             self.truth_subscribers, "subscribers (monitor, recorder)"),
+            (PERCEPTION, lambda: self.perception_pub.get_subscription_count(),
+             self.perception_subscribers if perception else 0, "subscribers (recorder)"),
             (RUN_EVENT, lambda: self.event_pub.get_subscription_count(),
              self.event_subscribers, "subscribers (monitor, manager)"),
             (SETPOINT, lambda: self.count_publishers(self.resolve_topic_name(SETPOINT)),
@@ -204,19 +286,20 @@ class SimNode(Node):
             msg.sample_count = obs.sample_index + 1
         self.event_pub.publish(msg)
 
-    def publish_sample(self, obs: Observation) -> Time:
-        stamp = to_time(obs.t_ns)
-        self.clock_pub.publish(Clock(clock=stamp))
-        msg = TrafficState(run_id=obs.run_id, sample_index=obs.sample_index,
-                           ownship=vessel_msg(obs.ownship),
-                           obstacles=[vessel_msg(o) for o in obs.obstacles],
-                           setpoint_requested=obs.setpoint_requested)
-        msg.header.stamp = stamp
-        msg.header.frame_id = FRAME_ID
-        self.traffic_pub.publish(msg)
-        if self.publish_odometry:
-            self.odom_pub.publish(odometry_enu(obs.ownship, stamp))
-        return stamp
+    def publish(self, step: Step) -> None:
+        """Everything ``step`` says to publish, in its order."""
+        for item in step.published:
+            if isinstance(item, PerceptionInput):
+                self.perception_pub.publish(perception_msg(item))
+            elif isinstance(item, CAInput):
+                self.traffic_pub.publish(traffic_msg(item))
+            elif isinstance(item, ClockTick):
+                self.clock_pub.publish(Clock(clock=to_time(item.t_ns)))
+            else:
+                self.truth_pub.publish(truth_msg(item))
+        if self.publish_odometry and step.request is not None:
+            obs = step.observation
+            self.odom_pub.publish(odometry_enu(obs.ownship, to_time(obs.t_ns)))
 
     # --- the run loop -----------------------------------------------------------
 
@@ -269,49 +352,51 @@ class SimNode(Node):
         self.get_logger().info(f"the CA node answered start-up probe {self.probes}")
 
     def simulate(self) -> Observation:
-        """Simulate the current run to its end; returns the final observation."""
+        """Simulate the current run to its end; returns the final observation
+        (the run's fault when it cannot be built or started)."""
+        run = self.run
         try:
-            scenario = make_scenario(self.run.scenario,
-                                     dict(zip(self.run.parameter_names, self.run.parameter_values)),
-                                     source=self.run.scenario_source or None)
-        except ScenarioError as error:
-            self.get_logger().error(f"run {self.run.run_id}: {error}")
-            return None
-        obs = self.env.reset(scenario, self.run.run_id)
-        self.observation = obs
-        route = Route(run_id=self.run.run_id,
+            scenario = make_scenario(run.scenario,
+                                     dict(zip(run.parameter_names, run.parameter_values)),
+                                     source=run.scenario_source or None)
+            if scenario.is_stochastic and not run.seeded:
+                return self.fault(f"scenario {run.scenario!r} is stochastic (its perception or "
+                                  "environment draws random numbers), but the test manager "
+                                  "sent no run seed for it (NextRun.seeded is false)")
+            step = self.loop.start(scenario, run.run_id, run.seed if run.seeded else None)
+        except VesselSimError as error:
+            return self.fault(str(error))
+        route = Route(run_id=run.run_id,
                       waypoints_north=list(scenario.route.waypoints_north),
                       waypoints_east=list(scenario.route.waypoints_east),
                       cruise_speed=scenario.route.cruise_speed)
         route.header.frame_id = FRAME_ID
         self.route_pub.publish(route)
-        self.wait_for_peers()
-        self.publish_event(RunEvent.START, obs)
+        self.wait_for_peers(perception=scenario.perception is not None)
+        self.publish_event(RunEvent.START, step.observation)
+        self.in_run = True
         wall_start = time.monotonic()
-        published = -1
         while True:
-            if obs.sample_index > published:
-                stamp = self.publish_sample(obs)
-                published = obs.sample_index
-            if obs.done:
-                return obs
+            self.publish(step)
+            if step.done:
+                return step.observation
+            request = step.request
             setpoint = None
             if self.free_running:
                 self.spin_until(lambda: False, max(
-                    0.0, wall_start + obs.t / self.real_time_factor - time.monotonic()))
-                if obs.setpoint_requested:
-                    setpoint = self.latest_setpoint or _Hold(obs.ownship)
-            elif obs.setpoint_requested:
-                setpoint = self.setpoint_for(stamp)
+                    0.0, wall_start + step.observation.t / self.real_time_factor
+                    - time.monotonic()))
+                if request is not None:
+                    setpoint = self.latest_setpoint or _Hold(request.ownship)
+            elif request is not None:
+                setpoint = self.setpoint_for(to_time(request.t_ns))
                 if setpoint is None:
-                    obs = self.env.abort(
+                    step = self.loop.abort(
                         EndReason.CA_TIMEOUT,
-                        f"no ca/setpoint with stamp {obs.t:.3f} s for run {obs.run_id} "
+                        f"no ca/setpoint with stamp {request.t:.3f} s for run {request.run_id} "
                         f"within {self.ca_timeout:g} s (wall clock)")
-                    self.observation = obs
                     continue
-            obs = self.env.step(setpoint)
-            self.observation = obs
+            step = self.loop.step(setpoint)
 
     def serve(self) -> None:
         """Simulate runs until the manager says DONE."""
@@ -327,31 +412,29 @@ class SimNode(Node):
                 continue
             started = time.monotonic()
             obs = self.simulate()
-            if obs is None:
-                self.fault_without_scenario()
-                continue
+            self.in_run = False
             self.publish_event(RunEvent.END, obs)
             self.get_logger().info(
                 f"run {self.run.run_id} ended: {obs.end_reason.name}, {obs.sample_index + 1} "
                 f"samples, {time.monotonic() - started:.2f} s wall")
-            self.observation = None
 
-    def fault_without_scenario(self) -> None:
-        """A run whose scenario could not be built still starts and ends, so the
-        monitor and manager see it and record it as invalid."""
+    def fault(self, detail: str) -> Observation:
+        """A run that cannot be built or started still starts (END follows), so
+        the monitor and manager see it and record it as invalid, with ``detail``."""
+        self.get_logger().error(f"run {self.run.run_id}: {detail}")
         obs = Observation(run_id=self.run.run_id, t_ns=0, t=0.0, sample_index=-1, ownship=None,
                           obstacles=(), setpoint_requested=False, done=True,
-                          end_reason=EndReason.FAULT,
-                          detail="scenario could not be built; see the vessel_sim log")
+                          end_reason=EndReason.FAULT, detail=detail)
         self.wait_for_peers()
         self.publish_event(RunEvent.START, obs)
-        self.publish_event(RunEvent.END, obs)
+        return obs
 
     def abort_current_run(self) -> None:
         """On shutdown, end a run in progress with ABORTED (best effort)."""
-        if self.observation is not None and not self.observation.done:
-            obs = self.env.abort(EndReason.ABORTED, "simulator shut down during the run")
-            self.publish_event(RunEvent.END, obs)
+        if self.in_run and not self.loop.observation.done:
+            step = self.loop.abort(EndReason.ABORTED, "simulator shut down during the run")
+            self.publish(step)
+            self.publish_event(RunEvent.END, step.observation)
             self.event_pub.wait_for_all_acked(rclpy.duration.Duration(seconds=2.0))
 
 

@@ -1,9 +1,14 @@
 """The encounter as Foxglove scene entities: vessels, their tracks and the route.
 
-:class:`SceneBuilder` turns the traffic and route of one worker's runs into
-``foxglove.SceneUpdate`` messages in JSON encoding (the schema Foxglove's
-3D panel draws), for the live view (``live_view.py``) and for a recorded
-run converted with ``replay.py --foxglove`` alike, so both show the same.
+:class:`SceneBuilder` turns the truth, the perception and the route of one
+worker's runs into ``foxglove.SceneUpdate`` messages in JSON encoding (the
+schema Foxglove's 3D panel draws), for the live view (``live_view.py``) and
+for a recorded run converted with ``replay.py --foxglove`` alike, so both
+show the same: every vessel's true hull and track, and with perception what
+the CA system perceived at its latest decision, beside the truth: each
+track (``/perceived/track_<n>``) with the ellipse of its position
+covariance that holds 95 % of the probability, and each target's latest
+AIS report (``/ais/<mmsi>``).
 
 Frame: the project's messages are NED (x north, y east, course clockwise
 from north); Foxglove's 3D view is right-handed and z-up, so the scene is
@@ -29,7 +34,11 @@ SCENE_JSON_SCHEMA = json.dumps({
     "properties": {"deletions": {"type": "array"}, "entities": {"type": "array"}}})
 
 _COLORS = {"ownship": (0.12, 0.47, 0.71), "obstacle": (0.84, 0.15, 0.16),
-           "route": (0.5, 0.5, 0.5)}
+           "route": (0.5, 0.5, 0.5), "perceived": (1.0, 0.5, 0.05), "ais": (0.17, 0.63, 0.17)}
+#: Radius of the covariance ellipse in standard deviations: the 95 % region of a
+#: 2-D normal (sqrt of the chi-square quantile, 2 degrees of freedom).
+ELLIPSE_SIGMAS = math.sqrt(-2.0 * math.log(0.05))
+_ELLIPSE_POINTS = 36
 
 
 @dataclass(frozen=True)
@@ -45,13 +54,42 @@ class Vessel:
     beam: float
 
 
+@dataclass(frozen=True)
+class PerceivedTrack:
+    """One track of the CA system's input: NED position [m], course [rad], speed
+    [m/s] and the position covariance [m²] (north², north·east, east²)."""
+
+    id: str
+    north: float
+    east: float
+    course: float
+    speed: float
+    covariance: tuple[float, float, float]
+
+
+def covariance_ellipse(north: float, east: float, covariance: tuple[float, float, float],
+                       sigmas: float = ELLIPSE_SIGMAS) -> list[tuple[float, float]]:
+    """The closed outline (north, east) [m] of the ``sigmas`` ellipse of a 2-D
+    position covariance (nn, ne, ee) [m²] around (north, east)."""
+    nn, ne, ee = covariance
+    half, spread = (nn + ee) / 2.0, math.hypot((nn - ee) / 2.0, ne)
+    major, minor = math.sqrt(max(half + spread, 0.0)), math.sqrt(max(half - spread, 0.0))
+    angle = 0.5 * math.atan2(2.0 * ne, nn - ee)  # of the major axis, from north
+    c, s = math.cos(angle), math.sin(angle)
+    points = []
+    for k in range(_ELLIPSE_POINTS + 1):
+        a = 2.0 * math.pi * k / _ELLIPSE_POINTS
+        u, v = sigmas * major * math.cos(a), sigmas * minor * math.sin(a)
+        points.append((north + u * c - v * s, east + u * s + v * c))
+    return points
+
+
 def _time(t_ns: int) -> dict[str, int]:
     return {"sec": t_ns // 1_000_000_000, "nsec": t_ns % 1_000_000_000}
 
 
 def _color(name: str, alpha: float = 1.0) -> dict[str, float]:
-    r, g, b = _COLORS["ownship" if name == "ownship" else
-                      "route" if name == "route" else "obstacle"]
+    r, g, b = _COLORS[name if name in _COLORS else "obstacle"]
     return {"r": r, "g": g, "b": b, "a": alpha}
 
 
@@ -77,6 +115,8 @@ class SceneBuilder:
     route: tuple[tuple[float, float], ...] = ()
     tracks: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
     vessels: tuple[Vessel, ...] = ()
+    perceived: tuple[PerceivedTrack, ...] = ()
+    ais: dict[int, tuple[float, float]] = field(default_factory=dict)  # mmsi -> latest report
     _shown: set[str] = field(default_factory=set)  # entity ids drawn for the current run
     _stale: set[str] = field(default_factory=set)  # ids of the previous run, to delete
 
@@ -95,19 +135,26 @@ class SceneBuilder:
             if len(track) > self.max_track:
                 del track[-2::-2]  # every other point, keeping the newest
 
+    def set_perception(self, run_id: str, tracks: Sequence[PerceivedTrack],
+                       reports: Sequence[tuple[int, float, float]]) -> None:
+        """What the CA system perceives at a decision of run ``run_id``: its tracks,
+        and the AIS reports (mmsi, north, east [m]) received since the previous one."""
+        self._start(run_id)
+        self.perceived = tuple(tracks)
+        self.ais.update({mmsi: (north, east) for mmsi, north, east in reports})
+
     def _start(self, run_id: str) -> None:
         if run_id != self.run_id:
             self.run_id, self.route, self.tracks, self.vessels = run_id, (), {}, ()
+            self.perceived, self.ais = (), {}
             self._stale |= self._shown
             self._shown = set()
 
     def update(self, t_ns: int) -> dict:
         """The ``foxglove.SceneUpdate`` (as a JSON object) of the scene at ``t_ns`` [ns]:
         every entity of this worker, after deleting (by id, so other workers'
-        stay) the previous run's."""
+        stay) the previous run's, and the tracks the tracker has dropped since."""
         stamp = _time(t_ns)
-        deletions = [{"timestamp": stamp, "type": 0, "id": name} for name in sorted(self._stale)]
-        self._stale = set()
         entities = []
         metadata = [{"key": "run_id", "value": self.run_id}]
 
@@ -133,9 +180,26 @@ class SceneBuilder:
             entities.append(entity(vessel.id, cubes=[hull], texts=[label],
                                    lines=[_line(track, _color(vessel.id, 0.6), 1.5)]
                                    if len(track) > 1 else []))
-        self._shown |= {e["id"] for e in entities}
+        perceived = _color("perceived")
+        for track in self.perceived:
+            marker = {"pose": _pose(track.north, track.east, track.course),
+                      "size": {"x": 6.0, "y": 6.0, "z": 6.0}, "color": perceived}
+            label = {"pose": _pose(track.north, track.east), "billboard": True,
+                     "font_size": 12.0, "scale_invariant": True, "color": perceived,
+                     "text": f"{track.id} {track.speed:.1f} m/s"}
+            outline = covariance_ellipse(track.north, track.east, track.covariance)
+            entities.append(entity(f"perceived/{track.id}", spheres=[marker], texts=[label],
+                                   lines=[_line(outline, perceived, 1.5)]))
+        for mmsi, (north, east) in sorted(self.ais.items()):
+            entities.append(entity(f"ais/{mmsi}", spheres=[
+                {"pose": _pose(north, east), "size": {"x": 5.0, "y": 5.0, "z": 5.0},
+                 "color": _color("ais")}]))
+        shown = {e["id"] for e in entities}
+        gone = self._stale | (self._shown - shown)
+        self._stale, self._shown = set(), shown
+        deletions = [{"timestamp": stamp, "type": 0, "id": name} for name in sorted(gone)]
         return {"deletions": deletions, "entities": entities}
 
 
-__all__ = ["FRAME", "SCENE_JSON_SCHEMA", "SCENE_SCHEMA", "SCENE_TOPIC", "SceneBuilder",
-           "Vessel"]
+__all__ = ["ELLIPSE_SIGMAS", "FRAME", "PerceivedTrack", "SCENE_JSON_SCHEMA", "SCENE_SCHEMA",
+           "SCENE_TOPIC", "SceneBuilder", "Vessel", "covariance_ellipse"]

@@ -6,22 +6,29 @@ listener. It serves:
 
 - the graph's own topics, byte for byte as DDS carries them (CDR, schema
   ``ros2msg`` with the full message definitions), under the names and
-  types a run's MCAP file records them: ``/sim/traffic``
-  (autosim_msgs/msg/TrafficState), ``/mission/route``,
-  ``/monitor/robustness`` (online robustness per requirement),
+  types a run's MCAP file records them: ``/sim/truth``
+  (autosim_msgs/msg/TruthBatch: every sample, in batches),
+  ``/sim/perception`` (what the CA system perceives, with perception on),
+  ``/mission/route``, ``/monitor/robustness`` (RobustnessBatch: the online
+  robustness per requirement after each sample of a truth batch),
   ``/sim/run_event`` and ``/test_manager/status`` (the campaign status:
   simulations, min LCB and verdict per case and requirement);
 - ``/autosim/scene`` (``foxglove.SceneUpdate``, JSON): own ship and
-  targets with their tracks and the route (``live_scene.py``), at most
-  every ``scene_period`` seconds of wall time.
+  targets with their tracks and the route, and the perceived tracks with
+  their covariance ellipses and the AIS reports (``live_scene.py``), at
+  most every ``scene_period`` seconds of wall time;
+- ``/autosim/robustness`` (JSON): one message per sample of every
+  RobustnessBatch, ``header.stamp`` its simulation time and
+  ``robustness``/``lower``/``upper`` per requirement, what Foxglove's plot
+  panel plots against the stamp (a batch's rows are one array).
 
 A recorded run gets the same ``/autosim/scene`` from ``replay.py
 --foxglove``, so the layout :func:`layout` (shipped as
 ``docs/foxglove/autosim_layout.json``) shows a live campaign and a recorded
 run with the same panels; every other topic it names is in the recorded
 file as it is (the campaign status, a campaign's, is live only). With several workers the
-topics keep their namespace (``/w0/sim/traffic``) and the scene holds every
-worker's vessels, prefixed. The live view may drop traffic samples when it
+topics keep their namespace (``/w0/sim/truth``) and the scene holds every
+worker's vessels, prefixed. The live view may drop truth batches when it
 falls behind (the listener reads best effort, so it never slows a run);
 the recorded files are complete. The simulator waits for the view's
 readers before each run (``orchestrator.LIVE_READERS``), so no run is
@@ -36,11 +43,20 @@ from typing import Any
 
 import foxglove
 
-from .live_scene import SCENE_JSON_SCHEMA, SCENE_SCHEMA, SCENE_TOPIC, SceneBuilder, Vessel
+from .live_scene import (SCENE_JSON_SCHEMA, SCENE_SCHEMA, SCENE_TOPIC, PerceivedTrack,
+                         SceneBuilder, Vessel)
 
 
 #: Topics of the layout's panels; live and in a recorded run (status: live only).
-ROBUSTNESS_TOPIC = "/monitor/robustness"
+ROBUSTNESS_TOPIC = "/autosim/robustness"
+ROBUSTNESS_SCHEMA = "autosim.RobustnessSample"
+ROBUSTNESS_JSON_SCHEMA = json.dumps({
+    "title": ROBUSTNESS_SCHEMA, "type": "object",
+    "description": "online STL robustness after one sample (a row of monitor/robustness)",
+    "properties": {"header": {"type": "object"}, "run_id": {"type": "string"},
+                   "sample_index": {"type": "integer"},
+                   "requirement_names": {"type": "array"}, "robustness": {"type": "array"},
+                   "lower": {"type": "array"}, "upper": {"type": "array"}}})
 RUN_EVENT_TOPIC = "/sim/run_event"
 STATUS_TOPIC = "/test_manager/status"
 PLOTTED_REQUIREMENTS = 3  # robustness[0..2]: a campaign's first three requirements
@@ -77,9 +93,10 @@ def layout() -> str:
 
 #: The graph's topics the view forwards, per worker (relative names, as in
 #: autosim_contract), with their types.
-WORKER_TOPICS = {"sim/traffic": "autosim_msgs/msg/TrafficState",
+WORKER_TOPICS = {"sim/truth": "autosim_msgs/msg/TruthBatch",
+                 "sim/perception": "autosim_msgs/msg/PerceivedTraffic",
                  "mission/route": "autosim_msgs/msg/Route",
-                 "monitor/robustness": "autosim_msgs/msg/Robustness",
+                 "monitor/robustness": "autosim_msgs/msg/RobustnessBatch",
                  "sim/run_event": "autosim_msgs/msg/RunEvent"}
 STATUS_TYPE = "autosim_msgs/msg/CampaignStatus"  # on STATUS_TOPIC, the one test manager's
 
@@ -113,6 +130,7 @@ class ViewChannels:
             SCENE_TOPIC, message_encoding="json", context=context,
             schema=foxglove.Schema(name=SCENE_SCHEMA, encoding="jsonschema",
                                    data=SCENE_JSON_SCHEMA.encode()))
+        self._robustness: dict[str, foxglove.Channel] = {}
         self._scenes: dict[str, SceneBuilder] = {}
         self._scene_sent: int | None = None
         self.scenes_sent = 0
@@ -135,17 +153,57 @@ class ViewChannels:
     def _scene(self, namespace: str) -> SceneBuilder:
         return self._scenes.setdefault(namespace, SceneBuilder(prefix=namespace))
 
+    def robustness_channel(self, namespace: str) -> foxglove.Channel:
+        """``{namespace}/autosim/robustness``, made at the first call."""
+        if namespace not in self._robustness:
+            self._robustness[namespace] = foxglove.Channel(
+                f"{namespace}{ROBUSTNESS_TOPIC}", message_encoding="json", context=self.context,
+                schema=foxglove.Schema(name=ROBUSTNESS_SCHEMA, encoding="jsonschema",
+                                       data=ROBUSTNESS_JSON_SCHEMA.encode()))
+        return self._robustness[namespace]
+
     def route(self, namespace: str, msg: Any) -> None:
         """A decoded ``autosim_msgs/Route`` of worker ``namespace`` (NED waypoints [m])."""
         self._scene(namespace).set_route(msg.run_id, msg.waypoints_north, msg.waypoints_east)
         self.publish_scene(force=True)
 
-    def traffic(self, namespace: str, msg: Any) -> None:
-        """A decoded ``autosim_msgs/TrafficState`` of worker ``namespace``."""
-        self._scene(namespace).add_sample(msg.run_id, [
-            Vessel(v.id, v.north, v.east, v.course, v.speed, v.length, v.beam)
-            for v in (msg.ownship, *msg.obstacles)])
+    def truth(self, namespace: str, msg: Any, publish: bool = True) -> None:
+        """A decoded ``autosim_msgs/TruthBatch`` of worker ``namespace``: every sample
+        to the vessels' tracks, hulls along their headings; the scene is sent
+        unless ``publish`` is false."""
+        scene = self._scene(namespace)
+        ids, vessels = list(msg.vessel_ids), len(msg.vessel_ids)
+        states, headings = list(msg.states), list(msg.headings)
+        for row in range(len(msg.stamps)):
+            at = row * vessels
+            scene.add_sample(msg.run_id, [
+                Vessel(ids[k], states[5 * (at + k)], states[5 * (at + k) + 1],
+                       headings[at + k] if headings else states[5 * (at + k) + 2],
+                       states[5 * (at + k) + 3], msg.lengths[k], msg.beams[k])
+                for k in range(vessels)])
+        if publish:
+            self.publish_scene()
+
+    def perception(self, namespace: str, msg: Any) -> None:
+        """A decoded ``autosim_msgs/PerceivedTraffic`` of worker ``namespace``."""
+        self._scene(namespace).set_perception(msg.run_id, [
+            PerceivedTrack(t.id, t.north, t.east, t.course, t.speed,
+                           (t.covariance[0], t.covariance[1], t.covariance[5]))
+            for t in msg.tracks], [(r.mmsi, r.north, r.east) for r in msg.ais_reports])
         self.publish_scene()
+
+    def robustness(self, namespace: str, msg: Any) -> None:
+        """A decoded ``autosim_msgs/RobustnessBatch``: one JSON message per sample."""
+        names = list(msg.requirement_names)
+        width, channel = len(names), self.robustness_channel(namespace)
+        for row, stamp in enumerate(msg.stamps if width else ()):
+            part = slice(row * width, (row + 1) * width)
+            channel.log(json.dumps({
+                "header": {"stamp": {"sec": stamp.sec, "nsec": stamp.nanosec}, "frame_id": ""},
+                "run_id": msg.run_id,
+                "sample_index": msg.first_sample_index + row, "requirement_names": names,
+                "robustness": list(msg.robustness[part]), "lower": list(msg.lower[part]),
+                "upper": list(msg.upper[part])}).encode(), log_time=self.clock())
 
     def publish_scene(self, force: bool = False) -> None:
         """Send every worker's scene, at most every ``scene_period`` s unless ``force``."""
@@ -177,6 +235,8 @@ class LiveView(ViewChannels):
         # ("Unknown channel ID"), and that client would never get the topic.
         for topic, type_name in served_topics(self.namespaces).items():
             self.advertise(topic, type_name)
+        for namespace in self.namespaces:
+            self.robustness_channel(namespace)
         try:
             self.server = foxglove.start_server(name="autosim", host=host, port=port,
                                                 context=context)

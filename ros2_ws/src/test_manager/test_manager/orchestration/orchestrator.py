@@ -53,7 +53,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from vessel_sim.core import EndReason
+from vessel_sim.core import EndReason, LoopSettings
 
 from .bench import complete_parameters, requirement_specs
 from ..search.campaign import CampaignConfig
@@ -115,7 +115,9 @@ def run_direct(config: CampaignConfig, options: Options, console: CampaignConsol
     cluster. Warnings of the journal's replay are left to the caller, which
     reports them when it checks the run folder (``session.check_journal``)."""
     settings = SimSettings(tuple(requirement_specs(config)), config.sim.sample_period,
-                           config.sim.ca_period, options.ca)
+                           config.sim.ca_period, options.ca,
+                           LoopSettings(traffic_every_sample=config.sim.traffic_every_sample,
+                                        truth_batch_period=config.sim.truth_batch_period))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", JournalWarning)
         session = CampaignSession(config, options.run_dir, complete_parameters,
@@ -169,7 +171,7 @@ class _DirectRunner:
                 if run is None:
                     break
                 self.pool.submit(run.run_id, Job(run.scenario, dict(run.scenario_parameters),
-                                                 run.run_id, run.scenario_source))
+                                                 run.run_id, run.scenario_source, run.seed))
                 self.busy[run.run_id] = worker
             if not self.busy:
                 if self.session.done:
@@ -273,12 +275,14 @@ class StatusListener:
         reader would hold the simulator back).
         """
         import autosim_msgs.msg
-        from autosim_contract import PROBE_RUN_ID, ROUTE, TOPIC_QOS, TRAFFIC
+        from autosim_contract import PERCEPTION, PROBE_RUN_ID, ROBUSTNESS, ROUTE, TOPIC_QOS, TRUTH
         from rclpy.qos import QoSProfile, QoSReliabilityPolicy
         from rclpy.serialization import deserialize_message, serialize_message
 
         lossy = QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT)
-        decoders = {TRAFFIC: live.traffic, ROUTE: live.route}  # the scene's sources
+        # The scene's sources, and the robustness rows the plot reads.
+        decoders = {TRUTH: live.truth, PERCEPTION: live.perception, ROUTE: live.route,
+                    ROBUSTNESS: live.robustness}
         for namespace in live.namespaces:
             for topic, type_name in WORKER_TOPICS.items():
                 name = f"{namespace}/{topic}"

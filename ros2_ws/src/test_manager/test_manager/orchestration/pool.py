@@ -46,6 +46,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from vessel_sim.core import LoopSettings
+
 from .ca import BCMPC
 from .direct import simulate
 
@@ -68,13 +70,16 @@ class PoolError(RuntimeError):
 @dataclass(frozen=True)
 class SimSettings:
     """What every job of a campaign shares: the requirements (the monitor's JSON
-    spec, see ``bench.requirement_specs``), the sample and CA periods [s] and
-    the CA system under test (``ca.py``; built-in ones only)."""
+    spec, see ``bench.requirement_specs``), the sample and CA periods [s],
+    the CA system under test (``ca.py``; built-in ones only) and how the
+    driver loop publishes (the simulator node's ``LoopSettings``: the truth
+    in the batches the monitor node would score)."""
 
     requirement_specs: tuple[object, ...]
     sample_period: float
     ca_period: float
     ca: str = BCMPC
+    loop: LoopSettings = LoopSettings()
 
 
 @dataclass(frozen=True)
@@ -82,12 +87,14 @@ class Job:
     """One simulation: ``parameters`` gives every scenario parameter;
     ``scenario_source`` is the text of the scenario file the run is built
     from (None: the library scenario ``scenario``), so a worker on another
-    host needs no scenario files."""
+    host needs no scenario files; ``seed`` the run seed of a stochastic
+    scenario (``vessel_sim.core.run_seed``; None: it draws no random numbers)."""
 
     scenario: str
     parameters: Mapping[str, float]
     run_id: str
     scenario_source: str | None = None
+    seed: int | None = None
 
 
 @dataclass(frozen=True)
@@ -135,7 +142,8 @@ def run_job(settings: SimSettings, job: Job) -> JobResult:
     result = simulate(job.scenario, job.parameters,
                       _requirements(json.dumps(settings.requirement_specs)),
                       sample_period=settings.sample_period, ca_period=settings.ca_period,
-                      run_id=job.run_id, ca=settings.ca, scenario_source=job.scenario_source)
+                      run_id=job.run_id, ca=settings.ca, scenario_source=job.scenario_source,
+                      seed=job.seed, loop=settings.loop)
     seconds = time.monotonic() - started
     time.sleep(injected_delay(job.run_id, os.environ.get(INJECT_DELAY)))
     return JobResult(dict(result.robustness), result.valid, result.reason,

@@ -33,9 +33,9 @@ SIMULATOR = "vessel_sim"
 #: Stop order within a worker graph: the simulator ends its run first.
 WORKER_STOP_ORDER = ("vessel_sim", "bcmpc_ca", "stl_monitor")
 # With a live view the simulator also waits, before every run, for the live
-# view's readers of traffic and run events (its defaults: CA node, monitor and
+# view's readers of the truth and run events (its defaults: monitor and
 # recorder; monitor and manager), so the view misses no run to slow discovery.
-LIVE_READERS = {"traffic_subscribers": 3 + 1, "event_subscribers": 2 + 1}
+LIVE_READERS = {"truth_subscribers": 2 + 1, "event_subscribers": 2 + 1}
 
 
 class WorkerConfigError(ValueError):
@@ -54,7 +54,10 @@ def worker_config(config: CampaignConfig, ca: str, workers: Sequence[str],
     if ca != EXTERNAL:
         nodes["bcmpc_ca"] = {"variant": bcmpc_variant(ca)}
     nodes[SIMULATOR] = {"sample_period": sim.sample_period, "ca_period": sim.ca_period,
-                        "ca_timeout": sim.ca_timeout, **(LIVE_READERS if live else {})}
+                        "ca_timeout": sim.ca_timeout,
+                        "traffic_every_sample": sim.traffic_every_sample,
+                        "truth_batch_period": sim.truth_batch_period,
+                        **(LIVE_READERS if live else {})}
     return {"campaign": config.name, "fingerprint": config.fingerprint(), "ca": ca,
             "workers": list(workers), "remote": list(remote), "nodes": nodes}
 

@@ -1,11 +1,15 @@
-"""A message's run id, read from its raw CDR bytes without decoding the message.
+"""A message's run id, and a truth batch's sample count, read from raw CDR bytes without decoding the message.
 
 The recorder keeps a message that names its run (``run_id``) out of any
 other run's file, so it must know the run id of every such message it
-records: two per sample (``sim/traffic``, ``monitor/robustness``). Decoding
-the whole message into Python objects for that one string cost the test
-manager ≈ 0.2 ms of CPU per lock-step decision (docs/RESULTS.md, "Speed of a
-run over DDS"); reading the string where CDR puts it costs microseconds.
+records: several per decision (``sim/traffic``, ``sim/truth``,
+``monitor/robustness``). Decoding the whole message into Python objects for
+that one string cost the test manager ≈ 0.2 ms of CPU per lock-step
+decision (docs/RESULTS.md, "Speed of a run over DDS"); reading the string
+where CDR puts it costs microseconds. For the same reason the number of
+samples in a ``TruthBatch`` (the length of its ``stamps``, which follows
+``uint32 first_sample_index``) is read in place (:func:`batch_samples_of`):
+the recorder counts every sample of a run.
 
 The per-sample messages of the bench (and its routes, setpoints and
 verdicts) start with ``std_msgs/Header header`` followed by ``string
@@ -46,6 +50,30 @@ def leads_with_run_id(fields: Mapping[str, str]) -> bool:
 def run_id_of(data: bytes | memoryview) -> str | None:
     """The ``run_id`` of a serialized message whose fields lead with
     :data:`RUN_ID_LEAD`, or None where only a full decode can tell."""
+    found = _run_id_and_end(data)
+    return None if found is None else found[0]
+
+
+def batch_samples_of(data: bytes | memoryview) -> int | None:
+    """The number of samples of a serialized ``autosim_msgs/TruthBatch`` (its
+    ``header``, ``run_id``, ``uint32 first_sample_index`` and then the length of
+    ``builtin_interfaces/Time[] stamps``), or None where only a full decode can tell."""
+    found = _run_id_and_end(data)
+    if found is None:
+        return None
+    offset = found[1]
+    offset += -(offset - _ENCAPSULATION) % 4
+    if offset + 8 > len(data):
+        return None
+    (count,) = struct.unpack_from(_PLAIN_CDR[data[1]], data, offset + 4)
+    if offset + 8 + 8 * count > len(data):  # each stamp is 8 bytes: not a TruthBatch
+        return None
+    return count
+
+
+def _run_id_and_end(data: bytes | memoryview) -> tuple[str, int] | None:
+    """The run id of a message that leads with :data:`RUN_ID_LEAD` and the offset
+    after it, or None where only a full decode can tell."""
     if len(data) < _ENCAPSULATION + _STAMP + 4 or data[0] != 0x00:
         return None
     length_format = _PLAIN_CDR.get(data[1])
@@ -56,11 +84,11 @@ def run_id_of(data: bytes | memoryview) -> str | None:
     if frame_id is None:
         return None
     offset += -(offset - _ENCAPSULATION) % 4  # the next uint32 is 4-aligned
-    run_id, _ = _string_bytes(data, offset, length_format)
+    run_id, end = _string_bytes(data, offset, length_format)
     if run_id is None:
         return None
     try:
-        return run_id.decode("utf-8")
+        return run_id.decode("utf-8"), end
     except UnicodeDecodeError:
         return None
 

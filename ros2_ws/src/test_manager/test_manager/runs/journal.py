@@ -34,6 +34,8 @@ from typing import Any
 from .atomic import fsync_directory
 
 JOURNAL_VERSION = 1
+#: Largest run seed (an unsigned 64-bit integer).
+MAX_SEED = 2**64 - 1
 #: valid and invalid runs are told to the search; a cancelled one (its
 #: search was decided while it was outstanding) never is.
 STATUSES = ("valid", "invalid", "cancelled")
@@ -83,7 +85,13 @@ class RunRecord:
     path; ``timings`` named durations in wall-clock seconds; ``fallbacks``
     the number of the CA system's decisions flagged ``fallback = true`` (its
     planner failed; the run is scored all the same). A journal written
-    before the field existed reads as 0.
+    before the field existed reads as 0. ``seed`` and ``repetition``: the run
+    seed (an unsigned 64-bit integer, ``vessel_sim.core.run_seed``) and the
+    repetition of the point, for a run of a stochastic scenario (its
+    perception or environment draws random numbers), None for any other; a
+    line holds them only when set, so journals of deterministic campaigns
+    stay as they were, byte for byte. With them the line alone re-simulates
+    the run (``replay.py --resimulate``).
     """
 
     run_id: str
@@ -98,6 +106,8 @@ class RunRecord:
     mcap: str = ""
     timings: Mapping[str, float] = field(default_factory=dict)
     fallbacks: int = 0
+    seed: int | None = None
+    repetition: int | None = None
 
     def __post_init__(self) -> None:
         where = f"run {self.run_id!r}"
@@ -122,6 +132,17 @@ class RunRecord:
         for name in ("parameters", "robustness", "timings"):
             value = MappingProxyType(_finite_mapping(getattr(self, name), f"{where}: {name}"))
             object.__setattr__(self, name, value)
+        if (self.seed is None) != (self.repetition is None):
+            raise JournalError(f"{where}: seed and repetition go together, got seed "
+                               f"{self.seed!r} and repetition {self.repetition!r}")
+        if self.seed is not None:
+            for name, limit in (("seed", MAX_SEED), ("repetition", None)):
+                value = getattr(self, name)
+                if isinstance(value, bool) or not isinstance(value, int) or value < 0 \
+                        or (limit is not None and value > limit):
+                    bound = " and < 2**64" if limit is not None else ""
+                    raise JournalError(f"{where}: {name} must be an integer >= 0{bound}, got "
+                                       f"{value!r}")
 
     def to_json(self) -> str:
         """One JSON line (without the newline); floats round-trip exactly."""
@@ -130,6 +151,8 @@ class RunRecord:
                 "status": self.status, "reason": self.reason, "end_reason": self.end_reason,
                 "samples": self.samples, "mcap": self.mcap, "timings": dict(self.timings),
                 "fallbacks": self.fallbacks}
+        if self.seed is not None:
+            data.update(seed=self.seed, repetition=self.repetition)
         return json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
 
     @classmethod

@@ -20,13 +20,18 @@ them. Its topics are the graph's relative names under that namespace
   decided, else the session's next run for it (WAIT when the schedule has
   none now).
 - Every raw message of a worker's topics goes to its run's MCAP file
-  (``record``), ``<run_dir>/runs/<case>/<run_id>.mcap``; the file's
-  ``autosim.run`` metadata names the worker. Decoded messages (events,
+  (``record``), ``<run_dir>/runs/<case>/<run_id>.mcap``, under a channel
+  registered at the topic's first message of the run (a file has channels
+  only for the topics that have messages: ``sim/perception`` only with
+  perception, ``clock`` only when the simulator publishes it); the file's
+  ``autosim.run`` metadata names the worker (and, for a stochastic
+  scenario, the run seed and repetition). Decoded messages (events,
   setpoints, verdicts) carry their run id and are recorded only into
   their own run's file.
 - A run is closed once its verdict and every announced sample are in
-  (after the verdict, at most ``RECORDING_GRACE_S`` for the recorder's
-  copies of the last samples: another topic, no common order). Its file
+  (the samples of its truth batches; after the verdict, at most
+  ``RECORDING_GRACE_S`` for the recorder's copies of the last batch:
+  another topic, no common order). Its file
   is finished, with the verdict in ``autosim.verdict`` metadata, and only
   then is it reported to the session (``CampaignSession.complete``). The
   CA system's fallback decisions are counted from its setpoints.
@@ -197,7 +202,8 @@ class WorkerRun:
     verdict_at: float = 0.0
     asked_at: float | None = None  # its worker asked for a run while it had no END
     cancelled: bool = False  # its search was decided: its result is dropped
-    recorded: dict[str, int] = field(default_factory=dict)
+    recorded: dict[str, int] = field(default_factory=dict)  # per topic: messages (samples
+    # for the sample topic)
     fallback_stamps: set[tuple[int, int]] = field(default_factory=set)  # decisions, not repeats
 
 
@@ -213,14 +219,15 @@ class ManagerCore:
                  start_barrier: float = START_BARRIER_S) -> None:
         """``session``: the campaign's, opened with ``len(workers)`` workers; ``ca``:
         the CA system under test, for the files' metadata;
-        ``sample_topic``: the channel whose messages END counts (the traffic);
+        ``sample_topic``: the channel whose samples END counts (the truth batches:
+        ``record``'s ``samples``);
         ``requirement_specs``: the monitor's, for the files' metadata;
         ``record``: write MCAP files; ``on_status``: called after every change;
         ``start_barrier``: how long the first run waits for every worker to ask [s]."""
         self.config = config
         self.session = session
         self.workers = tuple(workers)
-        self.channels = tuple(channels)
+        self.channels = {channel.topic: channel for channel in channels}
         self.ca = ca
         self.sample_topic = sample_topic
         self.requirement_specs = json.dumps(requirement_specs)
@@ -313,22 +320,29 @@ class ManagerCore:
     # --- a run's messages ---------------------------------------------------------
 
     def record(self, worker: str, topic: str, data: bytes, time_ns: int,
-               run_id: str | None = None) -> None:
+               run_id: str | None = None, samples: int = 1) -> None:
         """Record one raw CDR message of ``worker``'s ``topic`` into its run's file.
         ``run_id`` is the message's own, for every type that has one: a message
-        of another run (a late start-up probe) is left out."""
+        of another run (a late start-up probe) is left out. ``samples``: how many
+        samples of the run it holds (a truth batch's; counted for the sample topic)."""
         current = self.runs.get(worker)
         if current is None or current.recorder is None:
             return
         if run_id is not None and run_id != current.run.run_id:
             return
+        name = worker_topic(worker, topic)
         try:
-            current.recorder.write(worker_topic(worker, topic), data, time_ns, time_ns)
+            if topic not in current.recorded:
+                channel = self.channels[topic]
+                current.recorder.add_channel(name, channel.type_name, channel.schema,
+                                             channel.qos)
+            current.recorder.write(name, data, time_ns, time_ns)
         except RecorderError as error:
             current.recorder = None
             self.stop_on_storage_error(current.run, error)
             return
-        current.recorded[topic] = current.recorded.get(topic, 0) + 1
+        count = samples if topic == self.sample_topic else 1
+        current.recorded[topic] = current.recorded.get(topic, 0) + count
 
     def started(self, worker: str, run_id: str) -> None:
         current = self._current(worker, run_id)
@@ -546,10 +560,13 @@ class ManagerCore:
     def _open_recorder(self, run: PlannedRun, worker: str) -> McapRunRecorder:
         run.mcap_path.parent.mkdir(parents=True, exist_ok=True)
         set_aside_interrupted(run.mcap_path)
+        seed = {} if run.seed is None else {"seed": str(run.seed),
+                                            "repetition": str(run.repetition)}
         recorder = McapRunRecorder(run.mcap_path, metadata={
             "autosim.run": {"run_id": run.run_id, "case": run.case, "scenario": run.scenario,
                             "campaign": self.config.name, "run_key": run.ask.run_key,
-                            "attempt": str(run.ask.attempt), "worker": worker, "ca": self.ca},
+                            "attempt": str(run.ask.attempt), "worker": worker, "ca": self.ca,
+                            **seed},
             "autosim.parameters": {k: repr(float(v))
                                    for k, v in run.scenario_parameters.items()},
             # The scenario file's text: the run file alone can be simulated again.
@@ -557,9 +574,6 @@ class ManagerCore:
             "autosim.sim": {"sample_period": repr(self.config.sim.sample_period),
                             "ca_period": repr(self.config.sim.ca_period)},
             "autosim.requirements": {"spec": self.requirement_specs}})
-        for channel in self.channels:
-            recorder.add_channel(worker_topic(worker, channel.topic), channel.type_name,
-                                 channel.schema, channel.qos)
         return recorder
 
     def _status_changed(self) -> None:

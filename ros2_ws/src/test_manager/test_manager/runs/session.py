@@ -70,6 +70,9 @@ from .schedule import AskSchedule, Outcome, Slot
 
 #: Every scenario parameter of a case's run: (case, swept and fixed values) -> all values.
 ScenarioCompleter = Callable[[CaseDefinition, Mapping[str, float]], dict[str, float]]
+#: The run seed of an ask: (campaign, case, every scenario parameter, ask) -> the seed of a
+#: run of a stochastic scenario, None for a deterministic one.
+RunSeeder = Callable[[CampaignConfig, CaseDefinition, Mapping[str, float], Ask], "int | None"]
 
 
 class SessionError(RuntimeError):
@@ -83,7 +86,9 @@ class PlannedRun:
 
     ``issued_at`` is the monotonic time [s] it was handed to its worker;
     ``scenario_source`` the text of the case's scenario file, which the
-    simulator builds the run from (None: the library scenario of that name).
+    simulator builds the run from (None: the library scenario of that name);
+    ``seed`` the run seed of a stochastic scenario's run (None: it draws no
+    random numbers) and ``repetition`` which repetition of its point it is.
     """
 
     run_id: str
@@ -92,6 +97,8 @@ class PlannedRun:
     mcap_path: Path
     issued_at: float = field(compare=False)
     scenario_source: str | None = None
+    seed: int | None = None
+    repetition: int = 0
 
     @property
     def case(self) -> str:
@@ -118,8 +125,11 @@ class CampaignSession:
 
     def __init__(self, config: CampaignConfig, run_dir: Path,
                  complete_parameters: ScenarioCompleter, *, resume: bool,
-                 workers: int = 1) -> None:
+                 workers: int = 1, run_seed: RunSeeder | None = None) -> None:
+        """``run_seed`` gives the seed of each planned run (None: no run is seeded,
+        for campaigns whose scenarios are all deterministic)."""
         self.config = config
+        self.run_seed = run_seed
         self.run_dir = Path(run_dir)
         self.folder = RunFolder(self.run_dir)
         self.workers = check_int(workers, "workers", minimum=1)
@@ -197,7 +207,7 @@ class CampaignSession:
             status="valid" if valid else "invalid", reason=reason,
             end_reason=end_reason, samples=samples,
             mcap=str(mcap.relative_to(self.run_dir)) if mcap else "", timings=wall,
-            fallbacks=fallbacks)
+            fallbacks=fallbacks, **_seed_fields(run))
         self._results[position] = record
         self.schedule.report(position, Outcome(valid, record.robustness, reason))
         self._holders = {w: p for w, p in self._holders.items() if p != position}
@@ -246,7 +256,7 @@ class CampaignSession:
             run_id=run.run_id, case=run.case, run_key=run.ask.run_key,
             parameters=dict(run.ask.point), robustness={}, status="cancelled",
             reason=f"run {self._run_id(decider)} decided its search ({run.ask.run_key}) "
-                   "before this run's turn; it is not told")
+                   "before this run's turn; it is not told", **_seed_fields(run))
 
     def _plan(self) -> None:
         """Plan every new outstanding ask; drop the resolved ones."""
@@ -263,15 +273,22 @@ class CampaignSession:
             mcap_path = self.folder.mcap(slot.ask.case, run_id)
             set_aside_interrupted(mcap_path)
             case = self.config.case(slot.ask.case)
+            parameters = self.complete_parameters(case, slot.ask.parameters)
+            seed = None if self.run_seed is None else \
+                self.run_seed(self.config, case, parameters, slot.ask)
             self._runs[position] = PlannedRun(
-                run_id=run_id, ask=slot.ask,
-                scenario_parameters=self.complete_parameters(case, slot.ask.parameters),
+                run_id=run_id, ask=slot.ask, scenario_parameters=parameters,
                 mcap_path=mcap_path, issued_at=time.monotonic(),
-                scenario_source=case.scenario_text)
+                scenario_source=case.scenario_text, seed=seed)
 
     @staticmethod
     def _run_id(slot: Slot) -> str:
         return f"{slot.ask.case}-{slot.position:04d}"
+
+
+def _seed_fields(run: PlannedRun) -> dict[str, int]:
+    """The journal fields of ``run``'s seed: none for a run without one."""
+    return {} if run.seed is None else {"seed": run.seed, "repetition": run.repetition}
 
 
 @dataclass(frozen=True)

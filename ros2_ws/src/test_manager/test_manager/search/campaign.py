@@ -39,6 +39,12 @@ are complete examples)::
       ca_period: 1.0           #   > 0, a whole multiple of sample_period
       ca_timeout: 10.0         #   > 0, wall-clock wait for a CA setpoint
                                #   (the periods' rules are the simulator's: sim_validator)
+      traffic_every_sample: false  # sim/traffic at every sample, not only at decisions
+                               #   (the 1.x contract, for a CA node that needs it; costs
+                               #   the lock-step loop)
+      truth_batch_period: 10.0 #   >= 0, least simulation time between truth batches
+                               #   (0: one per decision); neither changes a result, so
+                               #   neither is in the fingerprint
     cases:                     # required, non-empty; run in this order; names unique
       - name: case1            #   required
         scenario: case1_radial #   required: a library scenario's name, or the path of a
@@ -84,6 +90,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from vessel_sim.core.lockstep import DEFAULT_TRUTH_BATCH_PERIOD
 from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml
 
 from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
@@ -117,7 +124,9 @@ RequirementValidator = Callable[[RequirementSpec], None]
 
 @dataclass(frozen=True)
 class SimSettings:
-    """Simulator timing [s]: trace sample period, CA decision period, CA reply timeout.
+    """Simulator timing [s]: trace sample period, CA decision period, CA reply
+    timeout; and how the simulator publishes (``traffic_every_sample``,
+    ``truth_batch_period`` [s], ``vessel_sim.core.LoopSettings``).
 
     Here the values are only read as numbers (and the timeout, which only the
     simulator node uses, checked > 0); whether the simulator can run with
@@ -127,12 +136,23 @@ class SimSettings:
     sample_period: float = 0.5
     ca_period: float = 1.0
     ca_timeout: float = 10.0
+    traffic_every_sample: bool = False
+    truth_batch_period: float = DEFAULT_TRUTH_BATCH_PERIOD
 
     def __post_init__(self) -> None:
         for name in ("sample_period", "ca_period"):
             object.__setattr__(self, name, check_number(getattr(self, name), name))
         object.__setattr__(self, "ca_timeout", check_number(self.ca_timeout, "ca_timeout",
                                                             minimum=0.0, strict=True))
+        object.__setattr__(self, "truth_batch_period", check_number(
+            self.truth_batch_period, "truth_batch_period", minimum=0.0))
+        check_bool(self.traffic_every_sample, "traffic_every_sample")
+
+    def timing(self) -> dict[str, float]:
+        """The settings that make the campaign (the fingerprint's): the periods and
+        the timeout; how the simulator publishes changes no result."""
+        return {"sample_period": self.sample_period, "ca_period": self.ca_period,
+                "ca_timeout": self.ca_timeout}
 
 
 SimValidator = Callable[[SimSettings], None]
@@ -159,7 +179,7 @@ class CampaignConfig:
             "requirements": [{"name": r.name, "formula": r.formula,
                               "normalization": dict(sorted(r.normalization.items())),
                               "per_obstacle": r.per_obstacle} for r in self.requirements],
-            "sim": asdict(self.sim),
+            "sim": self.sim.timing(),
             # A case without a scenario text (one named in Python) keeps the
             # fingerprint campaigns had before scenario texts were part of them.
             "cases": [{"name": c.name, "scenario": c.scenario,

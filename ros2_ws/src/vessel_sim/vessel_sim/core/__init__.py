@@ -17,7 +17,7 @@ from .errors import (BehaviourError, InvalidSetpointError, LockStepError, Params
                      ScenarioError, VesselSimError)
 from .expressions import ExpressionError, compile_expression
 from .kinematics import advance_pose
-from .lockstep import (CAInput, ClockTick, LockStepLoop, LoopSettings, PerceptionInput,
+from .lockstep import (DEFAULT_TRUTH_BATCH_PERIOD, CAInput, ClockTick, LockStepLoop, LoopSettings, PerceptionInput,
                        Publication, Step, TruthBatch)
 from .library import (LIBRARY_ENV, SCENARIOS, ScenarioLibrary, is_path_reference, library_root,
                       make_scenario, scenario_path, spec_from_source)
@@ -38,7 +38,7 @@ from .setpoint import Setpoint, SupportsCourseSpeed, validate_setpoint
 from .state import STATE_FIELDS, VesselState, wrap_angle
 
 __all__ = [
-    "AISConfig", "AISReceived", "AfterPrevious", "Approach", "AtTime", "BehaviourError",
+    "DEFAULT_TRUTH_BATCH_PERIOD", "AISConfig", "AISReceived", "AfterPrevious", "Approach", "AtTime", "BehaviourError",
     "CAInput", "ClockTick", "ConstantVelocity", "Current", "EarlyStop", "EndReason", "Environment", "ExpressionError",
     "InvalidSetpointError", "LIBRARY_ENV", "LockStepError", "LockStepLoop", "LoopSettings",
     "ManoeuvreChange",

@@ -60,6 +60,12 @@ from .setpoint import SupportsCourseSpeed
 from .state import STATE_FIELDS, VesselState
 
 
+#: Default least simulation time between two truth batches [s]: longer batches
+#: cost the monitor and the recorder less per sample, and the live view shows
+#: the truth that much later (``bench/campaign_bench.py``; docs/interface.md).
+DEFAULT_TRUTH_BATCH_PERIOD = 10.0
+
+
 @dataclass(frozen=True)
 class LoopSettings:
     """How the loop publishes (module docstring); none of it changes a result.
@@ -67,12 +73,12 @@ class LoopSettings:
     traffic_every_sample: ``sim/traffic`` at every sample (the 1.x contract's
         cost), not only at decisions; no effect with perception.
     truth_batch_period: least simulation time [s] from one truth batch's last
-        sample to the next batch's; 0 (the default): a batch at every decision.
+        sample to the next batch's last; 0: a batch at every decision.
     publish_clock: a ``clock`` tick at every decision.
     """
 
     traffic_every_sample: bool = False
-    truth_batch_period: float = 0.0
+    truth_batch_period: float = DEFAULT_TRUTH_BATCH_PERIOD
     publish_clock: bool = True
 
     def __post_init__(self) -> None:
@@ -263,5 +269,5 @@ class LockStepLoop:
         return Step(observation, perception, traffic, clock, truth)
 
 
-__all__ = ["CAInput", "ClockTick", "LockStepLoop", "LoopSettings", "PerceptionInput",
+__all__ = ["DEFAULT_TRUTH_BATCH_PERIOD", "CAInput", "ClockTick", "LockStepLoop", "LoopSettings", "PerceptionInput",
            "Publication", "Step", "TruthBatch"]
