@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from autosim_contract import (CLOCK, FRAME_ID, ODOMETRY, ROBUSTNESS, ROUTE, RUN_EVENT, TOPIC_QOS,
-                              TRAFFIC, VERDICT)
-from autosim_msgs.msg import Robustness, Route, RunEvent, RunVerdict, TrafficState
+                              TRAFFIC, TRUTH, VERDICT)
+from autosim_msgs.msg import RobustnessBatch, Route, RunEvent, RunVerdict, TrafficState
+from mcap_ros2._dynamic import serialize_dynamic
 from autosim_time import seconds, stamp_nanoseconds, to_nanoseconds
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
@@ -35,11 +36,11 @@ from test_manager.runs.mcap_log import open_run
 from test_manager.runs.msg_schema import ament_share_dirs, ros2msg_schema
 from test_manager.runs.recorder import McapRunRecorder
 from test_manager.runs.session import CampaignSession
-from test_manager.manager_node import RECORDED, offered, type_name
+from test_manager.manager_node import offered, type_name
 from test_manager.analysis.replay import ReplayError, rescore, resimulate
 from test_manager.analysis.report import write_report
-from vessel_sim.core import SCENARIOS, VesselState, make_scenario
-from vessel_sim.sim_node import odometry_enu, to_time, vessel_msg
+from vessel_sim.core import SCENARIOS, TruthBatch, VesselState, make_scenario
+from vessel_sim.sim_node import odometry_enu, to_time, truth_msg, vessel_msg
 
 ROOT = Path(__file__).resolve().parent.parent
 REPLAY = ROOT / "scripts" / "replay.py"
@@ -59,13 +60,56 @@ CAMPAIGN = texts.campaign(
     cases=[texts.radial(-160, 160, 40, 40, fixed={"duration": 60, "time_to_collision": 40})])
 
 
+#: The autosim_msgs 1.1.0 message files a 1.x run file's schemas come from.
+MSGS_1X = ROOT / "tests" / "data" / "autosim_msgs_1.1.0" / "share"
+
+
+class _Writer:
+    """Messages into a run file as the test manager records them: a channel at a
+    topic's first message, log times on the simulation clock, strictly increasing."""
+
+    def __init__(self, recorder: McapRunRecorder, skip: Sequence[str], version: int) -> None:
+        self.recorder, self.skip = recorder, skip
+        self.log_ns = 0
+        self.share = ([MSGS_1X] if version == 1 else []) + ament_share_dirs()
+        self.encoders: dict[str, object] = {}
+        self.channels: set[str] = set()
+
+    def write(self, topic: str, msg: object, t: float, schema_name: str = "") -> None:
+        """``msg``, a message object, or with ``schema_name`` a dict of that 1.x type."""
+        if topic in self.skip:
+            return
+        name = schema_name or type_name(type(msg))
+        if topic not in self.channels:
+            self.recorder.add_channel(f"/{topic}", name, self.schema(name),
+                                      offered(TOPIC_QOS[topic]))
+            self.channels.add(topic)
+        self.log_ns = max(self.log_ns + 1, to_nanoseconds(t))
+        data = self.encode(name, msg) if schema_name else serialize_message(msg)
+        self.recorder.write(f"/{topic}", data, self.log_ns, self.log_ns)
+
+    def schema(self, name: str) -> str:
+        return ros2msg_schema(name, self.share)
+
+    def encode(self, name: str, fields: Mapping[str, object]) -> bytes:
+        """CDR of a 1.x message given as a dict, by mcap_ros2's encoder of its schema."""
+        if name not in self.encoders:
+            self.encoders[name] = serialize_dynamic(name, self.schema(name))[name]
+        return self.encoders[name](fields)
+
+
 def record_run(path: Path, *, run_id: str = "radial-0001", case: str = "radial",
                scenario: str = SCENARIO, parameters: Mapping[str, float] = PARAMETERS,
                spec: Sequence[object] = SPEC, verdict_robustness: Mapping[str, float] = {},
                metadata_robustness: Mapping[str, float] = {}, status: str = "valid",
-               skip: Sequence[str] = ()) -> DirectResult:
+               skip: Sequence[str] = (), version: int = 2) -> DirectResult:
     """Simulate one run and record it as the test manager would; returns the run.
 
+    ``version`` 2: what autosim_msgs 2.0 nodes record: the truth in batches of
+    the samples up to each decision (``sim/truth``), the online robustness per
+    batch, the CA system's traffic at the decisions only, the clock per
+    decision; 1: what 1.x nodes recorded: every sample a ``TrafficState``, the
+    clock and a 1.x ``Robustness`` per sample (from the 1.1.0 message files).
     ``verdict_robustness``/``metadata_robustness`` replace recorded final
     values (tampering), ``status="invalid"`` records an INVALID verdict,
     ``skip`` leaves topics out of the file.
@@ -80,63 +124,78 @@ def record_run(path: Path, *, run_id: str = "radial-0001", case: str = "radial",
                         "campaign": "replay-test", "run_key": case, "attempt": "1"},
         "autosim.parameters": {k: repr(float(v)) for k, v in parameters.items()},
         "autosim.requirements": {"spec": json.dumps(list(spec))}})
-    for topic, msg_type in RECORDED.items():
-        if topic not in skip:
-            recorder.add_channel(f"/{topic}", type_name(msg_type),
-                                 ros2msg_schema(type_name(msg_type), ament_share_dirs()),
-                                 offered(TOPIC_QOS[topic]))
-    log_ns = [0]
-
-    def write(topic: str, msg: object, t: float) -> None:
-        if topic in skip:
-            return
-        log_ns[0] = max(log_ns[0] + 1, to_nanoseconds(t))  # strictly increasing, on sim time
-        recorder.write(f"/{topic}", serialize_message(msg), log_ns[0], log_ns[0])
-
+    out = _Writer(recorder, skip, version)
     route_msg = Route(run_id=run_id, waypoints_north=list(route.waypoints_north),
                       waypoints_east=list(route.waypoints_east), cruise_speed=route.cruise_speed)
     route_msg.header.frame_id = FRAME_ID
-    write(ROUTE, route_msg, 0.0)
+    out.write(ROUTE, route_msg, 0.0)
     event = RunEvent(event=RunEvent.START, run_id=run_id, case_name=case, scenario=scenario,
                      parameter_names=list(parameters),
                      parameter_values=[float(v) for v in parameters.values()])
-    write(RUN_EVENT, event, 0.0)
+    out.write(RUN_EVENT, event, 0.0)
     scorer = RunScorer(requirements, route.waypoints_north, route.waypoints_east)
     names = [r.name for r in requirements]
     trace = result.trace
+    first = 0
     for k, (t_ns, t) in enumerate(zip(trace.t_ns.tolist(), trace.t.tolist())):
         vessels = [VesselState(h.id, *row, h.length, h.beam) for h, row in
                    zip(hulls, [trace.ownship[k].tolist(), *trace.obstacles[k].tolist()])]
         stamp = to_time(t_ns)
-        write(CLOCK, Clock(clock=stamp), t)
+        requested = bool(trace.setpoint_requested[k])
         traffic = TrafficState(run_id=run_id, sample_index=k, ownship=vessel_msg(vessels[0]),
                                obstacles=[vessel_msg(v) for v in vessels[1:]],
-                               setpoint_requested=bool(trace.setpoint_requested[k]))
+                               setpoint_requested=requested)
         traffic.header.stamp = stamp
         traffic.header.frame_id = FRAME_ID
-        write(TRAFFIC, traffic, t)
-        write(ODOMETRY, odometry_enu(vessels[0], stamp), t)
-        online = scorer.update(seconds(stamp_nanoseconds(stamp.sec, stamp.nanosec)),
-                               traffic.ownship, traffic.obstacles)
-        streamed = Robustness(run_id=run_id, sample_index=k, requirement_names=names,
-                              robustness=[online[n].value for n in names],
-                              lower=[online[n].lower for n in names],
-                              upper=[online[n].upper for n in names])
+        if version == 1:
+            out.write(CLOCK, Clock(clock=stamp), t)
+            out.write(TRAFFIC, traffic, t)
+            out.write(ODOMETRY, odometry_enu(vessels[0], stamp), t)
+            online = scorer.update(seconds(stamp_nanoseconds(stamp.sec, stamp.nanosec)),
+                                   traffic.ownship, traffic.obstacles)
+            out.write(ROBUSTNESS, {
+                "header": {"stamp": {"sec": stamp.sec, "nanosec": stamp.nanosec},
+                           "frame_id": FRAME_ID},
+                "run_id": run_id, "sample_index": k, "requirement_names": names,
+                "robustness": [online[n].value for n in names],
+                "lower": [online[n].lower for n in names],
+                "upper": [online[n].upper for n in names]}, t, "autosim_msgs/msg/Robustness")
+            continue
+        if requested:
+            out.write(CLOCK, Clock(clock=stamp), t)
+            out.write(TRAFFIC, traffic, t)
+        if not requested and k < trace.sample_count - 1:
+            continue
+        # A decision sample (or the last) closes the batch since the previous one.
+        batch = TruthBatch(run_id, first, tuple(trace.t_ns[first:k + 1].tolist()),
+                           tuple(h.id for h in hulls), tuple(h.length for h in hulls),
+                           tuple(h.beam for h in hulls),
+                           np.concatenate([trace.ownship[first:k + 1, None],
+                                           trace.obstacles[first:k + 1]], axis=1), None)
+        truth = truth_msg(batch)
+        out.write(TRUTH, truth, t)
+        online = scorer.update_batch(batch.times, batch.ownship, batch.obstacles)
+        streamed = RobustnessBatch(run_id=run_id, first_sample_index=first,
+                                   stamps=truth.stamps, requirement_names=names,
+                                   robustness=online.value.ravel().tolist(),
+                                   lower=online.lower.ravel().tolist(),
+                                   upper=online.upper.ravel().tolist())
         streamed.header.stamp = stamp
-        write(ROBUSTNESS, streamed, t)
+        out.write(ROBUSTNESS, streamed, t)
+        first = k + 1
     final = scorer.finish()
     assert final == dict(result.robustness)  # the monitor's scoring is the direct backend's
     end_t = float(trace.t[-1])
-    write(RUN_EVENT, RunEvent(event=RunEvent.END, run_id=run_id, case_name=case,
-                              scenario=scenario, end_reason=int(result.end_reason),
-                              sample_count=result.samples), end_t)
+    out.write(RUN_EVENT, RunEvent(event=RunEvent.END, run_id=run_id, case_name=case,
+                                  scenario=scenario, end_reason=int(result.end_reason),
+                                  sample_count=result.samples), end_t)
     valid = status == "valid"
     values = {**final, **verdict_robustness} if valid else {n: math.nan for n in names}
     verdict = RunVerdict(run_id=run_id, requirement_names=names,
                          robustness=[values[n] for n in names], samples=result.samples,
                          status=RunVerdict.STATUS_VALID if valid else RunVerdict.STATUS_INVALID,
                          reason="" if valid else "CA timeout (recorded so by the test)")
-    write(VERDICT, verdict, end_t)
+    out.write(VERDICT, verdict, end_t)
     recorder.add_metadata("autosim.verdict", {
         "status": status, "reason": verdict.reason, "samples": str(result.samples),
         "end_reason": result.end_reason.name.lower(),
@@ -150,10 +209,11 @@ def run_replay(*args: object) -> subprocess.CompletedProcess[str]:
                           text=True, timeout=120, cwd=ROOT)
 
 
-@pytest.fixture(scope="module")
-def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, DirectResult]:
+@pytest.fixture(scope="module", params=[2, 1], ids=["2.x", "1.x"])
+def recorded(request, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, DirectResult]:
+    """The run recorded as autosim_msgs 2.x nodes record it, and as 1.x nodes did."""
     path = tmp_path_factory.mktemp("recorded") / "radial-0001.mcap"
-    return path, record_run(path)
+    return path, record_run(path, version=request.param)
 
 
 def test_rescoring_reproduces_the_recorded_verdict_exactly(recorded):
@@ -264,16 +324,23 @@ def _missing(tmp_path: Path, _source: Path) -> Path:
     return tmp_path / "nowhere.mcap"
 
 
-def _without_traffic(tmp_path: Path, _source: Path) -> Path:
+def _without_truth(tmp_path: Path, _source: Path) -> Path:
+    target = tmp_path / "no-truth.mcap"
+    record_run(target, skip=(TRUTH,))
+    return target
+
+
+def _without_traffic_1x(tmp_path: Path, _source: Path) -> Path:
     target = tmp_path / "no-traffic.mcap"
-    record_run(target, skip=(TRAFFIC,))
+    record_run(target, skip=(TRAFFIC,), version=1)
     return target
 
 
 @pytest.mark.parametrize("make, problem", [
     (_truncated, "truncated"), (_corrupted, "cannot read messages"),
     (_not_mcap, "not an MCAP file"), (_missing, "cannot open"),
-    (_without_traffic, "no topic carries autosim_msgs/msg/TrafficState")])
+    (_without_truth, "no topic carries autosim_msgs/msg/TruthBatch"),
+    (_without_traffic_1x, "no topic carries autosim_msgs/msg/TrafficState")])
 def test_bad_files_exit_2_with_one_clear_line(recorded, tmp_path, make, problem):
     path = make(tmp_path, recorded[0])
     done = run_replay(path)
@@ -392,17 +459,25 @@ for data in got:
 
 @pytest.mark.dds
 def test_publish_replays_every_traffic_message(recorded, spawn):
+    """A 2.x file's traffic is the CA system's, one per decision; a 1.x file's every
+    sample (its Robustness, no type of 2.0, is left out, and said so)."""
     path, run = recorded
     recorded_cdr = [m.data for m in open_run(path).raw_messages([f"/{TRAFFIC}"])]
-    assert len(recorded_cdr) == run.samples
+    version_1 = "autosim_msgs/msg/Robustness" in {c.type_name for c in
+                                                  open_run(path).channels.values()}
+    assert len(recorded_cdr) == (run.samples if version_1 else
+                                 int(run.trace.setpoint_requested.sum()))
     listener = spawn("listener", "-c", LISTENER, str(len(recorded_cdr)))
     listener.wait_for("SUBSCRIBED", timeout=30)
     publisher = spawn("replay", str(REPLAY), str(path), "--publish", "--rate", "20")
     assert publisher.wait(timeout=90) == 0, publisher.output()
+    assert ("not published: /monitor/robustness" in publisher.output()) == version_1
     assert listener.wait(timeout=30) == 0, listener.output()
     received = [bytes.fromhex(line.split()[1]) for line in listener.output().splitlines()
                 if line.startswith("CDR ")]
     # Compared as messages: the wire form may pad the CDR to a 4-byte boundary.
     assert [deserialize_message(data, TrafficState) for data in received] == \
         [deserialize_message(data, TrafficState) for data in recorded_cdr]
-    assert f"published {open_run(path).message_count} messages" in publisher.output()
+    log = open_run(path)
+    published = log.message_count - (run.samples if version_1 else 0)
+    assert f"published {published} messages" in publisher.output()

@@ -58,7 +58,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from test_manager.orchestration.composition import (complete_parameters, load_bench_campaign,
-                                                    requirement_specs)
+                                                    requirement_specs, run_seed_of)
 from test_manager.orchestration.ca import check_ca
 from test_manager.orchestration.supervisor import CONFIG_ERROR_EXIT
 from test_manager.runs.cdr import batch_samples_of, leads_with_run_id, run_id_of
@@ -105,7 +105,8 @@ class ManagerNode(Node):
         config = load_bench_campaign(campaign_path,
                                      scenario_copies=Path(copies) if copies else None)
         session = CampaignSession(config, run_dir, complete_parameters,
-                                  resume=p("resume", False).value, workers=len(workers))
+                                  resume=p("resume", False).value, workers=len(workers),
+                                  run_seed=run_seed_of)
         self.status_pub = self.create_publisher(CampaignStatus, STATUS, TOPIC_QOS[STATUS])
         channels = [Channel(topic, type_name(t), ros2msg_schema(type_name(t), ament_share_dirs()),
                             offered(TOPIC_QOS[topic])) for topic, t in RECORDED.items()]

@@ -2,25 +2,32 @@
 
 :func:`rescore` reads a run file written by the test manager
 (``runs/<case>/<run_id>.mcap``), rebuilds the campaign's requirements from
-the file's ``autosim.requirements`` metadata, feeds every ``TrafficState``
-of the run, in sample order, with the run's ``Route`` into a fresh
-:class:`~stl_monitor.core.scoring.RunScorer` and compares the result with
-what was recorded: the final robustness of the ``RunVerdict`` message and
-of the ``autosim.verdict`` metadata (exact float equality per requirement),
-and the online robustness stream (``Robustness`` messages, value and
-interval per sample, where recorded). A run the monitor judged INVALID has
-no robustness to compare; it is reported as such.
+the file's ``autosim.requirements`` metadata, feeds every sample of the
+run's truth (:func:`recorded_truth`), in sample order, with the run's
+``Route`` into a fresh :class:`~stl_monitor.core.scoring.RunScorer` and
+compares the result with what was recorded: the final robustness of the
+``RunVerdict`` message and of the ``autosim.verdict`` metadata (exact
+float equality per requirement), and the online robustness stream (value
+and interval per sample, where recorded). A run the monitor judged INVALID
+has no robustness to compare; it is reported as such.
 
-Topics are found by message type, not by name, so a run recorded under a
-namespace (``/worker_1/sim/traffic``) replays as well.
+Two recording formats are read, told apart by their channels' types: a
+file of ``autosim_msgs`` 2.x holds the truth in ``TruthBatch`` messages
+(``sim/truth``) and the online robustness in ``RobustnessBatch`` rows
+(``sim/traffic`` is then only the CA system's input, never read as the
+truth); a 1.x file (no ``TruthBatch``, ``RobustnessBatch`` or
+``PerceivedTraffic`` channel) holds every sample as a ``TrafficState`` and
+the stream as ``Robustness`` messages. Topics are found by message type,
+not by name, so a run recorded under a namespace (``/w1/sim/truth``)
+replays as well.
 
 :func:`resimulate_run_file` simulates a run file's run again from the file
-alone (its scenario text, parameters, timing and requirements are in its
-metadata). :func:`resimulate` gives the same time-lapse data for a run that has no
-MCAP file (the direct backend records none): the run is simulated again
-with the direct backend (deterministic, so it is the same run as long as
-the built-in BC-MPC was the CA system under test) and scored sample by
-sample with the same scorer.
+alone (its scenario text, parameters, timing, requirements and, for a
+stochastic scenario, its run seed are in its metadata). :func:`resimulate`
+gives the same time-lapse data for a run that has no MCAP file (the direct
+backend records none): the run is simulated again with the direct backend
+(deterministic for its seed, so it is the same run as long as the built-in
+BC-MPC was the CA system under test) and scored with the same scorer.
 
 Frames and units: NED (x north, y east), angles in radians clockwise from
 north, SI units, as in ``autosim_msgs``. Nothing here imports rclpy.
@@ -28,7 +35,7 @@ north, SI units, as in ``autosim_msgs``. Nothing here imports rclpy.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -38,16 +45,24 @@ import numpy as np
 from autosim_time import seconds, stamp_nanoseconds
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from stl_monitor.core.scoring import RunScorer, minimum_obstacle, overall_robustness
-from vessel_sim.core import ScenarioError, make_scenario
+from vessel_sim.core import ParamsError, ScenarioError, make_scenario
 
 from ..orchestration.ca import BCMPC
 from ..orchestration.direct import simulate
 from ..runs.mcap_log import McapLogError, RunLog, open_run
 
 TRAFFIC_TYPE = "autosim_msgs/msg/TrafficState"
+TRUTH_TYPE = "autosim_msgs/msg/TruthBatch"
+PERCEPTION_TYPE = "autosim_msgs/msg/PerceivedTraffic"
 ROUTE_TYPE = "autosim_msgs/msg/Route"
-ROBUSTNESS_TYPE = "autosim_msgs/msg/Robustness"
+ROBUSTNESS_TYPE = "autosim_msgs/msg/RobustnessBatch"
 VERDICT_TYPE = "autosim_msgs/msg/RunVerdict"
+# The per-sample online robustness of a 1.x recording.
+ROBUSTNESS_1X_TYPE = "autosim_msgs/msg/Robustness"
+# Types only a 2.x recording has.
+_TYPES_2X = (TRUTH_TYPE, ROBUSTNESS_TYPE, PERCEPTION_TYPE)
+# Columns of a vessel's row in TruthBatch.states.
+_STATE_COLUMNS = 5
 
 RUN_METADATA = "autosim.run"
 PARAMETERS_METADATA = "autosim.parameters"
@@ -67,14 +82,15 @@ class ReplayError(Exception):
     """A run file cannot be replayed: the message names the file and the problem."""
 
 
-class _Vessel(NamedTuple):
-    """A vessel state row as the scorer reads it (``vessel_sim`` STATE_FIELDS order)."""
+class RecordedTruth(NamedTuple):
+    """Every sample of a recorded run's truth: ``times`` (N,) [s], ``ownship`` (N, 5)
+    and ``obstacles`` (N, K, 5) rows (north [m], east [m], course over ground [rad],
+    speed over ground [m/s], rate of turn [rad/s], NED), ``obstacle_ids`` (K,)."""
 
-    north: float
-    east: float
-    course: float
-    speed: float
-    yaw_rate: float
+    times: list[float]
+    ownship: np.ndarray
+    obstacles: np.ndarray
+    obstacle_ids: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -207,19 +223,15 @@ class _Scored(NamedTuple):
 
 
 def _score(requirements: Sequence[Requirement], route_north: Sequence[float],
-           route_east: Sequence[float], samples: Iterable[tuple[float, Any, Sequence[Any]]]
-           ) -> _Scored:
-    """``samples`` ``(t, ownship, obstacles)``, in order, through one RunScorer."""
+           route_east: Sequence[float], truth: RecordedTruth) -> _Scored:
+    """Every sample of ``truth`` through one RunScorer, in one batch (bit for bit
+    what the monitor's batches, or one sample at a time, give)."""
     scorer = RunScorer(requirements, route_north, route_east)
-    names = [r.name for r in requirements]
-    online, times = [], []
-    for t, ownship, obstacles in samples:
-        results = scorer.update(t, ownship, obstacles)
-        online.append([tuple(results[name]) for name in names])
-        times.append(t)
+    result = scorer.update_batch(truth.times, truth.ownship, truth.obstacles)
     by_obstacle = scorer.finish_by_obstacle()
-    return _Scored(np.array(online, dtype=float).reshape(len(times), len(names), 3),
-                   np.array(times, dtype=float), overall_robustness(by_obstacle), by_obstacle)
+    online = np.stack([result.value, result.lower, result.upper], axis=2)
+    return _Scored(online, np.array(truth.times, dtype=float), overall_robustness(by_obstacle),
+                   by_obstacle)
 
 
 def _after_the_end(online: np.ndarray, names: Sequence[str],
@@ -267,6 +279,79 @@ def _metadata_float(log: RunLog, name: str, key: str) -> float:
                           "number") from None
 
 
+def is_version_1(log: RunLog) -> bool:
+    """Whether ``log`` was recorded with ``autosim_msgs`` 1.x (every sample a
+    ``TrafficState``): it has none of the types only 2.x recordings have."""
+    return not any(c.type_name in _TYPES_2X for c in log.channels.values())
+
+
+def recorded_truth(log: RunLog, run_id: str | None = None) -> tuple[str, RecordedTruth]:
+    """Run ``run_id``'s truth (default: the file's run, ``autosim.run`` metadata, or
+    the first sample's) and that run id; raises ReplayError naming the file for a
+    recording without samples or with a gap in them."""
+    version_1 = is_version_1(log)
+    topic = _channel(log, TRAFFIC_TYPE if version_1 else TRUTH_TYPE, required=True)
+    messages = [msg for _topic, _time, msg in log.messages([topic])]
+    if not messages:
+        raise ReplayError(f"{log.path}: {topic} holds no messages; there is no trace to score")
+    run_id = run_id or log.metadata.get(RUN_METADATA, {}).get("run_id", messages[0].run_id)
+    messages = [msg for msg in messages if msg.run_id == run_id]
+    if not messages:
+        raise ReplayError(f"{log.path}: no sample of {topic} belongs to run {run_id!r}")
+    rows = ((msg.sample_index, 1) if version_1 else (msg.first_sample_index, len(msg.stamps))
+            for msg in messages)
+    expected = 0
+    for first, count in rows:
+        if first != expected:
+            raise ReplayError(f"{log.path}: the recorded truth of run {run_id!r} has sample "
+                              f"{first} where sample {expected} belongs; the recording is "
+                              "incomplete and cannot be re-scored")
+        expected += count
+    if version_1:
+        count = len(messages[0].obstacles)
+        return run_id, RecordedTruth(
+            [_stamp_seconds(msg.header.stamp) for msg in messages],
+            np.array([_row(msg.ownship) for msg in messages], dtype=float),
+            np.array([[_row(o) for o in msg.obstacles] for msg in messages],
+                     dtype=float).reshape(len(messages), count, _STATE_COLUMNS),
+            tuple(o.id for o in messages[0].obstacles))
+    vessels = len(messages[0].vessel_ids)
+    try:
+        states = np.concatenate([np.asarray(msg.states, dtype=float).reshape(
+            len(msg.stamps), vessels, _STATE_COLUMNS) for msg in messages])
+    except ValueError:
+        raise ReplayError(f"{log.path}: a truth batch of run {run_id!r} does not hold "
+                          f"{_STATE_COLUMNS} values per sample of each of its {vessels} "
+                          "vessels") from None
+    return run_id, RecordedTruth([_stamp_seconds(t) for msg in messages for t in msg.stamps],
+                                 states[:, 0], states[:, 1:],
+                                 tuple(messages[0].vessel_ids[1:]))
+
+
+def recorded_stream(log: RunLog, run_id: str) -> dict[int, dict[str, tuple[float, float, float]]]:
+    """The online robustness the monitor streamed for run ``run_id``: per sample
+    index, per requirement (value, lower, upper) [-]; empty when not recorded."""
+    version_1 = is_version_1(log)
+    topic = _channel(log, ROBUSTNESS_1X_TYPE if version_1 else ROBUSTNESS_TYPE, required=False)
+    streamed: dict[int, dict[str, tuple[float, float, float]]] = {}
+    if topic is None:
+        return streamed
+    for _topic, _time, msg in log.messages([topic]):
+        if msg.run_id != run_id:
+            continue
+        names = list(msg.requirement_names)
+        if version_1:
+            streamed[msg.sample_index] = dict(zip(names, zip(msg.robustness, msg.lower,
+                                                             msg.upper)))
+            continue
+        width = len(names)
+        for row in range(len(msg.robustness) // width if width else 0):
+            part = slice(row * width, (row + 1) * width)
+            streamed[msg.first_sample_index + row] = dict(zip(names, zip(
+                msg.robustness[part], msg.lower[part], msg.upper[part])))
+    return streamed
+
+
 def rescore(path: str | Path, requirements: Sequence[Requirement] | None = None
             ) -> RescoreResult:
     """Re-score the run file ``path`` and compare with its recorded verdict (module doc).
@@ -277,87 +362,61 @@ def rescore(path: str | Path, requirements: Sequence[Requirement] | None = None
 
     Raises :class:`ReplayError` (or :class:`McapLogError`) naming the file
     for anything that makes a replay impossible: not a finished MCAP file,
-    no traffic, no route, a gap in the samples, unrebuildable requirements.
+    no samples, no route, a gap in the samples, unrebuildable requirements.
     """
     log = open_run(path)
     requirements = list(requirements) if requirements is not None else _requirements(log)
-    topics = {name: _channel(log, type_name, required=name in ("traffic", "route"))
-              for name, type_name in (("traffic", TRAFFIC_TYPE), ("route", ROUTE_TYPE),
-                                      ("robustness", ROBUSTNESS_TYPE),
-                                      ("verdict", VERDICT_TYPE))}
     run = log.metadata.get(RUN_METADATA, {})
-    traffic, routes, streamed, verdicts = [], [], {}, []
-    for topic, _log_time, msg in log.messages([t for t in topics.values() if t is not None]):
-        if topic == topics["traffic"]:
-            traffic.append(msg)
-        elif topic == topics["route"]:
-            routes.append(msg)
-        elif topic == topics["robustness"]:
-            streamed.setdefault(msg.run_id, {})[msg.sample_index] = msg
-        else:
-            verdicts.append(msg)
-    if not traffic:
-        raise ReplayError(f"{log.path}: {topics['traffic']} holds no messages; there is no "
-                          "trace to score")
-    run_id = run.get("run_id", traffic[0].run_id)
-    traffic = [msg for msg in traffic if msg.run_id == run_id]
-    if not traffic:
-        raise ReplayError(f"{log.path}: no traffic sample belongs to run {run_id!r}")
-    for expected, msg in enumerate(traffic):
-        if msg.sample_index != expected:
-            raise ReplayError(f"{log.path}: the recorded traffic of run {run_id!r} has sample "
-                              f"{msg.sample_index} where sample {expected} belongs; the "
-                              "recording is incomplete and cannot be re-scored")
+    run_id, truth = recorded_truth(log)
+    route_topic = _channel(log, ROUTE_TYPE, required=True)
+    verdict_topic = _channel(log, VERDICT_TYPE, required=False)
+    routes, verdicts = [], []
+    for topic, _log_time, msg in log.messages([t for t in (route_topic, verdict_topic)
+                                               if t is not None]):
+        (routes if topic == route_topic else verdicts).append(msg)
     route = next((msg for msg in routes if msg.run_id == run_id), None)
     if route is None:
         raise ReplayError(f"{log.path}: no {ROUTE_TYPE} for run {run_id!r}; the route is "
                           "needed to score the mission requirement")
     try:
-        scored = _score(
-            requirements, route.waypoints_north, route.waypoints_east,
-            ((_stamp_seconds(msg.header.stamp), msg.ownship, msg.obstacles) for msg in traffic))
+        scored = _score(requirements, route.waypoints_north, route.waypoints_east, truth)
     except ValueError as error:  # ScoringError, SignalInputError, RouteError
-        raise ReplayError(f"{log.path}: the recorded traffic of run {run_id!r} cannot be "
+        raise ReplayError(f"{log.path}: the recorded truth of run {run_id!r} cannot be "
                           f"scored: {error}") from None
     names = tuple(r.name for r in requirements)
-    compared, mismatches = _compare_stream(streamed.get(run_id, {}), scored.online, names)
+    compared, mismatches = _compare_stream(recorded_stream(log, run_id), scored.online, names)
     verdict = next((msg for msg in verdicts if msg.run_id == run_id), None)
-    status, reason, samples, checks, problems = _compare_verdict(log, verdict, names,
-                                                                 scored.final, len(traffic))
+    samples = len(truth.times)
+    status, reason, recorded, checks, problems = _compare_verdict(log, verdict, names,
+                                                                  scored.final, samples)
     parameters = {key: _metadata_float(log, PARAMETERS_METADATA, key)
                   for key in log.metadata.get(PARAMETERS_METADATA, {})}
-    obstacle_ids = tuple(o.id for o in traffic[0].obstacles)
     time_lapse = TimeLapse(
         run_id=run_id, case=run.get("case", ""), scenario=run.get("scenario", ""),
         parameters=MappingProxyType(parameters), source="mcap",
-        ownship=np.array([_row(msg.ownship) for msg in traffic], dtype=float),
-        obstacles=np.array([[_row(o) for o in msg.obstacles] for msg in traffic],
-                           dtype=float).reshape(len(traffic), len(traffic[0].obstacles), 5),
-        obstacle_ids=obstacle_ids,
+        ownship=truth.ownship, obstacles=truth.obstacles, obstacle_ids=truth.obstacle_ids,
         route_north=np.array(route.waypoints_north, dtype=float),
         route_east=np.array(route.waypoints_east, dtype=float),
-        **scored.time_lapse_fields(requirements, obstacle_ids))
+        **scored.time_lapse_fields(requirements, truth.obstacle_ids))
     return RescoreResult(path=log.path, run_id=run_id, status=status, reason=reason,
-                         recording_status=log.recording_status, recorded_samples=samples,
+                         recording_status=log.recording_status, recorded_samples=recorded,
                          checks=checks, online_compared=compared,
                          online_mismatches=mismatches, problems=problems,
                          time_lapse=time_lapse, ca=run.get("ca", ""))
 
 
-def _compare_stream(streamed: Mapping[int, Any], online: np.ndarray,
-                    names: tuple[str, ...]) -> tuple[int, int]:
+def _compare_stream(streamed: Mapping[int, Mapping[str, tuple[float, float, float]]],
+                    online: np.ndarray, names: tuple[str, ...]) -> tuple[int, int]:
     """(samples compared, samples differing) of the recorded online stream.
 
     The recorder may close a run before the last streamed messages arrive,
     so a sample missing from the stream is not compared rather than counted.
     """
     mismatches = 0
-    for index, msg in streamed.items():
-        recorded = dict(zip(msg.requirement_names,
-                            zip(msg.robustness, msg.lower, msg.upper)))
+    for index, recorded in streamed.items():
         expected = {name: tuple(online[index, i]) for i, name in enumerate(names)} \
             if index < online.shape[0] else None
-        if recorded != expected:
+        if dict(recorded) != expected:
             mismatches += 1
     return len(streamed), mismatches
 
@@ -409,25 +468,25 @@ def _compare_verdict(log: RunLog, verdict: Any, names: tuple[str, ...],
 def resimulate(scenario: str, parameters: Mapping[str, float],
                requirements: Sequence[Requirement], *, sample_period: float,
                ca_period: float, run_id: str, case: str = "",
-               ca: str = BCMPC, scenario_source: str | None = None
+               ca: str = BCMPC, scenario_source: str | None = None, seed: int | None = None
                ) -> tuple[TimeLapse, bool]:
     """The time-lapse of a run simulated again with the direct backend and CA system ``ca``.
 
     ``parameters`` are every scenario parameter (units of the scenario);
     the periods [s] must be the campaign's; ``scenario_source`` the text of
     the scenario file the run was built from (None: the library scenario
-    ``scenario``). Also returns whether the run is valid (the direct
-    backend's rule).
+    ``scenario``); ``seed`` its run seed (journal field ``seed``; needed for
+    a stochastic scenario). Also returns whether the run is valid (the
+    direct backend's rule).
     """
     result = simulate(scenario, parameters, requirements, sample_period=sample_period,
                       ca_period=ca_period, run_id=run_id, ca=ca,
-                      scenario_source=scenario_source)
+                      scenario_source=scenario_source, seed=seed)
     trace = result.trace
     route = make_scenario(scenario, parameters, source=scenario_source).route
-    scored = _score(
-        requirements, route.waypoints_north, route.waypoints_east,
-        ((float(t), _Vessel(*own), [_Vessel(*o) for o in obstacles])
-         for t, own, obstacles in zip(trace.t, trace.ownship.tolist(), trace.obstacles.tolist())))
+    truth = RecordedTruth(trace.t.tolist(), trace.ownship, trace.obstacles,
+                          tuple(trace.obstacle_ids))
+    scored = _score(requirements, route.waypoints_north, route.waypoints_east, truth)
     time_lapse = TimeLapse(
         run_id=run_id, case=case, scenario=scenario,
         parameters=MappingProxyType({k: float(v) for k, v in parameters.items()}),
@@ -441,8 +500,9 @@ def resimulate(scenario: str, parameters: Mapping[str, float],
 
 def resimulate_run_file(path: str | Path) -> tuple[TimeLapse, bool]:
     """The run of the file ``path`` simulated again from what the file holds
-    alone: its scenario text, parameter values, simulator timing and
-    requirements (metadata), with the direct backend and the built-in BC-MPC.
+    alone: its scenario text, parameter values, simulator timing,
+    requirements and run seed (metadata), with the direct backend and the
+    built-in BC-MPC.
 
     Raises ReplayError naming the file when it lacks any of them (a file
     recorded before run files held their scenario).
@@ -458,15 +518,23 @@ def resimulate_run_file(path: str | Path) -> tuple[TimeLapse, bool]:
     run = log.metadata.get(RUN_METADATA, {})
     parameters = {key: _metadata_float(log, PARAMETERS_METADATA, key)
                   for key in log.metadata[PARAMETERS_METADATA]}
+    seed = None
+    if "seed" in run:
+        try:
+            seed = int(run["seed"])
+        except ValueError:
+            raise ReplayError(f"{log.path}: metadata {RUN_METADATA!r} seed = {run['seed']!r} "
+                              "is not a whole number") from None
     try:
         return resimulate(scenario.get("name", ""), parameters, _requirements(log),
                           sample_period=_metadata_float(log, SIM_METADATA, "sample_period"),
                           ca_period=_metadata_float(log, SIM_METADATA, "ca_period"),
                           run_id=run.get("run_id", log.path.stem), case=run.get("case", ""),
-                          scenario_source=scenario["source"])
-    except ScenarioError as error:
-        raise ReplayError(f"{log.path}: its scenario cannot be built: {error}") from None
+                          scenario_source=scenario["source"], seed=seed)
+    except (ScenarioError, ParamsError) as error:
+        raise ReplayError(f"{log.path}: its run cannot be simulated again: {error}") from None
 
 
-__all__ = ["McapLogError", "ReplayError", "RequirementCheck", "RescoreResult", "TimeLapse",
-           "rescore", "resimulate", "resimulate_run_file"]
+__all__ = ["McapLogError", "RecordedTruth", "ReplayError", "RequirementCheck", "RescoreResult",
+           "TimeLapse", "is_version_1", "recorded_stream", "recorded_truth", "rescore",
+           "resimulate", "resimulate_run_file"]

@@ -224,7 +224,8 @@ def _time_lapse(run: ReportRun, record: RunRecord, requirements: Sequence[Requir
                              complete_parameters(case, case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
                              ca_period=sim.ca_period, run_id=record.run_id, case=case.name,
-                             ca=stand_in, scenario_source=case.scenario_text)
+                             ca=stand_in, scenario_source=case.scenario_text,
+                             seed=record.seed)
     differing = sorted(name for name, value in record.robustness.items()
                        if data.final.get(name) != value)
     if differing:

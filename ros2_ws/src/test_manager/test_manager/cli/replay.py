@@ -1,7 +1,8 @@
 """Replay a recorded AutoSim run: ``python3 scripts/replay.py RUN.mcap [options]``.
 
-Re-scores the run file (every TrafficState, in order, through a fresh STL
-scorer built from the requirements recorded in the file) and prints, per
+Re-scores the run file (every sample of its truth, in order, through a fresh
+STL scorer built from the requirements recorded in the file; a file of
+autosim_msgs 1.x too) and prints, per
 requirement, the recorded and the re-scored robustness. Exit status: 0
 when the recorded verdict is reproduced exactly (or the run was recorded
 INVALID, so there is nothing to reproduce), 1 on any mismatch, 2 when the
@@ -9,7 +10,8 @@ file cannot be replayed (missing, not an MCAP file, truncated, no traffic,
 no verdict), with one line on stderr naming the file and the problem.
 
 ``--resimulate`` also simulates the run again from the file alone (the
-scenario text, parameter values, timing and requirements it records) with
+scenario text, parameter values, timing, requirements and run seed it
+records) with
 the direct backend and the built-in BC-MPC, and compares its robustness with
 the recorded one (exit 1 if they differ: another CA system was under test,
 or the code changed).
@@ -158,9 +160,14 @@ def plot(result: RescoreResult, out: Path) -> None:
     print(f"time-lapse written to {out}")
 
 
-def _message_class(type_name: str) -> type:
+def _message_class(type_name: str) -> type | None:
+    """The installed message class of ``pkg/msg/Type``; None when the installed
+    interfaces have no such type (a 1.x file's ``Robustness``)."""
     package, _, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.msg"), name)
+    try:
+        return getattr(importlib.import_module(f"{package}.msg"), name)
+    except (ImportError, AttributeError):
+        return None
 
 
 def _qos(log: RunLog, topic: str):
@@ -192,9 +199,12 @@ def publish(path: Path, rate: float, wait: float) -> None:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        publishers = {topic: node.create_publisher(_message_class(info.type_name), topic,
-                                                   _qos(log, topic))
-                      for topic, info in log.channels.items()}
+        classes = {topic: _message_class(info.type_name) for topic, info in log.channels.items()}
+        for topic in [t for t, cls in classes.items() if cls is None]:
+            print(f"not published: {topic} ({log.channels[topic].type_name} is no type of the "
+                  "installed interfaces; a file recorded with an older autosim_msgs)")
+        publishers = {topic: node.create_publisher(cls, topic, _qos(log, topic))
+                      for topic, cls in classes.items() if cls is not None}
 
         def matched() -> bool:
             # Every reader the graph knows of is matched, and there is at least one.
@@ -208,10 +218,11 @@ def publish(path: Path, rate: float, wait: float) -> None:
         if not matched():
             print(f"no subscriber matched within {wait:g} s; publishing anyway")
         duration = (log.end_time_ns - log.start_time_ns) / 1e9
-        print(f"publishing {log.message_count} messages on {len(publishers)} topics "
+        count = sum(log.channels[topic].message_count for topic in publishers)
+        print(f"publishing {count} messages on {len(publishers)} topics "
               f"({duration:.2f} s recorded, {duration / rate:.2f} s at rate {rate:g})")
         start = time.monotonic()
-        for message in log.raw_messages():
+        for message in log.raw_messages(list(publishers)):
             due = start + (message.log_time_ns - log.start_time_ns) / 1e9 / rate
             while (remaining := due - time.monotonic()) > 0:
                 executor.spin_once(timeout_sec=remaining)
@@ -219,7 +230,7 @@ def publish(path: Path, rate: float, wait: float) -> None:
         for publisher in publishers.values():
             # Reliable readers must get everything before the writers disappear.
             publisher.wait_for_all_acked(Duration(seconds=10.0))
-        print(f"published {log.message_count} messages")
+        print(f"published {count} messages")
     finally:
         executor.shutdown()
         node.destroy_node()
@@ -243,8 +254,9 @@ def main(argv: list[str], checkout: Checkout) -> int:
 
             counts = export(args.mcap, args.foxglove)
             scenes = counts.pop("/autosim/scene")
+            rows = counts.pop("/autosim/robustness")
             print(f"Foxglove copy written to {args.foxglove}: {sum(counts.values())} recorded "
-                  f"messages and {scenes} scene updates")
+                  f"messages, {scenes} scene updates and {rows} robustness rows")
         if args.publish:
             publish(args.mcap, args.rate, args.wait)
     except (McapLogError, ReplayError) as error:

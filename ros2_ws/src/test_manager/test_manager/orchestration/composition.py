@@ -14,6 +14,11 @@ simulator or the monitor. Here the two are plugged in:
   unit, and inside its range;
 - every requirement must be a built-in of ``stl_monitor`` or a user
   formula that parses over the monitor's signals;
+- a case's own ``perception:``/``environment:`` blocks replace its scenario
+  file's (``CaseDefinition.overrides``, the text the runs are built from:
+  ``CaseDefinition.scenario_text``) and are checked as a scenario file's are;
+  an error in one names the case's key (``cases[0].perception.radar.range:
+  ...``);
 - the ``sim`` block must make the engine's own ``SimConfig``;
 - no case may test a requirement whose temporal horizon
   (``stl_monitor.core.formula.temporal_horizon``) is longer than the case's
@@ -26,6 +31,12 @@ file, that file's line and key path:
 The scenario is built at every corner of the swept box (2^k corners for k
 swept parameters, at most ``MAX_CORNER_PARAMETERS`` of them), so its own
 checks (start geometry, consistency rules) run before any simulation.
+
+The run seed of a stochastic scenario's run (its perception or environment
+draws random numbers) is :func:`run_seed_of`: ``vessel_sim.core.run_seed``
+of the campaign seed, the run key, the asked point and the repetition (0).
+Both backends get it from the session's planned run, and the journal
+records it.
 """
 from __future__ import annotations
 
@@ -35,16 +46,20 @@ from pathlib import Path
 
 from stl_monitor.core.formula import temporal_horizon
 from stl_monitor.core.requirements import Requirement, requirement_from_spec
-from vessel_sim.core import (SCENARIOS, ParamsError, Scenario, ScenarioError, ScenarioSpec,
-                             SimConfig, read_scenario_text, scenario_path, spec_from_source)
+from vessel_sim.core import (SCENARIOS, ParamsError, Scenario, ScenarioError,
+                             ScenarioFileError, ScenarioSpec, SimConfig, read_scenario_text,
+                             run_seed, scenario_path, spec_from_source)
 
 from ..search.campaign import (CampaignConfig, RequirementSpec, ScenarioResolver, SimSettings,
                                load_campaign)
 from ..runs.run_folder import RunFolder, scenario_copy
+from ..search.campaign_search import Ask
 from ..search.case import CampaignError, CaseDefinition, ScenarioSource
 
 #: Most swept parameters whose 2^k box corners are all built before a campaign.
 MAX_CORNER_PARAMETERS = 10
+#: The repetition of every run: one run per point, until stochastic verdicts ask for more.
+REPETITION = 0
 
 
 def resolve_scenario(case: str, reference: str, *, base: Path | None,
@@ -69,11 +84,12 @@ def resolve_scenario(case: str, reference: str, *, base: Path | None,
 
 
 def scenario_spec(case: CaseDefinition) -> ScenarioSpec:
-    """The compiled scenario of ``case``: its source text, or the library
-    scenario it names when it has none (a case made in Python)."""
+    """The compiled scenario of ``case``: its scenario text (the file's, with the
+    case's overrides), or the library scenario it names when it has none (a
+    case made in Python)."""
     source = case.scenario_source
     if source is not None:
-        return spec_from_source(source.text, source.origin)
+        return spec_from_source(case.scenario_text, source.origin)
     try:
         return SCENARIOS[case.scenario]
     except KeyError:
@@ -91,7 +107,7 @@ def _corner_scenarios(case: CaseDefinition) -> list[Scenario]:
     try:
         spec = scenario_spec(case)
     except ScenarioError as error:
-        raise CampaignError("scenario", str(error)) from None
+        raise _scenario_error(case, error, "") from None
     declared = {p.name: p for p in spec.parameters}
     listing = ", ".join(f"{p.name} {p.allowed()}" for p in spec.parameters) or "none"
     where = f"scenario {spec.name!r}" + (f" ({case.scenario_source.origin})"
@@ -129,9 +145,19 @@ def _corner_scenarios(case: CaseDefinition) -> list[Scenario]:
             scenarios.append(spec.make(spec.with_defaults({**case.fixed, **swept})))
         except ScenarioError as error:  # the scenario's own rules
             at = ", ".join(f"{name} = {value:g}" for name, value in swept.items())
-            raise CampaignError("scenario", f"at the corner {at} of the swept box: "
-                                            f"{error}") from None
+            raise _scenario_error(case, error, f"at the corner {at} of the swept box: ") \
+                from None
     return scenarios
+
+
+def _scenario_error(case: CaseDefinition, error: ScenarioError, where: str) -> CampaignError:
+    """``error`` of ``case``'s scenario, named by the case's own key when it lies in
+    a block the case replaces (the file's line would be of the generated text)."""
+    if isinstance(error, ScenarioFileError):
+        block = error.path.split(".")[0].split("[")[0]
+        if block in case.overrides:
+            return CampaignError(error.path, f"{where}{error.problem}")
+    return CampaignError("scenario", f"{where}{error}")
 
 
 def check_scenario(case: CaseDefinition) -> None:
@@ -212,6 +238,16 @@ def complete_parameters(case: CaseDefinition, parameters: Mapping[str, float]) -
     """Every parameter of ``case``'s scenario: ``parameters`` (swept and fixed
     values) over the scenario's declared defaults."""
     return scenario_spec(case).with_defaults(parameters)
+
+
+def run_seed_of(config: CampaignConfig, case: CaseDefinition, parameters: Mapping[str, float],
+                ask: Ask) -> int | None:
+    """The run seed of ``ask``'s run (``parameters``: every scenario parameter) when
+    its scenario is stochastic: ``run_seed(campaign seed, run key, point,
+    REPETITION)``; None when the run draws no random numbers."""
+    if not scenario_spec(case).make(parameters).is_stochastic:
+        return None
+    return run_seed(config.seed, ask.run_key, ask.point, REPETITION)
 
 
 def requirement_specs(config: CampaignConfig) -> list[object]:

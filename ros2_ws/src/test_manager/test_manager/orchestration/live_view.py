@@ -107,6 +107,22 @@ def served_topics(namespaces: Sequence[str]) -> dict[str, str]:
                for topic, type_name in WORKER_TOPICS.items()}, STATUS_TOPIC: STATUS_TYPE}
 
 
+def truth_samples(msg: Any) -> list[tuple[int, list[Vessel]]]:
+    """Every sample of a decoded ``autosim_msgs/TruthBatch``: (its time [ns], its
+    vessels, own ship first, each hull along its heading)."""
+    ids, count = list(msg.vessel_ids), len(msg.vessel_ids)
+    states, headings = list(msg.states), list(msg.headings)
+    samples = []
+    for row, stamp in enumerate(msg.stamps):
+        at = row * count
+        samples.append((stamp.sec * 1_000_000_000 + stamp.nanosec, [
+            Vessel(ids[k], states[5 * (at + k)], states[5 * (at + k) + 1],
+                   headings[at + k] if headings else states[5 * (at + k) + 2],
+                   states[5 * (at + k) + 3], msg.lengths[k], msg.beams[k])
+            for k in range(count)]))
+    return samples
+
+
 class LiveViewError(RuntimeError):
     """The live view cannot be served (e.g. its port is taken)."""
 
@@ -167,22 +183,16 @@ class ViewChannels:
         self._scene(namespace).set_route(msg.run_id, msg.waypoints_north, msg.waypoints_east)
         self.publish_scene(force=True)
 
-    def truth(self, namespace: str, msg: Any, publish: bool = True) -> None:
+    def truth(self, namespace: str, msg: Any) -> None:
         """A decoded ``autosim_msgs/TruthBatch`` of worker ``namespace``: every sample
-        to the vessels' tracks, hulls along their headings; the scene is sent
-        unless ``publish`` is false."""
-        scene = self._scene(namespace)
-        ids, vessels = list(msg.vessel_ids), len(msg.vessel_ids)
-        states, headings = list(msg.states), list(msg.headings)
-        for row in range(len(msg.stamps)):
-            at = row * vessels
-            scene.add_sample(msg.run_id, [
-                Vessel(ids[k], states[5 * (at + k)], states[5 * (at + k) + 1],
-                       headings[at + k] if headings else states[5 * (at + k) + 2],
-                       states[5 * (at + k) + 3], msg.lengths[k], msg.beams[k])
-                for k in range(vessels)])
-        if publish:
-            self.publish_scene()
+        to the vessels' tracks; then the scene is sent."""
+        for _t_ns, vessels in truth_samples(msg):
+            self.add_vessels(namespace, msg.run_id, vessels)
+        self.publish_scene()
+
+    def add_vessels(self, namespace: str, run_id: str, vessels: Sequence[Vessel]) -> None:
+        """One sample of run ``run_id``'s vessels (own ship first), not sent yet."""
+        self._scene(namespace).add_sample(run_id, vessels)
 
     def perception(self, namespace: str, msg: Any) -> None:
         """A decoded ``autosim_msgs/PerceivedTraffic`` of worker ``namespace``."""
@@ -195,15 +205,22 @@ class ViewChannels:
     def robustness(self, namespace: str, msg: Any) -> None:
         """A decoded ``autosim_msgs/RobustnessBatch``: one JSON message per sample."""
         names = list(msg.requirement_names)
-        width, channel = len(names), self.robustness_channel(namespace)
+        width = len(names)
         for row, stamp in enumerate(msg.stamps if width else ()):
             part = slice(row * width, (row + 1) * width)
-            channel.log(json.dumps({
-                "header": {"stamp": {"sec": stamp.sec, "nsec": stamp.nanosec}, "frame_id": ""},
-                "run_id": msg.run_id,
-                "sample_index": msg.first_sample_index + row, "requirement_names": names,
-                "robustness": list(msg.robustness[part]), "lower": list(msg.lower[part]),
-                "upper": list(msg.upper[part])}).encode(), log_time=self.clock())
+            self.robustness_row(namespace, msg.run_id, msg.first_sample_index + row, stamp,
+                                names, msg.robustness[part], msg.lower[part], msg.upper[part])
+
+    def robustness_row(self, namespace: str, run_id: str, index: int, stamp: Any,
+                       names: Sequence[str], value: Sequence[float], lower: Sequence[float],
+                       upper: Sequence[float]) -> None:
+        """The online robustness after sample ``index`` (at ``stamp``, a
+        builtin_interfaces/Time) on ``{namespace}/autosim/robustness``."""
+        self.robustness_channel(namespace).log(json.dumps({
+            "header": {"stamp": {"sec": stamp.sec, "nsec": stamp.nanosec}, "frame_id": ""},
+            "run_id": run_id, "sample_index": index, "requirement_names": list(names),
+            "robustness": list(value), "lower": list(lower), "upper": list(upper)}).encode(),
+            log_time=self.clock())
 
     def publish_scene(self, force: bool = False) -> None:
         """Send every worker's scene, at most every ``scene_period`` s unless ``force``."""
@@ -254,4 +271,5 @@ class LiveView(ViewChannels):
         self.server.stop()
 
 
-__all__ = ["LiveView", "LiveViewError", "ViewChannels", "layout"]
+__all__ = ["LiveView", "LiveViewError", "ViewChannels", "layout", "served_topics",
+           "truth_samples"]

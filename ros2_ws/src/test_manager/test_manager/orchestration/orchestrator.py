@@ -55,7 +55,7 @@ from pathlib import Path
 
 from vessel_sim.core import EndReason, LoopSettings
 
-from .composition import complete_parameters, requirement_specs
+from .composition import complete_parameters, requirement_specs, run_seed_of
 from ..search.campaign import CampaignConfig
 from .ca import BCMPC, EXTERNAL
 from .console import CampaignConsole
@@ -121,7 +121,8 @@ def run_direct(config: CampaignConfig, options: Options, console: CampaignConsol
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", JournalWarning)
         session = CampaignSession(config, options.run_dir, complete_parameters,
-                                  resume=options.resume, workers=options.workers)
+                                  resume=options.resume, workers=options.workers,
+                                  run_seed=run_seed_of)
     say = console.say
     previous = signal.signal(signal.SIGTERM, _raise_interrupted)
     runner = None

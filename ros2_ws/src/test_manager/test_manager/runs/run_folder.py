@@ -170,7 +170,7 @@ class RunFolder:
         written.
         """
         for case in config.cases:
-            if case.scenario_text is None:
+            if case.scenario_source is None:
                 raise CampaignError(f"case {case.name!r}", "has no scenario text to keep")
         stamp = time.strftime("%Y%m%d-%H%M%S")
         path = (Path(out) / f"{config.name}-{stamp}").resolve()
@@ -191,7 +191,9 @@ class RunFolder:
             # The scenarios first: a folder with its campaign copy is a complete one.
             folder.scenarios.mkdir()
             for case in config.cases:
-                write_atomic(scenario_copy(folder.scenarios, case.name), case.scenario_text)
+                # The file as read: the case's overrides are in campaign.yaml.
+                write_atomic(scenario_copy(folder.scenarios, case.name),
+                             case.scenario_source.text)
             write_atomic(folder.campaign, campaign if isinstance(campaign, str)
                          else Path(campaign).read_bytes())
         except OSError as error:

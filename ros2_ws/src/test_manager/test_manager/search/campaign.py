@@ -25,9 +25,10 @@ from types import MappingProxyType
 from typing import Any
 
 from vessel_sim.core.lockstep import DEFAULT_TRUTH_BATCH_PERIOD
-from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml
+from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml, plain
 
-from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
+from .case import (SCENARIO_BLOCKS, CampaignError, CaseDefinition, ParameterRange,
+                   ScenarioSource, check_bool,
                    check_choice, check_int, check_name, check_number)
 from .campaign_search import MODES, CampaignSearch, CampaignVerifier, Mode
 from .certificate import length_scale_for
@@ -121,7 +122,10 @@ class CampaignConfig:
                           if c.scenario_source else {}),
                        "parameters": [_parameter_dict(p) for p in c.parameters],
                        "fixed": dict(sorted(c.fixed.items())),
-                       "requirements": list(c.requirements)} for c in self.cases],
+                       "requirements": list(c.requirements),
+                       # Only when given: campaigns without them keep their fingerprints.
+                       **({"overrides": plain(dict(c.overrides))} if c.overrides else {})}
+                      for c in self.cases],
         }
 
     def fingerprint(self) -> str:
@@ -389,7 +393,7 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
           resolution_ratio: float) -> CaseDefinition:
     """One case; ``resolution_ratio``: the gp settings' (a resolution plans ℓ by it)."""
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
-                    optional=("fixed", "requirements"))
+                    optional=("fixed", "requirements", *SCENARIO_BLOCKS))
     name = check_name(data["name"], f"{path}.name")
     reference = data["scenario"]
     source = None
@@ -434,7 +438,9 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     try:
         case = CaseDefinition(name=name, scenario=scenario, parameters=tuple(parameters),
                               fixed=fixed, requirements=tuple(requirements),
-                              scenario_source=source)
+                              scenario_source=source,
+                              overrides={key: data[key] for key in SCENARIO_BLOCKS
+                                         if key in data})
     except CampaignError as error:
         raise error.within(path) from None
     if validator is not None:

@@ -25,11 +25,15 @@ import hashlib
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
+from vessel_sim.core.strict_yaml import replace_keys
+
+#: Top-level scenario blocks a campaign case may replace with its own.
+SCENARIO_BLOCKS = ("perception", "environment")
 
 #: Names of cases, parameters and requirements.
 NAME_PATTERN = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
@@ -233,6 +237,10 @@ class CaseDefinition:
     library scenario). ``parameters`` span the candidate grid P; ``fixed``
     are further scenario parameters held constant (in their own units);
     ``requirements`` names the requirements this case is tested against.
+    ``overrides`` are the case's own top-level scenario blocks
+    (:data:`SCENARIO_BLOCKS`: ``perception``, ``environment``), each a
+    mapping that replaces the scenario file's block, or False for none: the
+    runs are built from the file's text with them (:attr:`scenario_text`).
     """
 
     name: str
@@ -241,6 +249,7 @@ class CaseDefinition:
     fixed: Mapping[str, float]
     requirements: tuple[str, ...]
     scenario_source: ScenarioSource | None = None
+    overrides: Mapping[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         check_name(self.name, "name")
@@ -273,6 +282,17 @@ class CaseDefinition:
                                                                ScenarioSource):
             raise CampaignError("scenario_source", f"must be a ScenarioSource or None, got "
                                                    f"{self.scenario_source!r}")
+        overrides = dict(self.overrides)
+        for key, value in overrides.items():
+            if key not in SCENARIO_BLOCKS:
+                raise CampaignError(str(key), f"is not a scenario block a case may replace; "
+                                              f"allowed: {', '.join(SCENARIO_BLOCKS)}")
+            if value is not False and not isinstance(value, Mapping):
+                raise CampaignError(key, f"must be a mapping (the block, as in a scenario "
+                                         f"file) or false (none), got {value!r}")
+        if overrides and self.scenario_source is None:
+            raise CampaignError(next(iter(overrides)), "needs the case's scenario file text "
+                                                       "to replace its block in")
         n_points = math.prod(p.count for p in parameters)
         if n_points > MAX_GRID_POINTS:
             raise CampaignError("parameters", f"the grid has {n_points:,} points; the limit is "
@@ -281,12 +301,18 @@ class CaseDefinition:
         object.__setattr__(self, "parameters", parameters)
         object.__setattr__(self, "fixed", MappingProxyType(fixed))
         object.__setattr__(self, "requirements", requirements)
+        object.__setattr__(self, "overrides", MappingProxyType(overrides))
 
-    @property
+    @cached_property
     def scenario_text(self) -> str | None:
-        """The scenario file's text the runs are built from; None: the library
-        scenario named :attr:`scenario`."""
-        return self.scenario_source.text if self.scenario_source is not None else None
+        """The scenario text the runs are built from: the file's, with the case's
+        :attr:`overrides` in place of its blocks; None: the library scenario
+        named :attr:`scenario`."""
+        if self.scenario_source is None:
+            return None
+        if not self.overrides:
+            return self.scenario_source.text
+        return replace_keys(self.scenario_source.text, self.overrides)
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -17,10 +17,15 @@ the line of each key or item, so a schema check can say where a bad value
 is. Nesting deeper than Python's recursion limit is refused as well.
 Errors are :class:`StrictYamlError` with one-line messages; no module here
 knows what the document means.
+
+:func:`replace_keys` gives the text of a mapping document with some of its
+top-level keys replaced (a campaign case's own blocks over a scenario
+file's), as PyYAML writes it: the data survive exactly (floats are written
+by ``repr``), comments and layout do not.
 """
 from __future__ import annotations
 
-from collections.abc import Hashable
+from collections.abc import Hashable, Mapping
 
 import yaml
 
@@ -117,3 +122,28 @@ def load_strict_yaml(text: str) -> object:
     except RecursionError:
         raise StrictYamlError(None, "is nested too deeply (beyond Python's recursion "
                                     "limit)") from None
+
+
+def plain(data: object) -> object:
+    """``data`` (as loaded) with every LocatedDict/LocatedList a plain dict/list."""
+    if isinstance(data, dict):
+        return {key: plain(value) for key, value in data.items()}
+    if isinstance(data, list):
+        return [plain(item) for item in data]
+    return data
+
+
+def replace_keys(text: str, replacements: Mapping[str, object]) -> str:
+    """The YAML text of the mapping document ``text`` with each top-level key of
+    ``replacements`` set to its value (a new key is appended; the value False
+    removes the key). Raises StrictYamlError for text that is no mapping."""
+    data = load_strict_yaml(text)
+    if not isinstance(data, dict):
+        raise StrictYamlError(None, "is not a mapping of keys to values")
+    merged = plain(data)
+    for key, value in replacements.items():
+        if value is False:
+            merged.pop(key, None)
+        else:
+            merged[key] = plain(value)
+    return yaml.safe_dump(merged, sort_keys=False, allow_unicode=True, width=1000)
