@@ -93,7 +93,7 @@ def test_junit_file_is_valid_and_points_at_the_counterexample(dds_campaign):
     assert failure.get("type") == "FALSIFIED"
     mcap = failure.get("message").split("MCAP ")[1]
     with AnyReader([Path(mcap)]) as reader:  # the named file is the counterexample's run
-        assert "/sim/traffic" in {c.topic for c in reader.connections}
+        assert "/sim/truth" in {c.topic for c in reader.connections}
     assert cases["safety"].find("failure") is None
 
 
@@ -129,20 +129,35 @@ def test_compare_runs_finds_the_regression_and_rescores_it_on_the_earlier_run(
 
 
 def test_every_run_file_is_read_by_an_independent_reader(dds_campaign):
+    """Every sample is in the truth batches, and every sample's online robustness in
+    the robustness batches; the CA system's traffic went out at the decisions only;
+    there are channels only for topics with messages (no perception here)."""
     run_dir, _ = dds_campaign
     for record in journal(run_dir):
         path = run_dir / record["mcap"]
         with AnyReader([path]) as reader:
             topics = {c.topic: c for c in reader.connections}
-            assert {"/sim/traffic", "/ca/setpoint", "/monitor/verdict",
-                    "/sim/run_event", "/mission/route"} <= set(topics)
-            counts: dict[str, int] = {}
+            assert set(topics) == {"/sim/truth", "/sim/traffic", "/clock", "/ca/setpoint",
+                                   "/monitor/robustness", "/monitor/verdict", "/sim/run_event",
+                                   "/mission/route"}
+            truth, rows, traffic = [], [], []
             for connection, _t, raw in reader.messages():
                 msg = reader.deserialize(raw, connection.msgtype)
-                counts[connection.topic] = counts.get(connection.topic, 0) + 1
-                if connection.topic == "/monitor/verdict":
+                if connection.topic == "/sim/truth":
+                    truth.extend(range(msg.first_sample_index,
+                                       msg.first_sample_index + len(msg.stamps)))
+                    assert len(msg.states) == 5 * len(msg.stamps) * len(msg.vessel_ids)
+                elif connection.topic == "/monitor/robustness":
+                    assert len(msg.robustness) == len(msg.stamps) * len(msg.requirement_names)
+                    rows.extend(range(msg.first_sample_index,
+                                      msg.first_sample_index + len(msg.stamps)))
+                elif connection.topic == "/sim/traffic":
+                    traffic.append(msg)
+                elif connection.topic == "/monitor/verdict":
                     verdict = msg
-            assert counts["/sim/traffic"] == record["samples"]
+            assert truth == rows == list(range(record["samples"]))
+            assert traffic and all(m.setpoint_requested for m in traffic)
+            assert [m.sample_index for m in traffic] == list(range(0, record["samples"] - 1, 2))
             assert dict(zip(verdict.requirement_names, verdict.robustness)) == record["robustness"]
             assert all(c.ext.offered_qos_profiles for c in reader.connections)
 

@@ -311,12 +311,13 @@ def test_three_targets_over_dds_every_target_recorded_and_scored(tmp_path, capsy
         path = run_dir / record["mcap"]
         distances = []
         with AnyReader([path]) as reader:
-            traffic = [c for c in reader.connections if c.topic == "/sim/traffic"]
-            for connection, _t, raw in reader.messages(connections=traffic):
+            truth = [c for c in reader.connections if c.topic == "/sim/truth"]
+            for connection, _t, raw in reader.messages(connections=truth):
                 msg = reader.deserialize(raw, connection.msgtype)
-                assert [o.id for o in msg.obstacles] == ["ts1", "ts2", "ts3"]
-                distances.append([np.hypot(o.north - msg.ownship.north,
-                                           o.east - msg.ownship.east) for o in msg.obstacles])
+                assert list(msg.vessel_ids) == ["ownship", "ts1", "ts2", "ts3"]
+                states = np.asarray(msg.states).reshape(len(msg.stamps), 4, 5)
+                distances.extend(np.hypot(states[:, 1:, 0] - states[:, :1, 0],
+                                          states[:, 1:, 1] - states[:, :1, 1]).tolist())
         assert len(distances) == record["samples"]
         # The monitor scored every target: safety (always d > 50 m, nu = 100 m) per
         # target is that target's closest approach, and the run's value their minimum.

@@ -272,7 +272,7 @@ def comparable(records):
 
 def recorded_runs(run_dir):
     """Per MCAP file of the run folder: its name, worker, recording status, topics,
-    and the run ids and count of its traffic (read with rosbags) and its verdict."""
+    the run id of each sample of its truth batches (read with rosbags) and its verdict."""
     found = {}
     for path in sorted((run_dir / "runs").rglob("*.mcap")):
         log = open_run(path)
@@ -280,8 +280,9 @@ def recorded_runs(run_dir):
             topics = {c.topic for c in reader.connections}
             traffic, verdict = [], None
             for connection, _t, raw in reader.messages():
-                if connection.topic.endswith("/sim/traffic"):
-                    traffic.append(reader.deserialize(raw, connection.msgtype).run_id)
+                if connection.topic.endswith("/sim/truth"):
+                    batch = reader.deserialize(raw, connection.msgtype)
+                    traffic.extend([batch.run_id] * len(batch.stamps))
                 elif connection.topic.endswith("/monitor/verdict"):
                     verdict = reader.deserialize(raw, connection.msgtype)
         found[path.name] = {"worker": log.metadata["autosim.run"]["worker"],

@@ -79,7 +79,7 @@ def test_two_campaigns_at_once_do_not_hear_each_other(spawn, tmp_path, reference
         assert header["campaign"] == name
         for record in records:  # every recorded sample is of the run itself
             runs = {msg.run_id for _, _, msg in
-                    open_run(run_dir / record["mcap"]).messages(["/sim/traffic"])}
+                    open_run(run_dir / record["mcap"]).messages(["/sim/truth"])}
             assert runs == {record["run_id"]}, (record["mcap"], runs)
         heard = [json.loads(line) for line in listeners[name].output().splitlines()
                  if line.startswith("{")]

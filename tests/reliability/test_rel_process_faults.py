@@ -182,12 +182,16 @@ def test_monitor_that_loses_a_sample_makes_the_run_invalid(ros_domain, tmp_path,
     records = journal(run_dir)
     lossy = records[0]
     assert lossy["status"] == "invalid" and lossy["robustness"] == {}
-    assert lossy["reason"] == ("sample 41 arrived where sample 40 was expected "
-                               "(a sample was lost or reordered)")
+    # Sample 40 was in the batch of the samples since the previous batch (every
+    # 10 s of simulation time: samples 21-40), so the next batch's first sample
+    # arrived where sample 21 was expected.
+    assert lossy["reason"] == ("sample 41 arrived where sample 21 was expected "
+                               "(a truth batch was lost or reordered)")
     assert records[1]["parameters"] == lossy["parameters"] and records[1]["status"] == "valid"
     # The recorder heard every sample: the loss was the monitor's, and the file shows it.
-    traffic = sum(1 for _ in open_run(run_dir / lossy["mcap"]).raw_messages(["/sim/traffic"]))
-    assert traffic == records[1]["samples"] == 301
+    truth = sum(len(m.stamps) for _t, _l, m in
+                open_run(run_dir / lossy["mcap"]).messages(["/sim/truth"]))
+    assert truth == records[1]["samples"] == 301
     write_report(run_dir, backend="dds")
     assert_same_verdicts(run_dir, reference)
 

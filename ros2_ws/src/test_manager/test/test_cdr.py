@@ -73,13 +73,15 @@ def test_anything_else_is_left_to_a_full_decode(data):
 
 @pytest.mark.parametrize("run_id", ["", "r", "case1-0001", "ünïcode-run"])
 @pytest.mark.parametrize("samples", [0, 1, 2, 20])
-def test_a_truth_batchs_sample_count_equals_rclpys_decode(run_id, samples):
-    msg = msgs.TruthBatch(run_id=run_id, first_sample_index=7,
-                          stamps=[Time(sec=k) for k in range(samples)],
-                          vessel_ids=["ownship"], states=[0.5] * (5 * samples))
-    msg.header.frame_id = "ned"
-    data = serialize_message(msg)
-    assert batch_samples_of(data) == len(deserialize_message(data, msgs.TruthBatch).stamps)
+def test_a_batchs_sample_count_equals_rclpys_decode(run_id, samples):
+    stamps = [Time(sec=k) for k in range(samples)]
+    for msg in (msgs.TruthBatch(run_id=run_id, first_sample_index=7, stamps=stamps,
+                                vessel_ids=["ownship"], states=[0.5] * (5 * samples)),
+                msgs.RobustnessBatch(run_id=run_id, first_sample_index=7, stamps=stamps,
+                                     requirement_names=["safety"], robustness=[0.1] * samples)):
+        msg.header.frame_id = "ned"
+        data = serialize_message(msg)
+        assert batch_samples_of(data) == len(deserialize_message(data, type(msg)).stamps)
 
 
 def test_a_batch_whose_stamps_run_past_the_data_is_left_to_a_full_decode():

@@ -284,12 +284,14 @@ def test_the_samples_of_truth_batches_complete_a_recording_whose_channels_all_ha
     share = ament_share_dirs()
     channels = [Channel(topic, name, ros2msg_schema(name, share), QOS) for topic, name in (
         ("sim/truth", "autosim_msgs/msg/TruthBatch"),
+        ("monitor/robustness", "autosim_msgs/msg/RobustnessBatch"),
         ("sim/traffic", "autosim_msgs/msg/TrafficState"),
         ("sim/perception", "autosim_msgs/msg/PerceivedTraffic"))]
     cfg = config()
     session = CampaignSession(cfg, tmp_path / "run", lambda _s, p: dict(p), resume=False,
                               run_seed=lambda c, case, parameters, ask: 2**64 - 1)
     core = ManagerCore(cfg, session, ["/"], channels, ca="bcmpc", sample_topic="sim/truth",
+                       robustness_topic="monitor/robustness",
                        requirement_specs=["safety", "mission"], log=logging.getLogger("core"),
                        now=Clock())
     run = core.serve("/").run
@@ -299,13 +301,17 @@ def test_the_samples_of_truth_batches_complete_a_recording_whose_channels_all_ha
     core.record("/", "sim/truth", CDR, 1, samples=2)
     core.ended("/", RunEnd(run.run_id, "completed", 4))
     core.verdict("/", MonitorVerdict(run.run_id, True, {"safety": 0.5, "mission": 0.6}, "", 4))
+    core.record("/", "monitor/robustness", CDR, 1, samples=3)
     assert core.runs  # 3 of 4 samples recorded: the last batch is still on its way
     core.record("/", "sim/truth", CDR, 1, samples=1)
+    core.check()
+    assert core.runs  # and so are the robustness values of the last sample
+    core.record("/", "monitor/robustness", CDR, 1, samples=1)
     core.check()
     (record,) = session.journal.records
     assert (record.seed, record.repetition) == (2**64 - 1, 0)
     log = open_run(session.run_dir / record.mcap)
-    assert set(log.channels) == {"/sim/truth", "/sim/traffic"}
+    assert set(log.channels) == {"/sim/truth", "/sim/traffic", "/monitor/robustness"}
     assert log.channels["/sim/truth"].message_count == 3
     assert log.metadata["autosim.run"]["seed"] == str(2**64 - 1)
     assert log.metadata["autosim.run"]["repetition"] == "0"

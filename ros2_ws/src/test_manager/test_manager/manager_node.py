@@ -21,8 +21,9 @@ and the run seed of a stochastic scenario (``seeded``, ``seed``,
 ``repetition``); every run file holds them too (``autosim.scenario`` and
 ``autosim.run`` metadata), with the parameters, requirements and simulator
 timing: a run file alone can be re-scored and re-simulated. The run's
-samples are counted in its truth batches (their sample count read from
-the CDR bytes, ``runs/cdr.py``), as the simulator's END counts them.
+samples are counted in its truth and robustness batches (their sample
+counts read from the CDR bytes, ``runs/cdr.py``), as the simulator's END
+counts them.
 
 Parameters: ``campaign`` (path of the campaign YAML), ``run_dir``, ``ca``
 (the CA system under test, e.g. ``bcmpc:late_reaction``, recorded in every
@@ -111,6 +112,7 @@ class ManagerNode(Node):
         channels = [Channel(topic, type_name(t), ros2msg_schema(type_name(t), ament_share_dirs()),
                             offered(TOPIC_QOS[topic])) for topic, t in RECORDED.items()]
         self.core = ManagerCore(config, session, workers, channels, ca=ca, sample_topic=TRUTH,
+                                robustness_topic=ROBUSTNESS,
                                 requirement_specs=requirement_specs(config),
                                 log=self.get_logger(), record=p("record", True).value,
                                 on_status=self.publish_status)
@@ -161,7 +163,7 @@ class ManagerNode(Node):
         fields = msg_type.get_fields_and_field_types()
         tagged = "run_id" in fields
         readable = handler is None and leads_with_run_id(fields)
-        batch = topic == TRUTH
+        batch = topic in (TRUTH, ROBUSTNESS)  # their samples are counted
 
         def record(data: bytes) -> None:
             run_id = run_id_of(data) if readable else None

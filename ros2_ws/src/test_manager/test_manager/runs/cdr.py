@@ -7,9 +7,9 @@ records: several per decision (``sim/traffic``, ``sim/truth``,
 that one string cost the test manager ≈ 0.2 ms of CPU per lock-step
 decision (docs/RESULTS.md, "Speed of a run over DDS"); reading the string
 where CDR puts it costs microseconds. For the same reason the number of
-samples in a ``TruthBatch`` (the length of its ``stamps``, which follows
-``uint32 first_sample_index``) is read in place (:func:`batch_samples_of`):
-the recorder counts every sample of a run.
+samples in a ``TruthBatch`` or ``RobustnessBatch`` (the length of its
+``stamps``, which follows ``uint32 first_sample_index``) is read in place
+(:func:`batch_samples_of`): the recorder counts every sample of a run.
 
 The per-sample messages of the bench (and its routes, setpoints and
 verdicts) start with ``std_msgs/Header header`` followed by ``string
@@ -55,9 +55,10 @@ def run_id_of(data: bytes | memoryview) -> str | None:
 
 
 def batch_samples_of(data: bytes | memoryview) -> int | None:
-    """The number of samples of a serialized ``autosim_msgs/TruthBatch`` (its
-    ``header``, ``run_id``, ``uint32 first_sample_index`` and then the length of
-    ``builtin_interfaces/Time[] stamps``), or None where only a full decode can tell."""
+    """The number of samples of a serialized ``autosim_msgs/TruthBatch`` or
+    ``RobustnessBatch`` (both lead with ``header``, ``run_id``, ``uint32
+    first_sample_index`` and ``builtin_interfaces/Time[] stamps``: the length of
+    the stamps), or None where only a full decode can tell."""
     found = _run_id_and_end(data)
     if found is None:
         return None

@@ -29,9 +29,10 @@ them. Its topics are the graph's relative names under that namespace
   setpoints, verdicts) carry their run id and are recorded only into
   their own run's file.
 - A run is closed once its verdict and every announced sample are in
-  (the samples of its truth batches; after the verdict, at most
-  ``RECORDING_GRACE_S`` for the recorder's copies of the last batch:
-  another topic, no common order). Its file
+  (the samples of its truth batches, and of a valid run every sample's
+  online robustness too; after the verdict, at most ``RECORDING_GRACE_S``
+  for the recorder's copies of the last batches: other topics, no common
+  order). Its file
   is finished, with the verdict in ``autosim.verdict`` metadata, and only
   then is it reported to the session (``CampaignSession.complete``). The
   CA system's fallback decisions are counted from its setpoints.
@@ -213,7 +214,7 @@ class ManagerCore:
 
     def __init__(self, config: CampaignConfig, session: CampaignSession,
                  workers: Sequence[str], channels: Sequence[Channel], *, ca: str,
-                 sample_topic: str,
+                 sample_topic: str, robustness_topic: str | None = None,
                  requirement_specs: object, log: Log, record: bool = True,
                  on_status: Callable[[Status], None] = lambda status: None,
                  now: Callable[[], float] = time.monotonic,
@@ -221,7 +222,9 @@ class ManagerCore:
         """``session``: the campaign's, opened with ``len(workers)`` workers; ``ca``:
         the CA system under test, for the files' metadata;
         ``sample_topic``: the channel whose samples END counts (the truth batches:
-        ``record``'s ``samples``);
+        ``record``'s ``samples``); ``robustness_topic``: the channel of the
+        monitor's stream, whose rows (``samples``) a valid run's file holds
+        for every sample too;
         ``requirement_specs``: the monitor's, for the files' metadata;
         ``record``: write MCAP files; ``on_status``: called after every change;
         ``start_barrier``: how long the first run waits for every worker to ask [s]."""
@@ -231,6 +234,7 @@ class ManagerCore:
         self.channels = {channel.topic: channel for channel in channels}
         self.ca = ca
         self.sample_topic = sample_topic
+        self.robustness_topic = robustness_topic
         self.requirement_specs = json.dumps(requirement_specs)
         self.log = log
         self.record_runs = record
@@ -342,7 +346,7 @@ class ManagerCore:
             current.recorder = None
             self.stop_on_storage_error(current.run, error)
             return
-        count = samples if topic == self.sample_topic else 1
+        count = samples if topic in (self.sample_topic, self.robustness_topic) else 1
         current.recorded[topic] = current.recorded.get(topic, 0) + count
 
     def started(self, worker: str, run_id: str) -> None:
@@ -483,9 +487,11 @@ class ManagerCore:
         if current.cancelled:
             del self.runs[worker]  # its file was set aside when it was cancelled
             return
+        counted = [self.sample_topic] + ([self.robustness_topic] if self.robustness_topic
+                                         and current.verdict.valid else [])
         complete = not self.record_runs or (
             current.end is not None
-            and current.recorded.get(self.sample_topic, 0) >= current.end.samples)
+            and all(current.recorded.get(topic, 0) >= current.end.samples for topic in counted))
         if not complete and self.now() - current.verdict_at < RECORDING_GRACE_S:
             return
         if self.record_runs and current.recorder is None:
