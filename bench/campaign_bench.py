@@ -33,9 +33,9 @@ parts; compare processes and changes, not absolute values).
 publish, take, wait and callbacks, no node changes) and prints one
 lock-step decision segment by segment (``SEGMENTS``: from the simulator
 publishing a request, through the CA node, to the next request), how far
-the CA node, monitor and manager trail each sample, and each process's
-CPU time per sample without a profiler (docs/RESULTS.md, "Speed of a run
-over DDS").
+the CA node trails each request and the monitor and manager each truth
+batch, and each process's CPU time per sample and per CA decision without
+a profiler (docs/RESULTS.md, "Speed of a run over DDS").
 
     python3 bench/campaign_bench.py --trace
 """
@@ -148,8 +148,8 @@ SEGMENTS = (
     ("sim executor: ready scan, handler", "sim_wake", "sim_take0"),
     ("sim take + deserialise", "sim_take0", "sim_take1"),
     ("sim executor: dispatch + callback", "sim_take1", "sim_cb1"),
-    ("sim: back in the loop, step, build", "sim_cb1", "sim_next0"),
-    ("sim: the sample between decisions", "sim_next0", "sim_npub0"),
+    ("sim: back in the loop, the samples to the next decision", "sim_cb1", "sim_next0"),
+    ("sim: what goes out before the request", "sim_next0", "sim_npub0"),
 )
 
 
@@ -193,12 +193,13 @@ def decision_points(nodes: dict[str, dict]) -> list[dict[str, int]]:
     return decisions
 
 
-def lag(nodes: dict[str, dict], node: str) -> list[float]:
-    """Per sample: how long after the simulator published it ``node``'s callback ended [ms]."""
+def lag(nodes: dict[str, dict], node: str, topic: str) -> list[float]:
+    """Per message of ``topic``: how long after the simulator published it ``node``'s
+    callback ended [ms]."""
     published = {(e[2], e[3]): e[6] for e in nodes["sim_node"]["events"]
-                 if e[0] == "pub" and e[1].endswith("sim/traffic")}
+                 if e[0] == "pub" and e[1].endswith(topic)}
     return [(e[6] - published[(e[2], e[3])]) / 1e6 for e in nodes[node]["events"]
-            if e[0] == "cb" and e[1].endswith("sim/traffic") and (e[2], e[3]) in published]
+            if e[0] == "cb" and e[1].endswith(topic) and (e[2], e[3]) in published]
 
 
 def trace(campaign: Path) -> None:
@@ -230,17 +231,23 @@ def trace(campaign: Path) -> None:
           f"{statistics.median(cycles):7.3f} {statistics.quantiles(cycles, n=10)[-1]:7.3f}")
     print(f"  run wall time / decisions traced: {wall / len(points) * 1e3:.3f} ms "
           f"(start-up, the run's end and its verdict included)")
-    print("\nin parallel: each sample's processing ended, after the simulator published it "
+    print("\nin parallel: a message's processing ended, after the simulator published it "
           "[ms]: median, 90th percentile, max")
-    for node in ("ca_node", "monitor_node", "manager_node"):
-        values = lag(nodes, node)
-        print(f"  {node:14s} {statistics.median(values):8.2f} "
-              f"{statistics.quantiles(values, n=10)[-1]:8.2f} {max(values):8.2f}")
-    print("\nCPU per sample (whole process, user + system, no profiler) [ms]")
+    for node, topic in (("ca_node", "sim/traffic"), ("monitor_node", "sim/truth"),
+                        ("manager_node", "sim/truth")):
+        values = lag(nodes, node, topic)
+        if len(values) > 1:
+            print(f"  {node:14s} {topic:12s} {statistics.median(values):8.2f} "
+                  f"{statistics.quantiles(values, n=10)[-1]:8.2f} {max(values):8.2f}")
+    decisions = sum(1 for e in nodes["sim_node"]["events"]
+                    if e[0] == "pub" and e[1].endswith("sim/traffic") and e[4])
+    print(f"\nCPU (whole process, user + system, no profiler) [ms] per sample and per CA "
+          f"decision ({decisions} requests published)")
     for node, data in sorted(nodes.items()):
-        print(f"  {node:14s} {(data['cpu_user'] + data['cpu_system']) / samples * 1e3:7.3f}")
-    print(f"  {'all four':14s} "
-          f"{sum(d['cpu_user'] + d['cpu_system'] for d in nodes.values()) / samples * 1e3:7.3f}")
+        cpu = data["cpu_user"] + data["cpu_system"]
+        print(f"  {node:14s} {cpu / samples * 1e3:7.3f} {cpu / decisions * 1e3:7.3f}")
+    cpu = sum(d["cpu_user"] + d["cpu_system"] for d in nodes.values())
+    print(f"  {'all four':14s} {cpu / samples * 1e3:7.3f} {cpu / decisions * 1e3:7.3f}")
 
 
 def main() -> None:

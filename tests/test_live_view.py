@@ -29,8 +29,8 @@ pytestmark = [pytest.mark.dds]
 
 LIVE_CAMPAIGN = ROOT / "tests" / "data" / "live.yaml"
 LAYOUT = ROOT / "docs" / "foxglove" / "autosim_layout.json"
-SERVED = {"/autosim/scene", "/sim/traffic", "/mission/route", "/monitor/robustness",
-          "/sim/run_event", "/test_manager/status"}
+SERVED = {"/autosim/scene", "/autosim/robustness", "/sim/truth", "/sim/perception",
+          "/mission/route", "/monitor/robustness", "/sim/run_event", "/test_manager/status"}
 
 
 def _layout_topics(node: object) -> set[str]:
@@ -92,6 +92,9 @@ def test_a_client_receives_every_channel_with_decodable_schemas(live_campaign):
         if topic == "/autosim/scene":
             assert (channel["encoding"], channel["schemaName"]) == ("json",
                                                                    "foxglove.SceneUpdate")
+        elif topic == "/autosim/robustness":
+            assert (channel["encoding"], channel["schemaName"]) == (
+                "json", "autosim.RobustnessSample")
         else:  # the very bytes and definitions a run's MCAP file records
             assert channel["encoding"] == "cdr" and channel["schemaEncoding"] == "ros2msg"
             assert channel["schemaName"].startswith("autosim_msgs/msg/")
@@ -100,14 +103,25 @@ def test_a_client_receives_every_channel_with_decodable_schemas(live_campaign):
     # The simulator waits for the view's readers before each run, so every run is
     # seen; a view that falls behind may drop samples (best effort), in order.
     records = journal(run_dir)
-    seen = [m for _t, m in decoded["/sim/traffic"]]
+    seen = [m for _t, m in decoded["/sim/truth"]]
     assert {m.run_id for m in seen} == {r["run_id"] for r in records}
     for record in records:
-        indices = [m.sample_index for m in seen if m.run_id == record["run_id"]]
+        indices = [m.first_sample_index + k for m in seen if m.run_id == record["run_id"]
+                   for k in range(len(m.stamps))]
         assert record["samples"] // 2 < len(indices) <= record["samples"]
         assert indices == sorted(indices)
     robustness = decoded["/monitor/robustness"][-1][1]
     assert list(robustness.requirement_names) == ["safety", "mission"]
+    # The plot's rows: one per sample of a robustness batch, stamped with its sample.
+    rows = [m for _t, m in decoded["/autosim/robustness"]]
+    assert rows and all(m["requirement_names"] == ["safety", "mission"] for m in rows)
+    last = rows[-1]
+    assert last["sample_index"] == robustness.first_sample_index + len(robustness.stamps) - 1
+    assert last["header"]["stamp"] == {"sec": robustness.stamps[-1].sec,
+                                       "nsec": robustness.stamps[-1].nanosec}
+    assert last["robustness"] == list(robustness.robustness[-2:])
+    perceived = [m for _t, m in decoded["/sim/perception"]]
+    assert perceived and all(m.setpoint_requested for m in perceived)
     status = decoded["/test_manager/status"][-1][1]
     summary = json.loads((run_dir / "summary.json").read_text())
     verdicts = ("RUNNING", "VERIFIED", "FALSIFIED", "INCONCLUSIVE")
@@ -123,7 +137,12 @@ def test_the_scene_shows_both_vessels_with_tracks_and_the_route(live_campaign):
         for deletion in update["deletions"]:
             entities.pop(deletion["id"], None)
         entities.update({e["id"]: e for e in update["entities"]})
-    assert set(entities) == {"/ownship", "/obstacle_0", "/route"}
+    # The truth, and beside it what the CA system perceived at its latest decision.
+    assert {"/ownship", "/obstacle_0", "/route", "/ais/257000001"} <= set(entities)
+    tracks = [name for name in entities if name.startswith("/perceived/track_")]
+    assert set(entities) - set(tracks) == {"/ownship", "/obstacle_0", "/route",
+                                           "/ais/257000001"}
+    assert tracks and all(len(entities[t]["lines"][0]["points"]) > 10 for t in tracks)
     assert all(e["frame_id"] == "enu" for e in entities.values())
     for vessel in ("/ownship", "/obstacle_0"):
         (hull,) = entities[vessel]["cubes"]
@@ -183,5 +202,6 @@ def test_every_channel_exists_before_a_client_can_connect():
         first = collect(view.url, timeout=30, until=lambda received: bool(received.channels))
     finally:
         view.close()
-    assert first.topics() == set(served_topics(("/w0", "/w1"))) | {"/autosim/scene"}
-    assert "/w1/sim/traffic" in first.topics()
+    assert first.topics() == set(served_topics(("/w0", "/w1"))) | {
+        "/autosim/scene", "/w0/autosim/robustness", "/w1/autosim/robustness"}
+    assert "/w1/sim/truth" in first.topics()

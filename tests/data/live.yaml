@@ -1,6 +1,7 @@
-# The live-view test's campaign: two short Case 1 runs (50 s of simulated time),
-# a budget of two and two built-in requirements, so every topic the live view
-# serves is seen, twice, within a few seconds.
+# The live-view test's campaign: two short Case 1 runs (50 s of simulated time)
+# with the case's own "typical coastal" perception (tracks and AIS reports to
+# show beside the truth), a budget of two and two built-in requirements, so
+# every topic the live view serves is seen, twice, within a few seconds.
 campaign: live
 mode: shared
 seed: 7
@@ -14,3 +15,4 @@ cases:
     parameters:
       theta: {low: -160, high: 160, step: 80, length_scale: 80, unit: deg}
     fixed: {duration: 50, time_to_collision: 40}
+    perception: {preset: typical_coastal}

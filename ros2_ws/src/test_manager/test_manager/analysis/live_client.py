@@ -12,7 +12,7 @@ campaign ended), when ``until`` says so, or after ``timeout`` seconds.
 channels: CDR by the ``ros2msg`` schema text the server sent (as Foxglove
 does, via ``mcap_ros2``'s decoder), JSON as JSON. :func:`draw` renders it
 with matplotlib: the scene (tracks, vessels, route: ``/autosim/scene``),
-the online robustness per requirement (``/monitor/robustness``) and the
+the online robustness per requirement (the rows of ``/autosim/robustness``) and the
 campaign status (``/test_manager/status``).
 """
 from __future__ import annotations
@@ -115,10 +115,6 @@ def decode(received: Received) -> dict[str, list[tuple[int, Any]]]:
     return decoded
 
 
-def _stamp(header: Any) -> float:
-    return header.stamp.sec + header.stamp.nanosec / 1e9
-
-
 def draw(decoded: dict[str, list[tuple[int, Any]]], path: Path, *, title: str = "") -> None:
     """A PNG of the decoded live view: scene | online robustness | campaign status."""
     import matplotlib
@@ -139,10 +135,12 @@ def draw(decoded: dict[str, list[tuple[int, Any]]], path: Path, *, title: str = 
                             color=(color["r"], color["g"], color["b"]),
                             linestyle="--" if name.endswith("route") else "-",
                             label=name if name.endswith("route") else f"{name} track")
-        for cube in entity["cubes"]:
-            position, color = cube["pose"]["position"], cube["color"]
-            scene_axes.plot(position["x"], position["y"], marker="s", markersize=9,
-                            color=(color["r"], color["g"], color["b"]))
+        for marker, shapes in (("s", entity["cubes"]), ("o", entity["spheres"])):
+            for shape in shapes:
+                position, color = shape["pose"]["position"], shape["color"]
+                scene_axes.plot(position["x"], position["y"], marker=marker,
+                                markersize=9 if marker == "s" else 5,
+                                color=(color["r"], color["g"], color["b"]))
         for text in entity["texts"]:
             position = text["pose"]["position"]
             scene_axes.annotate(text["text"], (position["x"], position["y"]),
@@ -151,17 +149,18 @@ def draw(decoded: dict[str, list[tuple[int, Any]]], path: Path, *, title: str = 
                    title="/autosim/scene (foxglove.SceneUpdate, frame enu)")
     scene_axes.legend(fontsize=7, loc="best")
     runs: dict[str, list[Any]] = {}
-    for _t, message in decoded.get("/monitor/robustness", []):
-        runs.setdefault(message.run_id, []).append(message)
-    for k, (run_id, messages) in enumerate(runs.items()):
-        for i, name in enumerate(messages[0].requirement_names):
-            robustness_axes.plot([_stamp(m.header) for m in messages],
-                                 [m.robustness[i] for m in messages], color=f"C{i}",
+    for _t, row in decoded.get("/autosim/robustness", []):
+        runs.setdefault(row["run_id"], []).append(row)
+    for k, (run_id, rows) in enumerate(runs.items()):
+        for i, name in enumerate(rows[0]["requirement_names"]):
+            robustness_axes.plot([r["header"]["stamp"]["sec"] + r["header"]["stamp"]["nsec"] / 1e9
+                                  for r in rows],
+                                 [r["robustness"][i] for r in rows], color=f"C{i}",
                                  alpha=0.35 + 0.65 * (k + 1) / len(runs),
                                  label=f"{name}" if k == len(runs) - 1 else None)
     robustness_axes.axhline(0.0, color="black", linewidth=0.8)
     robustness_axes.set(xlabel="sim time [s]", ylabel="online robustness [-]",
-                        title=f"/monitor/robustness ({len(runs)} runs; latest darkest)")
+                        title=f"/autosim/robustness ({len(runs)} runs; latest darkest)")
     robustness_axes.legend(fontsize=8)
     statuses = decoded.get("/test_manager/status", [])
     if statuses:
