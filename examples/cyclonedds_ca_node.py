@@ -17,7 +17,9 @@ loopback-only Fast DDS profile (docs/interface.md, "Without ROS 2"):
   participant index so that its ports are among those the bench's
   participants probe (indices 0..31, see :data:`CYCLONE_CONFIG`).
 
-The policy is the one of ``simple_ca_node.py`` (``simple_ca_policy.py``).
+The types are those of ``autosim_msgs`` 2.0, which kept these three as
+1.x had them. The policy is the one of ``simple_ca_node.py``
+(``simple_ca_policy.py``).
 Run it in the domain the bench prints for ``--ca external``::
 
     ROS_DOMAIN_ID=<id> python3 examples/cyclonedds_ca_node.py

@@ -4,7 +4,10 @@
 It needs nothing from AutoSim but the ``autosim_msgs`` interface package
 and honours the lock-step contract of ``docs/interface.md``: for every
 ``sim/traffic`` sample with ``setpoint_requested`` it publishes one
-``ca/setpoint`` carrying the same stamp.
+``ca/setpoint`` carrying the same stamp, and it ignores the others. Written
+against the 1.x contract (which sent every sample), it works unchanged
+with 2.0 (which sends the requested ones only), and under a scenario's
+perception, where the obstacles are tracks whose number may change.
 
 Its policy (``simple_ca_policy.py``) is deliberately simple, so that a
 campaign finds its limits.

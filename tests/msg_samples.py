@@ -1,7 +1,7 @@
 """Deterministic sample instances of ROS message types, and field-by-field dicts.
 
 ``sample(cls, seed)`` fills every field of a generated ROS message class
-(recursively, arrays with two elements) with a value derived from the seed
+(recursively, sequences with two elements, fixed arrays whole) with a value derived from the seed
 and the field's position, so a round trip that drops, reorders or truncates
 any field is visible in ``to_dict``.
 """
@@ -26,6 +26,9 @@ def _value(field_type: str, seed: int) -> Any:
     if field_type.startswith("sequence<"):
         inner = field_type[len("sequence<"):-1].split(",")[0]
         return [_value(inner, seed * 7 + k) for k in range(2)]
+    if field_type.endswith("]"):  # a fixed-size array, e.g. double[16]
+        inner, size = field_type[:-1].split("[")
+        return [_value(inner, seed * 7 + k) for k in range(int(size))]
     if field_type in ("double", "float64", "float", "float32"):
         return seed * 1.25 - 3.5
     if field_type in INTEGER_LIMITS:

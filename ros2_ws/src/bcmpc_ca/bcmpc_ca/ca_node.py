@@ -1,9 +1,13 @@
 """bcmpc_ca node: answers every lock-step request with a BC-MPC setpoint.
 
 Subscribes to ``sim/traffic`` and ``mission/route``; for every
-TrafficState with ``setpoint_requested`` it runs the planner
-(``bcmpc_ca.core``) and publishes ``ca/setpoint`` with the request's exact
-stamp. A new ``run_id`` on the route resets the planner's memory; a request
+TrafficState with ``setpoint_requested`` (autosim_msgs 2.0: every one the
+simulator sends, one per decision) it runs the planner (``bcmpc_ca.core``)
+on what the message holds and publishes ``ca/setpoint`` with the request's
+exact stamp. With a scenario's perception that is the measured own ship and
+the tracks, never the truth (docs/interface.md), and the number of tracks
+may change from one decision to the next; the planner takes each request's
+obstacles as they come. A new ``run_id`` on the route resets the planner's memory; a request
 that overtakes its run's route (they travel on different topics) waits for
 it, so the answer never depends on delivery order. A planner
 failure is logged and answered with the planner's safe fallback (hold
