@@ -24,7 +24,9 @@ import campaign_texts as texts
 from campaign_util import RUN_CAMPAIGN, ROOT, journal, run_cli, run_dir_of
 from test_manager.analysis.replay import rescore, resimulate_run_file
 from test_manager.cli import run_campaign
-from test_manager.orchestration.composition import load_run_campaign
+from test_manager.orchestration.composition import (load_bench_campaign, load_run_campaign,
+                                                    scenario_spec)
+from test_manager.search.campaign import campaign_differences
 
 SCENARIO = textwrap.dedent("""\
     name: mine
@@ -112,6 +114,18 @@ BAD_FILE = SCENARIO.replace("course: 180 + theta", "course: 180 + thetta")
     ("unit not the declared one", SCENARIO.replace("unit: deg", "unit: rad"),
      "encounters/mine.yaml", "{}",
      ["cases[0].parameters.theta.unit: must be 'rad', the unit scenario 'mine' ("]),
+    ("hostile perception of the case", SCENARIO, "encounters/mine.yaml",
+     "{}\n    perception: {radar: {detection_probability: 1.5}}",
+     ["cases[0].perception.radar.detection_probability: 1.5 is not allowed: it must be in "
+      "[0, 1] (at the declared defaults)"]),
+    ("unknown sensor of the case", SCENARIO, "encounters/mine.yaml",
+     "{}\n    perception: {sonar: {}}",
+     ["cases[0].perception.sonar: unknown key; allowed here: preset, navigation, ais, radar, "
+      "tracker"]),
+    ("environment of the case not a block", SCENARIO, "encounters/mine.yaml",
+     "{}\n    environment: 5",
+     ["cases[0].environment: must be a mapping (the block, as in a scenario file) or false "
+      "(none), got 5"]),
 ])
 def test_bad_scenario_input_of_a_campaign_is_refused_in_one_line(
         what, scenario, reference, fixed, fragments, tmp_path, capsys):
@@ -119,6 +133,24 @@ def test_bad_scenario_input_of_a_campaign_is_refused_in_one_line(
     error = refused(["--campaign", str(campaign)], tmp_path / "out", capsys)
     for fragment in fragments:
         assert fragment in error, (what, error)
+
+
+def test_a_case_replaces_the_scenarios_blocks_and_that_is_in_the_fingerprint(tmp_path):
+    """A case's perception: over a scenario without one makes its runs stochastic
+    (seeded); perception: false over a scenario with one, deterministic again."""
+    campaign = write(tmp_path, SCENARIO + "perception: {preset: typical_coastal}\n")
+    plain = load_bench_campaign(campaign)
+    removed = campaign.with_name("removed.yaml")
+    removed.write_text(campaign.read_text().replace("fixed: {}", "fixed: {}\n    perception: false"))
+    without = load_bench_campaign(removed)
+    case, bare = plain.cases[0], without.cases[0]
+    assert bare.scenario_source == case.scenario_source  # the file, as read
+    assert "perception" not in bare.scenario_text and "perception" in case.scenario_text
+    at = {"theta": 0.0, "speed": 8.0}
+    assert scenario_spec(case).make(at).is_stochastic
+    assert not scenario_spec(bare).make(at).is_stochastic
+    assert plain.fingerprint() != without.fingerprint()
+    assert "cases.c.overrides" in campaign_differences(plain, without)
 
 
 @pytest.mark.parametrize("extra, fragment", [

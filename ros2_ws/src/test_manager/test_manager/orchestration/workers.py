@@ -33,9 +33,11 @@ SIMULATOR = "vessel_sim"
 #: Stop order within a worker graph: the simulator ends its run first.
 WORKER_STOP_ORDER = ("vessel_sim", "bcmpc_ca", "stl_monitor")
 # With a live view the simulator also waits, before every run, for the live
-# view's readers of the truth and run events (its defaults: monitor and
-# recorder; monitor and manager), so the view misses no run to slow discovery.
-LIVE_READERS = {"truth_subscribers": 2 + 1, "event_subscribers": 2 + 1}
+# view's readers of the truth, the perception and run events (its defaults:
+# monitor and recorder; recorder; monitor and manager), so the view misses no
+# run to slow discovery.
+LIVE_READERS = {"truth_subscribers": 2 + 1, "perception_subscribers": 1 + 1,
+                "event_subscribers": 2 + 1}
 
 
 class WorkerConfigError(ValueError):
