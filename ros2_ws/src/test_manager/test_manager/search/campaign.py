@@ -24,10 +24,12 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from vessel_sim.core.lockstep import DEFAULT_TRUTH_BATCH_PERIOD
 from vessel_sim.core.strict_yaml import (InputFileError, StrictYamlError, describe, join_path,
-                                         load_strict_yaml, read_input_text, shown)
+                                         load_strict_yaml, plain, read_input_text, shown)
 
-from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
+from .case import (SCENARIO_BLOCKS, CampaignError, CaseDefinition, ParameterRange,
+                   ScenarioSource, check_bool,
                    check_choice, check_int, check_name, check_number)
 from .campaign_search import MODES, CampaignSearch, CampaignVerifier, Mode
 from .certificate import length_scale_for
@@ -61,7 +63,9 @@ RequirementValidator = Callable[[RequirementSpec], None]
 
 @dataclass(frozen=True)
 class SimSettings:
-    """Simulator timing [s]: trace sample period, CA decision period, CA reply timeout.
+    """Simulator timing [s]: trace sample period, CA decision period, CA reply
+    timeout; and how the simulator publishes (``traffic_every_sample``,
+    ``truth_batch_period`` [s], ``vessel_sim.core.LoopSettings``).
 
     Here the values are only read as numbers (and the timeout, which only the
     simulator node uses, checked > 0); whether the simulator can run with
@@ -71,12 +75,23 @@ class SimSettings:
     sample_period: float = 0.5
     ca_period: float = 1.0
     ca_timeout: float = 10.0
+    traffic_every_sample: bool = False
+    truth_batch_period: float = DEFAULT_TRUTH_BATCH_PERIOD
 
     def __post_init__(self) -> None:
         for name in ("sample_period", "ca_period"):
             object.__setattr__(self, name, check_number(getattr(self, name), name))
         object.__setattr__(self, "ca_timeout", check_number(self.ca_timeout, "ca_timeout",
                                                             minimum=0.0, strict=True))
+        object.__setattr__(self, "truth_batch_period", check_number(
+            self.truth_batch_period, "truth_batch_period", minimum=0.0))
+        check_bool(self.traffic_every_sample, "traffic_every_sample")
+
+    def timing(self) -> dict[str, float]:
+        """The settings that make the campaign (the fingerprint's): the periods and
+        the timeout; how the simulator publishes changes no result."""
+        return {"sample_period": self.sample_period, "ca_period": self.ca_period,
+                "ca_timeout": self.ca_timeout}
 
 
 SimValidator = Callable[[SimSettings], None]
@@ -103,7 +118,7 @@ class CampaignConfig:
             "requirements": [{"name": r.name, "formula": r.formula,
                               "normalization": dict(sorted(r.normalization.items())),
                               "per_obstacle": r.per_obstacle} for r in self.requirements],
-            "sim": asdict(self.sim),
+            "sim": self.sim.timing(),
             # A case without a scenario text (one named in Python) keeps the
             # fingerprint campaigns had before scenario texts were part of them.
             "cases": [{"name": c.name, "scenario": c.scenario,
@@ -111,7 +126,10 @@ class CampaignConfig:
                           if c.scenario_source else {}),
                        "parameters": [_parameter_dict(p) for p in c.parameters],
                        "fixed": dict(sorted(c.fixed.items())),
-                       "requirements": list(c.requirements)} for c in self.cases],
+                       "requirements": list(c.requirements),
+                       # Only when given: campaigns without them keep their fingerprints.
+                       **({"overrides": plain(dict(c.overrides))} if c.overrides else {})}
+                      for c in self.cases],
         }
 
     def fingerprint(self) -> str:
@@ -382,7 +400,7 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
           resolution_ratio: float) -> CaseDefinition:
     """One case; ``resolution_ratio``: the gp settings' (a resolution plans ℓ by it)."""
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
-                    optional=("fixed", "requirements"))
+                    optional=("fixed", "requirements", *SCENARIO_BLOCKS))
     name = check_name(data["name"], f"{path}.name")
     reference = data["scenario"]
     source = None
@@ -427,7 +445,9 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     try:
         case = CaseDefinition(name=name, scenario=scenario, parameters=tuple(parameters),
                               fixed=fixed, requirements=tuple(requirements),
-                              scenario_source=source)
+                              scenario_source=source,
+                              overrides={key: data[key] for key in SCENARIO_BLOCKS
+                                         if key in data})
     except CampaignError as error:
         raise error.within(path) from None
     if validator is not None:

@@ -26,13 +26,18 @@ value or key of the loaded tree into a message, cut to one readable line,
 so that a scenario file and a campaign file are read and refused alike
 (:func:`as_typed` the same for a command-line value, :func:`shown_path` for
 a file name).
+
+:func:`replace_keys` gives the text of a mapping document with some of its
+top-level keys replaced (a campaign case's own blocks over a scenario
+file's), as PyYAML writes it: the data survive exactly (floats are written
+by ``repr``), comments and layout do not.
 """
 from __future__ import annotations
 
 import re
 import stat
 import sys
-from collections.abc import Hashable
+from collections.abc import Hashable, Mapping
 from pathlib import Path
 
 import yaml
@@ -244,3 +249,28 @@ def path_key(key: object) -> str:
 def join_path(path: str, key: object) -> str:
     """The key path of ``key`` inside the item at ``path`` ("" the document)."""
     return f"{path}.{path_key(key)}" if path else path_key(key)
+
+
+def plain(data: object) -> object:
+    """``data`` (as loaded) with every LocatedDict/LocatedList a plain dict/list."""
+    if isinstance(data, dict):
+        return {key: plain(value) for key, value in data.items()}
+    if isinstance(data, list):
+        return [plain(item) for item in data]
+    return data
+
+
+def replace_keys(text: str, replacements: Mapping[str, object]) -> str:
+    """The YAML text of the mapping document ``text`` with each top-level key of
+    ``replacements`` set to its value (a new key is appended; the value False
+    removes the key). Raises StrictYamlError for text that is no mapping."""
+    data = load_strict_yaml(text)
+    if not isinstance(data, dict):
+        raise StrictYamlError(None, "is not a mapping of keys to values")
+    merged = plain(data)
+    for key, value in replacements.items():
+        if value is False:
+            merged.pop(key, None)
+        else:
+            merged[key] = plain(value)
+    return yaml.safe_dump(merged, sort_keys=False, allow_unicode=True, width=1000)
