@@ -25,9 +25,12 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from vessel_sim.core.strict_yaml import StrictYamlError, load_strict_yaml
+from vessel_sim.core.lockstep import DEFAULT_TRUTH_BATCH_PERIOD
+from vessel_sim.core.strict_yaml import (InputFileError, StrictYamlError, describe, join_path,
+                                         load_strict_yaml, plain, read_input_text, shown)
 
-from .case import (CampaignError, CaseDefinition, ParameterRange, ScenarioSource, check_bool,
+from .case import (SCENARIO_BLOCKS, CampaignError, CaseDefinition, ParameterRange,
+                   ScenarioSource, check_bool,
                    check_choice, check_int, check_name, check_number)
 from .campaign_search import MODES, CampaignSearch, CampaignVerifier, Mode
 from .certificate import length_scale_for
@@ -35,6 +38,9 @@ from .claims import (NOISE_MODELS, CalibratedScale, CoverResolution, FittedScale
                      FixedMultiplier, FixedScale, NoiseShapeCheck, StatedDelta, ValidationGate,
                      ViolationBound)
 from .verifier import GPSettings, Repetitions
+
+#: Largest campaign file [bytes] (a formula of 5000 conjuncts is about 70 kB).
+MAX_CAMPAIGN_BYTES = 1_000_000
 
 ScenarioResolver = Callable[[str, str], tuple[str, ScenarioSource]]
 #: Checks a case against its scenario; returns True when the scenario is stochastic.
@@ -60,7 +66,9 @@ RequirementValidator = Callable[[RequirementSpec], None]
 
 @dataclass(frozen=True)
 class SimSettings:
-    """Simulator timing [s]: trace sample period, CA decision period, CA reply timeout.
+    """Simulator timing [s]: trace sample period, CA decision period, CA reply
+    timeout; and how the simulator publishes (``traffic_every_sample``,
+    ``truth_batch_period`` [s], ``vessel_sim.core.LoopSettings``).
 
     Here the values are only read as numbers (and the timeout, which only the
     simulator node uses, checked > 0); whether the simulator can run with
@@ -70,12 +78,23 @@ class SimSettings:
     sample_period: float = 0.5
     ca_period: float = 1.0
     ca_timeout: float = 10.0
+    traffic_every_sample: bool = False
+    truth_batch_period: float = DEFAULT_TRUTH_BATCH_PERIOD
 
     def __post_init__(self) -> None:
         for name in ("sample_period", "ca_period"):
             object.__setattr__(self, name, check_number(getattr(self, name), name))
         object.__setattr__(self, "ca_timeout", check_number(self.ca_timeout, "ca_timeout",
                                                             minimum=0.0, strict=True))
+        object.__setattr__(self, "truth_batch_period", check_number(
+            self.truth_batch_period, "truth_batch_period", minimum=0.0))
+        check_bool(self.traffic_every_sample, "traffic_every_sample")
+
+    def timing(self) -> dict[str, float]:
+        """The settings that make the campaign (the fingerprint's): the periods and
+        the timeout; how the simulator publishes changes no result."""
+        return {"sample_period": self.sample_period, "ca_period": self.ca_period,
+                "ca_timeout": self.ca_timeout}
 
 
 SimValidator = Callable[[SimSettings], None]
@@ -102,7 +121,7 @@ class CampaignConfig:
             "requirements": [{"name": r.name, "formula": r.formula,
                               "normalization": dict(sorted(r.normalization.items())),
                               "per_obstacle": r.per_obstacle} for r in self.requirements],
-            "sim": asdict(self.sim),
+            "sim": self.sim.timing(),
             # A case without a scenario text (one named in Python) keeps the
             # fingerprint campaigns had before scenario texts were part of them.
             "cases": [{"name": c.name, "scenario": c.scenario,
@@ -110,7 +129,10 @@ class CampaignConfig:
                           if c.scenario_source else {}),
                        "parameters": [_parameter_dict(p) for p in c.parameters],
                        "fixed": dict(sorted(c.fixed.items())),
-                       "requirements": list(c.requirements)} for c in self.cases],
+                       "requirements": list(c.requirements),
+                       # Only when given: campaigns without them keep their fingerprints.
+                       **({"overrides": plain(dict(c.overrides))} if c.overrides else {})}
+                      for c in self.cases],
         }
 
     def fingerprint(self) -> str:
@@ -188,18 +210,23 @@ def load_campaign(path: str | Path, *, text: str | None = None,
     path = Path(path)
     if text is None:
         try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            raise CampaignError(str(path), f"cannot read the campaign file: {error}") from error
+            text = read_input_text(path, "campaign file", MAX_CAMPAIGN_BYTES)
+        except InputFileError as error:
+            raise CampaignError(str(path), error.problem) from None
     try:
         data = load_strict_yaml(text)
     except StrictYamlError as error:
         location = f"{path}:{error.line}" if error.line else str(path)
         raise CampaignError(location, error.problem) from None
-    return parse_campaign(data, scenario_resolver=scenario_resolver,
-                          scenario_validator=scenario_validator,
-                          requirement_validator=requirement_validator,
-                          sim_validator=sim_validator)
+    try:
+        return parse_campaign(data, scenario_resolver=scenario_resolver,
+                              scenario_validator=scenario_validator,
+                              requirement_validator=requirement_validator,
+                              sim_validator=sim_validator)
+    except CampaignError as error:
+        if error.path:
+            raise
+        raise CampaignError(str(path), error.problem) from None  # the file as a whole
 
 
 def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None = None,
@@ -242,35 +269,32 @@ def _mapping(value: object, path: str, *, required: tuple[str, ...],
              optional: tuple[str, ...]) -> Mapping[str, Any]:
     if not isinstance(value, Mapping):
         subject = "must" if path else "the campaign must"
-        raise CampaignError(path, f"{subject} be a mapping, got {type(value).__name__} {value!r}")
+        found = "nothing (the file is empty)" if value is None and not path else describe(value)
+        raise CampaignError(path, f"{subject} be a mapping, got {found}")
     allowed = required + optional
     for key in value:
         if key not in allowed:
-            raise CampaignError(_join(path, str(key)),
+            raise CampaignError(join_path(path, key),
                                 f"unknown key; allowed here: {', '.join(allowed)}")
     for key in required:
         if key not in value:
-            raise CampaignError(_join(path, key), "is required but missing")
+            raise CampaignError(join_path(path, key), "is required but missing")
     return value
 
 
 def _list(value: object, path: str) -> list[Any]:
     if not isinstance(value, list):
-        raise CampaignError(path, f"must be a list, got {type(value).__name__} {value!r}")
+        raise CampaignError(path, f"must be a list, got {describe(value)}")
     if not value:
         raise CampaignError(path, "must not be empty")
     return value
-
-
-def _join(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
 
 
 def _unique(names: list[str], path: str, what: str) -> None:
     seen: set[str] = set()
     for name in names:
         if name in seen:
-            raise CampaignError(path, f"{what} {name!r} is defined twice")
+            raise CampaignError(path, f"{what} {shown(name)} is defined twice")
         seen.add(name)
 
 
@@ -390,11 +414,12 @@ def _user_requirement(data: Mapping[str, Any], path: str) -> RequirementSpec:
         return RequirementSpec(name)
     formula = data["formula"]
     if not isinstance(formula, str) or not formula.strip():
-        raise CampaignError(f"{path}.formula", f"must be non-empty STL text, got {formula!r}")
+        raise CampaignError(f"{path}.formula", f"must be non-empty STL text, got "
+                                               f"{describe(formula)}")
     normalization_data = data.get("normalization", {})
     if not isinstance(normalization_data, Mapping):
         raise CampaignError(f"{path}.normalization", f"must be a mapping signal -> ν, got "
-                                                     f"{normalization_data!r}")
+                                                     f"{describe(normalization_data)}")
     normalization = {check_name(signal, f"{path}.normalization"):
                      check_number(nu, f"{path}.normalization.{signal}", minimum=0.0, strict=True)
                      for signal, nu in normalization_data.items()}
@@ -408,7 +433,7 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
           resolution_ratio: float) -> CaseDefinition:
     """One case; ``resolution_ratio``: the gp settings' (a resolution plans ℓ by it)."""
     data = _mapping(value, path, required=("name", "scenario", "parameters"),
-                    optional=("fixed", "requirements"))
+                    optional=("fixed", "requirements", *SCENARIO_BLOCKS))
     name = check_name(data["name"], f"{path}.name")
     reference = data["scenario"]
     source = None
@@ -417,16 +442,16 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     else:
         if not isinstance(reference, str) or not reference.strip():
             raise CampaignError(f"{path}.scenario", f"must be a scenario name or the path of a "
-                                                    f"scenario file, got {reference!r}")
+                                                    f"scenario file, got {describe(reference)}")
         scenario, source = _call_validator(lambda ref: resolver(name, ref), reference,
                                            f"{path}.scenario")
     parameters_data = data["parameters"]
     if not isinstance(parameters_data, Mapping) or not parameters_data:
         raise CampaignError(f"{path}.parameters", f"must be a non-empty mapping of parameter "
-                                                  f"name -> range, got {parameters_data!r}")
+                                                  f"name -> range, got {describe(parameters_data)}")
     parameters = []
     for key, range_data in parameters_data.items():
-        key_path = f"{path}.parameters.{key}"
+        key_path = join_path(f"{path}.parameters", key)
         check_name(key, key_path)
         fields = dict(_mapping(range_data, key_path, required=("low", "high", "step", "unit"),
                                optional=("length_scale", "resolution")))
@@ -443,17 +468,19 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     fixed = data.get("fixed", {})
     if not isinstance(fixed, Mapping):
         raise CampaignError(f"{path}.fixed", f"must be a mapping of parameter name -> value, "
-                                             f"got {fixed!r}")
+                                             f"got {describe(fixed)}")
     requirements = data.get("requirements", list(campaign_requirements))
     for i, requirement in enumerate(_list(requirements, f"{path}.requirements")):
         if requirement not in campaign_requirements:
             raise CampaignError(f"{path}.requirements[{i}]",
-                                f"{requirement!r} is not a campaign requirement; "
+                                f"{shown(requirement)} is not a campaign requirement; "
                                 f"defined: {', '.join(campaign_requirements)}")
     try:
         case = CaseDefinition(name=name, scenario=scenario, parameters=tuple(parameters),
                               fixed=fixed, requirements=tuple(requirements),
-                              scenario_source=source)
+                              scenario_source=source,
+                              overrides={key: data[key] for key in SCENARIO_BLOCKS
+                                         if key in data})
     except CampaignError as error:
         raise error.within(path) from None
     if validator is not None:
