@@ -10,7 +10,8 @@ independent readers (rosbags for the MCAP files, plain JSON for the journal):
   file records for that sample (the hull of an AIS-tracked target is its
   static data and a constant-velocity track turns at 0: the truth by design);
 - the run file holds every sample (truth batches), every robustness value,
-  the perceived inputs and the seed, and rosbags decodes it;
+  the perceived inputs, the seed and the repetition (the campaign runs one
+  point twice under the stochastic claim), and rosbags decodes it;
 - the direct backend gives the same runs bit for bit (same seeds);
 - each run simulated again from its journal line (its seed, the run folder's
   campaign) and from its run file alone gives the same robustness.
@@ -120,8 +121,13 @@ def test_the_ca_node_receives_only_perceived_data(perceived):
 
 def test_the_run_file_holds_every_sample_robustness_value_and_perceived_input(perceived):
     run_dir, _lines = perceived
-    for record in journal(run_dir):
-        assert isinstance(record["seed"], int) and record["repetition"] == 0
+    records = journal(run_dir)
+    # One point twice (the stochastic claim's repetitions), each run with its own seed.
+    assert [r["repetition"] for r in records] == [0, 1]
+    assert records[0]["parameters"] == records[1]["parameters"]
+    assert records[0]["seed"] != records[1]["seed"]
+    for record in records:
+        assert isinstance(record["seed"], int)
         truth, by_topic = _recorded(run_dir / record["mcap"])
         assert sorted(truth) == list(range(record["samples"]))
         rows = [b.first_sample_index + k for b in by_topic["/monitor/robustness"]
@@ -136,6 +142,7 @@ def test_the_run_file_holds_every_sample_robustness_value_and_perceived_input(pe
         with (run_dir / record["mcap"]).open("rb") as stream:
             metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
         assert metadata["autosim.run"]["seed"] == str(record["seed"])
+        assert metadata["autosim.run"]["repetition"] == str(record["repetition"])
         assert "perception:" in metadata["autosim.scenario"]["source"]
 
 

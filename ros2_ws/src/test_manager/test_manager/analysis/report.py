@@ -244,9 +244,9 @@ def _probability_at(entry: Mapping[str, Any], counterexample: Mapping[str, Any])
 
 def _violation_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefinition]
                        ) -> list[str]:
-    """``## Violation probability``: for every stochastic case and requirement, p, the
-    largest bound and estimate, the points whose bound exceeds p, and where the
-    runs went (the maps are in the figures)."""
+    """``## Violation probability``: for every stochastic case and requirement, the
+    claim in words with its p and δ, the largest bound and estimate, the points
+    whose bound exceeds p, and where the runs went (the maps are in the figures)."""
     entries = [e for e in summary["entries"] if e["violation"] is not None]
     if not entries:
         return []
@@ -261,7 +261,7 @@ def _violation_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefin
         busiest = "; ".join(f"{format_point(m['point'], case)} ({m['runs']})"
                             for m in v["most_runs"])
         rows.append([entry["case"], entry["requirement"], entry["verdict"],
-                     f"{v['violation_probability']:g}",
+                     f"{v['violation_probability']:g}, {v['delta']:g}",
                      f"{v['max_upper']:.2g} at {format_point(v['max_upper_point'], case)}",
                      f"{v['max_estimate']:.2g}", unmet,
                      f"{entry['simulations']} at {v['points_run']} points; most: {busiest}"])
@@ -271,9 +271,26 @@ def _violation_section(summary: Mapping[str, Any], cases: Mapping[str, CaseDefin
             "Φ(−(mean − c·std)/√g_U) and estimate Φ(−mean/√ĝ) at each grid point "
             "(docs/verification.md, \"Stochastic cases\"); a Verified (p, δ) needs the bound "
             "≤ p everywhere. The maps are in the figures (`*_violation.png`).", "",
-            *_markdown_table(["case", "requirement", "verdict", "p", "largest bound",
+            *[f"- {_violation_claim(entry)}" for entry in entries], "",
+            *_markdown_table(["case", "requirement", "verdict", "p, δ", "largest bound",
                               "largest estimate", "points where the bound exceeds p",
                               "runs (where most went)"], rows), ""]
+
+
+def _violation_claim(entry: Mapping[str, Any]) -> str:
+    """The stochastic claim of ``entry`` in words, with its p and δ and what its
+    verdict says about it."""
+    v = entry["violation"]
+    what = (f"a Verified ({v['violation_probability']:g}, {v['delta']:g}) claim for "
+            f"{entry['case']} / {entry['requirement']}: under the model, at every grid point a "
+            f"run violates the requirement with probability at most p = "
+            f"{v['violation_probability']:g}, except with probability δ = {v['delta']:g}")
+    verdict = {"VERIFIED": "made",
+               "FALSIFIED": "refuted by a violating run (its seed reproduces it)",
+               "INCONCLUSIVE": "not made: the bound exceeds p at "
+                               f"{v['unmet_count']} grid point(s)"}.get(entry["verdict"],
+                                                                        "not decided yet")
+    return f"{what[0].upper()}{what[1:]}: {verdict}."
 
 
 def _claim_lines(entries: Sequence[Mapping[str, Any]]) -> list[str]:

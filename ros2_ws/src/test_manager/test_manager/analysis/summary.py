@@ -27,7 +27,8 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
                   "claim": {"kind", "title", "words", "table": {column: text}, "statement",
                             "not_covered", "grid_points", ...the kind's numbers} | null,
-                  "violation": {"violation_probability", "max_upper", "max_upper_point",
+                  "violation": {"violation_probability", "delta", "max_upper",
+                                "max_upper_point",
                                 "max_estimate", "unmet": [{"point", "upper", "runs"}],
                                 "unmet_count", "points_run",
                                 "most_runs": [{"point", "runs"}],
@@ -403,7 +404,7 @@ def _violation(state: VerifierState, case: CaseDefinition) -> dict[str, Any]:
     worst = int(np.argmax(violation.upper))
     estimate = violation.counterexample
     return {
-        "violation_probability": violation.violation_probability,
+        "violation_probability": violation.violation_probability, "delta": violation.delta,
         "max_upper": float(violation.upper[worst]), "max_upper_point": case.point(worst),
         "max_estimate": float(violation.estimate.max()),
         "unmet": [{"point": case.point(int(i)), "upper": float(violation.upper[i]),

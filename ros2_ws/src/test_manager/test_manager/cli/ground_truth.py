@@ -3,6 +3,7 @@
     python3 scripts/ground_truth.py case1 [--workers N] [--out DIR] [--plot]
     python3 scripts/ground_truth.py case2 --zoom [--window T0 T1 U0 U1]
     python3 scripts/ground_truth.py case1 --ca bcmpc:late_reaction
+    python3 scripts/ground_truth.py case1 --campaign campaigns/coastal.yaml --repetitions 100
 
 CASE is a case of the campaign (default ``campaigns/paper_case_study.yaml``).
 Every grid point is simulated with the direct backend (in-process
@@ -32,6 +33,14 @@ point (the paper's window is 4 deg x 7 m/s), shifted to stay inside the
 case's range; ``--window`` sets it explicitly. It is saved as
 ``<case>_zoom.npz``.
 
+``--repetitions R`` is for a stochastic case (its scenario, with the case's
+blocks, has random perception or a varying environment; such a case needs
+it): repetitions 0…R−1 of every grid point, each seeded with
+``vessel_sim.core.run_seed(campaign seed, case name, point, repetition)`` as
+a shared-mode campaign seeds them, into ``<out>/<case>[-<variant>]-repeated.npz``
+(format: ``test_manager.studies.repeated_truth``), checkpointed and continued
+the same way. The stochastic study (``scripts/stochastic_study.py``) reads it.
+
 ``--plot`` renders the finished ground truth into ``docs/results/figures/``
 (``ground_truth_<case>.png``): the curves of a 1-parameter case, a heat
 map per requirement for a 2-parameter one.
@@ -47,6 +56,7 @@ from ..orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant
 from ..orchestration.pool import PoolError
 from ..search.case import CampaignError
 from ..studies import ground_truth as gt
+from ..studies import repeated_truth as rt
 from ..studies.brute_force import (GroundTruthInterrupted, GroundTruthScriptError, compute, plot,
                                    zoom_case)
 from .checkout import Checkout
@@ -76,6 +86,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
     parser.add_argument("--ca", default=BCMPC, metavar="CA",
                         help="CA system: bcmpc (default) or bcmpc:VARIANT, a flawed variant "
                              "(docs/flaws.md)")
+    parser.add_argument("--repetitions", type=int, default=None, metavar="R",
+                        help="runs of every point, each with its seed (a stochastic case)")
     parser.add_argument("--plot", action="store_true", help="render the finished ground truth")
     args = parser.parse_args(argv)
     try:
@@ -85,6 +97,14 @@ def main(argv: list[str], checkout: Checkout) -> int:
             raise GroundTruthScriptError(f"--checkpoint must be >= 1, got {args.checkpoint}")
         if args.window is not None and not args.zoom:
             raise GroundTruthScriptError("--window only applies with --zoom")
+        if args.repetitions is not None:
+            if args.repetitions < 1:
+                raise GroundTruthScriptError(f"--repetitions must be >= 1, got "
+                                             f"{args.repetitions}")
+            if args.zoom or args.plot:
+                raise GroundTruthScriptError("--repetitions takes neither --zoom nor --plot "
+                                             "(a repeated truth is plotted by "
+                                             "scripts/stochastic_study.py's tables)")
         args.out = output_folder("--out", args.out)
         if args.plot:
             output_folder("--plot", checkout.figures)
@@ -95,29 +115,38 @@ def main(argv: list[str], checkout: Checkout) -> int:
             raise GroundTruthScriptError(f"campaign {config.name!r} has no case {args.case!r}; "
                                          f"its cases: {', '.join(cases)}")
         case = cases[args.case]
+        if case.stochastic != (args.repetitions is not None):
+            raise GroundTruthScriptError(
+                f"case {case.name!r} is stochastic (every run of a point differs): give "
+                f"--repetitions R" if case.stochastic else
+                f"case {case.name!r} is deterministic: one run per point is its truth, so "
+                f"--repetitions does not apply")
         if args.zoom:
             case = zoom_case(case, args.window, args.out, args.ca)
             print("zoom window: " + ", ".join(f"{p.name} [{p.low:g}, {p.high:g}] {p.unit} "
                                               f"step {p.step:g}" for p in case.parameters),
                   file=sys.stderr)
-        final = args.out / gt.file_name(case.name, args.ca)
+        final = args.out / (gt.file_name(case.name, args.ca) if args.repetitions is None else
+                            rt.file_name(case.name, args.ca))
         if final.is_file() and not args.fresh:
-            existing = gt.load(final)
+            existing = gt.load(final) if args.repetitions is None else rt.load(final)
             found = gt.truth_ca(existing)
             if found != args.ca:
                 raise GroundTruthScriptError(f"{final} is the ground truth of CA {found}, not "
                                              f"of {args.ca}; --fresh recomputes it")
-            if gt.case_to_dict(existing.case) != gt.case_to_dict(case):
+            if gt.case_to_dict(existing.case) != gt.case_to_dict(case) or \
+                    getattr(existing, "repetitions", None) != args.repetitions:
                 raise GroundTruthScriptError(
                     f"{final} was computed for another definition of case {case.name!r} than "
-                    f"campaign {config.name!r} gives (grid, length scales or requirements); "
+                    f"campaign {config.name!r} gives (grid, length scales, requirements or "
+                    f"repetitions); "
                     f"--fresh recomputes it")
             print(f"ground truth {case.name}: {final} is complete already "
                   f"(--fresh recomputes it)", file=sys.stderr)
         else:
             final = compute(case, config, args.ca, args.out, args.workers, args.checkpoint,
                             args.fresh, checkout.root, checkout.sources, checkout.env,
-                            args.ray_address)
+                            args.ray_address, args.repetitions)
         if args.plot:
             plot(final, checkout.figures)
     except (GroundTruthScriptError, gt.GroundTruthError, PoolError, CAChoiceError,

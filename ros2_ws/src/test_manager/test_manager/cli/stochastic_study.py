@@ -98,7 +98,8 @@ def cost_rows(folder: Path, configuration: str, trials: int, budget: int,
     paths = sorted(folder.glob(f"*{rt.SUFFIX}"))
     if not paths:
         raise ScriptError(f"no repeated truth *{rt.SUFFIX} in {folder}; make one with "
-                          f"python3 scripts/ground_truth.py CASE --repetitions R")
+                          f"python3 scripts/ground_truth.py CASE --campaign CAMPAIGN "
+                          f"--repetitions R (e.g. case1 of campaigns/coastal.yaml)")
     rows = []
     for path in paths:
         truth = rt.load(path)

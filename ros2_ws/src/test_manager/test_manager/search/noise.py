@@ -313,11 +313,13 @@ def clopper_pearson(violations: int, runs: int, confidence: float = 0.95) -> tup
 class ViolationMap:
     """A stochastic verifier's view of the violation probability on the grid (flat
     order): ``estimate`` Φ(−mean/√ĝ), ``upper`` its upper bound (the claim's
-    test: every value ≤ ``violation_probability``), ``runs`` per point, the noise
+    test: every value ≤ ``violation_probability`` p, except with probability
+    ``delta`` δ under the model), ``runs`` per point, the noise
     std ``noise_std`` (estimate) and ``noise_upper_std`` (bound) [-]; ``margin``
     z_p; ``counterexample`` the estimate at a FALSIFIED verdict's point."""
 
     violation_probability: float
+    delta: float
     margin: float
     estimate: np.ndarray
     upper: np.ndarray

@@ -104,6 +104,7 @@ class StochasticVerifier(AskTell):
         confidence: Any = settings.confidence  # a ViolationBound: settings.stochastic
         self.margin = confidence.margin
         self.violation_probability = confidence.violation_probability
+        self.delta = confidence.delta
         self._cap = settings.repetitions.cap(self.budget)
         self._covariance = noise.mean_covariance(settings.sigma, case.length_scales, case.grid)
         self._noise_covariance = settings.noise.covariance(case)  # type: ignore[union-attr]
@@ -249,8 +250,8 @@ class StochasticVerifier(AskTell):
                 index, violations, len(runs),
                 noise.clopper_pearson(violations, len(runs), COUNTEREXAMPLE_CONFIDENCE),
                 COUNTEREXAMPLE_CONFIDENCE, float(estimate[index]), float(self._bound()[index]))
-        return noise.ViolationMap(self.violation_probability, self.margin, estimate,
-                                  self._bound(), self._runs.count.copy(),
+        return noise.ViolationMap(self.violation_probability, self.delta, self.margin,
+                                  estimate, self._bound(), self._runs.count.copy(),
                                   np.sqrt(self._noise.estimate), np.sqrt(self._noise.upper),
                                   counterexample)
 

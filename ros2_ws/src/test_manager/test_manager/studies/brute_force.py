@@ -6,7 +6,10 @@ monitor) on a worker pool (``orchestration.pool``: in this process or on
 Ray), checkpoints a partial file that a rerun continues (:func:`start_or_resume`
 refuses one computed with another case, requirements, sim settings, CA system
 or source digest), and saves the finished
-:class:`~test_manager.studies.ground_truth.GroundTruth`. :func:`zoom_case` is the
+:class:`~test_manager.studies.ground_truth.GroundTruth`. With ``repetitions``
+R (a stochastic case) it simulates repetitions 0…R−1 of every point, each
+with its run seed, into a
+:class:`~test_manager.studies.repeated_truth.RepeatedTruth` the same way. :func:`zoom_case` is the
 dense Fig. 17 grid about the lowest safety robustness, :func:`plot` renders a
 finished ground truth. The command line is ``test_manager.cli.ground_truth``.
 """
@@ -28,6 +31,7 @@ from ..orchestration.pool import Job, SimSettings, open_pool
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition, ParameterRange
 from . import ground_truth as gt
+from . import repeated_truth as rt
 
 # The paper's Fig. 17 grid and window half-widths about the lowest point.
 ZOOM_SHAPE = (71, 41)
@@ -89,20 +93,28 @@ def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path,
 
 def _resume_key(metadata: dict[str, object]) -> dict[str, object]:
     return {key: metadata.get(key)
-            for key in ("case", "requirements", "sim", "ca", "source_digest")}
+            for key in ("case", "requirements", "sim", "ca", "source_digest", "campaign_seed",
+                        "run_key", "repetitions")}
 
 
 def start_or_resume(case: CaseDefinition, requirements: list[str], metadata: dict[str, Any],
-                    partial: Path, fresh: bool) -> gt.GroundTruth:
-    """The partial ground truth to continue, or an empty one."""
+                    partial: Path, fresh: bool, repetitions: int | None = None
+                    ) -> gt.GroundTruth | rt.RepeatedTruth:
+    """The partial ground truth (a repeated truth of ``repetitions`` runs per point,
+    if given) to continue, or an empty one."""
     if fresh or not partial.is_file():
-        return gt.GroundTruth.empty(case, requirements, metadata)
-    previous = gt.load(partial, require_complete=False)
+        if repetitions is None:
+            return gt.GroundTruth.empty(case, requirements, metadata)
+        return rt.RepeatedTruth.empty(case, requirements, repetitions, metadata)
+    previous: gt.GroundTruth | rt.RepeatedTruth = (
+        gt.load(partial, require_complete=False) if repetitions is None else
+        rt.load(partial, require_complete=False))
     wanted = {**metadata, "case": gt.case_to_dict(case), "requirements": list(requirements),
-              "source_digest": metadata["code"]["source_digest"]}
+              "source_digest": metadata["code"]["source_digest"], "repetitions": repetitions}
     found = {**previous.metadata, "case": gt.case_to_dict(previous.case),
              "requirements": list(previous.requirements), "ca": gt.truth_ca(previous),
-             "source_digest": previous.metadata["code"]["source_digest"]}
+             "source_digest": previous.metadata["code"]["source_digest"],
+             "repetitions": getattr(previous, "repetitions", None)}
     differing = [key for key, value in _resume_key(wanted).items()
                  if _resume_key(found)[key] != value]
     if differing:
@@ -120,12 +132,21 @@ def _format_seconds(seconds: float) -> str:
 
 def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, workers: int,
             checkpoint: int, fresh: bool, root: Path, sources: Path, env: Mapping[str, str],
-            ray_address: str | None = None) -> Path:
+            ray_address: str | None = None, repetitions: int | None = None) -> Path:
     """Simulate every missing grid point of ``case`` with CA system ``ca``; return the
     final file's path. ``root`` and ``sources`` are the checkout and its ``ros2_ws/src``
-    (recorded in the ground truth), ``env`` the environment of Ray's workers."""
-    final = out / gt.file_name(case.name, ca)
-    partial = out / gt.file_name(case.name, ca, ".partial.npz")
+    (recorded in the ground truth), ``env`` the environment of Ray's workers.
+
+    ``repetitions`` R: ``case`` is stochastic, and repetitions 0…R−1 of every point
+    are simulated, each with ``run_seed(campaign seed, case name, point,
+    repetition)`` (the seeds of a shared-mode campaign's runs), into a repeated
+    truth (``<case>[-<variant>]-repeated.npz``)."""
+    if repetitions is None:
+        final = out / gt.file_name(case.name, ca)
+        partial = out / gt.file_name(case.name, ca, ".partial.npz")
+    else:
+        final = out / rt.file_name(case.name, ca)
+        partial = out / rt.file_name(case.name, ca, "-repeated.partial.npz")
     specs = requirement_specs(config)
     requirements = [spec.name for spec in config.requirements]
     metadata = {"sim": {"sample_period": config.sim.sample_period,
@@ -135,15 +156,25 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
                     case, case.scenario_parameters(case.point(0))).items()
                     if name not in case.names},
                 "code": code_version(case, root, sources), "ca": ca, "info": {}}
-    truth = start_or_resume(case, requirements, metadata, partial, fresh)
-    pending = np.flatnonzero(~truth.done)
-    total, already = case.n_points, case.n_points - pending.size
-    print(f"ground truth {case.name} of CA {ca}: {total} points, {already} already done, "
-          f"{pending.size} to simulate with {workers} worker(s) -> {final}",
+    if repetitions is not None:
+        metadata.update(campaign_seed=config.seed, run_key=case.name)
+    truth = start_or_resume(case, requirements, metadata, partial, fresh, repetitions)
+    # A job per run: a grid point (index,) or a repetition of one (index, repetition).
+    pending = [tuple(int(k) for k in key) for key in np.argwhere(~truth.done)]
+    unit = "points" if repetitions is None else "runs"
+    total, already = truth.done.size, truth.done.size - len(pending)
+    print(f"ground truth {case.name} of CA {ca}: {total} {unit}, {already} already done, "
+          f"{len(pending)} to simulate with {workers} worker(s) -> {final}",
           file=sys.stderr, flush=True)
-    jobs = [(str(int(i)), Job(case.scenario, complete_parameters(
-        case, case.scenario_parameters(case.point(int(i)))), f"ground_truth_{int(i)}",
-        case.scenario_text)) for i in pending]
+
+    def job(key: tuple[int, ...]) -> Job:
+        parameters = complete_parameters(case, case.scenario_parameters(case.point(key[0])))
+        seed = None if repetitions is None else truth.seed(*key)  # type: ignore[union-attr]
+        return Job(case.scenario, parameters, "ground_truth_" + "_".join(map(str, key)),
+                   case.scenario_text, seed)
+
+    save = gt.save if repetitions is None else rt.save
+    jobs = [("/".join(map(str, key)), job(key)) for key in pending]
     settings = SimSettings(tuple(specs), config.sim.sample_period, config.sim.ca_period, ca)
     pool = open_pool(settings, workers, address=ray_address, env=env)
     started = time.monotonic()  # Ray's start-up is not computation
@@ -160,8 +191,13 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
         while in_flight:
             for key, result in pool.wait(timeout=1.0):
                 in_flight -= 1
-                truth.record(int(key), result.robustness, result.valid, result.end_reason,
-                             result.samples)
+                where = [int(k) for k in key.split("/")]
+                if repetitions is None:
+                    truth.record(where[0], result.robustness, result.valid,  # type: ignore
+                                 result.end_reason, result.samples)
+                else:
+                    truth.record(where[0], where[1], result.robustness,  # type: ignore
+                                 result.valid, result.end_reason)
                 finished += 1
                 since_checkpoint += 1
                 following = next(queue, None)
@@ -172,13 +208,13 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
                 if since_checkpoint >= checkpoint and finished < len(jobs):
                     truth.metadata["info"] = {"workers": workers,
                                               "wall_seconds": spent + now - started}
-                    gt.save(truth, partial)
+                    save(truth, partial)  # type: ignore[arg-type]
                     since_checkpoint = 0
                 if terminal or now - last_line >= PROGRESS_PERIOD or finished == len(jobs):
                     rate = finished / max(now - started, 1e-9)
                     eta = (len(jobs) - finished) / rate if rate > 0 else float("inf")
-                    line = (f"{case.name}: {already + finished}/{total} points, "
-                            f"{rate:.2f} points/s, elapsed {_format_seconds(now - started)}, "
+                    line = (f"{case.name}: {already + finished}/{total} {unit}, "
+                            f"{rate:.2f} {unit}/s, elapsed {_format_seconds(now - started)}, "
                             f"ETA {_format_seconds(eta)}")
                     print(("\r" + line) if terminal else line, end="" if terminal else "\n",
                           file=sys.stderr, flush=True)
@@ -186,8 +222,8 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
     except KeyboardInterrupt:
         truth.metadata["info"] = {"workers": workers,
                                   "wall_seconds": spent + time.monotonic() - started}
-        gt.save(truth, partial)
-        raise GroundTruthInterrupted(f"interrupted: {already + finished} of {total} points are "
+        save(truth, partial)  # type: ignore[arg-type]
+        raise GroundTruthInterrupted(f"interrupted: {already + finished} of {total} {unit} are "
                                      f"saved in {partial}; rerun the same command to continue")
     finally:
         pool.close()
@@ -195,7 +231,7 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
         print(file=sys.stderr)
     truth.metadata["info"] = {"workers": workers,
                               "wall_seconds": spent + time.monotonic() - started}
-    gt.save(truth, final)
+    save(truth, final)  # type: ignore[arg-type]
     partial.unlink(missing_ok=True)
     invalid = int((~truth.valid).sum())
     print(f"ground truth {case.name}: complete, {invalid} invalid run(s), "
