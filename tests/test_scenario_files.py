@@ -78,7 +78,7 @@ def same_scenario(a: Scenario, b: Scenario) -> bool:
 
 @pytest.fixture(scope="module")
 def truths() -> dict[str, gt.GroundTruth]:
-    return {path.stem: gt.load(path) for path in sorted(TRUTHS.glob("*.npz"))}
+    return {path.stem: gt.load(path) for path in gt.truth_files(TRUTHS)}
 
 
 def grid_parameters(truth: gt.GroundTruth, index: int) -> dict[str, float]:

@@ -12,6 +12,7 @@ from campaign_util import run_cli
 from test_manager.cli import stochastic_study as stochastic_study_cli
 from test_manager.search.case import CaseDefinition, ParameterRange
 from test_manager.search.verifier import Verdict
+from test_manager.studies import ground_truth as gt
 from test_manager.studies import repeated_truth as rt
 from test_manager.studies import stochastic_study as ss
 from vessel_sim.core import run_seed
@@ -47,6 +48,21 @@ def test_a_repeated_truth_round_trips_and_knows_its_seeds(tmp_path):
     assert low[7] > 0 and high[7] < 1 and low[0] == 0
     sub = loaded.subgrid(2)
     assert sub.case.n_points == 41 and sub.seed(3, 1) == loaded.seed(6, 1)
+
+
+def test_the_readers_of_ground_truths_leave_repeated_truths_and_partial_files_out(tmp_path):
+    """A repeated truth lives beside the ground truths (docs/results/ground_truth);
+    it holds no ``samples``, so a reader of ground truths must not take it for one."""
+    rt.save(synthetic_truth(), tmp_path / rt.file_name("case1", "bcmpc"))
+    rt.save(synthetic_truth(), tmp_path / rt.file_name("case1", "bcmpc",
+                                                       "-repeated.partial.npz"))
+    for name in ("case1.npz", "case1.partial.npz", "case1-late_reaction.npz"):
+        (tmp_path / name).write_bytes(b"")
+    assert [p.name for p in gt.truth_files(tmp_path)] == ["case1-late_reaction.npz",
+                                                          "case1.npz"]
+    assert [p.name for p in gt.truth_files(tmp_path, "*-*.npz")] == ["case1-late_reaction.npz"]
+    with pytest.raises(gt.GroundTruthError, match="not a ground-truth file, it lacks"):
+        gt.load(tmp_path / "case1-repeated.npz")
 
 
 def test_a_partial_repeated_truth_is_refused_unless_asked_for(tmp_path):

@@ -153,9 +153,7 @@ def flaw_truths(folder: Path) -> dict[str, tuple[Path, gt.GroundTruth]]:
     """Every finished ground truth of a flawed variant in ``folder``, by file stem, in
     the order of the variants (docs/flaws.md), then case name."""
     found = {}
-    for path in sorted(folder.glob("*-*.npz")):
-        if path.name.endswith(".partial.npz"):
-            continue
+    for path in gt.truth_files(folder, "*-*.npz"):
         truth = gt.load(path)
         ca = gt.truth_ca(truth)
         if bcmpc_variant(ca) == UNFLAWED or path.name != gt.file_name(truth.case.name, ca):

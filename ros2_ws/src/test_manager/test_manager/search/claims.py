@@ -440,6 +440,14 @@ def region(case: CaseDefinition) -> str:
                       for p in case.parameters)
 
 
+def resolution_widths(case: CaseDefinition, ratio: float | None
+                      ) -> tuple[tuple[str, float], ...] | None:
+    """The resolution's width per parameter, ``ratio`` × its length scale (in its
+    unit); None without a resolution ratio (fitted hyperparameters)."""
+    return None if ratio is None else tuple((p.name, ratio * p.length_scale)
+                                            for p in case.parameters)
+
+
 def _resolution_cell(resolution: tuple[tuple[str, float], ...] | None, units: Sequence[str],
                      ratio: float | None) -> str:
     """A claim's resolution in a table cell: the width per parameter, or ``none``."""
@@ -567,8 +575,7 @@ class BoundClaim(Claim):
         """The claim of a Verified under ``settings`` with ``evidence``."""
         case = evidence.case
         resolution = settings.resolution()
-        widths = (None if resolution.ratio is None else
-                  tuple((p.name, resolution.ratio * p.length_scale) for p in case.parameters))
+        widths = resolution_widths(case, resolution.ratio)
         validation = "; ".join(words for check in settings.checks if (words := check.words())) \
             or ("the validation gate is off; the check of the model against its observations "
                 "at the verdict is stated, it withheld nothing")
@@ -962,8 +969,7 @@ class ViolationClaim(Claim):
         assert isinstance(confidence, ViolationBound) and settings.noise is not None
         case = evidence.case
         resolution = settings.resolution()
-        widths = (None if resolution.ratio is None else
-                  tuple((p.name, resolution.ratio * p.length_scale) for p in case.parameters))
+        widths = resolution_widths(case, resolution.ratio)
         checks = "; ".join(words for check in settings.checks if (words := check.words())) \
             or "the noise-shape check is off; its result at the verdict is stated"
         words = (f"Under the model (every run's robustness at a grid point is Gaussian around "

@@ -87,10 +87,22 @@ def case_from_dict(data: Mapping[str, Any]) -> CaseDefinition:
                                f"name, scenario, parameters, fixed and requirements") from error
 
 
+#: The endings of the files beside the ground truths that are none: a partial file
+#: and a repeated truth (``studies.repeated_truth``) or its partial file.
+OTHER_SUFFIXES = (".partial.npz", "-repeated.npz")
+
+
 def file_name(case: str, ca: str, suffix: str = ".npz") -> str:
     """The ground-truth file name of ``case`` for CA system ``ca`` (built-in only)."""
     variant = bcmpc_variant(ca)
     return f"{case}{'-' + variant if variant else ''}{suffix}"
+
+
+def truth_files(folder: str | Path, pattern: str = "*.npz") -> list[Path]:
+    """The finished ground-truth files in ``folder`` matching ``pattern``, by name
+    (partial files and repeated truths left out)."""
+    return [path for path in sorted(Path(folder).glob(pattern))
+            if not path.name.endswith(OTHER_SUFFIXES)]
 
 
 def truth_ca(truth: "GroundTruth") -> str:
@@ -119,12 +131,10 @@ def source_digest(src_root: str | Path, scenario_text: str | None) -> str:
 
 
 @dataclass
-class GroundTruth:
-    """Robustness of every requirement at every grid point of ``case``.
-
-    ``robustness`` is (len(requirements), case.n_points) [-]; see the module
-    docstring for the other arrays and ``metadata``.
-    """
+class TruthRuns:
+    """What a ground truth and a repeated truth both hold: the robustness of every
+    requirement [-], and whether each run is done and valid and how it ended,
+    at every grid point of ``case`` (shapes: each kind's)."""
 
     case: CaseDefinition
     requirements: tuple[str, ...]
@@ -132,6 +142,21 @@ class GroundTruth:
     valid: np.ndarray
     done: np.ndarray
     end_reason: np.ndarray
+
+    @property
+    def complete(self) -> bool:
+        """True when every run is done."""
+        return bool(self.done.all())
+
+
+@dataclass
+class GroundTruth(TruthRuns):
+    """Robustness of every requirement at every grid point of ``case``.
+
+    ``robustness`` is (len(requirements), case.n_points) [-]; see the module
+    docstring for the other arrays and ``metadata``.
+    """
+
     samples: np.ndarray
     metadata: dict[str, Any] = field(default_factory=dict)
 
@@ -160,11 +185,6 @@ class GroundTruth:
         return cls(case, tuple(requirements), np.full((len(requirements), n), np.nan),
                    np.zeros(n, dtype=bool), np.zeros(n, dtype=bool),
                    np.full(n, -1, dtype=np.int16), np.zeros(n, dtype=np.int32), dict(metadata))
-
-    @property
-    def complete(self) -> bool:
-        """True when every grid point is computed."""
-        return bool(self.done.all())
 
     def record(self, index: int, robustness: Mapping[str, float], valid: bool,
                end_reason: int, samples: int) -> None:

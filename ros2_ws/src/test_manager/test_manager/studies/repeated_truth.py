@@ -51,7 +51,7 @@ from . import ground_truth as gt
 from ..search.case import CaseDefinition, ParameterRange
 
 #: The suffix that tells a repeated truth's file from a ground truth's.
-SUFFIX = "-repeated.npz"
+SUFFIX = gt.OTHER_SUFFIXES[1]
 
 
 def file_name(case: str, ca: str, suffix: str = SUFFIX) -> str:
@@ -60,7 +60,7 @@ def file_name(case: str, ca: str, suffix: str = SUFFIX) -> str:
 
 
 @dataclass
-class RepeatedTruth:
+class RepeatedTruth(gt.TruthRuns):
     """R runs of every requirement at every grid point of ``case``.
 
     ``robustness`` is (len(requirements), case.n_points, R) [-]; see the module
@@ -68,12 +68,6 @@ class RepeatedTruth:
     ``campaign_seed`` and ``run_key``).
     """
 
-    case: CaseDefinition
-    requirements: tuple[str, ...]
-    robustness: np.ndarray
-    valid: np.ndarray
-    done: np.ndarray
-    end_reason: np.ndarray
     metadata: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -116,11 +110,6 @@ class RepeatedTruth:
     def repetitions(self) -> int:
         """R, the runs per grid point."""
         return int(self.robustness.shape[2])
-
-    @property
-    def complete(self) -> bool:
-        """True when every run is done."""
-        return bool(self.done.all())
 
     def seed(self, index: int, repetition: int) -> int:
         """The run seed of repetition ``repetition`` of the grid point of flat ``index``."""
