@@ -1,7 +1,7 @@
 """Play a recorded trace to a monitor over DDS and print what it answers (node tests).
 
     python trace_player.py TRACE_JSON [--batch B] [--skip K] [--orphans N] [--attempts A]
-                                      [--late-verdict-reader FILE]
+                                      [--late-verdict-reader FILE] [--hold-until FILE]
 
 TRACE_JSON: {"run_id", "route": {"north", "east", "speed"}, "end_reason",
 "samples": [{"t_ns", "ownship": {...}, "obstacles": [{...}]}]} (time in
@@ -13,7 +13,10 @@ JSON line per row of every RobustnessBatch (sample_index, names, value,
 lower, upper) and the RunVerdict; exits 0 after the verdict, 3 on timeout.
 With --orphans N it first publishes the first batch of N runs ``orphan-1``
 ... ``orphan-N`` that never start (no route, no START, no END), as a
-simulator whose START messages were lost would. With --attempts A it plays
+simulator whose START messages were lost would; with --hold-until FILE it
+plays the run only once FILE exists (the test creates it when the monitor
+has taken every orphan: the route travels on another topic, which has no
+common order with theirs). With --attempts A it plays
 the run A times under the same run id, each after the previous verdict, as
 a manager that missed a verdict has a run simulated again; from the second
 attempt on, the first batch goes out before START (different topics have
@@ -51,6 +54,7 @@ def main() -> None:
     parser.add_argument("--orphans", type=int, default=0)
     parser.add_argument("--attempts", type=int, default=1)
     parser.add_argument("--late-verdict-reader", type=Path)
+    parser.add_argument("--hold-until", type=Path)
     args = parser.parse_args()
     trace = json.load(open(args.trace))
     rclpy.init()
@@ -118,6 +122,8 @@ def main() -> None:
 
     for orphan in range(1, args.orphans + 1):
         truth.publish(batch_msg(f"orphan-{orphan}", 0))
+    if args.hold_until is not None:
+        spin_until(args.hold_until.exists, f"{args.hold_until} to exist", timeout=120.0)
     run_id = trace["run_id"]
     route = trace["route"]
     for attempt in range(args.attempts):

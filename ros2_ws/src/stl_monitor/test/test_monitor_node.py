@@ -128,15 +128,20 @@ def test_a_verdict_reaches_a_reader_that_matches_after_it_was_published(spawn, t
     assert verdict["status"] == 0 and verdict["robustness"] == _offline(trace)[1]
 
 
-def test_runs_that_never_start_are_dropped_with_a_warning(spawn, trace_file):
+def test_runs_that_never_start_are_dropped_with_a_warning(spawn, trace_file, tmp_path):
     path, trace = trace_file
     monitor = spawn("stl_monitor", "-m", "stl_monitor.monitor_node")
-    player = spawn("player", str(PEERS / "trace_player.py"), str(path), "--orphans", "6")
+    orphans_taken = tmp_path / "orphans_taken"
+    player = spawn("player", str(PEERS / "trace_player.py"), str(path), "--orphans", "6",
+                   "--hold-until", str(orphans_taken))
+    # Of six runs waiting to start, all but the newest four are dropped; orphan-2
+    # goes when orphan-6 arrives, and only then the real run is played, so that
+    # its route (another topic, no common order) cannot arrive before an orphan.
+    monitor.wait_for(r"run orphan-2: dropped", timeout=120)
+    orphans_taken.touch()
     assert player.wait(timeout=120) == 0, player.output()
-    # Of six runs waiting to start, all but the newest four are dropped (orphan-3
-    # too if the real run was still waiting when orphan-6 arrived: no common order).
     log = monitor.output()
-    for orphan in (1, 2):
+    for orphan in (1, 2, 3):  # orphan-3 when the real run makes five waiting
         assert (f"run orphan-{orphan}: dropped its 2 held samples: START and the route of "
                 "the run never arrived") in log, log
     assert "run orphan-5:" not in log and "run orphan-6:" not in log

@@ -52,7 +52,8 @@ def smooth(theta: float) -> float:
 
 # --- the campaign file format is unchanged: fingerprints computed on main -------------
 
-#: Every campaign file's fingerprint (scenario digests included), as main computed it.
+#: Every campaign file's fingerprint (scenario digests included), as main computed it
+#: (live.yaml's since its case declares its own perception block).
 FILE_FINGERPRINTS = {
     "campaigns/default.yaml":
         "sha256:16f6e8df05a31ae4ecc3206820c26f5218aab25aa7ddca442624a12d70ec2470",
@@ -67,7 +68,7 @@ FILE_FINGERPRINTS = {
     "tests/data/e2e_fine.yaml":
         "sha256:295cd0cedd64c91e0b8f29eaf1ca60a9e385e4d8c7118f59cd7c91748d976c45",
     "tests/data/live.yaml":
-        "sha256:c818a7d638c350f3f73fca3984db5694ed733fc178fa6dcc04aaf3d6b2ed996d",
+        "sha256:bbd746e089f04e58c961e9720dbc1c39a2e16162178ce79be78f2add1442dc07",
     "tests/data/workers.yaml":
         "sha256:348881976afaf895f1fb88dec9b9d4266bab5d5a82237f11a1fc26cd2890b132",
     "tests/reliability/data/other.yaml":
