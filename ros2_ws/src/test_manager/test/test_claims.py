@@ -53,7 +53,7 @@ def smooth(theta: float) -> float:
 # --- the campaign file format is unchanged: fingerprints computed on main -------------
 
 #: Every campaign file's fingerprint (scenario digests included), as main computed it
-#: (live.yaml's below: this branch's, see there).
+#: (live.yaml's since its case declares perception, see its entry).
 FILE_FINGERPRINTS = {
     "campaigns/default.yaml":
         "sha256:16f6e8df05a31ae4ecc3206820c26f5218aab25aa7ddca442624a12d70ec2470",
