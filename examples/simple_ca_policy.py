@@ -2,7 +2,9 @@
 
 Pure Python, no DDS: ``simple_ca_node.py`` (rclpy) and
 ``cyclonedds_ca_node.py`` (Cyclone DDS, no ROS 2) both answer with
-:func:`setpoint`. Deliberately simple, so that a campaign finds its limits:
+:func:`setpoint_course`, and :func:`policy` is it as a policy in Python for
+the bench itself (``--ca python:examples/simple_ca_policy.py:policy``,
+docs/interface.md). Deliberately simple, so that a campaign finds its limits:
 steer towards the route by line of sight, and while any obstacle is on a
 near collision course (closest point of approach within ``DCPA_LIMIT``
 metres and ``TCPA_LIMIT`` seconds ahead) turn ``EVASION`` radians to
@@ -39,3 +41,11 @@ def setpoint_course(own, obstacles, waypoints_north, waypoints_east):
     if any(d < DCPA_LIMIT and 0.0 <= t < TCPA_LIMIT for d, t in (cpa(own, o) for o in obstacles)):
         return path + EVASION
     return path - math.atan2(cross, LOOKAHEAD)
+
+
+def policy(decision):
+    """The policy in Python (docs/interface.md): (course [rad], speed [m/s]) at a decision."""
+    route = decision.route
+    course = setpoint_course(decision.ownship, decision.obstacles, route.waypoints_north,
+                             route.waypoints_east)
+    return course, route.cruise_speed

@@ -223,7 +223,8 @@ def test_unknown_ca_system_is_refused_listing_the_known_ones(tmp_path, capsys):
                                               "--ca", "bcmpc:late"], capsys)
         assert code == 2
         assert error == ("run_campaign: unknown CA system 'bcmpc:late'; known: bcmpc, "
-                         + ", ".join(f"bcmpc:{name}" for name in VARIANTS) + ", external\n")
+                         + ", ".join(f"bcmpc:{name}" for name in VARIANTS)
+                         + ", external, python:MODULE:FUNCTION\n")
     assert not (tmp_path / "o").exists()
 
 

@@ -20,6 +20,7 @@ setup(
     entry_points={
         "console_scripts": [
             "manager_node = test_manager.manager_node:main",
+            "python_ca_node = test_manager.python_ca_node:main",
         ],
     },
 )

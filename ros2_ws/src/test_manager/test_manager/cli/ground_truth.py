@@ -43,7 +43,7 @@ import sys
 from pathlib import Path
 
 from ..orchestration.composition import load_bench_campaign
-from ..orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant
+from ..orchestration.ca import BCMPC, CAChoiceError, bcmpc_variant, checked_choice, is_python
 from ..orchestration.pool import PoolError
 from ..search.case import CampaignError
 from ..studies import ground_truth as gt
@@ -74,8 +74,9 @@ def main(argv: list[str], checkout: Checkout) -> int:
                         help="zoom window: theta low high [deg], obstacle speed low high [m/s]")
     parser.add_argument("--fresh", action="store_true", help="discard a partial file")
     parser.add_argument("--ca", default=BCMPC, metavar="CA",
-                        help="CA system: bcmpc (default) or bcmpc:VARIANT, a flawed variant "
-                             "(docs/flaws.md)")
+                        help="CA system: bcmpc (default), bcmpc:VARIANT, a flawed variant "
+                             "(docs/flaws.md), or python:MODULE:FUNCTION, your policy in Python "
+                             "(docs/interface.md)")
     parser.add_argument("--plot", action="store_true", help="render the finished ground truth")
     args = parser.parse_args(argv)
     try:
@@ -88,7 +89,9 @@ def main(argv: list[str], checkout: Checkout) -> int:
         args.out = output_folder("--out", args.out)
         if args.plot:
             output_folder("--plot", checkout.figures)
-        bcmpc_variant(args.ca)  # refuses an unknown or external CA system
+        args.ca = checked_choice(args.ca)
+        if not is_python(args.ca):
+            bcmpc_variant(args.ca)  # refuses the external CA system
         config = load_bench_campaign(args.campaign)
         cases = {case.name: case for case in config.cases}
         if args.case not in cases:

@@ -62,7 +62,7 @@ from ..analysis.gate import (DEFAULT_FAIL_ON, EXIT_BAD_INPUT, EXIT_BENCH_ERROR,
                              EXIT_INTERRUPTED, GateError, exit_code, format_fail_on,
                              parse_fail_on)
 from ..orchestration.composition import load_bench_campaign, load_run_campaign
-from ..orchestration.ca import (BCMPC, EXTERNAL, CAChoiceError, check_ca, known_choices,
+from ..orchestration.ca import (BCMPC, EXTERNAL, CAChoiceError, checked_choice, known_choices,
                                 recorded_ca)
 from ..orchestration.console import CampaignConsole
 from ..orchestration.isolation import (LOCALHOST, DomainAllocationError, NetworkError,
@@ -115,7 +115,9 @@ def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
     parser.add_argument("--ca", default=None, metavar="CA",
                         help="bcmpc: start the built-in BC-MPC node (default); bcmpc:VARIANT: "
                              "it with a known flaw (" + ", ".join(known_choices()[1:-1])
-                             + "); external: start none and wait for yours. With --resume: "
+                             + "); python:MODULE:FUNCTION: your policy in Python, in-process "
+                               "(direct) or in a generic node (dds), docs/interface.md; "
+                               "external: start none and wait for yours. With --resume: "
                                "the run folder's")
     parser.add_argument("--ca-wait-timeout", type=float, default=300.0, metavar="S",
                         help="with --ca external: how long to wait for your node (default 300)")
@@ -250,7 +252,7 @@ def check_inputs(args: argparse.Namespace) -> CampaignConfig:
     args.junit = output_file("--junit", args.junit)
     args.out = output_folder("--out", args.out) if args.resume is None else Path(args.out)
     if args.ca is not None:
-        check_ca(args.ca)
+        args.ca = checked_choice(args.ca)  # a bad policy in Python is refused before any output
     args.network = None
     if args.interface is not None or args.peers is not None:
         peers = [p for p in (args.peers or "").split(",") if p]

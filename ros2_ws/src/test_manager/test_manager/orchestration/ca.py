@@ -2,7 +2,9 @@
 
 A CA choice is a string: ``bcmpc`` (the built-in BC-MPC), ``bcmpc:<variant>``
 (it with one known flaw, ``bcmpc_ca.core.variants``, e.g.
-``bcmpc:late_reaction``) or ``external`` (a CA node the user starts
+``bcmpc:late_reaction``), ``python:MODULE:FUNCTION`` (the user's policy in
+Python, ``python_ca.py``: in-process on the direct backend, in the generic
+node ``python_ca`` over DDS) or ``external`` (a CA node the user starts
 themselves; DDS backend only). A verdict is about the CA system that was
 tested, so the choice is recorded with every run: in its MCAP metadata,
 in the run folder (the ``ca`` identity of ``provenance.json``, so that a
@@ -16,6 +18,8 @@ from pathlib import Path
 from bcmpc_ca.core.variants import UNFLAWED, VARIANTS
 
 from ..runs.run_folder import RunFolder
+from . import python_ca
+from .python_ca import PythonPolicy
 
 BCMPC = "bcmpc"
 EXTERNAL = "external"
@@ -26,15 +30,47 @@ class CAChoiceError(ValueError):
 
 
 def known_choices() -> tuple[str, ...]:
-    """Every valid CA choice, the built-in BC-MPC first."""
+    """Every named CA choice, the built-in BC-MPC first (``python:MODULE:FUNCTION`` besides)."""
     return (BCMPC, *(f"{BCMPC}:{name}" for name in VARIANTS), EXTERNAL)
 
 
 def check_ca(ca: object) -> str:
-    """``ca`` if it is a known CA choice, else :class:`CAChoiceError` listing the known ones."""
+    """``ca`` if it is a known CA choice or a well-formed ``python:`` one (not imported:
+    :func:`policy` does that), else :class:`CAChoiceError` listing the known ones."""
+    if python_ca.is_python_choice(ca):
+        try:
+            python_ca.parse(str(ca))
+        except python_ca.PolicySpecError as error:
+            raise CAChoiceError(str(error)) from None
+        return str(ca)
     if ca not in known_choices():
-        raise CAChoiceError(f"unknown CA system {ca!r}; known: {', '.join(known_choices())}")
+        raise CAChoiceError(f"unknown CA system {ca!r}; known: {', '.join(known_choices())}, "
+                            "python:MODULE:FUNCTION")
     return str(ca)
+
+
+def is_python(ca: str) -> bool:
+    """Whether ``ca`` is the user's policy in Python (``python:MODULE:FUNCTION``)."""
+    return python_ca.is_python_choice(check_ca(ca))
+
+
+def policy(ca: str) -> PythonPolicy:
+    """The loaded policy of a ``python:`` choice (imported, found and probed once per
+    process); CAChoiceError in one line naming what failed."""
+    try:
+        return python_ca.load(check_ca(ca))
+    except python_ca.PolicySpecError as error:
+        raise CAChoiceError(str(error)) from None
+
+
+def checked_choice(ca: object) -> str:
+    """``ca`` checked as :func:`check_ca` does; a ``python:`` choice also imported and
+    probed (:func:`policy`), its ``.py`` path made absolute (``python_ca.canonical``)."""
+    if not is_python(check_ca(ca)):
+        return str(ca)
+    choice = python_ca.canonical(str(ca))
+    policy(choice)
+    return choice
 
 
 def bcmpc_variant(ca: str) -> str:
@@ -42,6 +78,8 @@ def bcmpc_variant(ca: str) -> str:
     if check_ca(ca) == EXTERNAL:
         raise CAChoiceError("the external CA system runs as the user's own node; it cannot "
                             "be run in-process (use the DDS backend)")
+    if is_python(ca):
+        raise CAChoiceError(f"{ca} is a policy in Python, not a BC-MPC variant")
     return UNFLAWED if ca == BCMPC else ca.split(":", 1)[1]
 
 
@@ -49,6 +87,8 @@ def describe(ca: str) -> str:
     """One line for reports: what CA system ``ca`` is."""
     if check_ca(ca) == EXTERNAL:
         return "external: the user's own CA node"
+    if is_python(ca):
+        return f"{ca}: the user's policy in Python"
     variant = bcmpc_variant(ca)
     if variant == UNFLAWED:
         return "bcmpc: the built-in BC-MPC"
@@ -64,7 +104,7 @@ def recorded_ca(run_dir: Path) -> str | None:
         return None
     # Only an external node without --ca-version has no identity (ca_identity).
     identity = provenance.ca or EXTERNAL
-    choice = EXTERNAL if identity.startswith(f"{EXTERNAL}:") else identity.split("@", 1)[0]
+    choice = EXTERNAL if identity.startswith(f"{EXTERNAL}:") else identity.rsplit("@", 1)[0]
     try:
         return check_ca(choice)
     except CAChoiceError as error:

@@ -11,6 +11,10 @@ batches (``RunScorer.update_batch``), as the monitor node scores each
 (with a process pool), quick campaigns (``run_campaign.py --backend
 direct``) and fast tests. Nothing is recorded to MCAP.
 
+The CA system is the built-in BC-MPC (or a flawed variant), or the user's
+policy in Python (``--ca python:MODULE:FUNCTION``, ``python_ca.py``), called
+at the same place with the same input as the generic node over DDS.
+
 With perception on (the scenario's ``perception:`` block), the CA system
 plans on what it perceives at each decision (``Observation.ca_input``: the
 measured own ship and the tracks), never on the truth; the monitor scores
@@ -29,7 +33,8 @@ from vessel_sim.core import (EndReason, LockStepLoop, LoopSettings, PerceivedInp
                              SimEnv, Trace, make_scenario)
 from vessel_sim.core.setpoint import Setpoint
 
-from .ca import BCMPC, bcmpc_variant
+from .ca import BCMPC, bcmpc_variant, is_python, policy
+from .python_ca import policy_input
 
 # The end reasons whose trace is a valid observation (the monitor node's rule).
 VALID_ENDS = (EndReason.COMPLETED, EndReason.COLLISION)
@@ -58,9 +63,9 @@ def simulate(scenario: str, parameters: Mapping[str, float],
              scenario_source: str | None = None,
              planner: BCMPCPlanner | None = None, seed: int | None = None,
              loop: LoopSettings | None = None) -> DirectResult:
-    """Simulate one run with CA system ``ca`` (the built-in BC-MPC or one of its
-    flawed variants, see ``ca.py``), or with ``planner`` if given (one that has
-    not planned yet), and score it.
+    """Simulate one run with CA system ``ca`` (the built-in BC-MPC, one of its
+    flawed variants or a policy in Python, see ``ca.py``), or with ``planner``
+    if given (one that has not planned yet), and score it.
 
     ``parameters`` must give every scenario parameter (see
     ``bench.complete_parameters``), in the scenario's units;
@@ -73,7 +78,10 @@ def simulate(scenario: str, parameters: Mapping[str, float],
     whatever ``ownship.vessel`` the scenario simulates: the CA system under
     test brings its own model, like any other CA node.
     """
-    planner = make_planner(bcmpc_variant(ca)) if planner is None else planner
+    python = policy(ca) if planner is None and is_python(ca) else None
+    if planner is None and python is None:
+        planner = make_planner(bcmpc_variant(ca))
+    failure = ""  # why the policy in Python gave no setpoint
     world = make_scenario(scenario, parameters, source=scenario_source)
     driver = LockStepLoop(SimEnv(SimConfig(sample_period=sample_period, ca_period=ca_period)),
                           loop)
@@ -93,7 +101,12 @@ def simulate(scenario: str, parameters: Mapping[str, float],
             break
         setpoint = None
         request = step.request
-        if request is not None:
+        if request is not None and python is not None:
+            answer = python.answer(policy_input(run_id, request.t_ns, request.sample_index,
+                                                step.traffic.ownship, step.traffic.obstacles,
+                                                route))
+            setpoint, failure = Setpoint(answer.course, answer.speed), answer.detail
+        elif request is not None:
             decision = planner.plan_or_fallback(
                 step.traffic.ownship, step.traffic.obstacles, route.waypoints_north,
                 route.waypoints_east, route.cruise_speed)
@@ -108,7 +121,8 @@ def simulate(scenario: str, parameters: Mapping[str, float],
     valid = final.end_reason in VALID_ENDS
     return DirectResult(
         robustness=scorer.finish(), valid=valid,
-        reason="" if valid else f"run ended with reason {int(final.end_reason)}: {final.detail}",
+        reason="" if valid else (f"run ended with reason {int(final.end_reason)}: "
+                                 f"{final.detail}{f' ({failure})' if failure else ''}"),
         end_reason=final.end_reason, samples=final.sample_index + 1,
         trace=Trace.from_observations(world, observations), fallbacks=fallbacks,
         perceived=tuple(perceived))

@@ -71,7 +71,7 @@ class PoolError(RuntimeError):
 class SimSettings:
     """What every job of a campaign shares: the requirements (the monitor's JSON
     spec, see ``bench.requirement_specs``), the sample and CA periods [s],
-    the CA system under test (``ca.py``; built-in ones only) and how the
+    the CA system under test (``ca.py``: built-in or a policy in Python) and how the
     driver loop publishes (the simulator node's ``LoopSettings``: the truth
     in the batches the monitor node would score)."""
 

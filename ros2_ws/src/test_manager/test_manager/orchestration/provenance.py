@@ -6,7 +6,8 @@ the resume and warm-start checks against it: ``runs/run_folder.py``):
 - ``ca`` identifies the CA system under test. The built-in node (``--ca
   bcmpc``, or a variant ``bcmpc:NAME``) is ``<ca>@<digest>``, the digest a
   SHA-256 over the Python sources of the ``bcmpc_ca`` package, so any code
-  change is a new version. An external node is identified by what the user
+  change is a new version. A policy in Python (``--ca python:MODULE:FUNCTION``)
+  is ``<ca>@<digest>``, the SHA-256 of its module's file. An external node is identified by what the user
   states with ``--ca-version`` (``external:<text>``); without it, it is
   unknown (null).
 - ``bench`` is the same digest over the simulator's and the monitor's
@@ -31,6 +32,7 @@ from pathlib import Path
 
 from ..runs.run_folder import Provenance, WarmStartError
 from ..search.campaign import CampaignConfig
+from .ca import is_python, policy
 
 
 def source_digest(*packages: str) -> str:
@@ -53,6 +55,8 @@ def ca_identity(ca: str, version: str | None) -> str | None:
     """The identity of the CA system ``--ca ca`` (module docstring)."""
     if ca == "external":
         return f"external:{version}" if version else None
+    if is_python(ca):
+        return f"{ca}@{policy(ca).digest()}"
     return f"{ca}@{source_digest('bcmpc_ca')}"
 
 

@@ -24,14 +24,14 @@ from collections.abc import Callable, Mapping, Sequence
 
 from ..search.campaign import CampaignConfig
 from .composition import requirement_specs
-from .ca import EXTERNAL, bcmpc_variant
+from .ca import EXTERNAL, bcmpc_variant, is_python
 from .supervisor import Exit, Supervisor
 
 MODULES = {"stl_monitor": "stl_monitor.monitor_node", "bcmpc_ca": "bcmpc_ca.ca_node",
-           "vessel_sim": "vessel_sim.sim_node"}
+           "python_ca": "test_manager.python_ca_node", "vessel_sim": "vessel_sim.sim_node"}
 SIMULATOR = "vessel_sim"
 #: Stop order within a worker graph: the simulator ends its run first.
-WORKER_STOP_ORDER = ("vessel_sim", "bcmpc_ca", "stl_monitor")
+WORKER_STOP_ORDER = ("vessel_sim", "bcmpc_ca", "python_ca", "stl_monitor")
 # With a live view the simulator also waits, before every run, for the live
 # view's readers of the truth, the perception and run events (its defaults:
 # monitor and recorder; recorder; monitor and manager), so the view misses no
@@ -47,13 +47,16 @@ class WorkerConfigError(ValueError):
 def worker_config(config: CampaignConfig, ca: str, workers: Sequence[str],
                   remote: Sequence[str] = (), *, live: bool = False) -> dict[str, object]:
     """What every worker graph of the campaign starts: ``nodes`` maps node name to
-    its ROS parameters (no ``bcmpc_ca`` when the CA is ``external``, the user's;
-    else the BC-MPC variant of ``ca``); ``workers`` are all namespaces, ``remote``
+    its ROS parameters (no CA node when the CA is ``external``, the user's;
+    ``python_ca`` with the policy for a ``python:`` one; else ``bcmpc_ca`` with
+    the BC-MPC variant of ``ca``); ``workers`` are all namespaces, ``remote``
     those started on other hosts; ``live``: a live view reads every worker too."""
     sim = config.sim
     nodes: dict[str, dict[str, object]] = {
         "stl_monitor": {"requirements": json.dumps(requirement_specs(config))}}
-    if ca != EXTERNAL:
+    if is_python(ca):
+        nodes["python_ca"] = {"policy": ca}
+    elif ca != EXTERNAL:
         nodes["bcmpc_ca"] = {"variant": bcmpc_variant(ca)}
     nodes[SIMULATOR] = {"sample_period": sim.sample_period, "ca_period": sim.ca_period,
                         "ca_timeout": sim.ca_timeout,

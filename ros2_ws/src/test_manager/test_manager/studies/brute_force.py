@@ -23,7 +23,7 @@ import numpy as np
 
 from ..analysis.figures import png_bytes
 from ..orchestration.composition import complete_parameters, requirement_specs
-from ..orchestration.ca import BCMPC
+from ..orchestration.ca import BCMPC, is_python, policy
 from ..orchestration.pool import Job, SimSettings, open_pool
 from ..search.campaign import CampaignConfig
 from ..search.case import CaseDefinition, ParameterRange
@@ -89,7 +89,7 @@ def zoom_case(case: CaseDefinition, window: list[float] | None, out: Path,
 
 def _resume_key(metadata: dict[str, object]) -> dict[str, object]:
     return {key: metadata.get(key)
-            for key in ("case", "requirements", "sim", "ca", "source_digest")}
+            for key in ("case", "requirements", "sim", "ca", "ca_digest", "source_digest")}
 
 
 def start_or_resume(case: CaseDefinition, requirements: list[str], metadata: dict[str, Any],
@@ -134,7 +134,9 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
                 "fixed_parameters": {name: value for name, value in complete_parameters(
                     case, case.scenario_parameters(case.point(0))).items()
                     if name not in case.names},
-                "code": code_version(case, root, sources), "ca": ca, "info": {}}
+                "code": code_version(case, root, sources), "ca": ca,
+                # A policy in Python is outside the sources' digest: its file's own.
+                "ca_digest": policy(ca).digest() if is_python(ca) else None, "info": {}}
     truth = start_or_resume(case, requirements, metadata, partial, fresh)
     pending = np.flatnonzero(~truth.done)
     total, already = case.n_points, case.n_points - pending.size

@@ -48,7 +48,7 @@ import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
-from ..orchestration.ca import BCMPC, bcmpc_variant
+from ..orchestration.ca import BCMPC, bcmpc_variant, is_python
 from ..runs.atomic import write_atomic
 from ..search.case import CaseDefinition, ParameterRange
 
@@ -88,7 +88,10 @@ def case_from_dict(data: Mapping[str, Any]) -> CaseDefinition:
 
 
 def file_name(case: str, ca: str, suffix: str = ".npz") -> str:
-    """The ground-truth file name of ``case`` for CA system ``ca`` (built-in only)."""
+    """The ground-truth file name of ``case`` for CA system ``ca`` (built-in or a policy
+    in Python, ``<case>-python-<function>``; its file records which one)."""
+    if is_python(ca):
+        return f"{case}-python-{ca.rsplit(':', 1)[1]}{suffix}"
     variant = bcmpc_variant(ca)
     return f"{case}{'-' + variant if variant else ''}{suffix}"
 
