@@ -80,6 +80,10 @@ def describe(spec: ScenarioSpec, scenario: Scenario, given: dict[str, float]) ->
         mark = "  (--set)" if p.name in given else ""
         lines.append(f"  {p.name} = {value:g} {p.unit}{mark}   range {p.allowed()}, "
                      f"default {p.default:g}: {p.description}")
+    if scenario.datum is not None:
+        lines.append(f"datum: origin at lat {scenario.datum.lat:g}, lon {scenario.datum.lon:g} "
+                     "deg (WGS 84); positions in m of the local NED frame about it, courses "
+                     "from its north (docs/scenarios.md, \"Geographic coordinates\")")
     own = scenario.ownship
     lines.append(f"own ship {own.id}: ({own.north:g}, {own.east:g}) m, course "
                  f"{round(math.degrees(own.course), 6) % 360:.1f} deg, {own.speed:g} m/s")

@@ -25,7 +25,8 @@ them. Its topics are the graph's relative names under that namespace
   only for the topics that have messages: ``sim/perception`` only with
   perception, ``clock`` only when the simulator publishes it); the file's
   ``autosim.run`` metadata names the worker (and, for a stochastic
-  scenario, the run seed and repetition). Decoded messages (events,
+  scenario, the run seed and repetition), and ``autosim.datum`` the datum of
+  a scenario in geographic coordinates. Decoded messages (events,
   setpoints, verdicts) carry their run id and are recorded only into
   their own run's file.
 - A run is closed once its verdict and every announced sample are in
@@ -70,6 +71,7 @@ import json
 import time
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Protocol
 
 from ..search.campaign import CampaignConfig
@@ -207,6 +209,19 @@ class WorkerRun:
     recorded: dict[str, int] = field(default_factory=dict)  # per topic: messages (samples
     # for the sample topic)
     fallback_stamps: set[tuple[int, int]] = field(default_factory=set)  # decisions, not repeats
+
+
+@lru_cache(maxsize=32)
+def datum_metadata(scenario: str, source: str | None) -> dict[str, dict[str, str]]:
+    """``{"autosim.datum": ...}`` for a run file of a scenario with a datum (its
+    ``origin: {lat, lon}``, the projection and the frame), else empty; ``source``
+    the scenario file's text (None: the library scenario ``scenario``)."""
+    from vessel_sim.core import SCENARIOS
+    from vessel_sim.core.scenario_file import scenario_datum
+
+    text = source if source is not None else SCENARIOS.path(scenario).read_text("utf-8")
+    datum = scenario_datum(text)
+    return {} if datum is None else {"autosim.datum": datum.record()}
 
 
 class ManagerCore:
@@ -580,7 +595,8 @@ class ManagerCore:
             "autosim.scenario": {"name": run.scenario, "source": run.scenario_source or ""},
             "autosim.sim": {"sample_period": repr(self.config.sim.sample_period),
                             "ca_period": repr(self.config.sim.ca_period)},
-            "autosim.requirements": {"spec": self.requirement_specs}})
+            "autosim.requirements": {"spec": self.requirement_specs},
+            **datum_metadata(run.scenario, run.scenario_source)})
         return recorder
 
     def _status_changed(self) -> None:

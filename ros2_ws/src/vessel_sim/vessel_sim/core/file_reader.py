@@ -18,9 +18,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from .expressions import Expression, ExpressionError, compile_expression, constant
+from .geodesy import Datum
 from .strict_yaml import LocatedDict, LocatedList, describe, join_path, shown
 
-#: Most points of one list of [north, east] pairs.
+#: Most points of one list of [north, east] pairs (or {lat, lon} points).
 MAX_WAYPOINTS = 1000
 
 
@@ -68,6 +69,8 @@ TURN_RATE = Kind("deg/s", 0.0, 90.0, low_open=True)
 ACCELERATION = Kind("m/s^2", 0.0, 10.0, low_open=True)
 MIN_RANGE = Kind("m", 0.0, 1e6)
 ANY = Kind("", -1e12, 1e12)
+LATITUDE = Kind("deg", -90.0, 90.0)
+LONGITUDE = Kind("deg", -180.0, 180.0)
 
 
 @dataclass(frozen=True)
@@ -96,6 +99,43 @@ class Field:
         raise Problem(self.line, self.path, problem)
 
 
+@dataclass(frozen=True)
+class GeoField:
+    """One NED coordinate (``axis`` 0: north, 1: east) [m] of a position given as
+    latitude/longitude [deg] (two fields), projected with the scenario's datum;
+    it reads like a :class:`Field` (``line``, ``path``, ``value``, ``fail``)."""
+
+    lat: Field
+    lon: Field
+    datum: Datum
+    axis: int
+
+    @property
+    def line(self) -> int:
+        return (self.lat, self.lon)[self.axis].line
+
+    @property
+    def path(self) -> str:
+        return (self.lat, self.lon)[self.axis].path
+
+    def value(self, env: Mapping[str, float]) -> float:
+        lat, lon = self.lat.value(env), self.lon.value(env)
+        position = self.datum.to_ned(lat, lon)
+        if not all(POSITION.contains(v) for v in position):
+            self.lat.fail(f"({lat:g}, {lon:g}) deg is ({position[0]:.0f}, {position[1]:.0f}) "
+                          f"m from the datum (origin: {self.datum.lat:g}, {self.datum.lon:g}); "
+                          f"a position must be within {POSITION.allowed()} of it")
+        return position[self.axis]
+
+    def fail(self, problem: str) -> None:
+        raise Problem(self.line, self.path, problem)
+
+
+Position = tuple["Field | GeoField", "Field | GeoField"]
+#: The keys of a position: local metres, or latitude/longitude with a datum.
+POSITION_KEYS = ("north", "east", "lat", "lon")
+
+
 # --- the structure reader -------------------------------------------------------
 
 class Reader:
@@ -104,6 +144,7 @@ class Reader:
     def __init__(self) -> None:
         self.parameters: list[str] = []
         self.derived: list[str] = []
+        self.datum: Datum | None = None  # the scenario's origin: {lat, lon}, if any
 
     def mapping(self, value: object, line: int, path: str, required: Sequence[str],
                 optional: Sequence[str] = ()) -> LocatedDict:
@@ -195,17 +236,42 @@ class Reader:
             raise Problem(data.line, path, f"needs exactly one of {', '.join(options)}; {found}")
         return given[0]
 
-    def points(self, data: LocatedDict, key: str, path: str, *, minimum: int) -> list[tuple[Field, Field]]:
-        """A list of [north, east] pairs [m]."""
+    def position(self, data: LocatedDict, path: str, *,
+                 default: float | None = None) -> Position:
+        """The position in ``data``: ``north``/``east`` [m] (each taking ``default`` if
+        missing, None: required), or ``lat``/``lon`` [deg], projected with the datum."""
+        geographic = [key for key in ("lat", "lon") if key in data]
+        if not geographic:
+            return (self.number(data, "north", path, POSITION, default=default),
+                    self.number(data, "east", path, POSITION, default=default))
+        local = [key for key in ("north", "east") if key in data]
+        if local:
+            raise Problem(data.line_of(local[0]), join_path(path, local[0]),
+                           "give a position as north/east or as lat/lon, not both")
+        if self.datum is None:
+            raise Problem(data.line_of(geographic[0]), join_path(path, geographic[0]),
+                           "a latitude/longitude needs the scenario's datum: give "
+                           "origin: {lat, lon} at the top level")
+        lat = self.number(data, "lat", path, LATITUDE)
+        lon = self.number(data, "lon", path, LONGITUDE)
+        return GeoField(lat, lon, self.datum, 0), GeoField(lat, lon, self.datum, 1)
+
+    def points(self, data: LocatedDict, key: str, path: str, *, minimum: int) -> list[Position]:
+        """A list of [north, east] pairs [m] or, with a datum, {lat, lon} points [deg]."""
         key_path = join_path(path, key)
         items = self.sequence(data[key], data.line_of(key), key_path, minimum=minimum,
                               maximum=MAX_WAYPOINTS)
         pairs = []
         for index, item in enumerate(items):
             item_path = f"{key_path}[{index}]"
+            if isinstance(item, LocatedDict):
+                self.mapping(item, items.line_of(index), item_path, ("lat", "lon"))
+                pairs.append(self.position(item, item_path))
+                continue
             if not isinstance(item, LocatedList) or len(item) != 2:
                 raise Problem(items.line_of(index), item_path,
-                               f"must be a [north, east] pair in m, got {describe(item)}")
+                               f"must be a [north, east] pair in m or a {{lat, lon}} point, "
+                               f"got {describe(item)}")
             pairs.append((self.number(item, 0, item_path, POSITION),
                           self.number(item, 1, item_path, POSITION)))
         return pairs

@@ -22,6 +22,7 @@ from .checks import is_finite_real
 from .cpa import closest_approach
 from .environment import Environment, check_current
 from .errors import ScenarioError
+from .geodesy import Datum
 from .obstacles import ObstacleBehaviour
 from .params import VesselParams
 from .perception.config import PerceptionConfig
@@ -124,6 +125,8 @@ class Scenario:
         CA system receives the truth); its ``ais`` has one entry per obstacle.
     environment: current and wind drift (None: still water, no wind); a
         wind's ``leeway`` has one coefficient per vessel, own ship first.
+    datum: the geographic position of the NED origin (``geodesy.Datum``; None:
+        the scenario gives none, its frame is local only).
     Vessel ids must be unique.
     """
 
@@ -137,6 +140,7 @@ class Scenario:
     early_stop: EarlyStop | None = None
     perception: PerceptionConfig | None = None
     environment: Environment | None = None
+    datum: Datum | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parameters", MappingProxyType(dict(self.parameters)))

@@ -11,7 +11,10 @@ initial state given absolutely, relative to the own ship, or by a
 collision geometry, and a behaviour), with declared ``parameters`` and
 ``derived`` values that any numeric field may use in an expression
 (``expressions.py``). Angles in the file are degrees, clockwise from north
-(NED); everything else SI.
+(NED); everything else SI. With a datum (``origin: {lat, lon}``) any
+position may be given as ``lat``/``lon`` [deg] instead of ``north``/``east``
+[m] (a waypoint as ``{lat, lon}``), projected to the local NED frame
+(``geodesy.py``).
 
 Loading parses the YAML strictly (``strict_yaml.py``), checks the whole
 structure, compiles every expression and builds the scenario once at the
@@ -40,8 +43,9 @@ from .errors import BehaviourError, ParamsError, ScenarioError
 from .expressions import (MAX_NAME_LENGTH, Expression, ExpressionError, compile_expression,
                           is_valid_name)
 from .file_reader import (ACCELERATION, ANGLE, ANY, DISTANCE, DURATION, HULL_BEAM, HULL_LENGTH,
-                          MIN_RANGE, POSITION, SIGNED_DISTANCE, SPEED, TIME, TURN_RATE, Field,
-                          Kind, Problem, Reader)
+                          MIN_RANGE, POSITION, POSITION_KEYS, SIGNED_DISTANCE, SPEED, TIME,
+                          TURN_RATE, Field, Kind, Position, Problem, Reader)
+from .geodesy import MAX_DATUM_LATITUDE, Datum
 from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange,
                         ObstacleBehaviour, RangeBelow, ScriptedManoeuvre, TcpaBelow,
                         WaypointFollower)
@@ -226,7 +230,7 @@ class _Behaviour:
     path: str
     fields: Mapping[str, Field]
     changes: tuple[_Change, ...] = ()
-    waypoints: tuple[tuple[Field, Field], ...] = ()
+    waypoints: tuple[Position, ...] = ()
 
     def build(self, env: Mapping[str, float]) -> ObstacleBehaviour:
         value = {key: f.value(env) for key, f in self.fields.items()}
@@ -263,7 +267,7 @@ class _Target:
     behaviour: _Behaviour
 
 
-def _route_points(points: Sequence[tuple[Field, Field]],
+def _route_points(points: Sequence[Position],
                   env: Mapping[str, float]) -> tuple[list[float], list[float]]:
     """Waypoint coordinates [m]; a waypoint that repeats the one before (closer than
     ``autosim_route.MIN_SEGMENT_LENGTH``, the rule of every route) is refused here,
@@ -297,11 +301,12 @@ class ScenarioDefinition:
     own_id: str
     own: Mapping[str, Field]
     vessel: Mapping[str, Field]
-    route: tuple[tuple[Field, Field], ...]
+    route: tuple[Position, ...]
     cruise_speed: Field
     targets: tuple[_Target, ...]
     perception: PerceptionBlock | None = None
     environment: EnvironmentBlock | None = None
+    datum: Datum | None = None
 
     def spec(self) -> ScenarioSpec:
         return ScenarioSpec(self.name, self.description, self.parameters, self.build, self.source)
@@ -342,7 +347,7 @@ class ScenarioDefinition:
         try:
             return Scenario(self.name, values, ownship, obstacles, route, duration,
                             vessel=vessel, early_stop=early_stop, perception=perception,
-                            environment=environment)
+                            environment=environment, datum=self.datum)
         except ScenarioError as error:  # a safety net: the reader checks the same
             raise Problem(None, "", str(error)) from None
 
@@ -388,8 +393,8 @@ class ScenarioDefinition:
 # --- parsing ------------------------------------------------------------------------
 
 _TOP_REQUIRED = ("name", "duration", "ownship")
-_TOP_OPTIONAL = ("description", "parameters", "derived", "min_start_range", "early_stop",
-                 "targets", "perception", "environment")
+_TOP_OPTIONAL = ("description", "origin", "parameters", "derived", "min_start_range",
+                 "early_stop", "targets", "perception", "environment")
 
 
 def parse_scenario(text: str, source: str) -> ScenarioSpec:
@@ -437,6 +442,7 @@ def _parse(data: object, source: str) -> ScenarioDefinition:
     top = reader.mapping(data, 1, "", _TOP_REQUIRED, _TOP_OPTIONAL)
     name = reader.text(top, "name", "", pattern=NAME_PATTERN)
     description = reader.text(top, "description", "", default="")
+    reader.datum = _datum(top)
     parameters = _parameters(reader, top)
     derived = _derived(reader, top)
     duration = reader.number(top, "duration", "", DURATION)
@@ -455,7 +461,34 @@ def _parse(data: object, source: str) -> ScenarioDefinition:
     return ScenarioDefinition(source, name, description, parameters, derived, duration,
                               min_start_range, early_stop, own_id, own, vessel, route,
                               cruise_speed, targets, read_perception(reader, top, ids),
-                              read_environment(reader, top, [own_id] + ids))
+                              read_environment(reader, top, [own_id] + ids), reader.datum)
+
+
+def _datum(top: LocatedDict) -> Datum | None:
+    """The scenario's ``origin: {lat, lon}`` [deg, WGS 84], plain numbers; None if absent."""
+    if "origin" not in top:
+        return None
+    origin = Reader().mapping(top["origin"], top.line_of("origin"), "origin", ("lat", "lon"))
+    lat, lon = (_literal(origin[key], origin.line_of(key), f"origin.{key}")
+                for key in ("lat", "lon"))
+    if abs(lat) > MAX_DATUM_LATITUDE:
+        raise Problem(origin.line_of("lat"), "origin.lat",
+                      f"{lat:g} deg is not allowed: it must be in [-{MAX_DATUM_LATITUDE:g}, "
+                      f"{MAX_DATUM_LATITUDE:g}] deg (the frame's north is undefined at a pole)")
+    if abs(lon) > 180.0:
+        raise Problem(origin.line_of("lon"), "origin.lon",
+                      f"{lon:g} deg is not allowed: it must be in [-180, 180] deg")
+    return Datum(lat, lon)
+
+
+def scenario_datum(text: str) -> Datum | None:
+    """The datum of scenario-file ``text`` (``origin:``), None without one or if the
+    text is no scenario (its loader says why): for records, without building it."""
+    try:
+        data = load_strict_yaml(text)
+        return _datum(data) if isinstance(data, LocatedDict) else None
+    except (StrictYamlError, Problem):
+        return None
 
 
 def _parameters(reader: Reader, top: LocatedDict) -> tuple[ParameterSpec, ...]:
@@ -550,10 +583,10 @@ def _derived_expression(reader: Reader, value: object, line: int, path: str, nam
 
 def _ownship(reader: Reader, top: LocatedDict):
     data = reader.mapping(top["ownship"], top.line_of("ownship"), "ownship",
-                          ("course", "speed", "route"), ("id", "north", "east", "vessel"))
+                          ("course", "speed", "route"), ("id", "vessel") + POSITION_KEYS)
     own_id = reader.text(data, "id", "ownship", pattern=NAME_PATTERN, default="ownship")
-    own = {"north": reader.number(data, "north", "ownship", POSITION, default=0.0),
-           "east": reader.number(data, "east", "ownship", POSITION, default=0.0),
+    north, east = reader.position(data, "ownship", default=0.0)
+    own = {"north": north, "east": east,
            "course": reader.number(data, "course", "ownship", ANGLE),
            "speed": reader.number(data, "speed", "ownship", SPEED)}
     vessel: dict[str, Field] = {}
@@ -599,11 +632,11 @@ def _targets(reader: Reader, top: LocatedDict, own_id: str) -> tuple[_Target, ..
 
 
 _INITIAL_KEYS = {
-    "absolute": (("north", "east", "speed"), ()),
+    "absolute": (("speed",), POSITION_KEYS),
     "relative": (("bearing", "range", "speed"), ()),
     "collision": (("time", "speed"), ("point", "cpa")),
 }
-_INITIAL_KINDS = {"north": POSITION, "east": POSITION, "speed": SPEED, "bearing": ANGLE,
+_INITIAL_KINDS = {"speed": SPEED, "bearing": ANGLE,
                   "range": DISTANCE, "time": DURATION, "cpa": SIGNED_DISTANCE}
 
 
@@ -611,8 +644,8 @@ def _initial(reader: Reader, target: LocatedDict, target_path: str) -> _Initial:
     path = f"{target_path}.initial"
     line = target.line_of("initial")
     data = reader.mapping(target["initial"], line, path, ("type",),
-                          ("north", "east", "speed", "bearing", "range", "time", "point",
-                           "cpa") + _DIRECTIONS)
+                          POSITION_KEYS + ("speed", "bearing", "range", "time", "point",
+                                           "cpa") + _DIRECTIONS)
     form = reader.choice(data, "type", path, tuple(_INITIAL_KEYS))
     required, optional = _INITIAL_KEYS[form]
     directions = _DIRECTIONS if form == "collision" else _DIRECTIONS[:2]
@@ -620,16 +653,17 @@ def _initial(reader: Reader, target: LocatedDict, target_path: str) -> _Initial:
     direction_key = reader.exactly_one(data, path, directions)
     direction = _Direction(direction_key, reader.number(data, direction_key, path, ANGLE))
     given = {key: reader.number(data, key, path, _INITIAL_KINDS[key])
-             for key in required + optional if key in data and key != "point"}
+             for key in required + optional if key in data and key in _INITIAL_KINDS}
+    if form == "absolute":
+        given["north"], given["east"] = reader.position(data, path)
     if "point" in data:
         if "cpa" in data:
             raise Problem(data.line_of("cpa"), f"{path}.cpa",
                            "give either point or cpa, not both (cpa moves the default point, "
                            "the own ship's keep-course position at time)")
-        point = reader.mapping(data["point"], data.line_of("point"), f"{path}.point",
-                               ("north", "east"))
-        given["north"] = reader.number(point, "north", f"{path}.point", POSITION)
-        given["east"] = reader.number(point, "east", f"{path}.point", POSITION)
+        point = reader.mapping(data["point"], data.line_of("point"), f"{path}.point", (),
+                               POSITION_KEYS)
+        given["north"], given["east"] = reader.position(point, f"{path}.point")
     return _Initial(form, line, path, given, direction)
 
 
