@@ -183,3 +183,13 @@ def test_a_ground_truth_of_the_policy_is_its_direct_runs(tmp_path, capsys):
         direct = simulate("case1_radial", parameters, requirements, ca=POLICY)
         assert [truth.values(name)[index] for name in ("safety", "mission")] == \
             [direct.robustness[name] for name in ("safety", "mission")]
+
+
+@pytest.mark.dds
+def test_the_generic_node_refuses_a_policy_it_cannot_load(spawn, tmp_path):
+    spec = "python:" + _policy_file(tmp_path, "def other(d):\n    return 0.0, 1.0\n") + ":policy"
+    node = spawn("python_ca", "-m", "test_manager.python_ca_node", "--ros-args",
+                 "-p", f"policy:={spec}")
+    assert node.wait(timeout=60) == 2, node.output()
+    assert f"python_ca: --ca {spec}: module " in node.output()
+    assert "has no function 'policy'" in node.output()

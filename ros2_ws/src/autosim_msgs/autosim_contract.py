@@ -9,7 +9,11 @@ that N worker graphs run side by side under namespaces ``/w0``, ``/w1``, …
 The test manager's names are absolute: one manager per campaign serves the
 simulators of every namespace.
 """
+import sys
+from collections.abc import Callable
+
 import rclpy
+from autosim_msgs.msg import CourseSpeedSetpoint, Route, TrafficState
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -98,3 +102,69 @@ def spin_until_shutdown(node: Node) -> None:
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+class LockStepCANode(Node):
+    """A CA node's side of the lock-step contract (docs/interface.md), for nodes in Python.
+
+    Subscribes to ``sim/traffic`` and ``mission/route``; every request (a
+    ``TrafficState`` with ``setpoint_requested``) goes with its run's route to
+    :meth:`setpoint`, whose ``CourseSpeedSetpoint`` :meth:`answer` publishes
+    on ``ca/setpoint`` with the request's exact header (the lock-step key). A
+    request that overtakes its run's route (they travel on different topics)
+    waits for it, so the answer never depends on delivery order; a route of a
+    new run calls :meth:`new_run` first (a new mission, rule 6).
+    """
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.route: Route | None = None
+        self.waiting: TrafficState | None = None  # a request that arrived before its route
+        self.setpoint_pub = self.create_publisher(CourseSpeedSetpoint, SETPOINT,
+                                                  TOPIC_QOS[SETPOINT])
+        self.create_subscription(Route, ROUTE, self.on_route, TOPIC_QOS[ROUTE])
+        self.create_subscription(TrafficState, TRAFFIC, self.on_traffic, TOPIC_QOS[TRAFFIC])
+
+    def setpoint(self, request: TrafficState, route: Route) -> CourseSpeedSetpoint:
+        """The reply to ``request`` of ``route``'s run (its header is set by :meth:`answer`)."""
+        raise NotImplementedError
+
+    def new_run(self, route: Route) -> None:
+        """A new run's ``route`` arrived: forget the previous mission."""
+
+    def on_route(self, msg: Route) -> None:
+        if self.route is None or msg.run_id != self.route.run_id:
+            self.new_run(msg)
+        self.route = msg
+        if self.waiting is not None and self.waiting.run_id == msg.run_id:
+            self.answer(self.waiting)
+        self.waiting = None
+
+    def on_traffic(self, msg: TrafficState) -> None:
+        if not msg.setpoint_requested:
+            return
+        if self.route is None or self.route.run_id != msg.run_id:
+            self.waiting = msg
+            return
+        self.answer(msg)
+
+    def answer(self, msg: TrafficState) -> None:
+        reply = self.setpoint(msg, self.route)
+        reply.header = msg.header
+        self.setpoint_pub.publish(reply)
+
+
+def run_node(make: Callable[[], Node], name: str,
+             refused: type[Exception] | tuple[type[Exception], ...],
+             args: list[str] | None = None) -> None:
+    """A node's ``main``: rclpy up, the node ``make()`` builds spun until shutdown; an
+    exception of ``refused`` while building it (a bad parameter) is printed as
+    ``name: message`` and ends the process with exit status 2."""
+    rclpy.init(args=args)
+    try:
+        node = make()
+    except refused as error:
+        print(f"{name}: {error}", file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(2)
+    spin_until_shutdown(node)

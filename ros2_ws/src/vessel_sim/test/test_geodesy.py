@@ -153,6 +153,10 @@ FAR = GEOD.inv(10.39, 63.43, 10.39, 40.0)[2]  # [m] along the meridian, south
 OWN_AT = "  course: 0\n"
 
 
+def _origin(datum):
+    return base_scenario("hostile").replace("name: hostile", f"name: hostile\norigin: {datum}")
+
+
 def _own(text_at):
     return base_scenario("hostile").replace("name: hostile", ORIGIN).replace(
         OWN_AT, text_at + OWN_AT, 1)
@@ -168,21 +172,16 @@ HOSTILE = {
                                                           + OWN_AT), "lat: 63.4",
                  "ownship.lat: a latitude/longitude needs the scenario's datum: give origin: "
                  "{lat, lon} at the top level"),
-    "datum beyond the pole": (base_scenario("hostile").replace(
-        "name: hostile", "name: hostile\norigin: {lat: 95, lon: 0}"), "origin:",
+    "datum beyond the pole": (_origin("{lat: 95, lon: 0}"), "origin:",
         "origin.lat: 95 deg is not allowed: it must be in [-89, 89] deg (the frame's north "
         "is undefined at a pole)"),
-    "datum longitude NaN": (base_scenario("hostile").replace(
-        "name: hostile", "name: hostile\norigin: {lat: 60, lon: .nan}"), "origin:",
+    "datum longitude NaN": (_origin("{lat: 60, lon: .nan}"), "origin:",
         "origin.lon: must be a finite number within +-1e+12, got nan"),
-    "datum longitude beyond": (base_scenario("hostile").replace(
-        "name: hostile", "name: hostile\norigin: {lat: 60, lon: 181}"), "origin:",
+    "datum longitude beyond": (_origin("{lat: 60, lon: 181}"), "origin:",
         "origin.lon: 181 deg is not allowed: it must be in [-180, 180] deg"),
-    "datum without a longitude": (base_scenario("hostile").replace(
-        "name: hostile", "name: hostile\norigin: {lat: 60}"), "origin:",
+    "datum without a longitude": (_origin("{lat: 60}"), "origin:",
         "origin.lon: is required but missing"),
-    "datum as an expression": (base_scenario("hostile").replace(
-        "name: hostile", "name: hostile\norigin: {lat: theta, lon: 0}"), "origin:",
+    "datum as an expression": (_origin("{lat: theta, lon: 0}"), "origin:",
         "origin.lat: must be a number, got str 'theta'"),
     "both kinds of position": (_own("  north: 5\n  lat: 63.4\n  lon: 10.39\n"),
                                "north: 5", "ownship.north: give a position as north/east or as "
