@@ -20,6 +20,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from stl_monitor.core.requirements import requirements_from_spec
+from test_manager.analysis.report import write_report
 from test_manager.cli import ground_truth as ground_truth_cli
 from test_manager.cli import run_campaign
 from test_manager.orchestration.composition import load_bench_campaign
@@ -193,3 +194,30 @@ def test_the_generic_node_refuses_a_policy_it_cannot_load(spawn, tmp_path):
     assert node.wait(timeout=60) == 2, node.output()
     assert f"python_ca: --ca {spec}: module " in node.output()
     assert "has no function 'policy'" in node.output()
+
+
+def _counterexample_notes(run_dir) -> list[str]:
+    summary = json.loads((run_dir / "summary.json").read_text())
+    return [e["counterexample"]["time_lapse"]["note"] for e in summary["entries"]
+            if e["counterexample"]]
+
+
+def test_the_report_simulates_a_policys_counterexample_again_with_the_policy(tmp_path, capsys):
+    mine = tmp_path / "mine.py"
+    mine.write_text(POLICY_FILE.read_text())
+    spec = f"python:{mine}:policy"
+    code, stdout, stderr = run_cli(run_campaign, [
+        "--campaign", str(E2E_CAMPAIGN), "--out", str(tmp_path / "out"), "--backend", "direct",
+        "--ca", spec, "--fail-on", "none"], capsys)
+    assert code == 0, stdout + stderr
+    run_dir = run_dir_of(stdout)
+    notes = _counterexample_notes(run_dir)  # wide_berth: every run falsifies it
+    assert notes and all(f"with the direct backend and CA system {spec}; it reproduces the "
+                         "journaled robustness exactly" in note for note in notes)
+    # Where the policy's file is gone, the report says so and stands the BC-MPC in.
+    mine.unlink()
+    load.cache_clear()  # as a later process would load it
+    write_report(run_dir, backend="direct", ca=spec)
+    notes = _counterexample_notes(run_dir)
+    assert notes and all(f"the built-in BC-MPC in place of the policy in Python (--ca {spec}: "
+                         f"no such file {mine})" in note for note in notes)

@@ -70,7 +70,7 @@ from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from . import figures
 from ..orchestration.composition import (complete_parameters, load_run_campaign,
                                          requirement_specs, scenario_spec)
-from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca
+from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca, is_python, policy
 from ..search.case import CaseDefinition
 from ..runs.atomic import write_atomic
 from ..runs.journal import STATUSES, RunRecord
@@ -202,7 +202,8 @@ def _time_lapse(run: ReportRun, record: RunRecord, requirements: Sequence[Requir
                 ) -> tuple[TimeLapse, dict[str, Any]]:
     """The counterexample run's time-lapse data: from its MCAP file if readable,
     else re-simulated with the run folder's CA system (the built-in BC-MPC for
-    an external one, which cannot run here); and how it was obtained."""
+    an external one, which cannot run here, or a policy in Python that cannot be
+    loaded now); and how it was obtained."""
     ca = run.ca
     note = "the run has no MCAP file (the direct backend records none)"
     if record.mcap:
@@ -219,7 +220,14 @@ def _time_lapse(run: ReportRun, record: RunRecord, requirements: Sequence[Requir
             note = f"its MCAP file {record.mcap} is missing"
     case = run.case(record.case)
     sim = run.config.sim
-    stand_in = BCMPC if ca == EXTERNAL else ca
+    stand_in, absent = ca, ""
+    if ca == EXTERNAL:
+        stand_in, absent = BCMPC, "the external CA system"
+    elif is_python(ca):
+        try:
+            policy(ca)
+        except CAChoiceError as error:  # e.g. a report made where the file is not
+            stand_in, absent = BCMPC, f"the policy in Python ({error})"
     data, valid = resimulate(case.scenario,
                              complete_parameters(case, case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
@@ -230,11 +238,10 @@ def _time_lapse(run: ReportRun, record: RunRecord, requirements: Sequence[Requir
                        if data.final.get(name) != value)
     if differing:
         outcome = ("it does NOT reproduce the journaled robustness of " + ", ".join(differing)
-                   + (" (the CA system under test was your own)" if ca == EXTERNAL else ""))
+                   + (" (the CA system under test was your own)" if absent else ""))
     else:
         outcome = "it reproduces the journaled robustness exactly"
-    system = ("the built-in BC-MPC in place of the external CA system" if ca == EXTERNAL
-              else f"CA system {ca}")
+    system = f"the built-in BC-MPC in place of {absent}" if absent else f"CA system {ca}"
     return data, {"source": "resimulated",
                   "note": f"{note}, so the run was simulated again with the direct backend "
                           f"and {system}; {outcome}",
