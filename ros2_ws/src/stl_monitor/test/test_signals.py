@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 from autosim_route import MIN_SEGMENT_LENGTH
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from stl_monitor.core.signals import (
@@ -293,6 +293,7 @@ def column(vessels, name):
 
 @settings(max_examples=60, deadline=None)
 @given(traffic_trace())
+@example(([Vessel(0.0, 0.0, 0.0, 0.0)], [[Vessel(0.0, 0.0, -0.0, 0.0)]]))  # found: a -0.0 course
 def test_traffic_signals_equal_vectorised_signals_exactly(trace):
     own, obstacle_traces = trace
     route = ([0.0, 1500.0, 1500.0], [0.0, 0.0, 2000.0])

@@ -130,13 +130,15 @@ def _velocity(ops: _Ops, course: Any, speed: Any) -> tuple[Any, Any]:
 
 def _wrap_180(ops: _Ops, degrees: Any) -> Any:
     # x - 360 * ceil((x - 180) / 360) maps 180 to 180 and -180 to 180: (-180, 180].
-    wrapped = degrees - 360.0 * ops.ceil((degrees - 180.0) / 360.0)
+    # "+ 0.0" turns -0.0 into 0.0: math.ceil gives the int 0 where numpy gives -0.0,
+    # so the two backends would otherwise differ in the sign of a zero.
+    wrapped = degrees - 360.0 * ops.ceil((degrees - 180.0) / 360.0) + 0.0
     # Just above -180, x - 180 rounds to -360 and the result to just above 180.
     return ops.where(wrapped > 180.0, wrapped - 360.0, wrapped)
 
 
 def _wrap_360(ops: _Ops, degrees: Any) -> Any:
-    wrapped = degrees - 360.0 * ops.floor(degrees / 360.0)
+    wrapped = degrees - 360.0 * ops.floor(degrees / 360.0) + 0.0  # -0.0 as in _wrap_180
     # x / 360 underflows to -0 for subnormal negative x.
     wrapped = ops.where(wrapped < 0.0, wrapped + 360.0, wrapped)
     # A tiny negative input rounds to exactly 360.0; fold it back into [0, 360).
