@@ -7,7 +7,9 @@
   with the observations and the mean's zero contour (Fig. 15).
 - :func:`robustness_slices`: a case with more than two parameters: for every
   pair of parameters, the GP mean and its lower confidence bound as heat
-  maps over that pair, the other parameters held at the worst point found.
+  maps over that pair, the other parameters held at the worst point found;
+  :func:`model_slices` the same for a case without a grid (chosen pairs, a
+  GP's predictions).
 - :func:`time_lapse`: a run's tracks in NED (east to the right, north up,
   equal aspect) with time-labelled markers, and the online robustness of
   every requirement against time beside it (Fig. 18).
@@ -22,6 +24,7 @@ one to PNG.
 from __future__ import annotations
 
 import io
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -170,6 +173,11 @@ def worst_point(state: VerifierState, case: CaseDefinition) -> dict[str, float]:
     return case.point(int(np.argmin(state.mean)))
 
 
+#: ``surfaces(i, j)``: the axes x, y of a slice over parameters i, j and the mean and
+#: lower bound on it, each (len(y), len(x)) [-].
+Surfaces = Callable[[int, int], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
+
+
 def robustness_slices(state: VerifierState, case: CaseDefinition, n_conf: float) -> Figure:
     """GP mean and LCB (mean − n_conf·std) [-] over every pair of a case's
     parameters, through :func:`worst_point` (the other parameters held at its
@@ -182,23 +190,57 @@ def robustness_slices(state: VerifierState, case: CaseDefinition, n_conf: float)
                           f"has {k}")
     through = worst_point(state, case)
     at = [p.axis_index(through[p.name]) for p in case.parameters]
-    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
     mean = state.mean.reshape(case.shape)
     lcb = (state.mean - n_conf * state.std).reshape(case.shape)
+
+    def surfaces(i: int, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        index = tuple(slice(None) if axis in (i, j) else at[axis] for axis in range(k))
+        return (case.parameters[i].values, case.parameters[j].values, mean[index].T,
+                lcb[index].T)
+
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    return _slices(state, case, n_conf, through, pairs, surfaces)
+
+
+def model_slices(state: VerifierState, case: CaseDefinition, n_conf: float,
+                 through: Mapping[str, float], pairs: Sequence[tuple[int, int]],
+                 predict: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], *,
+                 resolution: int = 31) -> Figure:
+    """The slices of :func:`robustness_slices` for a case without a grid: the mean
+    and LCB of ``predict`` ((m, k) points [units] -> mean, std [-]) on a
+    ``resolution``² grid over each of ``pairs`` of parameter axes, the others at
+    ``through`` (the worst point)."""
+    row = np.array([float(through[name]) for name in case.names])
+
+    def surfaces(i: int, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        x = np.linspace(case.parameters[i].low, case.parameters[i].high, resolution)
+        y = np.linspace(case.parameters[j].low, case.parameters[j].high, resolution)
+        points = np.tile(row, (resolution * resolution, 1))
+        grid_y, grid_x = np.meshgrid(y, x, indexing="ij")
+        points[:, i], points[:, j] = grid_x.ravel(), grid_y.ravel()
+        mean, std = predict(points)
+        shape = (resolution, resolution)
+        return x, y, mean.reshape(shape), (mean - n_conf * std).reshape(shape)
+
+    return _slices(state, case, n_conf, through, list(pairs), surfaces)
+
+
+def _slices(state: VerifierState, case: CaseDefinition, n_conf: float,
+            through: Mapping[str, float], pairs: Sequence[tuple[int, int]],
+            surfaces: Surfaces) -> Figure:
+    k = len(case.parameters)
     observed = _points(state, case, "observations")
     figure = Figure(figsize=(10.0, 3.3 * len(pairs) + 0.8), layout="constrained")
     axes = figure.subplots(len(pairs), 2, squeeze=False)
     norm = TwoSlopeNorm(vmin=-1.0, vcenter=0.0, vmax=1.0)
     for row, (i, j) in enumerate(pairs):
-        index = tuple(slice(None) if axis in (i, j) else at[axis] for axis in range(k))
-        x, y = case.parameters[i].values, case.parameters[j].values
+        x, y, mean, lcb = surfaces(i, j)
         others = [axis for axis in range(k) if axis not in (i, j)]
         on_slice = np.all(np.isclose(observed[:, others], [through[case.names[a]] for a in others]),
                           axis=1) if observed.size else np.zeros(0, dtype=bool)
-        for column, (values, label) in enumerate(((mean, "GP mean"),
-                                                  (lcb, f"LCB (mean − {n_conf:g}·std)"))):
+        for column, (surface, label) in enumerate(((mean, "GP mean"),
+                                                   (lcb, f"LCB (mean − {n_conf:g}·std)"))):
             ax = axes[row, column]
-            surface = values[index].T  # rows follow y
             mesh = ax.pcolormesh(x, y, np.clip(surface, -1.0, 1.0), shading="nearest",
                                  cmap="RdBu", norm=norm)
             if min(surface.shape) >= 2 and surface.min() < 0.0 < surface.max():
@@ -210,8 +252,8 @@ def robustness_slices(state: VerifierState, case: CaseDefinition, n_conf: float)
                     markeredgecolor="black", markersize=14)
             ax.set_xlabel(_axis_label(case, i))
             ax.set_ylabel(_axis_label(case, j))
-            fixed = ", ".join(f"{case.names[a]} = {through[case.names[a]]:g}" for a in others)
-            ax.set_title(f"{label}; {fixed}", fontsize=9)
+            fixed = ", ".join(f"{case.names[a]} = {through[case.names[a]]:.4g}" for a in others)
+            ax.set_title(f"{label}; {fixed}", fontsize=9 if k <= 4 else 7, wrap=True)
     figure.colorbar(mesh, ax=axes, label="ρ [-] (clipped to ±1)", shrink=0.6)
     lcb_text = "n/a" if np.isnan(state.min_lcb) else f"{state.min_lcb:+.3f}"
     figure.suptitle(f"{verdict_title(state)}  (min LCB {lcb_text})\nslices through the worst "

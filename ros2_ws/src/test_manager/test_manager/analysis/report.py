@@ -148,6 +148,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     lines += _cases_section(summary, cases)
     lines += ["## Verdicts", "", *_markdown_table(_VERDICT_HEADER,
                                                    _verdict_rows(summary, config)), ""]
+    lines += _reach_lines(summary.get("reach", []))
     lines += _claim_lines(summary["entries"])
     counterexamples = [e for e in summary["entries"] if e["counterexample"] is not None]
     if counterexamples:
@@ -173,6 +174,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                 lines.append(f"  Nothing to replay: {ce['time_lapse']['note']}.")
         lines.append("")
     lines += _worst_points_section(summary, cases)
+    lines += _sensitivity_section(summary["entries"])
     lines += ["## Figures", ""]
     many = [name for name, case in cases.items() if len(case.parameters) > 2]
     if many:
@@ -227,8 +229,37 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     return "\n".join(lines) + "\n"
 
 
+def _reach_lines(reach: Sequence[Mapping[str, Any]]) -> list[str]:
+    """``## Reach of a covered verification``: per case, the simulation floor of a
+    covered verification at its resolution against the budget."""
+    if not reach:
+        return []
+    return ["## Reach of a covered verification", "",
+            *(f"- {item['words']}." for item in reach), ""]
+
+
+def _sensitivity_section(entries: Sequence[Mapping[str, Any]]) -> list[str]:
+    """``## Sensitivities``: for candidate searches, each parameter's fitted length
+    scale and local effect near the worst point, highest effect first."""
+    rows = [[entry["case"], entry["requirement"], str(rank), item["parameter"],
+             f"{item['effect']:.3f}", f"{item['length_scale']:.3g} {item['unit']} "
+             f"({item['relative_length_scale']:.2f} of the range)"]
+            for entry in entries if entry.get("sensitivity")
+            for rank, item in enumerate(entry["sensitivity"], start=1)]
+    if not rows:
+        return []
+    return ["## Sensitivities", "",
+            "Near the worst point found, per parameter: the local effect (max − min of the "
+            "local GP's mean along the parameter's range, the others at the worst point) and "
+            "the GP's fitted length scale. The slices below are drawn for the four highest "
+            "ranked.", "",
+            *_markdown_table(["case", "requirement", "rank", "parameter", "local effect [-]",
+                              "length scale"], rows), ""]
+
+
 def _claim_lines(entries: Sequence[Mapping[str, Any]]) -> list[str]:
-    """``## Claims``: the Verified claims, their words once per kind and settings
+    """``## Claims``: the claims (Verified ones, and a candidate search's bound), their
+    words once per kind and settings
     followed by a table of their numbers (one row per case × requirement), and
     what the validation gate withheld."""
     groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = {}

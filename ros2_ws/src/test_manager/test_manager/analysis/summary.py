@@ -12,6 +12,7 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
      "partial", "stopped", "journal_partial_line",
      "provenance": {"ca", "bench", "warm_start": {"source", "runs", "ca"} | null} | null,
      "requirements": [names],
+     "reach": [{"case", "floor", "budget", "reachable", "candidates", "words"}],
      "cases": [{"case", "scenario", "targets", "verdicts": {requirement: verdict},
                 "simulations", "worst": {"point", "robustness", "run_id", "requirement"}
                 | null, "geometry": figure}] (campaigns of more than one case),
@@ -27,6 +28,8 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
                   "claim": {"kind", "title", "words", "table": {column: text}, "statement",
                             "not_covered", "grid_points", ...the kind's numbers} | null,
+                  "sensitivity": [{"parameter", "unit", "length_scale",
+                                   "relative_length_scale", "effect"}] | null,
                   "gate": [{"after_observations", "check", "action"}],
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
@@ -36,7 +39,10 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                 "mean_timings_s": {name: seconds}},
      "figures": [every figure written]}
 
-``claim`` (VERIFIED entries only) is the verifier's
+``reach`` says per case whether the budget can reach the simulation floor of
+a covered verification (``search/falsifier.py`` ``Reach``). ``claim``
+(VERIFIED entries, and INCONCLUSIVE ones of a candidate search: a bound on
+the violating fraction, ``binomial``) is the verifier's
 :class:`~test_manager.search.claims.Claim`, as its ``to_dict`` gives it: its
 kind (``title`` in words), its ``words`` (the same for every claim of one
 kind and settings), its numbers as the report's ``table`` row, the whole
@@ -47,7 +53,11 @@ bound gives for ``n_conf``; ``delta_given``) and its ``delta_split``, the
 (null with fitted hyperparameters: none was established) and
 ``resolution_ratio``, ``model`` and ``validation`` (the check's result). An
 exhaustive Verified's (``exhaustive``), which simulated every grid point and
-rests on no model: δ = 0 and ``min_robustness``. ``gate`` lists every
+rests on no model: δ = 0 and ``min_robustness``. A candidate search's
+(``binomial``): ``runs``, ``violations``, ``delta`` and the ``bound`` q.
+``sensitivity`` (candidate searches only, ``analysis/sensitivity.py``):
+every parameter's fitted length scale and local effect near the worst point,
+highest effect first. ``gate`` lists every
 Verified the surrogate check withheld and what the verifier did.
 
 ``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
@@ -68,6 +78,7 @@ import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
+from .sensitivity import sensitivities, sliced_pairs
 from ..orchestration.composition import (complete_parameters, load_run_campaign,
                                          requirement_specs, scenario_spec)
 from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca
@@ -78,6 +89,7 @@ from ..runs.mcap_log import McapLogError
 from ..runs.run_folder import LoadedRun, RunFolder, RunFolderError
 from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
+from ..search.falsifier import Falsifier
 from ..search.verifier import VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
@@ -328,7 +340,18 @@ def _entry(run: ReportRun, case_index: int, state: VerifierState,
     case = run.config.cases[case_index]
     entry_figures: list[str] = []
     stem = f"{case.name}_{state.requirement}"
-    if len(case.parameters) == 1:
+    verifier = run.search.cases[case_index].verifiers[state.requirement]
+    sensitivity = None
+    if isinstance(verifier, Falsifier):
+        through = figures.worst_point(state, case)
+        ranked = sensitivities(verifier, through)
+        sensitivity = [item.to_dict() for item in ranked]
+        if len(case.parameters) > 1:
+            pairs = sliced_pairs(ranked, case.names)
+            entry_figures.append(writer.save(figures.model_slices(
+                state, case, state.n_conf, through, pairs,
+                lambda points: verifier.local_posterior(through, points)), f"{stem}_slices"))
+    elif len(case.parameters) == 1:
         entry_figures.append(writer.save(
             figures.robustness_curve(state, case, state.n_conf, reference=truth),
             f"{stem}_robustness"))
@@ -366,6 +389,7 @@ def _entry(run: ReportRun, case_index: int, state: VerifierState,
         "contradictions": contradictions,
         "cross_validation": _cross_validation(run, case_index, state.requirement),
         "claim": None if state.claim is None else state.claim.to_dict(),
+        "sensitivity": sensitivity,
         "gate": _gate(state), "reference": reference, "figures": entry_figures}
 
 
@@ -431,6 +455,9 @@ def summarize(run: ReportRun, backend: str, wall_time_s: float | None,
         "journal_partial_line": run.journal.partial_line is not None,
         "provenance": _provenance(run.run_dir),
         "requirements": [spec.name for spec in run.config.requirements],
+        "reach": [{"case": reach.case, "floor": reach.floor, "budget": reach.budget,
+                   "reachable": reach.reachable, "candidates": reach.candidates,
+                   "words": reach.words()} for reach in run.config.reach()],
         "entries": entries,
         "cases": _case_rows(run, entries, writer) if len(run.config.cases) > 1 else [],
         "invalid_runs": [{"run_id": r.run_id, "case": r.case, "parameters": dict(r.parameters),

@@ -32,6 +32,7 @@ from .campaign_search import MODES, CampaignSearch, CampaignVerifier, Mode
 from .certificate import length_scale_for
 from .claims import (CalibratedScale, CoverResolution, FittedScale, FixedMultiplier,
                      FixedScale, StatedDelta, ValidationGate)
+from .falsifier import FalsifierSettings, Reach, SearchSettings
 from .verifier import GPSettings
 
 ScenarioResolver = Callable[[str, str], tuple[str, ScenarioSource]]
@@ -90,9 +91,18 @@ class CampaignConfig:
     requirements: tuple[RequirementSpec, ...]
     sim: SimSettings
     cases: tuple[CaseDefinition, ...]
+    search: SearchSettings = SearchSettings()
 
     def to_dict(self) -> dict[str, Any]:
-        """The normalised configuration (every default filled in), JSON-ready."""
+        """The normalised configuration (every default filled in), JSON-ready; the
+        ``search`` key only when it is not the default, so that the fingerprints of
+        campaigns from before it stay."""
+        data = self._dict()
+        if self.search != SearchSettings():
+            data["search"] = {"method": self.search.method, **asdict(self.search.falsifier)}
+        return data
+
+    def _dict(self) -> dict[str, Any]:
         return {
             "campaign": self.name, "mode": self.mode, "seed": self.seed, "budget": self.budget,
             "gp": _gp_dict(self.gp),
@@ -132,10 +142,17 @@ class CampaignConfig:
                        f"it has {[r.name for r in self.requirements]}")
 
     def build_search(self) -> CampaignSearch:
-        """Fresh verifiers for every case, in campaign order."""
+        """Fresh verifiers for every case, in campaign order: on the grid, or on
+        candidates (``search``, :class:`~test_manager.search.falsifier.SearchSettings`)."""
         return CampaignSearch([CampaignVerifier(case, mode=self.mode, budget=self.budget,
-                                                seed=self.seed, settings=self.gp)
+                                                seed=self.seed, settings=self.gp,
+                                                factory=self.search.factory(case, self.budget))
                                for case in self.cases])
+
+    def reach(self) -> tuple[Reach, ...]:
+        """Per case, whether the budget can reach a covered verification's floor."""
+        return tuple(self.search.reach(case, self.budget, self.gp.resolution_ratio())
+                     for case in self.cases)
 
 
 def _parameter_dict(parameter: ParameterRange) -> dict[str, Any]:
@@ -211,12 +228,13 @@ def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None =
     ``scenario_validator(case)`` then checks the case against its scenario.
     """
     top = _mapping(data, "", required=("campaign", "budget", "requirements", "cases"),
-                   optional=("mode", "seed", "gp", "sim"))
+                   optional=("mode", "seed", "gp", "sim", "search"))
     name = check_name(top["campaign"], "campaign")
     mode = check_choice(top.get("mode", "shared"), "mode", MODES)
     seed = check_int(top.get("seed", 0), "seed", minimum=0)
     budget = check_int(top["budget"], "budget", minimum=1)
     gp = _gp_settings(top.get("gp", {}))
+    search = _search_settings(top.get("search", {}))
     sim = _settings(SimSettings, top.get("sim", {}), "sim")
     if sim_validator is not None:
         _call_validator(sim_validator, sim, "sim")
@@ -228,9 +246,10 @@ def parse_campaign(data: object, *, scenario_resolver: ScenarioResolver | None =
                   for i, item in enumerate(cases_data))
     _unique([c.name for c in cases], "cases", "case")
     for i, case in enumerate(cases):
-        _check_search_fits(case, budget, gp, f"cases[{i}]")
+        if search.on_grid(case, budget):
+            _check_search_fits(case, budget, gp, f"cases[{i}]")
     return CampaignConfig(name=name, mode=mode, seed=seed, budget=budget, gp=gp,  # type: ignore[arg-type]
-                          requirements=requirements, sim=sim, cases=cases)
+                          requirements=requirements, sim=sim, cases=cases, search=search)
 
 
 def _mapping(value: object, path: str, *, required: tuple[str, ...],
@@ -317,6 +336,18 @@ def _gp_settings(value: object) -> GPSettings:
         raise error.within("gp") from None
 
 
+def _search_settings(value: object) -> SearchSettings:
+    """``search``: ``method`` and the candidate search's settings
+    (:class:`~test_manager.search.falsifier.FalsifierSettings`)."""
+    data = dict(_mapping(value, "search", required=(), optional=(
+        "method", "uniform_share", "n_init", "candidates", "local_points", "refit_every")))
+    method = data.pop("method", "auto")
+    try:
+        return SearchSettings(method, FalsifierSettings(**data))
+    except CampaignError as error:
+        raise error.within("search") from None
+
+
 def _gp_dict(gp: GPSettings) -> dict[str, Any]:
     """``gp`` for the fingerprint, spelled as it always was, so that no campaign's
     fingerprint changes: the fields, ``n_conf`` unless a δ is stated (then
@@ -395,8 +426,9 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
     for key, range_data in parameters_data.items():
         key_path = f"{path}.parameters.{key}"
         check_name(key, key_path)
-        fields = dict(_mapping(range_data, key_path, required=("low", "high", "step", "unit"),
-                               optional=("length_scale", "resolution")))
+        fields = dict(_mapping(range_data, key_path, required=("low", "high", "unit"),
+                               optional=("step", "length_scale", "resolution")))
+        fields.setdefault("step", None)  # no step: a continuous range
         if ("length_scale" in fields) == ("resolution" in fields):
             raise CampaignError(key_path, "give exactly one of length_scale and resolution")
         if "resolution" in fields:

@@ -36,11 +36,15 @@ workers.
 
 The Algorithm-1 verifier of one requirement is
 :class:`~test_manager.search.verifier.Verifier`; this module uses only its
-public interface.
+public interface, which the candidate search
+(:class:`~test_manager.search.falsifier.Falsifier`, for cases without a
+grid that fits) shares: a ``factory`` builds one of either per requirement.
+Points are told apart by :meth:`CaseDefinition.key` (the flat grid index on
+a grid, the values otherwise).
 """
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Literal
@@ -50,6 +54,9 @@ from .verifier import GPSettings, Observation, Verdict, Verifier, VerifierError,
 
 Mode = Literal["shared", "separate"]
 MODES: tuple[str, ...] = ("shared", "separate")
+
+#: ``factory(case, requirement, budget=, seed=, settings=)``: one requirement's verifier.
+VerifierFactory = Callable[..., Verifier]
 
 
 @dataclass(frozen=True)
@@ -76,25 +83,27 @@ class CampaignVerifier:
     """The verifiers of one case, fed by simulations that score all requirements.
 
     ``requirements`` defaults to the case's; ``budget`` counts simulations
-    per case (shared) or per case × requirement (separate). Several asks may
-    be pending at once (see the module docstring).
+    per case (shared) or per case × requirement (separate); ``factory``
+    builds each requirement's verifier (default :class:`Verifier`). Several
+    asks may be pending at once (see the module docstring).
     """
 
     #: Attempts at a grid point before it is excluded as invalid.
     MAX_ATTEMPTS = 2
 
     def __init__(self, case: CaseDefinition, *, mode: Mode = "shared", budget: int, seed: int,
-                 settings: GPSettings | None = None) -> None:
+                 settings: GPSettings | None = None,
+                 factory: VerifierFactory = Verifier) -> None:
         self.case = case
         self.mode: Mode = check_choice(mode, "mode", MODES)  # type: ignore[assignment]
         self.settings = settings if settings is not None else GPSettings()
-        self._verifiers = {requirement: Verifier(case, requirement, budget=budget, seed=seed,
-                                                 settings=self.settings)
+        self._verifiers = {requirement: factory(case, requirement, budget=budget, seed=seed,
+                                                settings=self.settings)
                            for requirement in case.requirements}
-        self._pending: dict[int, Ask] = {}  # outstanding asks by grid index, in ask order
+        self._pending: dict[object, Ask] = {}  # outstanding asks by point key, in ask order
         # Invalid runs to ask again, in order; their points stay pending in the verifiers.
         self._retries: list[Ask] = []
-        self._invalid_attempts: dict[tuple[str, int], int] = {}
+        self._invalid_attempts: dict[tuple[str, object], int] = {}
         self._simulations = 0
         self._invalid_runs = 0
         self._contradictions: list[tuple[str, Observation]] = []
@@ -143,7 +152,7 @@ class CampaignVerifier:
             return None
         if self._retries:
             retry = self._retries[0]
-            return self._make_ask(self.case.index_of(retry.point), retry.run_key,
+            return self._make_ask(retry.point, retry.run_key,
                                   tuple(r for r in retry.requirements
                                         if self._verifiers[r].verdict is Verdict.RUNNING))
         if self.mode == "separate":
@@ -157,7 +166,7 @@ class CampaignVerifier:
             serving, run_key = running, self.case.name
         if proposal is None:
             return None
-        return self._make_ask(proposal.index, run_key, tuple(v.requirement for v in serving))
+        return self._make_ask(proposal.point, run_key, tuple(v.requirement for v in serving))
 
     def ask(self, point: Mapping[str, float] | None = None) -> Ask | None:
         """Ask the next run: it is pending until told. Each call asks another
@@ -180,7 +189,7 @@ class CampaignVerifier:
             self._retries.pop(0)  # its point is still pending in the verifiers
         else:
             if point is not None:
-                ask = self._make_ask(self._index(point), ask.run_key, ask.requirements)
+                ask = self._make_ask(point, ask.run_key, ask.requirements)
             index = self._index(ask.point)
             for requirement in ask.requirements:  # all askable, or none asked
                 self._verifiers[requirement].check_askable(index)
@@ -227,7 +236,7 @@ class CampaignVerifier:
         if self._pending or self._simulations or self._invalid_runs:
             raise VerifierError(f"case {self.case.name!r} has run already; a warm start comes "
                                 "before its first run")
-        index = self.case.index_of(point)
+        index = self.case.key(point)
         told = tuple(name for name, verifier in self._verifiers.items()
                      if name in robustness and verifier.verdict is Verdict.RUNNING
                      and not verifier.is_observed(index))
@@ -255,21 +264,26 @@ class CampaignVerifier:
             self._retries.append(ask)
         self._drop_obsolete()
 
-    def _index(self, point: Mapping[str, float]) -> int:
+    def _index(self, point: Mapping[str, float]) -> object:
         try:
-            return self.case.index_of(point)
+            return self.case.key(point)
         except CampaignError as error:
             raise VerifierError(str(error)) from error
 
-    def _make_ask(self, index: int, run_key: str, requirements: tuple[str, ...]) -> Ask:
-        point = self.case.point(index)
+    def _make_ask(self, point: Mapping[str, float], run_key: str,
+                  requirements: tuple[str, ...]) -> Ask:
+        try:
+            point = self.case.canonical(point)
+        except CampaignError as error:
+            raise VerifierError(str(error)) from error
+        index = self.case.key(point)
         return Ask(case=self.case.name, scenario=self.case.scenario, run_key=run_key,
                    point=MappingProxyType(point),
                    parameters=MappingProxyType(self.case.scenario_parameters(point)),
                    requirements=requirements,
                    attempt=self._invalid_attempts.get((run_key, index), 0) + 1)
 
-    def _take_pending(self, point: Mapping[str, float]) -> tuple[int, Ask]:
+    def _take_pending(self, point: Mapping[str, float]) -> tuple[object, Ask]:
         if not self._pending:
             raise VerifierError(f"no run of case {self.case.name!r} is outstanding; "
                                 f"ask() before telling {dict(point)}")
@@ -286,7 +300,7 @@ class CampaignVerifier:
         self._pending = {i: a for i, a in self._pending.items() if running & set(a.requirements)}
         self._retries = [a for a in self._retries if running & set(a.requirements)]
 
-    def _note_contradictions(self, index: int, ask: Ask, robustness: Mapping[str, float],
+    def _note_contradictions(self, index: object, ask: Ask, robustness: Mapping[str, float],
                              told: Sequence[str]) -> None:
         for requirement, value in robustness.items():
             if requirement not in told and value < 0 \

@@ -6,6 +6,12 @@ grid P is the full grid ``low:step:high`` per swept parameter, inclusive at
 both ends, like the reference implementation (Case 1: θ = -160:1:160 deg,
 321 points; Case 2: θ = -60:2:60 deg × U = 0:0.5:20 m/s, 2501 points).
 
+A parameter without a step is a continuous range [low, high]; a case with
+one, or with a grid too large to hold (:meth:`CaseDefinition.grid_fits`), is
+searched on candidates instead of its grid (``search/falsifier.py``). A
+point's identity in a search is :meth:`CaseDefinition.key`: its flat grid
+index on a grid case, its values (stepped ones on their grid) otherwise.
+
 Grid layout: the first parameter varies slowest (C order, ``indexing="ij"``),
 so a flat grid index is ``numpy.ravel_multi_index(axis_indices, shape)``.
 Values are built from integer counts with ``numpy.linspace`` so no float
@@ -34,11 +40,16 @@ import numpy as np
 #: Names of cases, parameters and requirements.
 NAME_PATTERN = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
 
-#: Largest grid a case may define. The grid itself is small (k floats per
+#: Largest grid the grid search holds. The grid itself is small (k floats per
 #: point) but the search keeps one posterior row per observation for every
 #: point (see :func:`search_memory_bytes`); past this count even a short
-#: search does not fit in memory.
+#: search does not fit in memory, and a case is searched on candidates.
 MAX_GRID_POINTS = 1_000_000
+
+#: Most swept parameters a case may have: the candidate search's GP models
+#: 6-12 (an encounter of three targets has 10); past 16 a budget of hundreds
+#: of simulations learns nothing a model could use.
+MAX_SWEPT_PARAMETERS = 16
 
 #: Memory a search may use for its posterior caches, in bytes.
 MAX_SEARCH_BYTES = 2 * 1024**3
@@ -135,20 +146,22 @@ def _parses_as_float(text: str) -> bool:
 
 @dataclass(frozen=True)
 class ParameterRange:
-    """One swept parameter: the grid ``low:step:high`` (both ends included).
+    """One swept parameter: the grid ``low:step:high`` (both ends included), or
+    the continuous range [low, high] when ``step`` is None.
 
     ``low``, ``high`` and ``step`` are in ``unit``; ``length_scale`` is the
     GP's ARD length scale for this parameter, also in ``unit``;
     ``resolution`` the narrowest failure region [unit] the user asked not to
     miss when the length scale was planned from it (else None).
     ``high - low`` must be a whole number of steps, so the grid ends exactly
-    at ``high`` (a range that does not is refused, not silently shortened).
+    at ``high`` (a range that does not is refused, not silently shortened);
+    a continuous range must have high > low.
     """
 
     name: str
     low: float
     high: float
-    step: float
+    step: float | None
     length_scale: float
     unit: str
     resolution: float | None = None
@@ -158,23 +171,37 @@ class ParameterRange:
         path = self.name
         low = check_number(self.low, f"{path}.low")
         high = check_number(self.high, f"{path}.high")
-        step = check_number(self.step, f"{path}.step", minimum=0.0, strict=True)
+        step = (None if self.step is None else
+                check_number(self.step, f"{path}.step", minimum=0.0, strict=True))
         check_number(self.length_scale, f"{path}.length_scale", minimum=0.0, strict=True)
         if not isinstance(self.unit, str) or not self.unit:
             raise CampaignError(f"{path}.unit", f"must be a non-empty string, got {self.unit!r}")
         if low > high:
             raise CampaignError(f"{path}.high", f"must be >= low ({low:g}), got {high:g}")
-        intervals = (high - low) / step
-        if abs(intervals - round(intervals)) > _GRID_TOLERANCE * max(1.0, intervals):
-            raise CampaignError(f"{path}.step", f"high - low = {high - low:g} must be a whole "
-                                                f"number of steps, got step {step:g}")
+        if step is None:
+            if not high > low:
+                raise CampaignError(f"{path}.high", f"a continuous range (no step) must have "
+                                                    f"high > low ({low:g}), got {high:g}; a "
+                                                    f"single value belongs under fixed")
+        else:
+            intervals = (high - low) / step
+            if abs(intervals - round(intervals)) > _GRID_TOLERANCE * max(1.0, intervals):
+                raise CampaignError(f"{path}.step", f"high - low = {high - low:g} must be a "
+                                                    f"whole number of steps, got step {step:g}")
         for attribute, number in (("low", low), ("high", high), ("step", step),
                                   ("length_scale", float(self.length_scale))):
             object.__setattr__(self, attribute, number)
 
     @property
+    def continuous(self) -> bool:
+        """Whether the range has no step (any value in [low, high])."""
+        return self.step is None
+
+    @property
     def count(self) -> int:
-        """Number of grid values, both ends included."""
+        """Number of grid values, both ends included (a continuous range has none)."""
+        if self.step is None:
+            raise CampaignError(self.name, "is a continuous range; it has no grid values")
         return int(round((self.high - self.low) / self.step)) + 1
 
     @property
@@ -184,12 +211,25 @@ class ParameterRange:
 
     def axis_index(self, value: float) -> int:
         """Index of ``value`` on this axis; raises if it is not a grid value."""
+        if self.step is None:
+            raise CampaignError(self.name, "is a continuous range; it has no grid index")
         position = (float(value) - self.low) / self.step
         index = int(round(position))
         if not 0 <= index < self.count or abs(position - index) > _GRID_TOLERANCE * max(1.0, abs(position)):
             raise CampaignError(self.name, f"{value!r} is not on the grid "
                                            f"{self.low:g}:{self.step:g}:{self.high:g} {self.unit}")
         return index
+
+    def check_value(self, value: object) -> float:
+        """``value`` as a float of this range: on the grid when stepped, in [low, high]
+        when continuous; raises :class:`CampaignError` otherwise."""
+        number = check_number(value, self.name)
+        if self.step is not None:
+            return float(self.values[self.axis_index(number)])
+        if not self.low <= number <= self.high:
+            raise CampaignError(self.name, f"{number!r} is outside the range "
+                                           f"[{self.low:g}, {self.high:g}] {self.unit}")
+        return number
 
 
 def search_memory_bytes(n_points: int, n_dims: int, n_observations: int) -> int:
@@ -273,11 +313,10 @@ class CaseDefinition:
                                                                ScenarioSource):
             raise CampaignError("scenario_source", f"must be a ScenarioSource or None, got "
                                                    f"{self.scenario_source!r}")
-        n_points = math.prod(p.count for p in parameters)
-        if n_points > MAX_GRID_POINTS:
-            raise CampaignError("parameters", f"the grid has {n_points:,} points; the limit is "
-                                              f"{MAX_GRID_POINTS:,} (a search keeps {8 * n_points:,} "
-                                              f"bytes per observation): use coarser steps")
+        if len(parameters) > MAX_SWEPT_PARAMETERS:
+            raise CampaignError("parameters", f"sweeps {len(parameters)} parameters; the limit "
+                                              f"is {MAX_SWEPT_PARAMETERS} (fix the others under "
+                                              f"fixed)")
         object.__setattr__(self, "parameters", parameters)
         object.__setattr__(self, "fixed", MappingProxyType(fixed))
         object.__setattr__(self, "requirements", requirements)
@@ -304,6 +343,50 @@ class CaseDefinition:
         return math.prod(self.shape)
 
     @property
+    def gridded(self) -> bool:
+        """Whether every swept parameter has a step (the case has a grid P)."""
+        return not any(p.continuous for p in self.parameters)
+
+    def grid_fits(self, budget: int, *, limit_bytes: int = MAX_SEARCH_BYTES) -> bool:
+        """Whether the grid search can hold this case for a search of ``budget``
+        simulations: it has a grid of at most :data:`MAX_GRID_POINTS` points within
+        the memory limit."""
+        if not self.gridded or self.n_points > MAX_GRID_POINTS:
+            return False
+        try:
+            self.check_memory(min(budget, self.n_points), limit_bytes=limit_bytes)
+        except CampaignError:
+            return False
+        return True
+
+    def check_grid(self) -> None:
+        """Refuse a case the grid search cannot hold at all: continuous ranges, or more
+        than :data:`MAX_GRID_POINTS` grid points."""
+        continuous = [p.name for p in self.parameters if p.continuous]
+        if continuous:
+            raise CampaignError("parameters", f"{', '.join(continuous)} has no step; the grid "
+                                              f"search needs a step on every parameter")
+        if self.n_points > MAX_GRID_POINTS:
+            raise CampaignError("parameters", f"the grid has {self.n_points:,} points; the "
+                                              f"limit is {MAX_GRID_POINTS:,} (a search keeps "
+                                              f"{8 * self.n_points:,} bytes per observation): "
+                                              f"use coarser steps")
+
+    def key(self, point: Mapping[str, float]) -> int | tuple[float, ...]:
+        """A point's identity in a search: its flat grid index on a grid case, else its
+        values in axis order (each checked by :meth:`ParameterRange.check_value`)."""
+        if self.gridded and self.n_points <= MAX_GRID_POINTS:
+            return self.index_of(point)
+        self._check_names(point)
+        values = []
+        for parameter in self.parameters:
+            try:
+                values.append(parameter.check_value(point[parameter.name]))
+            except CampaignError as error:
+                raise error.within(self.name) from None
+        return tuple(values)
+
+    @property
     def length_scales(self) -> np.ndarray:
         """GP length scale per axis, in each parameter's unit."""
         return np.array([p.length_scale for p in self.parameters], dtype=float)
@@ -319,6 +402,7 @@ class CaseDefinition:
     def check_memory(self, n_observations: int, *, limit_bytes: int = MAX_SEARCH_BYTES) -> None:
         """Refuse a search of up to ``n_observations`` that would not fit in memory:
         one verifier (one GP posterior) per requirement of the case."""
+        self.check_grid()
         gps = len(self.requirements)
         needed = gps * search_memory_bytes(self.n_points, len(self.parameters), n_observations)
         if needed > limit_bytes:
@@ -328,13 +412,16 @@ class CaseDefinition:
                                               f"bytes; the limit is {limit_bytes:,}: use coarser "
                                               f"steps or a smaller budget")
 
-    def index_of(self, point: Mapping[str, float]) -> int:
-        """Flat grid index of ``point`` (swept parameter name -> value)."""
+    def _check_names(self, point: object) -> None:
         if not isinstance(point, Mapping):
             raise CampaignError(self.name, f"a point must be a mapping of {list(self.names)}, got {point!r}")
         if set(point) != set(self.names):
             raise CampaignError(self.name, f"a point must give exactly {list(self.names)}, "
                                            f"got {sorted(point)}")
+
+    def index_of(self, point: Mapping[str, float]) -> int:
+        """Flat grid index of ``point`` (swept parameter name -> value)."""
+        self._check_names(point)
         axis = [parameter.axis_index(point[parameter.name]) for parameter in self.parameters]
         return int(np.ravel_multi_index(axis, self.shape))
 
@@ -342,7 +429,14 @@ class CaseDefinition:
         """The grid point at flat ``index`` as {name: value}."""
         if not 0 <= index < self.n_points:
             raise CampaignError(self.name, f"grid index must be in [0, {self.n_points}), got {index}")
-        return {name: float(value) for name, value in zip(self.names, self.grid[index])}
+        axis = np.unravel_index(index, self.shape)
+        return {p.name: float(p.values[i]) for p, i in zip(self.parameters, axis)}
+
+    def canonical(self, point: Mapping[str, float]) -> dict[str, float]:
+        """``point`` as the search asks it: a grid point's exact grid values, a
+        continuous value as given (checked by :meth:`key`)."""
+        key = self.key(point)
+        return self.point(key) if isinstance(key, int) else dict(zip(self.names, key))
 
     def snap(self, coordinates: np.ndarray) -> np.ndarray:
         """Flat indices of the grid points nearest to continuous points.
@@ -359,5 +453,5 @@ class CaseDefinition:
 
     def scenario_parameters(self, point: Mapping[str, float]) -> dict[str, float]:
         """Every scenario parameter for ``point``: swept values, then fixed ones."""
-        self.index_of(point)
+        self.key(point)
         return {**{name: float(point[name]) for name in self.names}, **self.fixed}

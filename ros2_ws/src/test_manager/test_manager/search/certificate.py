@@ -59,7 +59,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage, stats
 
-from .case import CaseDefinition, check_int, check_number
+from .case import CaseDefinition, ParameterRange, check_int, check_number
 
 #: Family-wise level of the outlier test on the leave-one-out errors.
 OUTLIER_LEVEL = 0.01
@@ -186,8 +186,7 @@ def box_points(case: CaseDefinition, ratio: float) -> tuple[int, ...]:
     """Grid points per axis of a failure box ``ratio`` length scales wide: the points
     within ratio·ℓ_i/2 of its centre on every axis i, or the whole axis where it is
     shorter (so that a box always fits, and a small grid still needs a run)."""
-    return tuple(min(2 * int(math.floor(ratio * p.length_scale / 2 / p.step + 1e-9)) + 1,
-                     p.count) for p in case.parameters)
+    return tuple(box_points_of(p, ratio) for p in case.parameters)
 
 
 def box_centres(mask: np.ndarray, case: CaseDefinition, ratio: float) -> np.ndarray:
@@ -213,5 +212,21 @@ def simulation_floor(case: CaseDefinition, ratio: float) -> int:
     """The fewest simulations with which *any* search can claim a resolution of
     ``ratio`` length scales on ``case``'s grid: the number of disjoint failure boxes
     of that width that fit in it. Each must hold a simulated point, or a failure
-    filling it goes unseen; so no method, GP or not, verifies with fewer."""
-    return int(np.prod([n // w for n, w in zip(case.shape, box_points(case, ratio))]))
+    filling it goes unseen; so no method, GP or not, verifies with fewer. A
+    continuous axis of span s holds floor(s / (ratio·ℓ)) such boxes (at least one);
+    the product over the axes can exceed any budget (it is a Python int)."""
+    floor = 1
+    for parameter in case.parameters:
+        if parameter.continuous:
+            width = ratio * parameter.length_scale
+            floor *= max(1, int(math.floor((parameter.high - parameter.low) / width + 1e-9)))
+        else:
+            floor *= parameter.count // box_points_of(parameter, ratio)
+    return floor
+
+
+def box_points_of(parameter: ParameterRange, ratio: float) -> int:
+    """Grid points of a stepped ``parameter`` in a box ``ratio`` length scales wide
+    (:func:`box_points` for one axis)."""
+    return min(2 * int(math.floor(ratio * parameter.length_scale / 2 / parameter.step + 1e-9))
+               + 1, parameter.count)

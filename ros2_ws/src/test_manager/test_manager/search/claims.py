@@ -39,12 +39,14 @@ is one more subclass, made by the confidence that states it.
 """
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+from scipy import stats
 
 from . import certificate
 from .case import CampaignError, CaseDefinition, check_number
@@ -642,7 +644,94 @@ class ExhaustiveClaim(Claim):
                 "validation": "not needed (every grid point simulated)"}
 
 
-__all__ = ["BOUND_NOT_COVERED", "BoundClaim", "CalibratedScale", "Check", "Claim", "Confidence",
+def space(case: CaseDefinition) -> str:
+    """``theta -160…160 deg (continuous)`` or ``(step 1)`` for every axis, joined by ×."""
+    return " × ".join(f"{p.name} {p.low:g}…{p.high:g} {p.unit} "
+                      + ("(continuous)" if p.continuous else f"(step {p.step:g})")
+                      for p in case.parameters)
+
+
+def binomial_upper_bound(runs: int, violations: int, delta: float) -> float:
+    """The exact (Clopper–Pearson) one-sided upper confidence bound, at level 1 − δ,
+    on the probability of a violation from ``violations`` in ``runs`` independent
+    runs: the q with P(Binomial(runs, q) <= violations) = δ; 1 when every run
+    violates or there is none. With no violation it is 1 − δ^(1/runs)."""
+    if runs == 0 or violations >= runs:
+        return 1.0
+    if violations == 0:
+        return float(-math.expm1(math.log(delta) / runs))
+    return float(stats.beta.ppf(1.0 - delta, violations + 1, runs - violations))
+
+
+@dataclass(frozen=True)
+class BinomialClaim(Claim):
+    """What a candidate search states when a covered verification is out of its
+    budget: from ``runs`` uniform independent draws of the parameter space (the
+    uniform runs of ``search/falsifier.py``), of which ``violations`` violated the
+    requirement, the fraction of the space (under the uniform distribution) where
+    it is violated is at most ``bound``, with confidence 1 − ``delta`` (exact
+    binomial bound, :func:`binomial_upper_bound`). ``delta_given``: the campaign
+    stated δ (else the search's default). ``grid_points`` is 0: the claim is about
+    the space ``region``, not a grid."""
+
+    runs: int
+    violations: int
+    delta: float
+    delta_given: bool
+    bound: float
+
+    kind = "binomial"
+    title = "Violating fraction bounded (exact binomial)"
+
+    @classmethod
+    def of(cls, case: CaseDefinition, requirement: str, *, runs: int, violations: int,
+           delta: float, delta_given: bool) -> BinomialClaim:
+        """The claim of ``violations`` in ``runs`` uniform runs at confidence 1 − δ."""
+        return cls(case=case.name, requirement=requirement, grid_points=0, region=space(case),
+                   runs=runs, violations=violations, delta=delta, delta_given=delta_given,
+                   bound=binomial_upper_bound(runs, violations, delta))
+
+    def summary(self) -> str:
+        """The claim in one phrase, for a verdict's detail."""
+        return (f"violating fraction <= {self.bound:.3g} at confidence {1 - self.delta:g} "
+                f"({self.violations} of {self.runs} uniform runs)")
+
+    def words(self) -> str:
+        return ("A covered verification at the case's resolution needs more simulations than "
+                "the budget (docs/verification.md, \"The simulation floor\"). Of the runs, those "
+                "drawn independently and uniformly at random from the parameter space (each "
+                "continuous range uniform, each stepped one uniform over its values) bound the "
+                "fraction of the space where the requirement is violated: it is at most q, "
+                "with confidence 1 − δ (exact binomial, Clopper–Pearson; with no violation "
+                "q = 1 − δ^(1/n)). The other runs searched for a counterexample and found none.")
+
+    def not_covered(self) -> str:
+        return ("failure regions smaller than q of the space (they may exist: a fraction is "
+                "bounded, not excluded); another distribution of the parameters than the "
+                "uniform one; points whose runs were invalid")
+
+    def numbers(self) -> dict[str, str]:
+        return {"uniform runs": str(self.runs), "violations": str(self.violations),
+                "δ": f"{self.delta:g}" + ("" if self.delta_given else " (default)"),
+                "q (violating fraction at most)": f"{self.bound:.4g}"}
+
+    def fields(self) -> dict[str, Any]:
+        return {"runs": self.runs, "violations": self.violations, "delta": self.delta,
+                "delta_given": self.delta_given, "bound": self.bound, "resolution": None,
+                "model": "none (uniform random runs)", "validation": "not needed"}
+
+    def row(self) -> dict[str, str]:
+        axes = self.region.count(" × ") + 1
+        return {"case": self.case, "requirement": self.requirement,
+                "space": f"{axes} parameter{'s' if axes != 1 else ''}, uniform", **self.numbers()}
+
+    def statement(self) -> str:
+        return (f"{self.words()} For {self.requirement} on {self.case} ({self.region}): "
+                f"{self.summary()}, so q = {self.bound:.4g} at δ = {self.delta:g}.")
+
+
+__all__ = ["BOUND_NOT_COVERED", "BinomialClaim", "BoundClaim", "CalibratedScale", "Check", "Claim", "Confidence",
            "CoverResolution", "Evidence", "ExhaustiveClaim", "FittedScale", "FixedMultiplier",
            "FixedScale", "Part", "Resolution", "Review", "ScaleModel", "StatedDelta",
-           "TABLE4_N_CONF", "Validation", "ValidationGate", "region", "share_text"]
+           "TABLE4_N_CONF", "Validation", "ValidationGate", "binomial_upper_bound", "region", "share_text",
+           "space"]
