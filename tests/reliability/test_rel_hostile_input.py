@@ -27,6 +27,8 @@ from test_manager.orchestration.isolation import allocate_domain
 
 BASE = REL_CAMPAIGN.read_text()
 THETA = "theta: {low: -160, high: 160, step: 40, length_scale: 40, unit: deg}"
+CONTINUOUS = "theta: {low: -160, high: 160, length_scale: 40, unit: deg}"
+GRID_SEARCH = "search: {method: grid}\n"
 LONG_FORMULA = "always (" + " and ".join(f"d >= {i}" for i in range(5000)) + ")"
 
 
@@ -60,12 +62,42 @@ BAD_CAMPAIGNS = {
     "step not dividing the range": (edited("step: 40", "step: 30"),
                                     ["cases[0].parameters.theta.step: high - low = 320 must be a "
                                      "whole number of steps"]),
-    "huge grid": (edited("step: 40", "step: 0.0001"),
-                  ["cases[0].parameters: the grid has 3,200,001 points; the limit is 1,000,000"]),
+    # Without search.method: grid these are searched on candidates (test_falsifier.py).
+    "huge grid for the grid search": (
+        GRID_SEARCH + edited("step: 40", "step: 0.0001"),
+        ["cases[0].parameters: the grid has 3,200,001 points; the limit is 1,000,000"]),
     "search too big for memory": (
-        edited("step: 40", "step: 0.001").replace("budget: 3", "budget: 1000"),
+        GRID_SEARCH + edited("step: 40", "step: 0.001").replace("budget: 3", "budget: 1000"),
         ["cases[0].parameters: a search of 1000 observations on 320,001 grid points for 2 "
          "requirement(s) (one GP each) needs ~5,161,616,080 bytes; the limit is 2,147,483,648"]),
+    "continuous range with low > high": (
+        edited(THETA, CONTINUOUS.replace("low: -160, high: 160", "low: 160, high: -160")),
+        ["cases[0].parameters.theta.high: must be >= low (160), got -160"]),
+    "continuous range of no width": (
+        edited(THETA, CONTINUOUS.replace("low: -160, high: 160", "low: 20, high: 20")),
+        ["cases[0].parameters.theta.high: a continuous range (no step) must have high > low "
+         "(20), got 20; a single value belongs under fixed"]),
+    "infinite bound of a continuous range": (
+        edited(THETA, CONTINUOUS.replace("low: -160", "low: -.inf")),
+        ["cases[0].parameters.theta.low: must be finite, got -inf"]),
+    "100 swept parameters": (
+        edited(THETA, THETA + "".join(f"\n      p{i}: {{low: 0, high: 1, length_scale: 1, "
+                                      f"unit: m}}" for i in range(99))),
+        ["cases[0].parameters: sweeps 100 parameters; the limit is 16 (fix the others under "
+         "fixed)"]),
+    # A step on one parameter and none on another is allowed on candidates (a stepped
+    # axis snaps to its grid), not in the grid search.
+    "a step on one parameter, none on another, for the grid search": (
+        GRID_SEARCH + edited(THETA, THETA + "\n      duration: {low: 150, high: 200, "
+                                            "length_scale: 20, unit: s}")
+        .replace("fixed: {duration: 150}", "fixed: {}"),
+        ["cases[0].parameters: duration has no step; the grid search needs a step on every "
+         "parameter"]),
+    "unknown search method": ("search: {method: annealing}\n" + BASE,
+                              ["search.method: must be one of auto, grid, falsify, got "
+                               "'annealing'"]),
+    "uniform share of nothing": ("search: {uniform_share: 0}\n" + BASE,
+                                 ["search.uniform_share: must be > 0, got 0"]),
     "sample periods": (edited("sim: {ca_timeout: 3.0}", "sim: {ca_timeout: 3.0, ca_period: 0.7}"),
                        ["sim.ca_period: SimConfig.ca_period / sample_period = 0.7 / 0.5 (ratio "
                         "1.4) is not allowed: it must be a positive integer"]),

@@ -135,10 +135,12 @@ BAD = {
     "zero length scale": (lambda c: theta(c).update(length_scale=0), "cases[1].parameters.theta.length_scale: must be > 0"),
     "nan fixed": (lambda c: c["cases"][1].update(fixed={"range": float("nan")}), "cases[1].fixed.range: must be finite"),
     "fixed and swept": (lambda c: c["cases"][1].update(fixed={"obstacle_speed": 3.0}), "cases[1].fixed.obstacle_speed: is also a swept"),
-    "huge grid": (lambda c: theta(c, 0).update(step=0.0001), "cases[0].parameters: the grid has 3,200,001 points"),
+    # With search.method auto (the default) these two are searched on candidates.
+    "huge grid": (lambda c: (theta(c, 0).update(step=0.0001), c.update(search={"method": "grid"})),
+                  "cases[0].parameters: the grid has 3,200,001 points"),
     "grid too big for the budget": (
         lambda c: (theta(c).update(step=0.25), c["cases"][1]["parameters"]["obstacle_speed"].update(step=0.1),
-                   c.update(budget=3000)),
+                   c.update(budget=3000), c.update(search={"method": "grid"})),
         "cases[1].parameters: a search of 3000 observations on 96,681 grid points"),
     "bad mode": (lambda c: c.update(mode="both"), "mode: must be one of shared, separate, got 'both'"),
     "bad variance": (lambda c: c["gp"].update(variance="predictive"), "gp.variance: must be one of latent, observation"),

@@ -463,6 +463,10 @@ def _case(value: object, path: str, campaign_requirements: tuple[str, ...],
 
 
 def _check_search_fits(case: CaseDefinition, budget: int, gp: GPSettings, path: str) -> None:
+    try:
+        case.check_grid()
+    except CampaignError as error:
+        raise error.within(path) from None
     if gp.n_seed > min(budget, case.n_points):
         raise CampaignError("gp.n_seed", f"must be <= budget ({budget}) and <= the "
                                          f"{case.n_points} grid points of {path} "
