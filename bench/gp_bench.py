@@ -23,8 +23,15 @@ shared-mode ask+tell time (3 GPs) at 10, 50 and 100 observations, the
 process's peak resident memory, and the estimate the campaign loader checks
 (``search_memory_bytes``, per GP) for comparison.
 
-    python3 bench/gp_bench.py            # everything (about 2 minutes)
+Last, the candidate search (search/falsifier.py) on 10 continuous parameters:
+ask+tell at 300 and 1000 observations (median and mean: every 10th tell
+refits the local GP's hyperparameters) and the peak resident memory, for one
+requirement and for three in shared mode (targets: < 50 ms and < 1 GiB at
+1000 observations).
+
+    python3 bench/gp_bench.py            # everything (about 4 minutes)
     python3 bench/gp_bench.py --grid 4   # one of the large grids only
+    python3 bench/gp_bench.py --candidates single   # the candidate search only
 """
 from __future__ import annotations
 
@@ -53,6 +60,7 @@ from test_manager.orchestration.direct import simulate  # noqa: E402
 from test_manager.search.campaign_search import CampaignVerifier  # noqa: E402
 from test_manager.search.claims import (CalibratedScale, CoverResolution, StatedDelta,  # noqa: E402
                                         ValidationGate)
+from test_manager.search.falsifier import Falsifier  # noqa: E402
 from test_manager.search.verifier import GPSettings, Verifier  # noqa: E402
 
 CHECKPOINTS = (10, 100, 300)
@@ -115,6 +123,43 @@ def bench_grid(k: int) -> None:
           + f" obs; peak RSS {peak / 2**20:7.0f} MiB; estimate {estimate / 2**20:6.0f} MiB "
             f"per GP at {max(GRID_CHECKPOINTS)} obs (x{len(REQUIREMENTS)} GPs = "
             f"{len(REQUIREMENTS) * estimate / 2**20:.0f} MiB)", flush=True)
+
+
+#: Observations at which the candidate search is timed (10 continuous parameters).
+CANDIDATE_CHECKPOINTS = (300, 1000)
+
+
+def bench_candidates(shared: bool) -> None:
+    """Ask+tell of the candidate search (search/falsifier.py) on 10 continuous
+    parameters up to 1000 observations of a landscape with no failure; one
+    requirement or, ``shared``, three (3 searches per tell). Prints the median
+    and the mean (which includes the hyperparameter fit every 10th tell) around
+    each checkpoint, and the process's peak memory."""
+    params = tuple(ParameterRange(f"x{i}", 0.0, 1.0, None, 0.2, "-") for i in range(10))
+    requirements = REQUIREMENTS if shared else REQUIREMENTS[:1]
+    case = CaseDefinition("whole", "imazu_13", params, {}, requirements)
+    budget = max(CANDIDATE_CHECKPOINTS) + WINDOW
+    campaign = CampaignVerifier(case, mode="shared", budget=budget, seed=1,
+                                settings=GPSettings(), factory=Falsifier)
+
+    def step() -> None:
+        ask = campaign.ask()
+        x = np.array([ask.point[p.name] for p in params])
+        campaign.tell(ask.point, {r: 0.3 + 0.2 * np.sin(3 * x[:3].sum() + i) + 0.1 * x[5]
+                                  for i, r in enumerate(requirements)})
+        campaign.states
+
+    times = time_steps(step, budget)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
+    window = 20
+    cells = []
+    for n in CANDIDATE_CHECKPOINTS:
+        around = times[n - window:n]
+        cells.append(f"{statistics.median(around):7.1f} ms median, {statistics.fmean(around):7.1f}"
+                     f" ms mean at {n}")
+    print(f"candidate search, 10 continuous parameters, {len(requirements)} requirement(s): "
+          f"ask+tell " + "; ".join(cells) + f" obs (last {window} steps); peak RSS "
+          f"{peak / 2**20:.0f} MiB", flush=True)
 
 
 def time_steps(step, n_steps: int) -> list[float]:
@@ -213,6 +258,9 @@ def main() -> None:
     if sys.argv[1:2] == ["--grid"]:
         bench_grid(int(sys.argv[2]))
         return
+    if sys.argv[1:2] == ["--candidates"]:
+        bench_candidates(shared=sys.argv[2:3] == ["shared"])
+        return
     print(f"ask+tell on the {CASE2.n_points}-point Case-2 grid, median of {WINDOW} steps [ms]")
     print(f"{'configuration':34s}" + "".join(f"{n:>9d} obs" for n in CHECKPOINTS))
     rows = {f"Verifier variance={v}": bench_verifier(v) for v in ("latent", "observation")}
@@ -244,6 +292,10 @@ def main() -> None:
     print(f"\nshared mode (3 GPs) on larger grids, each in a fresh process, median of {WINDOW} steps")
     for k in (3, 4):
         subprocess.run([sys.executable, __file__, "--grid", str(k)], check=True)
+    print(f"\nthe candidate search on 10 continuous parameters, each in a fresh process "
+          f"(target < {TARGET_MS:.0f} ms and < 1 GiB at 1000 obs)")
+    for mode in ("single", "shared"):
+        subprocess.run([sys.executable, __file__, "--candidates", mode], check=True)
 
 
 if __name__ == "__main__":

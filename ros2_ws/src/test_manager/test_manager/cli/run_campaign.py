@@ -375,6 +375,8 @@ def main(argv: list[str], checkout: Checkout) -> int:
         say(f"campaign {config.name!r} ({len(config.cases)} case(s), "
             f"{len(config.requirements)} requirement(s), {config.mode} mode, "
             f"{args.backend} backend, CA {args.ca}) in {run_dir}")
+        for reach in config.reach():
+            say(reach.words())
         for warning in args.journal_warnings:
             say(f"warning: {warning}")
         if origin.warm_start is not None:

@@ -68,6 +68,11 @@ from .verifier import (Exclusion, GPSettings, Observation, Proposal, Verdict, Ve
                        VerifierError, VerifierState)
 
 
+#: Observations nearest the centre that a hyperparameter fit uses: a fit costs
+#: O(n²·k) per step of the optimiser, so it is kept to the closest ones.
+FIT_POINTS = 100
+
+
 @dataclass(frozen=True)
 class FalsifierSettings:
     """The candidate search's settings (campaign key ``search``).
@@ -82,8 +87,8 @@ class FalsifierSettings:
 
     uniform_share: float = 0.25
     n_init: int | None = None
-    candidates: int = 1024
-    local_points: int = 200
+    candidates: int = 512
+    local_points: int = 150
     refit_every: int = 10
     delta: float = 0.05
 
@@ -169,7 +174,8 @@ class Falsifier:
         self._pending: dict[object, dict[str, float]] = {}  # key -> point, in ask order
         self._asked = 0  # asks so far (the position of the next one)
         self._uniform_drawn = 0  # draws taken from the uniform stream
-        self._uniform_keys: set[object] = set()
+        self._uniform_keys: set[object] = set()  # asked as uniform draws
+        self._uniform_observed: list[int] = []  # their observation numbers
         self._region_keys: set[object] = set()  # asked from the trust region
         self._restart_left = self._n_init
         self._region_start = 0  # observations before the region's history
@@ -204,7 +210,7 @@ class Falsifier:
     @property
     def uniform_runs(self) -> int:
         """Observations that are uniform draws (the statistical claim's sample)."""
-        return sum(1 for o in self._observations if o.index in self._uniform_numbers())
+        return len(self._uniform_observed)
 
     @property
     def pending(self) -> tuple[dict[str, float], ...]:
@@ -278,6 +284,8 @@ class Falsifier:
         self._rows.append(self.cube.to_unit(self.cube.as_row(chosen))[0])
         self._pending.pop(key, None)
         self._proposed = False
+        if key in self._uniform_keys:
+            self._uniform_observed.append(observation.index)
         if key in self._region_keys:
             self._adapt_region(float(robustness), region_best)
         if self.n_obs >= self._n_init and self.n_obs - self._fitted_at >= self.options.refit_every:
@@ -405,15 +413,15 @@ class Falsifier:
             posterior.extend(rows, values)
         return posterior
 
-    def _local(self, centre: np.ndarray) -> np.ndarray:
-        """Observation numbers of the ``local_points`` observations nearest ``centre``
-        (distance in length scales; ties to the earlier observation)."""
+    def _local(self, centre: np.ndarray, count: int | None = None) -> np.ndarray:
+        """Observation numbers of the ``count`` (default ``local_points``) observations
+        nearest ``centre`` (distance in length scales; ties to the earlier one)."""
         if not self._rows:
             return np.empty(0, dtype=np.int64)
         scales = np.asarray(self._kernel_parts()[1])
         distance = np.sum(((np.array(self._rows) - centre) / scales) ** 2, axis=1)
         order = np.argsort(distance, kind="stable")
-        return np.sort(order[:self.options.local_points])
+        return np.sort(order[:self.options.local_points if count is None else count])
 
     def _region_centre(self) -> int:
         return min(self._observations[self._region_start:], key=lambda o: o.robustness).index
@@ -450,7 +458,7 @@ class Falsifier:
         self._fitted_at = self.n_obs
         centre = self._rows[self._region_centre()] if self.n_obs > self._region_start \
             else self._rows[int(np.argmin([o.robustness for o in self._observations]))]
-        local = self._local(centre)
+        local = self._local(centre, FIT_POINTS)
         gp = GaussianProcess(self.cube.length_scales(), sigma=self.settings.sigma,
                              sigma_n=self.settings.sigma_n, variance=self.settings.variance,
                              fit_hyperparameters=True)
@@ -464,9 +472,6 @@ class Falsifier:
         if not mean.size:
             return float("nan")
         return float(np.min(mean - self.n_conf * std))
-
-    def _uniform_numbers(self) -> set[int]:
-        return {self._keys[key] for key in self._uniform_keys if key in self._keys}
 
     def _update_verdict(self, observation: Observation) -> None:
         if observation.robustness < 0:
@@ -483,7 +488,7 @@ class Falsifier:
 
     def claim(self) -> BinomialClaim:
         """The statistical claim of the uniform runs so far."""
-        uniform = self._uniform_numbers()
+        uniform = self._uniform_observed
         violations = sum(1 for i in uniform if self._observations[i].robustness < 0)
         delta = self.settings.confidence.delta
         return BinomialClaim.of(self.case, self.requirement, runs=len(uniform),
