@@ -79,7 +79,7 @@ class FalsifierSettings:
 
     ``uniform_share`` of the asks after the initial design are uniform draws
     (0 < share <= 1); ``n_init`` uniform asks start the search and every
-    restart (None: 2k for k parameters); ``candidates`` Sobol points per
+    restart (None: max(4, ⌈k/2⌉) for k parameters); ``candidates`` Sobol points per
     trust-region ask; ``local_points`` observations in the local GP;
     ``refit_every`` observations between hyperparameter fits; ``delta`` the
     confidence of the statistical claim when the campaign states none.
@@ -120,8 +120,11 @@ class FalsifierSettings:
         object.__setattr__(self, "delta", delta)
 
     def initial(self, dims: int) -> int:
-        """Uniform asks at the start and after each restart, for ``dims`` parameters."""
-        return 2 * dims if self.n_init is None else self.n_init
+        """Uniform asks at the start and after each restart, for ``dims`` parameters:
+        max(4, ⌈dims/2⌉) unless given. Fewer than TuRBO's 2·dims: until the trust
+        region starts the search is uniform random sampling, and a falsification
+        budget of hundreds is better spent near the lowest robustness."""
+        return max(4, math.ceil(dims / 2)) if self.n_init is None else self.n_init
 
 
 @dataclass(frozen=True)
