@@ -151,7 +151,7 @@ def bench_candidates(shared: bool) -> None:
 
     times = time_steps(step, budget)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
-    window = 20
+    window = 100  # a mix of uniform and trust-region asks, refits included
     cells = []
     for n in CANDIDATE_CHECKPOINTS:
         around = times[n - window:n]
