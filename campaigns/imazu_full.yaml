@@ -14,7 +14,7 @@
 campaign: imazu_full
 mode: shared
 seed: 1
-budget: 100              # simulations per situation
+budget: 60               # simulations per situation
 
 gp:
   confidence: {delta: 0.01}   # the statistical claim's δ

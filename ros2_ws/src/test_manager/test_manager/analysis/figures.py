@@ -24,6 +24,7 @@ one to PNG.
 from __future__ import annotations
 
 import io
+import textwrap
 from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
@@ -252,12 +253,16 @@ def _slices(state: VerifierState, case: CaseDefinition, n_conf: float,
                     markeredgecolor="black", markersize=14)
             ax.set_xlabel(_axis_label(case, i))
             ax.set_ylabel(_axis_label(case, j))
-            fixed = ", ".join(f"{case.names[a]} = {through[case.names[a]]:.4g}" for a in others)
-            ax.set_title(f"{label}; {fixed}", fontsize=9 if k <= 4 else 7, wrap=True)
+            fixed = ", ".join(f"{case.names[a]} = {through[case.names[a]]:g}" for a in others)
+            # Past four parameters the values held are listed once, in the title.
+            ax.set_title(f"{label}; {fixed}" if k <= 4 else label, fontsize=9)
     figure.colorbar(mesh, ax=axes, label="ρ [-] (clipped to ±1)", shrink=0.6)
     lcb_text = "n/a" if np.isnan(state.min_lcb) else f"{state.min_lcb:+.3f}"
+    held = "" if k <= 4 else "\nthe others at " + textwrap.fill(
+        ", ".join(f"{name} = {through[name]:.4g}" for name in case.names), 110)
     figure.suptitle(f"{verdict_title(state)}  (min LCB {lcb_text})\nslices through the worst "
-                    "point found (star); dots: the observations on each slice", fontsize=11)
+                    f"point found (star); dots: the observations on each slice{held}",
+                    fontsize=11)
     return figure
 
 
