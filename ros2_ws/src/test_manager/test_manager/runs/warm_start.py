@@ -51,7 +51,7 @@ def select(records: Sequence[RunRecord], source: CampaignConfig, config: Campaig
             continue
         point = dict(record.parameters)
         try:
-            on_grid = new.point(new.index_of(point)) == point
+            on_grid = new.canonical(point) == point  # a grid point, or a continuous value
         except CampaignError:
             continue
         if not on_grid or new.scenario_parameters(point) != old.scenario_parameters(point):
