@@ -8,8 +8,8 @@
 # is printed before the campaign runs), so a case ends FALSIFIED with a
 # counterexample or INCONCLUSIVE with a bound on the fraction of the
 # space where a requirement is violated (exact binomial, δ = 0.01).
-# GP length scales: one fifth of each range. Results: docs/RESULTS.md,
-# "Whole encounters".
+# GP length scales: one fifth of each range. A whole run is 240
+# simulations, 1–2 s of CPU each on the direct backend.
 #   python3 scripts/run_campaign.py --campaign campaigns/imazu_full.yaml --backend direct
 campaign: imazu_full
 mode: shared
