@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import json
 
+import pytest
 import yaml
 
-from campaign_util import ROOT, run_cli
+from campaign_util import ROOT, journal, run_cli, run_dir_of
 from test_manager.cli import falsification_bench, run_campaign
 from test_manager.orchestration.composition import load_bench_campaign
 from test_manager.search.falsifier import Falsifier
@@ -27,37 +28,67 @@ def test_imazu_full_sweeps_every_parameter_of_four_situations_on_candidates():
     assert all(not reach.reachable for reach in config.reach())
 
 
-def test_a_ten_parameter_case_runs_end_to_end_with_its_claims(tmp_path, capsys):
+def _whole_campaign(tmp_path, name: str, budget: int):
+    """Imazu 13 of imazu_full.yaml with ``budget`` runs, two of them the initial
+    uniform design; one requirement keeps the report to one figure of slices."""
     data = yaml.safe_load(FULL.read_text())
-    # One requirement keeps the report to one figure of slices.
-    data.update(campaign="whole_e2e", budget=4, cases=data["cases"][1:2],
+    data.update(campaign="whole_e2e", budget=budget, cases=data["cases"][1:2],
                 requirements=["safety"])
     data["search"].update(n_init=2)
-    campaign = tmp_path / "whole.yaml"
+    campaign = tmp_path / name
     campaign.write_text(yaml.safe_dump(data))
-    code, out, err = run_cli(run_campaign, ["--campaign", str(campaign), "--backend", "direct",
-                                            "--out", str(tmp_path / "runs"),
-                                            "--fail-on", "none"], capsys)
+    return campaign
+
+
+def _run(tmp_path, capsys, campaign, out: str, *extra: str):
+    code, stdout, err = run_cli(run_campaign, ["--campaign", str(campaign), "--backend", "direct",
+                                               "--out", str(tmp_path / out), "--fail-on", "none",
+                                               *extra], capsys)
     assert code == 0, err
+    run_dir = run_dir_of(stdout)
+    return run_dir, stdout, json.loads((run_dir / "summary.json").read_text())["entries"][0]
+
+
+def test_a_ten_parameter_case_runs_end_to_end_with_its_claims(tmp_path, capsys):
+    run_dir, out, entry = _run(tmp_path, capsys, _whole_campaign(tmp_path, "whole.yaml", 4),
+                               "runs")
     assert "a covered verification at 1.5 length scales needs at least 59,049" in out
-    run_dir = next((tmp_path / "runs").iterdir())
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["reach"][0]["floor"] == 59049 and not summary["reach"][0]["reachable"]
-    entries = summary["entries"]
-    assert {e["verdict"] for e in entries} <= {"FALSIFIED", "INCONCLUSIVE"}
-    for entry in entries:
-        assert len(entry["sensitivity"]) == 10
-        assert any(f.endswith("_slices.png") for f in entry["figures"])
-        if entry["verdict"] == "INCONCLUSIVE":
-            claim = entry["claim"]
-            assert claim["kind"] == "binomial" and claim["delta"] == 0.01
-            assert claim["runs"] >= 2 and claim["bound"] == 1 - 0.01 ** (1 / claim["runs"])
+    # The built-in BC-MPC keeps its distance in these four runs (min ρ about +0.12).
+    assert entry["verdict"] == "INCONCLUSIVE" and entry["simulations"] == 4
+    # Runs 1-2 are the uniform design, runs 3-4 the trust region's: only the first two
+    # are the claim's sample.
+    claim = entry["claim"]
+    assert claim["kind"] == "binomial" and claim["delta"] == 0.01
+    assert claim["runs"] == 2 and claim["violations"] == 0
+    assert claim["bound"] == pytest.approx(1 - 0.01 ** (1 / 2), rel=1e-12)
+    assert len(entry["sensitivity"]) == 10
+    assert any(f.endswith("_slices.png") for f in entry["figures"])
     report = (run_dir / "report.md").read_text()
-    for section in ("## Reach of a covered verification", "## Sensitivities", "## Worst points"):
+    for section in ("## Reach of a covered verification", "## Claims", "## Sensitivities",
+                    "## Worst points"):
         assert section in report
-    journal = (run_dir / "journal.jsonl").read_text().splitlines()[1:]
-    assert len(journal) == 4
-    assert all(len(json.loads(line)["parameters"]) == 10 for line in journal)
+    assert "| imazu_13 | safety | 10 parameters, uniform | 2 | 0 | 0.01 | 0.9 |" in report
+    runs = journal(run_dir)
+    assert len(runs) == 4 and all(len(r["parameters"]) == 10 for r in runs)
+    # Each trust-region run lies in the box around the lowest robustness before it (side
+    # 0.8 of each range at the start; the direct backend runs one at a time).
+    ranges = load_bench_campaign(FULL).cases[1].parameters
+    for i in (2, 3):
+        centre = min(runs[:i], key=lambda r: r["robustness"]["safety"])["parameters"]
+        assert all(abs(runs[i]["parameters"][p.name] - centre[p.name])
+                   <= 0.4 * (p.high - p.low) + 1e-9 for p in ranges), i
+
+    # A warm start from it: its 4 runs count towards the budget of 6, not towards the
+    # claim; the 2 new runs are the next uniform draws (the first two are observed).
+    warm_dir, out, warm = _run(tmp_path, capsys, _whole_campaign(tmp_path, "warm.yaml", 6),
+                               "warm", "--warm-start", str(run_dir))
+    assert f"warm start: 4 runs of {run_dir}" in out
+    assert warm["simulations"] == 6 and len(journal(warm_dir)) == 2
+    assert not [r for r in journal(warm_dir) if r["parameters"] in
+                [r["parameters"] for r in runs]]
+    assert warm["verdict"] == "INCONCLUSIVE" and warm["claim"]["runs"] == 2
 
 
 def test_the_falsification_benchmark_runs_every_method_in_quick_mode(tmp_path, capsys):

@@ -8,8 +8,8 @@ of RUN_DIR that the new campaign would simulate identically:
 - its case exists in the new campaign with the same scenario, whose file is
   unchanged (``scenarios``: the names the caller found identical), and the
   run's complete scenario parameters (swept, fixed and defaults) are those
-  the new case gives the same grid point, which must lie exactly on the new
-  grid;
+  the new case gives the same point, which must lie exactly on the new grid
+  (on a continuous range: within it);
 - only the robustness of requirements with the same definition in both
   campaigns (name, formula, normalisation, per-obstacle) is taken over.
 
