@@ -34,6 +34,6 @@ def test_a_bad_campaign_or_option_is_refused_in_one_line(tmp_path, capsys):
     missing = tmp_path / "missing.yaml"
     code, out, err = run_cli(perception_grid_cli, ["--campaign", str(missing)], capsys)
     assert (code, out) == (2, "")
-    assert err.startswith(f"perception_grid: {missing}: cannot read the campaign file")
+    assert err == f"perception_grid: {missing}: cannot be read: No such file or directory\n"
     code, _, err = run_cli(perception_grid_cli, ["--seeds", "0"], capsys)
     assert code == 2 and "--seeds >= 1" in err

@@ -117,7 +117,8 @@ BAD_CAMPAIGNS = {
     "binary": ("\x00\x01\x02 not text", ["is not valid YAML", "special characters"]),
     "a bare string": ("just some words\n",
                       ["the campaign must be a mapping, got str 'just some words'"]),
-    "empty file": ("", ["the campaign must be a mapping, got NoneType None"]),
+    "empty file": ("", ["campaign.yaml: the campaign must be a mapping, got nothing (the file "
+                        "is empty)"]),
     "deeply nested YAML": ("[" * 50_000, ["is nested too deeply"]),
     "unknown scenario": (edited("scenario: case1_radial", "scenario: case9"),
                          ["cases[0].scenario: unknown scenario 'case9'; known scenarios: "]),
@@ -189,9 +190,9 @@ def test_unreadable_campaign_path_is_refused(what, tmp_path, capsys):
     code, error = run_main(run_campaign, ["--campaign", str(path), "--out", str(tmp_path / "o")],
                            capsys)
     assert code == 2
-    reason = "Is a directory" if what == "a directory" else "No such file or directory"
-    assert f"run_campaign: {path}: cannot read the campaign file: [Errno" in error
-    assert reason in error
+    reason = ("is a directory, not a campaign file" if what == "a directory"
+              else "cannot be read: No such file or directory")
+    assert f"run_campaign: {path}: {reason}" in error
     assert not (tmp_path / "o").exists()
 
 
@@ -323,9 +324,9 @@ def test_output_folder_that_cannot_be_made_is_refused(what, tmp_path, capsys):
     code, error = run_main(run_campaign, ["--campaign", str(REL_CAMPAIGN), "--out", str(out),
                                           "--backend", "direct"], capsys)
     assert code == 2
-    assert error.startswith(f"run_campaign: --out {out}: cannot create the run folder {out}/rel-")
-    assert error.rstrip().endswith("Not a directory" if what == "a file"
-                                   else "No such file or directory")
+    assert error == (f"run_campaign: --out {out}: is a file, not a folder\n" if what == "a file"
+                     else f"run_campaign: --out {out}: cannot be written: nothing can be created "
+                          "in /proc: No such file or directory\n")
 
 
 def test_unusable_domain_id_leaves_no_run_folder(tmp_path, capsys):

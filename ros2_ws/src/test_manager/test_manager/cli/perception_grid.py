@@ -14,20 +14,19 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from ..orchestration.composition import load_bench_campaign
 from ..search.case import CampaignError
 from ..studies.perception_grid import perception_grid
 from .checkout import Checkout
+from .parser import ArgumentParser, input_path
 
 
 def parse_args(argv: list[str], checkout: Checkout) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="perception_grid.py",
-                                     description=__doc__.split("\n\n")[0])
+    parser = ArgumentParser(prog="perception_grid.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--step", type=float, default=20.0, help="theta step [deg] (20)")
     parser.add_argument("--seeds", type=int, default=5, help="runs per point (5)")
-    parser.add_argument("--campaign", type=Path, default=checkout.campaign("default"))
+    parser.add_argument("--campaign", type=input_path, default=checkout.campaign("default"))
     args = parser.parse_args(argv)
     if not args.step > 0 or args.seeds < 1:
         parser.error("--step must be > 0 and --seeds >= 1")

@@ -1,7 +1,8 @@
 """Replay a recorded AutoSim run: ``python3 scripts/replay.py RUN.mcap [options]``.
 
-Re-scores the run file (every TrafficState, in order, through a fresh STL
-scorer built from the requirements recorded in the file) and prints, per
+Re-scores the run file (every sample of its truth, in order, through a fresh
+STL scorer built from the requirements recorded in the file; a file of
+autosim_msgs 1.x too) and prints, per
 requirement, the recorded and the re-scored robustness. Exit status: 0
 when the recorded verdict is reproduced exactly (or the run was recorded
 INVALID, so there is nothing to reproduce), 1 on any mismatch, 2 when the
@@ -9,7 +10,8 @@ file cannot be replayed (missing, not an MCAP file, truncated, no traffic,
 no verdict), with one line on stderr naming the file and the problem.
 
 ``--resimulate`` also simulates the run again from the file alone (the
-scenario text, parameter values, timing and requirements it records) with
+scenario text, parameter values, timing, requirements and run seed it
+records) with
 the direct backend and the built-in BC-MPC, and compares its robustness with
 the recorded one (exit 1 if they differ: another CA system was under test,
 or the code changed).
@@ -38,6 +40,8 @@ import yaml
 from ..analysis.replay import ReplayError, RescoreResult, rescore, resimulate_run_file
 from ..runs.mcap_log import McapLogError, RunLog, open_run
 from .checkout import Checkout
+from .outputs import OutputError, output_file
+from .parser import ArgumentParser, input_path
 
 EXIT_REPRODUCED = 0
 EXIT_MISMATCH = 1
@@ -57,12 +61,12 @@ def _positive(text: str) -> float:
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("mcap", type=Path, help="a run file, runs/<case>/<run_id>.mcap")
-    parser.add_argument("--plot", type=Path, metavar="OUT.png",
+    parser = ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[1],
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("mcap", type=input_path, help="a run file, runs/<case>/<run_id>.mcap")
+    parser.add_argument("--plot", metavar="OUT.png",
                         help="write the run's time-lapse figure to OUT.png")
-    parser.add_argument("--foxglove", type=Path, metavar="OUT.mcap",
+    parser.add_argument("--foxglove", metavar="OUT.mcap",
                         help="write a copy with the live view's /autosim/scene for Foxglove")
     parser.add_argument("--resimulate", action="store_true",
                         help="also simulate the run again from the file alone (built-in "
@@ -158,9 +162,14 @@ def plot(result: RescoreResult, out: Path) -> None:
     print(f"time-lapse written to {out}")
 
 
-def _message_class(type_name: str) -> type:
+def _message_class(type_name: str) -> type | None:
+    """The installed message class of ``pkg/msg/Type``; None when the installed
+    interfaces have no such type (a 1.x file's ``Robustness``)."""
     package, _, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.msg"), name)
+    try:
+        return getattr(importlib.import_module(f"{package}.msg"), name)
+    except (ImportError, AttributeError):
+        return None
 
 
 def _qos(log: RunLog, topic: str):
@@ -192,9 +201,12 @@ def publish(path: Path, rate: float, wait: float) -> None:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        publishers = {topic: node.create_publisher(_message_class(info.type_name), topic,
-                                                   _qos(log, topic))
-                      for topic, info in log.channels.items()}
+        classes = {topic: _message_class(info.type_name) for topic, info in log.channels.items()}
+        for topic in [t for t, cls in classes.items() if cls is None]:
+            print(f"not published: {topic} ({log.channels[topic].type_name} is no type of the "
+                  "installed interfaces; a file recorded with an older autosim_msgs)")
+        publishers = {topic: node.create_publisher(cls, topic, _qos(log, topic))
+                      for topic, cls in classes.items() if cls is not None}
 
         def matched() -> bool:
             # Every reader the graph knows of is matched, and there is at least one.
@@ -208,10 +220,11 @@ def publish(path: Path, rate: float, wait: float) -> None:
         if not matched():
             print(f"no subscriber matched within {wait:g} s; publishing anyway")
         duration = (log.end_time_ns - log.start_time_ns) / 1e9
-        print(f"publishing {log.message_count} messages on {len(publishers)} topics "
+        count = sum(log.channels[topic].message_count for topic in publishers)
+        print(f"publishing {count} messages on {len(publishers)} topics "
               f"({duration:.2f} s recorded, {duration / rate:.2f} s at rate {rate:g})")
         start = time.monotonic()
-        for message in log.raw_messages():
+        for message in log.raw_messages(list(publishers)):
             due = start + (message.log_time_ns - log.start_time_ns) / 1e9 / rate
             while (remaining := due - time.monotonic()) > 0:
                 executor.spin_once(timeout_sec=remaining)
@@ -219,7 +232,7 @@ def publish(path: Path, rate: float, wait: float) -> None:
         for publisher in publishers.values():
             # Reliable readers must get everything before the writers disappear.
             publisher.wait_for_all_acked(Duration(seconds=10.0))
-        print(f"published {log.message_count} messages")
+        print(f"published {count} messages")
     finally:
         executor.shutdown()
         node.destroy_node()
@@ -232,22 +245,26 @@ def main(argv: list[str], checkout: Checkout) -> int:
     args = parse_args(argv)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
+        plot_file = output_file("--plot", args.plot)
+        foxglove_file = output_file("--foxglove", args.foxglove)
         result = rescore(args.mcap)
         status = report(result)
         if args.resimulate:
             status = max(status, compare_resimulated(result, args.mcap))
-        if args.plot is not None:
-            plot(result, args.plot)
-        if args.foxglove is not None:
+        if plot_file is not None:
+            plot(result, plot_file)
+        if foxglove_file is not None:
             from ..analysis.foxglove_export import export
 
-            counts = export(args.mcap, args.foxglove)
+            foxglove_file.parent.mkdir(parents=True, exist_ok=True)
+            counts = export(args.mcap, foxglove_file)
             scenes = counts.pop("/autosim/scene")
-            print(f"Foxglove copy written to {args.foxglove}: {sum(counts.values())} recorded "
-                  f"messages and {scenes} scene updates")
+            rows = counts.pop("/autosim/robustness")
+            print(f"Foxglove copy written to {foxglove_file}: {sum(counts.values())} recorded "
+                  f"messages, {scenes} scene updates and {rows} robustness rows")
         if args.publish:
             publish(args.mcap, args.rate, args.wait)
-    except (McapLogError, ReplayError) as error:
+    except (McapLogError, ReplayError, OutputError) as error:
         print(f"{PROG}: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as error:

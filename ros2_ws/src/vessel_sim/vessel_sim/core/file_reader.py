@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .expressions import Expression, ExpressionError, compile_expression, constant
-from .strict_yaml import LocatedDict, LocatedList
+from .strict_yaml import LocatedDict, LocatedList, describe, join_path, shown
 
 #: Most points of one list of [north, east] pairs.
 MAX_WAYPOINTS = 1000
@@ -98,18 +98,6 @@ class Field:
 
 # --- the structure reader -------------------------------------------------------
 
-def join_path(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
-
-
-def describe(value: object) -> str:
-    """``type value`` for a message, in YAML's words, cut to a readable length."""
-    kind = {LocatedDict: "mapping", LocatedList: "list"}.get(type(value), type(value).__name__)
-    text = repr(dict(value) if isinstance(value, dict) else
-                list(value) if isinstance(value, list) else value)
-    return f"{kind} {text if len(text) <= 60 else text[:57] + '...'}"
-
-
 class Reader:
     """Reads the loaded YAML tree; knows the names an expression may use."""
 
@@ -125,7 +113,7 @@ class Reader:
         allowed = tuple(required) + tuple(optional)
         for key in value:
             if key not in allowed:
-                raise Problem(value.line_of(key), join_path(path, str(key)),
+                raise Problem(value.line_of(key), join_path(path, key),
                                f"unknown key; allowed here: {', '.join(allowed)}")
         for key in required:
             if key not in value:
@@ -149,9 +137,9 @@ class Reader:
         if not isinstance(value, str) or not value.strip():
             raise Problem(data.line_of(key), join_path(path, key),
                            f"must be non-empty text, got {describe(value)}")
-        if pattern is not None and not pattern.match(value):
+        if pattern is not None and not pattern.fullmatch(value):  # match() takes a final \n
             raise Problem(data.line_of(key), join_path(path, key),
-                           f"{value!r} is not allowed: it must match {pattern.pattern}")
+                           f"{shown(value)} is not allowed: it must match {pattern.pattern}")
         return value
 
     def number(self, data: LocatedDict | LocatedList, key: Any, path: str, kind: Kind,
@@ -196,7 +184,8 @@ class Reader:
         value = data[key]
         if value not in options:
             raise Problem(data.line_of(key), join_path(path, key),
-                           f"{value!r} is not allowed; it must be one of: {', '.join(options)}")
+                          f"{shown(value)} is not allowed; it must be one of: "
+                          f"{', '.join(options)}")
         return value
 
     def exactly_one(self, data: LocatedDict, path: str, options: Sequence[str]) -> str:

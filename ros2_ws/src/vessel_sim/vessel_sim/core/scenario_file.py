@@ -37,10 +37,11 @@ from .contact import hulls_in_contact
 from .cpa import velocity
 from .engine import DEFAULT_DT
 from .errors import BehaviourError, ParamsError, ScenarioError
-from .expressions import Expression, ExpressionError, compile_expression, is_valid_name
+from .expressions import (MAX_NAME_LENGTH, Expression, ExpressionError, compile_expression,
+                          is_valid_name)
 from .file_reader import (ACCELERATION, ANGLE, ANY, DISTANCE, DURATION, HULL_BEAM, HULL_LENGTH,
                           MIN_RANGE, POSITION, SIGNED_DISTANCE, SPEED, TIME, TURN_RATE, Field,
-                          Kind, Problem, Reader, describe)
+                          Kind, Problem, Reader)
 from .obstacles import (AfterPrevious, AtTime, ConstantVelocity, ManoeuvreChange,
                         ObstacleBehaviour, RangeBelow, ScriptedManoeuvre, TcpaBelow,
                         WaypointFollower)
@@ -50,7 +51,8 @@ from .scenario_blocks import (EnvironmentBlock, PerceptionBlock, read_environmen
                               read_perception)
 from .scenarios import ParameterSpec, ScenarioSpec
 from .state import VesselState, wrap_angle
-from .strict_yaml import LocatedDict, LocatedList, StrictYamlError, load_strict_yaml
+from .strict_yaml import (InputFileError, LocatedDict, LocatedList, StrictYamlError, describe,
+                          join_path, load_strict_yaml, read_input_text, shown, shown_path)
 
 #: Size limits of one file; beyond them a file is a mistake or an attack.
 MAX_FILE_BYTES = 1_000_000
@@ -68,7 +70,7 @@ class ScenarioFileError(ScenarioError):
     """A scenario file is invalid: ``source:line: path: problem`` in one line."""
 
     def __init__(self, source: str, line: int | None, path: str, problem: str) -> None:
-        location = f"{source}:{line}" if line else source
+        location = f"{shown_path(source)}:{line}" if line else shown_path(source)
         super().__init__(": ".join(part for part in (location, path, problem) if part))
         self.source = source
         self.line = line
@@ -422,26 +424,12 @@ def load_scenario_file(path: str | Path) -> ScenarioSpec:
 
 
 def read_scenario_text(path: str | Path) -> str:
-    """The text of the scenario file at ``path``: a readable file of at most
-    ``MAX_FILE_BYTES`` of UTF-8, else ScenarioFileError naming it."""
-    path = Path(path)
-    source = str(path)
+    """The text of the scenario file at ``path``: a readable regular file of at
+    most ``MAX_FILE_BYTES`` of UTF-8, else ScenarioFileError naming it."""
     try:
-        size = path.stat().st_size
-        if path.is_dir():
-            raise ScenarioFileError(source, None, "", "is a directory, not a scenario file")
-        if size > MAX_FILE_BYTES:
-            raise ScenarioFileError(source, None, "", f"is {size:,} bytes; a scenario file may "
-                                                      f"have at most {MAX_FILE_BYTES:,}")
-        raw = path.read_bytes()
-    except OSError as error:
-        raise ScenarioFileError(source, None, "", f"cannot be read: {error.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise ScenarioFileError(source, None, "", f"is not UTF-8 text (byte {error.start})") \
-            from None
-    return text
+        return read_input_text(path, "scenario file", MAX_FILE_BYTES)
+    except InputFileError as error:
+        raise ScenarioFileError(str(path), None, "", error.problem) from None
 
 
 def _parse(data: object, source: str) -> ScenarioDefinition:
@@ -482,11 +470,12 @@ def _parameters(reader: Reader, top: LocatedDict) -> tuple[ParameterSpec, ...]:
                                                     f"most {MAX_PARAMETERS} are allowed")
     specs = []
     for name, body in declared.items():
-        path = f"parameters.{name}"
+        path = join_path("parameters", name)
         line = declared.line_of(name)
         if not is_valid_name(name):
-            raise Problem(line, path, f"{name!r} cannot be a parameter name: it must be an "
-                                       "identifier, not a Python keyword or a function name")
+            raise Problem(line, path, f"{shown(name)} cannot be a parameter name: it must be an "
+                                      f"identifier of at most {MAX_NAME_LENGTH} characters, not "
+                                      "a Python keyword or a function name")
         item = reader.mapping(body, line, path, ("unit", "range", "default", "description"))
         unit = reader.text(item, "unit", path)
         description = reader.text(item, "description", path)
@@ -530,12 +519,12 @@ def _derived(reader: Reader, top: LocatedDict) -> tuple[tuple[str, Field], ...]:
                        f"must be a mapping name -> expression, got {describe(declared)}")
     result = []
     for name, value in declared.items():
-        path = f"derived.{name}"
+        path = join_path("derived", name)
         line = declared.line_of(name)
         if not is_valid_name(name) or name in reader.parameters:
-            raise Problem(line, path, f"{name!r} cannot be a derived name: it must be an "
-                                       "identifier that is not a parameter, a Python keyword "
-                                       "or a function name")
+            raise Problem(line, path, f"{shown(name)} cannot be a derived name: it must be an "
+                                      f"identifier of at most {MAX_NAME_LENGTH} characters that "
+                                      "is not a parameter, a Python keyword or a function name")
         expression = _derived_expression(reader, value, line, path, name, list(declared))
         result.append((name, Field(line, path, expression, ANY)))
         reader.derived.append(name)
