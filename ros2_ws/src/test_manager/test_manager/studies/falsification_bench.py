@@ -297,8 +297,9 @@ def table(rows: Sequence[Row]) -> list[str]:
 
 def verdict(rows: Sequence[Row]) -> list[str]:
     """The targets, checked per problem: the bench's rate at least every peer's and,
-    where all methods falsify in every seed... in their median, 3x fewer than
-    random and fewer than CMA-ES and PSY-TaLiRo."""
+    where every method falsifies in at least one seed, in the medians of simulations
+    to the first counterexample, 3x fewer than random and fewer than CMA-ES and
+    PSY-TaLiRo."""
     lines = []
     for problem in dict.fromkeys(row.problem for row in rows):
         mine = {row.method: row for row in rows if row.problem == problem}
