@@ -64,8 +64,8 @@ from . import certificate
 from .case import CampaignError, CaseDefinition, check_choice, check_int, check_number
 from .claims import BinomialClaim
 from .gp import GaussianProcess, GridPosterior, fixed_kernel
-from .verifier import (Exclusion, GPSettings, Observation, Proposal, Verdict, Verifier,
-                       VerifierError, VerifierState)
+from .verifier import (Exclusion, GPSettings, Observation, Proposal, RequirementSearch,
+                       Verdict, Verifier, VerifierError, VerifierState)
 
 
 #: Observations nearest the centre that a hyperparameter fit uses: a fit costs
@@ -145,7 +145,7 @@ class FalsifierState(VerifierState):
         return False
 
 
-class Falsifier:
+class Falsifier(RequirementSearch):
     """The candidate search for one case and one requirement (module docstring).
 
     The interface of :class:`~test_manager.search.verifier.Verifier`: ``budget``
@@ -157,20 +157,14 @@ class Falsifier:
     def __init__(self, case: CaseDefinition, requirement: str, *, budget: int, seed: int,
                  settings: GPSettings | None = None,
                  options: FalsifierSettings | None = None) -> None:
-        if requirement not in case.requirements:
-            raise VerifierError(f"requirement {requirement!r} is not one of case "
-                                f"{case.name!r}'s requirements {list(case.requirements)}")
-        self.case = case
-        self.requirement = requirement
+        super().__init__(case, requirement, budget=budget, seed=seed,
+                         detail="initial uniform design")
         self.settings = GPSettings() if settings is None else settings
         self.options = FalsifierSettings() if options is None else options
-        self.budget = check_int(budget, "budget", minimum=1)
-        self.seed = check_int(seed, "seed", minimum=0)
         self.cube = cand.UnitCube(case)
         self.n_conf = self.settings.multiplier(self.options.candidates)
         self._n_init = self.options.initial(self.cube.dims)
         self._stream = (self.seed, zlib.crc32(case.name.encode()))
-        self._observations: list[Observation] = []
         self._rows: list[np.ndarray] = []  # unit-cube rows of the observations
         self._keys: dict[object, int] = {}  # observed point key -> observation number
         self._excluded: dict[object, Exclusion] = {}
@@ -188,27 +182,11 @@ class Falsifier:
                        self.settings.sigma)  # (σ, ℓ in the unit cube, σ_c) of the GP
         self._kernel = fixed_kernel(*self._parts)
         self._fitted_at = 0
-        self._proposal: Proposal | None = None
         self._proposal_kind = ""
-        self._proposed = False
         self._last = (np.empty((0, self.cube.dims)), np.empty(0), np.empty(0))
-        self._verdict = Verdict.RUNNING
-        self._detail = "initial uniform design"
-        self._decided_at: int | None = None
-        self._counterexample: Observation | None = None
         self._claim: BinomialClaim | None = None
 
     # --- the verifier's interface ---------------------------------------------------
-
-    @property
-    def verdict(self) -> Verdict:
-        """The current verdict."""
-        return self._verdict
-
-    @property
-    def n_obs(self) -> int:
-        """Number of observations told so far."""
-        return len(self._observations)
 
     @property
     def uniform_runs(self) -> int:
@@ -223,18 +201,6 @@ class Falsifier:
     def is_observed(self, key: object) -> bool:
         """Whether the point of ``key`` (:meth:`CaseDefinition.key`) has an observation."""
         return key in self._keys
-
-    def check_askable(self, key: object) -> None:
-        """Raise :class:`VerifierError` saying why the point of ``key`` cannot be asked
-        now (observed, excluded, pending, or the budget is filled)."""
-        self._check_unused(key)
-        if key in self._pending:
-            raise VerifierError(f"{self._pending[key]} is pending for {self.requirement!r}; "
-                                "it cannot be asked again before it is told")
-        if self.n_obs + len(self._pending) >= self.budget:
-            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
-                                f"is filled by {self.n_obs} observations and "
-                                f"{len(self._pending)} pending runs")
 
     def propose(self) -> Proposal | None:
         """The point :meth:`ask` would ask now and its normalised acquisition value
@@ -274,10 +240,7 @@ class Falsifier:
         """Record the robustness [-] observed at ``point`` (pending or not)."""
         self._require_running("tell")
         key = self._key(point)
-        if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
-                or not np.isfinite(robustness):
-            raise VerifierError(f"robustness of {self.requirement!r} at {dict(point)} must be a "
-                                f"finite number, got {robustness!r}")
+        self._check_robustness(point, robustness)
         self._check_unused(key)
         chosen = self.case.canonical(point)
         region_best = self._region_best()
@@ -499,23 +462,14 @@ class Falsifier:
                                 delta=self.options.delta if delta is None else delta,
                                 delta_given=delta is not None)
 
-    def _decide(self, verdict: Verdict, detail: str) -> None:
-        self._verdict = verdict
-        self._detail = detail
-        self._decided_at = self.n_obs
-        self._pending.clear()
-        self._proposed = False
-
-    def _require_running(self, action: str) -> None:
-        if self._verdict is not Verdict.RUNNING:
-            raise VerifierError(f"cannot {action}: the verifier of {self.requirement!r} in case "
-                                f"{self.case.name!r} is decided ({self._verdict.name})")
-
     def _key(self, point: Mapping[str, float]) -> object:
         try:
             return self.case.key(point)
         except CampaignError as error:
             raise VerifierError(str(error)) from error
+
+    def _pending_point(self, key: object) -> dict[str, float]:
+        return self._pending[key]
 
     def _check_unused(self, key: object) -> None:
         if key in self._keys:

@@ -390,7 +390,77 @@ def latin_hypercube_seeds(case: CaseDefinition, n_seed: int,
     return seeds
 
 
-class Verifier:
+class RequirementSearch:
+    """What :class:`Verifier` and the candidate search (:class:`~test_manager.search.
+    falsifier.Falsifier`) share: one case and one of its requirements, ``budget``
+    observations at most, ``seed`` for its random numbers, and a verdict that, once
+    decided, takes no more asks or tells. A subclass keeps its asked, untold points
+    in ``_pending`` (a list or a dict of their keys), refuses an observed or excluded
+    key in ``_check_unused`` and shows a pending one with ``_pending_point``.
+    """
+
+    def __init__(self, case: CaseDefinition, requirement: str, *, budget: int, seed: int,
+                 detail: str) -> None:
+        if requirement not in case.requirements:
+            raise VerifierError(f"requirement {requirement!r} is not one of case "
+                                f"{case.name!r}'s requirements {list(case.requirements)}")
+        self.case = case
+        self.requirement = requirement
+        self.budget = check_int(budget, "budget", minimum=1)
+        self.seed = check_int(seed, "seed", minimum=0)
+        self._observations: list[Observation] = []
+        self._proposal: Proposal | None = None
+        self._proposed = False  # _proposal is up to date
+        self._verdict = Verdict.RUNNING
+        self._detail = detail
+        self._decided_at: int | None = None
+        self._counterexample: Observation | None = None
+
+    @property
+    def verdict(self) -> Verdict:
+        """The current verdict."""
+        return self._verdict
+
+    @property
+    def n_obs(self) -> int:
+        """Number of observations told so far."""
+        return len(self._observations)
+
+    def check_askable(self, key: object) -> None:
+        """Raise :class:`VerifierError` saying why the point of ``key`` (its flat grid
+        index on the grid, :meth:`~test_manager.search.case.CaseDefinition.key` on
+        candidates) cannot be asked now (observed, excluded, pending, or the budget is
+        filled)."""
+        self._check_unused(key)
+        if key in self._pending:
+            raise VerifierError(f"{self._pending_point(key)} is pending for "
+                                f"{self.requirement!r}; it cannot be asked again before it "
+                                "is told")
+        if self.n_obs + len(self._pending) >= self.budget:
+            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
+                                f"is filled by {self.n_obs} observations and "
+                                f"{len(self._pending)} pending runs")
+
+    def _check_robustness(self, point: Mapping[str, float], robustness: object) -> None:
+        if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
+                or not np.isfinite(robustness):
+            raise VerifierError(f"robustness of {self.requirement!r} at {dict(point)} must be a "
+                                f"finite number, got {robustness!r}")
+
+    def _require_running(self, action: str) -> None:
+        if self._verdict is not Verdict.RUNNING:
+            raise VerifierError(f"cannot {action}: the verifier of {self.requirement!r} in case "
+                                f"{self.case.name!r} is decided ({self._verdict.name})")
+
+    def _decide(self, verdict: Verdict, detail: str) -> None:
+        self._verdict = verdict
+        self._detail = detail
+        self._decided_at = self.n_obs
+        self._pending.clear()  # cancelled: a decided verifier takes no more observations
+        self._proposed = False
+
+
+class Verifier(RequirementSearch):
     """Algorithm 1 for one case and one requirement, as ask/tell.
 
     ``budget`` is the maximum number of observations (simulations); ``seed``
@@ -400,17 +470,11 @@ class Verifier:
 
     def __init__(self, case: CaseDefinition, requirement: str, *, budget: int, seed: int,
                  settings: GPSettings | None = None) -> None:
-        if requirement not in case.requirements:
-            raise VerifierError(f"requirement {requirement!r} is not one of case "
-                                f"{case.name!r}'s requirements {list(case.requirements)}")
+        super().__init__(case, requirement, budget=budget, seed=seed, detail="seeding")
         if settings is not None and not isinstance(settings, GPSettings):
             raise VerifierError(f"settings must be GPSettings, got {settings!r}")
-        self.case = case
-        self.requirement = requirement
         self.settings = GPSettings() if settings is None else settings
         self.n_conf = self.settings.multiplier(case.n_points)
-        self.budget = check_int(budget, "budget", minimum=1)
-        self.seed = check_int(seed, "seed", minimum=0)
         if self.settings.n_seed > self.budget:
             raise CampaignError("n_seed", f"must be <= budget ({self.budget}), "
                                           f"got {self.settings.n_seed}")
@@ -428,25 +492,8 @@ class Verifier:
                                             np.random.default_rng(self.seed))
         self._observed = np.zeros(case.n_points, dtype=bool)
         self._excluded = np.zeros(case.n_points, dtype=bool)
-        self._observations: list[Observation] = []
         self._exclusions: list[Exclusion] = []
         self._pending: list[int] = []  # asked, not yet told, in ask order
-        self._proposal: Proposal | None = None
-        self._proposed = False  # _proposal is up to date
-        self._verdict = Verdict.RUNNING
-        self._detail = "seeding"
-        self._decided_at: int | None = None
-        self._counterexample: Observation | None = None
-
-    @property
-    def verdict(self) -> Verdict:
-        """The current verdict."""
-        return self._verdict
-
-    @property
-    def n_obs(self) -> int:
-        """Number of observations told so far."""
-        return len(self._observations)
 
     @property
     def seeds(self) -> tuple[dict[str, float], ...]:
@@ -471,17 +518,8 @@ class Verifier:
         """Flat mask of the grid points observed or excluded: never asked again (a copy)."""
         return self._observed | self._excluded
 
-    def check_askable(self, index: int) -> None:
-        """Raise :class:`VerifierError` saying why the grid point of flat ``index``
-        cannot be asked now (observed, excluded, pending, or the budget is filled)."""
-        self._check_unused(index)
-        if index in self._pending:
-            raise VerifierError(f"{self.case.point(index)} is pending for {self.requirement!r}; "
-                                "it cannot be asked again before it is told")
-        if self.n_obs + len(self._pending) >= self.budget:
-            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
-                                f"is filled by {self.n_obs} observations and "
-                                f"{len(self._pending)} pending runs")
+    def _pending_point(self, index: int) -> dict[str, float]:
+        return self.case.point(index)
 
     def propose(self) -> Proposal | None:
         """The point :meth:`ask` would ask now and its normalised acquisition
@@ -525,10 +563,7 @@ class Verifier:
         (pending or not: a point need not have been asked)."""
         self._require_running("tell")
         index = self._index(point)
-        if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
-                or not np.isfinite(robustness):
-            raise VerifierError(f"robustness of {self.requirement!r} at {dict(point)} must be a "
-                                f"finite number, got {robustness!r}")
+        self._check_robustness(point, robustness)
         self._check_unused(index)
         observation = Observation(index, MappingProxyType(self.case.point(index)), float(robustness))
         self._observations.append(observation)
@@ -595,11 +630,6 @@ class Verifier:
         self._fitted_at = self.n_obs
         self._model.fit(*self.observed())
         self._posterior = self._model.grid_posterior(self.case.grid, capacity=self._capacity)
-
-    def _require_running(self, action: str) -> None:
-        if self._verdict is not Verdict.RUNNING:
-            raise VerifierError(f"cannot {action}: the verifier of {self.requirement!r} in case "
-                                f"{self.case.name!r} is decided ({self._verdict.name})")
 
     def _index(self, point: Mapping[str, float]) -> int:
         try:
@@ -745,10 +775,3 @@ class Verifier:
         else:
             self._detail = ("seeding" if seeding else "searching" if self._held is None
                             else self._held.waiting)
-
-    def _decide(self, verdict: Verdict, detail: str) -> None:
-        self._verdict = verdict
-        self._detail = detail
-        self._decided_at = self.n_obs
-        self._pending.clear()  # cancelled: a decided verifier takes no more observations
-        self._proposed = False
