@@ -2,16 +2,20 @@
 the real simulator, its report (reach, the binomial claim, sensitivities, slices),
 campaigns/imazu_full.yaml, and the falsification benchmark's --quick mode.
 
-Real runs on the direct backend with tiny budgets; the search's journal, resume and
-replay are tested on synthetic runs in test_manager/test/test_falsifier.py."""
+Real runs on the direct backend with tiny budgets, and one over DDS; the search's
+journal, resume and replay are tested on synthetic runs in
+test_manager/test/test_falsifier.py."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pytest
 import yaml
+from rosbags.highlevel import AnyReader
 
-from campaign_util import ROOT, journal, run_cli, run_dir_of
+from campaign_util import ROOT, campaign_args, journal, run_cli, run_dir_of
 from test_manager.cli import falsification_bench, run_campaign
 from test_manager.orchestration.composition import load_bench_campaign
 from test_manager.search.falsifier import Falsifier
@@ -110,3 +114,28 @@ def test_the_falsification_benchmark_runs_every_method_in_quick_mode(tmp_path, c
                                                    "--cache", str(tmp_path / "other")], capsys)
     assert code == 2 and err.startswith("falsification_bench.py: --output")
     assert len(err.strip().splitlines()) == 1 and not (tmp_path / "other").exists()
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_a_ten_parameter_case_over_dds_equals_the_direct_backend(tmp_path):
+    """A run of Imazu 13 at real (continuous) values of its ten parameters, through the
+    four node processes over DDS: the same point, robustness and samples as in
+    process, and its file read by rosbags."""
+    campaign = _whole_campaign(tmp_path, "whole.yaml", 1)
+    outputs = {}
+    for backend in ("dds", "direct"):
+        result = subprocess.run([sys.executable, *campaign_args(
+            "--campaign", str(campaign), "--out", str(tmp_path / backend), "--fail-on", "none",
+            *(["--backend", "direct"] if backend == "direct" else []))],
+            cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert result.returncode == 0, result.stdout + result.stderr
+        outputs[backend] = run_dir_of(result.stdout)
+    runs = {backend: [(r["parameters"], r["robustness"], r["samples"]) for r in journal(folder)]
+            for backend, folder in outputs.items()}
+    assert runs["dds"] == runs["direct"] and len(runs["dds"]) == 1
+    assert all(len(point) == 10 for point, _, _ in runs["dds"])
+    for record in journal(outputs["dds"]):
+        with AnyReader([outputs["dds"] / record["mcap"]]) as reader:
+            assert "/sim/truth" in {c.topic for c in reader.connections}
+            assert sum(1 for _ in reader.messages()) > 0
