@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from test_manager.analysis.sensitivity import model as sensitivity_model
+from test_manager.analysis.sensitivity import sensitivities, sliced_pairs
 from test_manager.runs.journal import read_journal
 from test_manager.runs.schedule import replay
 from test_manager.runs.session import CampaignSession
@@ -197,3 +199,21 @@ def test_the_reach_of_a_covered_verification_is_stated():
     # ℓ = range/5 on every axis, boxes 1.5 ℓ: 3 per axis, 3^10
     assert reach.floor == 3 ** 10 and not reach.reachable and reach.candidates
     assert "59,049 simulations" in reach.words() and "out of reach" in reach.words()
+
+
+def test_the_sensitivities_rank_the_parameter_that_drives_the_robustness_first():
+    search = falsifier(budget=60, n_init=10, candidates=64)
+    while search.verdict is Verdict.RUNNING:
+        point = search.ask()
+        # x3 swings the robustness by 0.8, x0 by 0.02, the others not at all
+        search.tell(point, 0.5 + 0.4 * math.sin(0.6 * point["x3"]) + 0.002 * point["x0"])
+    worst = search.state.min_observed.point
+    gp = sensitivity_model(search)
+    ranked = sensitivities(gp, search, worst)
+    assert ranked[0].parameter == "x3" and len(ranked) == 10
+    assert ranked[0].effect > 0.5 and all(s.effect < 0.2 for s in ranked[1:])
+    # x3's length scale is short; the parameters that do not matter reach the whole range
+    assert ranked[0].relative < 0.5
+    assert sum(s.relative == pytest.approx(1.0, abs=0.01) for s in ranked[1:]) >= 7
+    pairs = sliced_pairs(ranked, search.case.names)
+    assert len(pairs) == 6 and sum(3 in pair for pair in pairs) == 3

@@ -249,10 +249,11 @@ def _sensitivity_section(entries: Sequence[Mapping[str, Any]]) -> list[str]:
     if not rows:
         return []
     return ["## Sensitivities", "",
-            "Near the worst point found, per parameter: the local effect (max − min of the "
-            "local GP's mean along the parameter's range, the others at the worst point) and "
-            "the GP's fitted length scale. The slices below are drawn for the four highest "
-            "ranked.", "",
+            "Near the worst point found, per parameter, under a GP fitted to every run of the "
+            "search (its length scales between a tenth of each range and the whole range): "
+            "the local effect (max − min of its mean along the parameter's range, the others "
+            "at the worst point) and the fitted length scale (the whole range: no measurable "
+            "effect). The slices below show the same GP for the four highest ranked.", "",
             *_markdown_table(["case", "requirement", "rank", "parameter", "local effect [-]",
                               "length scale"], rows), ""]
 

@@ -1,19 +1,25 @@
-"""Which parameters drive the robustness near the worst point of a candidate search.
+"""Which parameters drive the robustness of a candidate search, near its worst point.
 
 For a case searched on candidates (``search/falsifier.py``: 6-12 parameters,
-no grid to draw), the report states, per requirement, two views of each
-parameter near the worst point found (the counterexample, else the lowest
-observation):
+no grid to draw), the report fits its own GP to every observation
+(:func:`model`): the bench's Matérn 5/2 with a constant mean, σ and one
+length scale per parameter fitted, each between a tenth of its parameter's
+range and the whole range. The search's GP is never smoother than the
+campaign's ℓ (a cautious search), so a parameter that does not matter keeps
+that ℓ and, in ten dimensions with tens of runs, its mean along any axis
+just returns to the prior mean away from the runs: every parameter then
+looked alike (test_falsifier.py). Per requirement, the report states:
 
-- the GP's **length scale** (fitted on the observations nearest that point,
-  bounded by the campaign's: ``search/gp.py``) as a share of the parameter's
-  range: short means the robustness changes fast along it;
-- the **local effect**: the spread (max − min) of the local GP's mean along
-  the parameter's whole range through the worst point, the others held
-  there [-], a one-at-a-time sensitivity of the model.
+- the fitted **length scale** as a share of the parameter's range: short
+  means the robustness changes fast along it, the whole range that it does
+  not change measurably;
+- the **local effect**: the spread (max − min) of the model's mean along the
+  parameter's whole range through the worst point (the counterexample, else
+  the lowest observation), the others held there [-], a one-at-a-time
+  sensitivity of the model.
 
-Parameters are ranked by local effect; the slices of the report are drawn
-for every pair of the :data:`SLICED` highest ranked.
+Parameters are ranked by local effect; the slices of the report show the same
+model for every pair of the :data:`SLICED` highest ranked.
 """
 from __future__ import annotations
 
@@ -23,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..search.falsifier import Falsifier
+from ..search.gp import GaussianProcess
 
 #: Points along each parameter for its local effect.
 SWEEP_POINTS = 41
@@ -32,8 +39,8 @@ SLICED = 4
 
 @dataclass(frozen=True)
 class Sensitivity:
-    """One parameter's ``length_scale`` [its unit], its ``relative`` share of the
-    range, and its ``effect`` [-] near the worst point."""
+    """One parameter's fitted ``length_scale`` [its unit], its ``relative`` share of
+    the range, and its ``effect`` [-] near the worst point."""
 
     parameter: str
     unit: str
@@ -47,19 +54,30 @@ class Sensitivity:
                 "effect": self.effect}
 
 
-def sensitivities(verifier: Falsifier, through: Mapping[str, float]) -> list[Sensitivity]:
-    """Every swept parameter's :class:`Sensitivity` at ``through``, highest effect first
-    (ties in parameter order)."""
+def model(verifier: Falsifier) -> GaussianProcess:
+    """The report's GP of every observation of ``verifier`` (module docstring), in
+    parameter units."""
+    spans = [p.high - p.low for p in verifier.case.parameters]
+    settings = verifier.settings
+    gp = GaussianProcess(spans, sigma=settings.sigma, sigma_n=settings.sigma_n,
+                         variance=settings.variance, fit_hyperparameters=True)
+    return gp.fit(*verifier.observed())
+
+
+def sensitivities(gp: GaussianProcess, verifier: Falsifier, through: Mapping[str, float]
+                  ) -> list[Sensitivity]:
+    """Every swept parameter's :class:`Sensitivity` under ``gp`` (:func:`model`) at
+    ``through``, highest effect first (ties in parameter order)."""
     case = verifier.case
     row = np.array([float(through[name]) for name in case.names])
-    scales = verifier.length_scales()
+    _, scales = gp.hyperparameters_
     found = []
     for axis, parameter in enumerate(case.parameters):
         points = np.tile(row, (SWEEP_POINTS, 1))
         points[:, axis] = np.linspace(parameter.low, parameter.high, SWEEP_POINTS)
-        mean, _ = verifier.local_posterior(through, points)
-        found.append(Sensitivity(parameter.name, parameter.unit, scales[axis],
-                                 scales[axis] / (parameter.high - parameter.low),
+        mean, _ = gp.posterior(points)
+        found.append(Sensitivity(parameter.name, parameter.unit, float(scales[axis]),
+                                 float(scales[axis]) / (parameter.high - parameter.low),
                                  float(mean.max() - mean.min())))
     order = sorted(range(len(found)), key=lambda i: (-found[i].effect, i))
     return [found[i] for i in order]

@@ -56,8 +56,8 @@ exhaustive Verified's (``exhaustive``), which simulated every grid point and
 rests on no model: δ = 0 and ``min_robustness``. A candidate search's
 (``binomial``): ``runs``, ``violations``, ``delta`` and the ``bound`` q.
 ``sensitivity`` (candidate searches only, ``analysis/sensitivity.py``):
-every parameter's fitted length scale and local effect near the worst point,
-highest effect first. ``gate`` lists every
+every parameter's length scale and local effect near the worst point under
+the report's own GP of the search's observations, highest effect first. ``gate`` lists every
 Verified the surrogate check withheld and what the verifier did.
 
 ``fallbacks`` counts a run's CA decisions flagged ``fallback = true`` (the
@@ -78,6 +78,7 @@ import numpy as np
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 
 from . import figures
+from .sensitivity import model as sensitivity_model
 from .sensitivity import sensitivities, sliced_pairs
 from ..orchestration.composition import (complete_parameters, load_run_campaign,
                                          requirement_specs, scenario_spec)
@@ -345,13 +346,13 @@ def _entry(run: ReportRun, case_index: int, state: VerifierState,
     sensitivity = None
     if isinstance(verifier, Falsifier):
         through = figures.worst_point(state, case)
-        ranked = sensitivities(verifier, through)
+        gp = sensitivity_model(verifier)
+        ranked = sensitivities(gp, verifier, through)
         sensitivity = [item.to_dict() for item in ranked]
         if len(case.parameters) > 1:
             pairs = sliced_pairs(ranked, case.names)
             entry_figures.append(writer.save(figures.model_slices(
-                state, case, state.n_conf, through, pairs,
-                lambda points: verifier.local_posterior(through, points)), f"{stem}_slices"))
+                state, case, state.n_conf, through, pairs, gp.posterior), f"{stem}_slices"))
     elif len(case.parameters) == 1:
         entry_figures.append(writer.save(
             figures.robustness_curve(state, case, state.n_conf, reference=truth),

@@ -304,14 +304,6 @@ class Falsifier(RequirementSearch):
         """The GP's current length scales [parameter units] (fitted once enough runs)."""
         return tuple(float(s) for s in np.asarray(self._kernel_parts()[1]) * self.cube.spans)
 
-    def local_posterior(self, centre: Mapping[str, float], points: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
-        """Mean and std [-] at ``points`` (m, k) [units] of the local GP around
-        ``centre`` (its ``local_points`` nearest observations, current hyperparameters)."""
-        centre_u = self.cube.to_unit(self.cube.as_row(centre))[0]
-        posterior = self._posterior(self.cube.to_unit(points), self._local(centre_u))
-        return posterior.mean, posterior.std
-
     # --- the search -----------------------------------------------------------------
 
     def _next_proposal(self) -> tuple[Proposal | None, str]:
