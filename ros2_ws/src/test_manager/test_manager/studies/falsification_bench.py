@@ -22,15 +22,19 @@ each of several seeds:
 
 Per problem and method: the falsification rate over the seeds and the mean
 and median simulations to the first counterexample of the successful
-trials. Every simulation is cached on disk per (scenario, variant), keyed by
-its exact parameter values, so the study resumes where it stopped and the
-random and Sobol trials share their runs across a problem's requirements.
+trials. Every simulation is cached on disk per (scenario, variant, code),
+keyed by its exact parameter values, so the study resumes where it stopped
+and the random and Sobol trials share their runs across a problem's
+requirements; the code is the CA variant's, simulator's and monitor's
+sources and the scenario file (``orchestration/provenance.py``), so a change
+to any of them starts a new cache instead of reusing old robustness.
 A peer that keeps asking after its counterexample is answered from the cache
 or with its last value; only simulations up to the first counterexample
 count.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import statistics
@@ -43,6 +47,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from ..orchestration.direct import simulate
+from ..orchestration.provenance import ca_identity, source_digest
 from ..search.case import CaseDefinition, ParameterRange
 from ..search.falsifier import Falsifier
 from ..search.verifier import Verdict
@@ -91,7 +96,8 @@ class Trial:
 
 
 class Simulator:
-    """The direct backend for one (scenario, variant), cached on disk (JSONL).
+    """The direct backend for one (scenario, variant), cached on disk (JSONL, one file
+    per version of the code: module docstring).
 
     ``robustness(values)`` [units, in the problem's range order] gives every
     requirement's robustness of that run (None for an invalid run).
@@ -105,7 +111,11 @@ class Simulator:
         self._spec = SCENARIOS[problem.scenario]
         self._requirements = requirements_from_spec(list(REQUIREMENTS))
         cache_dir.mkdir(parents=True, exist_ok=True)
-        self.path = cache_dir / f"{problem.scenario}-{problem.variant}.jsonl"
+        code = hashlib.sha256("\0".join((
+            ca_identity(problem.ca, None) or "", source_digest("vessel_sim", "stl_monitor"),
+            SCENARIOS.path(problem.scenario).read_text(encoding="utf-8"),
+        )).encode("utf-8")).hexdigest()[:12]
+        self.path = cache_dir / f"{problem.scenario}-{problem.variant}-{code}.jsonl"
         self._cache: dict[tuple[float, ...], dict[str, float] | None] = {}
         if self.path.is_file():
             for line in self.path.read_text().splitlines():
