@@ -57,6 +57,8 @@ def test_a_ten_parameter_case_runs_end_to_end_with_its_claims(tmp_path, capsys):
     run_dir, out, entry = _run(tmp_path, capsys, _whole_campaign(tmp_path, "whole.yaml", 4),
                                "runs")
     assert "a covered verification at 1.5 length scales needs at least 59,049" in out
+    assert ("imazu_13/safety: the violating fraction is at most 0.9 with confidence 0.99 "
+            "(0 of 2 uniform runs violated it)") in out
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["reach"][0]["floor"] == 59049 and not summary["reach"][0]["reachable"]
     # The built-in BC-MPC keeps its distance in these four runs (min ρ about +0.12).

@@ -354,7 +354,8 @@ def _validation_cell(result: Mapping[str, Any] | None) -> str:
 
 
 def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
-    """Print the verdict table of ``run_dir/summary.json`` as aligned text."""
+    """Print the verdict table of ``run_dir/summary.json`` as aligned text, then the
+    bound on the violating fraction of every candidate search that stated one."""
     run_dir = Path(run_dir)
     summary = load_summary(run_dir)
     rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_run_campaign(run_dir))]
@@ -363,5 +364,12 @@ def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
     for row in rows:
         print("  ".join(cell.ljust(width) for cell, width in zip(row, widths)).rstrip(),
               file=out)
+    for entry in summary["entries"]:
+        claim = entry.get("claim") or {}
+        if claim.get("kind") == "binomial":
+            print(f"{entry['case']}/{entry['requirement']}: the violating fraction is at most "
+                  f"{claim['bound']:.3g} with confidence {1 - claim['delta']:g} "
+                  f"({claim['violations']} of {claim['runs']} uniform runs violated it)",
+                  file=out)
 
 __all__ = ["print_verdicts", "render_markdown", "write_report"]
