@@ -1,6 +1,6 @@
 """The candidate search (search/falsifier.py): continuous and huge spaces, its journal,
 resume and replay, its statistical claim, and what chooses it (no simulator:
-synthetic landscapes; tests/test_imazu_full.py runs real simulations)."""
+synthetic landscapes; tests/test_whole_encounters.py runs real simulations)."""
 import json
 import math
 
