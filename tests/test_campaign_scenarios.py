@@ -137,13 +137,18 @@ def test_bad_scenario_input_of_a_campaign_is_refused_in_one_line(
 
 def test_a_case_replaces_the_scenarios_blocks_and_that_is_in_the_fingerprint(tmp_path):
     """A case's perception: over a scenario without one makes its runs stochastic
-    (seeded); perception: false over a scenario with one, deterministic again."""
+    (seeded, so the claim is the stochastic one); perception: false over a
+    scenario with one, deterministic again."""
     campaign = write(tmp_path, SCENARIO + "perception: {preset: typical_coastal}\n")
+    deterministic = campaign.read_text()
+    campaign.write_text(deterministic.replace(
+        "gp: {n_seed: 2}", "gp: {n_seed: 2, confidence: {delta: 0.05, violation_probability: 0.01}}"))
     plain = load_bench_campaign(campaign)
     removed = campaign.with_name("removed.yaml")
-    removed.write_text(campaign.read_text().replace("fixed: {}", "fixed: {}\n    perception: false"))
+    removed.write_text(deterministic.replace("fixed: {}", "fixed: {}\n    perception: false"))
     without = load_bench_campaign(removed)
     case, bare = plain.cases[0], without.cases[0]
+    assert case.stochastic and not bare.stochastic
     assert bare.scenario_source == case.scenario_source  # the file, as read
     assert "perception" not in bare.scenario_text and "perception" in case.scenario_text
     at = {"theta": 0.0, "speed": 8.0}

@@ -6,7 +6,7 @@ campaign: live
 mode: shared
 seed: 7
 budget: 2
-gp: {n_seed: 2}
+gp: {n_seed: 2, confidence: {delta: 0.05, violation_probability: 0.001}}
 requirements: [safety, mission]
 sim: {ca_timeout: 10.0}
 cases:

@@ -29,7 +29,8 @@ differences on another BLAS or CPU can move an argmin) is reported as a
 :class:`~test_manager.runs.journal.ProposalMismatchWarning` naming both
 points; a journal that cannot be this campaign's with this N (a point off
 the grid or observed twice, another case or requirement than the search
-asks, a cancelled run the search still wants, runs after the end) raises
+asks, another repetition of its point than the search numbers it, a
+cancelled run the search still wants, runs after the end) raises
 :class:`~test_manager.runs.journal.JournalMismatchError`.
 """
 from __future__ import annotations
@@ -153,9 +154,10 @@ class AskSchedule:
         if not slot.cancelled:
             assert slot.outcome is not None
             if slot.outcome.valid:
-                self.search.tell(slot.ask.point, slot.outcome.robustness)
+                self.search.tell(slot.ask.point, slot.outcome.robustness, slot.ask.repetition)
             else:
-                self.search.tell_invalid(slot.ask.point, slot.outcome.reason)
+                self.search.tell_invalid(slot.ask.point, slot.outcome.reason,
+                                         slot.ask.repetition)
         self.resolved += 1
         pending = self.search.pending
         for other in self.slots[self.resolved:]:
@@ -213,6 +215,11 @@ class AskSchedule:
                         f"{self.workers} worker(s)")
                 slot = self.slots[position - 1]
                 current[0] = position
+                if record.repetition is not None and record.repetition != slot.ask.repetition:
+                    raise JournalMismatchError(
+                        f"{where} is repetition {record.repetition} of its point, but here "
+                        f"that run is repetition {slot.ask.repetition}; the journal does not "
+                        f"belong to this campaign/code version with {self.workers} worker(s)")
                 if (record.status == "cancelled") != slot.cancelled:
                     raise JournalMismatchError(
                         f"{where} is {record.status}, but here that run is "

@@ -88,7 +88,7 @@ class PlannedRun:
     ``scenario_source`` the text of the case's scenario file, which the
     simulator builds the run from (None: the library scenario of that name);
     ``seed`` the run seed of a stochastic scenario's run (None: it draws no
-    random numbers) and ``repetition`` which repetition of its point it is.
+    random numbers); :attr:`repetition` is which run of its point it is.
     """
 
     run_id: str
@@ -98,11 +98,15 @@ class PlannedRun:
     issued_at: float = field(compare=False)
     scenario_source: str | None = None
     seed: int | None = None
-    repetition: int = 0
 
     @property
     def case(self) -> str:
         return self.ask.case
+
+    @property
+    def repetition(self) -> int:
+        """Which run of its point this is (0, 1, …; always 0 in a deterministic case)."""
+        return self.ask.repetition
 
     @property
     def scenario(self) -> str:

@@ -305,6 +305,10 @@ class CaseDefinition:
     (:data:`SCENARIO_BLOCKS`: ``perception``, ``environment``), each a
     mapping that replaces the scenario file's block, or False for none: the
     runs are built from the file's text with them (:attr:`scenario_text`).
+    ``stochastic``: its scenario (with the overrides) draws random numbers
+    (perception, a varying environment), so every run of a point differs (set
+    by the campaign loader from the scenario; a search needs a stochastic
+    claim for it).
     """
 
     name: str
@@ -314,6 +318,7 @@ class CaseDefinition:
     requirements: tuple[str, ...]
     scenario_source: ScenarioSource | None = None
     overrides: Mapping[str, object] = field(default_factory=dict)
+    stochastic: bool = False
 
     def __post_init__(self) -> None:
         check_name(self.name, "name")

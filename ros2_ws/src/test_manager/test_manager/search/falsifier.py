@@ -64,8 +64,8 @@ from . import certificate
 from .case import CampaignError, CaseDefinition, check_choice, check_int, check_number
 from .claims import BinomialClaim
 from .gp import GaussianProcess, GridPosterior, fixed_kernel
-from .verifier import (Exclusion, GPSettings, Observation, Proposal, RequirementSearch,
-                       Verdict, Verifier, VerifierError, VerifierState)
+from .verifier import (AskTell, Exclusion, GPSettings, Observation, Proposal, Verdict,
+                       Verifier, VerifierError, VerifierState)
 
 
 #: Observations nearest the centre that a hyperparameter fit uses: a fit costs
@@ -145,7 +145,7 @@ class FalsifierState(VerifierState):
         return False
 
 
-class Falsifier(RequirementSearch):
+class Falsifier(AskTell):
     """The candidate search for one case and one requirement (module docstring).
 
     The interface of :class:`~test_manager.search.verifier.Verifier`: ``budget``
@@ -157,10 +157,23 @@ class Falsifier(RequirementSearch):
     def __init__(self, case: CaseDefinition, requirement: str, *, budget: int, seed: int,
                  settings: GPSettings | None = None,
                  options: FalsifierSettings | None = None) -> None:
-        super().__init__(case, requirement, budget=budget, seed=seed,
-                         detail="initial uniform design")
+        if requirement not in case.requirements:
+            raise VerifierError(f"requirement {requirement!r} is not one of case "
+                                f"{case.name!r}'s requirements {list(case.requirements)}")
+        self.case = case
+        self.requirement = requirement
         self.settings = GPSettings() if settings is None else settings
         self.options = FalsifierSettings() if options is None else options
+        self.budget = check_int(budget, "budget", minimum=1)
+        self.seed = check_int(seed, "seed", minimum=0)
+        self._observations: list[Observation] = []
+        self._seeds: tuple[int, ...] = ()  # no LHS seeds: the uniform design instead
+        self._proposal: Proposal | None = None
+        self._proposed = False  # _proposal is up to date
+        self._verdict = Verdict.RUNNING
+        self._detail = "initial uniform design"
+        self._decided_at: int | None = None
+        self._counterexample: Observation | None = None
         self.cube = cand.UnitCube(case)
         self.n_conf = self.settings.multiplier(self.options.candidates)
         self._n_init = self.options.initial(self.cube.dims)
@@ -201,6 +214,18 @@ class Falsifier(RequirementSearch):
     def is_observed(self, key: object) -> bool:
         """Whether the point of ``key`` (:meth:`CaseDefinition.key`) has an observation."""
         return key in self._keys
+
+    def check_askable(self, key: object) -> None:
+        """Raise :class:`VerifierError` saying why the point of ``key`` cannot be asked
+        now (observed, excluded, pending, or the budget is filled)."""
+        self._check_unused(key)
+        if key in self._pending:
+            raise VerifierError(f"{self._pending[key]} is pending for {self.requirement!r}; "
+                                "it cannot be asked again before it is told")
+        if self.n_obs + len(self._pending) >= self.budget:
+            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
+                                f"is filled by {self.n_obs} observations and "
+                                f"{len(self._pending)} pending runs")
 
     def propose(self) -> Proposal | None:
         """The point :meth:`ask` would ask now and its normalised acquisition value
@@ -459,9 +484,6 @@ class Falsifier(RequirementSearch):
             return self.case.key(point)
         except CampaignError as error:
             raise VerifierError(str(error)) from error
-
-    def _pending_point(self, key: object) -> dict[str, float]:
-        return self._pending[key]
 
     def _check_unused(self, key: object) -> None:
         if key in self._keys:
