@@ -141,3 +141,19 @@ def test_a_ten_parameter_case_over_dds_equals_the_direct_backend(tmp_path):
         with AnyReader([outputs["dds"] / record["mcap"]]) as reader:
             assert "/sim/truth" in {c.topic for c in reader.connections}
             assert sum(1 for _ in reader.messages()) > 0
+
+
+def test_a_stochastic_case_on_continuous_ranges_is_refused(tmp_path, capsys):
+    """The candidate search states no claim about a violation probability."""
+    text = (ROOT / "campaigns" / "coastal.yaml").read_text()
+    old = "theta: {low: -160, high: 160, step: 4, length_scale: 10, unit: deg}"
+    assert old in text
+    campaign = tmp_path / "coastal.yaml"
+    campaign.write_text(text.replace(old, "theta: {low: -160, high: 160, length_scale: 10, "
+                                          "unit: deg}").replace("../scenarios/",
+                                                                 f"{ROOT}/scenarios/"))
+    code, out, err = run_cli(run_campaign, ["--campaign", str(campaign), "--backend", "direct",
+                                            "--out", str(tmp_path / "runs")], capsys)
+    assert code == 2 and not (tmp_path / "runs").exists()
+    assert "cases[0].parameters: a stochastic case is searched on its grid only" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1

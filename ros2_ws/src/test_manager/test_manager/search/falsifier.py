@@ -166,14 +166,8 @@ class Falsifier(AskTell):
         self.options = FalsifierSettings() if options is None else options
         self.budget = check_int(budget, "budget", minimum=1)
         self.seed = check_int(seed, "seed", minimum=0)
-        self._observations: list[Observation] = []
         self._seeds: tuple[int, ...] = ()  # no LHS seeds: the uniform design instead
-        self._proposal: Proposal | None = None
-        self._proposed = False  # _proposal is up to date
-        self._verdict = Verdict.RUNNING
-        self._detail = "initial uniform design"
-        self._decided_at: int | None = None
-        self._counterexample: Observation | None = None
+        self._start("initial uniform design")
         self.cube = cand.UnitCube(case)
         self.n_conf = self.settings.multiplier(self.options.candidates)
         self._n_init = self.options.initial(self.cube.dims)
@@ -218,14 +212,7 @@ class Falsifier(AskTell):
     def check_askable(self, key: object) -> None:
         """Raise :class:`VerifierError` saying why the point of ``key`` cannot be asked
         now (observed, excluded, pending, or the budget is filled)."""
-        self._check_unused(key)
-        if key in self._pending:
-            raise VerifierError(f"{self._pending[key]} is pending for {self.requirement!r}; "
-                                "it cannot be asked again before it is told")
-        if self.n_obs + len(self._pending) >= self.budget:
-            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
-                                f"is filled by {self.n_obs} observations and "
-                                f"{len(self._pending)} pending runs")
+        self._check_once(key, lambda: self._pending[key])
 
     def propose(self) -> Proposal | None:
         """The point :meth:`ask` would ask now and its normalised acquisition value

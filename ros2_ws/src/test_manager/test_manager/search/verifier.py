@@ -105,7 +105,7 @@ verifiers of one case (shared and separate modes, invalid runs).
 """
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import IntEnum
 from types import MappingProxyType
@@ -559,6 +559,29 @@ class AskTell:
     def _add_pending(self, index: int) -> None:
         self._pending.append(index)
 
+    def _start(self, detail: str) -> None:
+        """The state before the first ask: nothing observed, proposed or decided."""
+        self._observations: list[Observation] = []
+        self._proposal: Proposal | None = None
+        self._proposed = False  # _proposal is up to date
+        self._verdict = Verdict.RUNNING
+        self._detail = detail
+        self._decided_at: int | None = None
+        self._counterexample: Observation | None = None
+
+    def _check_once(self, key: object, point: Callable[[], Mapping[str, float]]) -> None:
+        """For a verifier that observes a point once: refuse ``key`` (the point
+        ``point()``) if it is observed or excluded (the subclass's ``_check_unused``),
+        pending, or the budget is filled."""
+        self._check_unused(key)
+        if key in self._pending:
+            raise VerifierError(f"{dict(point())} is pending for {self.requirement!r}; "
+                                "it cannot be asked again before it is told")
+        if self.n_obs + len(self._pending) >= self.budget:
+            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
+                                f"is filled by {self.n_obs} observations and "
+                                f"{len(self._pending)} pending runs")
+
     def _check_robustness(self, point: Mapping[str, float], robustness: object) -> float:
         if isinstance(robustness, bool) or not isinstance(robustness, (int, float, np.floating)) \
                 or not np.isfinite(robustness):
@@ -623,15 +646,9 @@ class Verifier(AskTell):
                                             np.random.default_rng(self.seed))
         self._observed = np.zeros(case.n_points, dtype=bool)
         self._excluded = np.zeros(case.n_points, dtype=bool)
-        self._observations: list[Observation] = []
         self._exclusions: list[Exclusion] = []
         self._pending: list[int] = []  # asked, not yet told, in ask order
-        self._proposal: Proposal | None = None
-        self._proposed = False  # _proposal is up to date
-        self._verdict = Verdict.RUNNING
-        self._detail = "seeding"
-        self._decided_at: int | None = None
-        self._counterexample: Observation | None = None
+        self._start("seeding")
 
     @property
     def gate_events(self) -> tuple[GateEvent, ...]:
@@ -649,14 +666,7 @@ class Verifier(AskTell):
     def check_askable(self, index: int) -> None:
         """Raise :class:`VerifierError` saying why the grid point of flat ``index``
         cannot be asked now (observed, excluded, pending, or the budget is filled)."""
-        self._check_unused(index)
-        if index in self._pending:
-            raise VerifierError(f"{self.case.point(index)} is pending for {self.requirement!r}; "
-                                "it cannot be asked again before it is told")
-        if self.n_obs + len(self._pending) >= self.budget:
-            raise VerifierError(f"the budget of {self.budget} simulations of {self.requirement!r} "
-                                f"is filled by {self.n_obs} observations and "
-                                f"{len(self._pending)} pending runs")
+        self._check_once(index, lambda: self.case.point(index))
 
     def tell(self, point: Mapping[str, float], robustness: float) -> None:
         """Record the robustness [-] observed at the grid point ``point``
