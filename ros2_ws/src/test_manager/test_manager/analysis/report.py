@@ -148,6 +148,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     lines += _cases_section(summary, cases)
     lines += ["## Verdicts", "", *_markdown_table(_VERDICT_HEADER,
                                                    _verdict_rows(summary, config)), ""]
+    lines += _reach_lines(summary.get("reach", []))
     lines += _claim_lines(summary["entries"])
     counterexamples = [e for e in summary["entries"] if e["counterexample"] is not None]
     if counterexamples:
@@ -175,6 +176,7 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
                 lines.append(f"  Nothing to replay: {ce['time_lapse']['note']}.")
         lines.append("")
     lines += _worst_points_section(summary, cases)
+    lines += _sensitivity_section(summary["entries"])
     lines += _violation_section(summary, cases)
     lines += ["## Figures", ""]
     many = [name for name, case in cases.items() if len(case.parameters) > 2]
@@ -228,6 +230,35 @@ def render_markdown(summary: Mapping[str, Any], config: CampaignConfig, run_dir:
     else:
         lines.append("No runs yet.")
     return "\n".join(lines) + "\n"
+
+
+def _reach_lines(reach: Sequence[Mapping[str, Any]]) -> list[str]:
+    """``## Reach of a covered verification``: per case, the simulation floor of a
+    covered verification at its resolution against the budget."""
+    if not reach:
+        return []
+    return ["## Reach of a covered verification", "",
+            *(f"- {item['words']}." for item in reach), ""]
+
+
+def _sensitivity_section(entries: Sequence[Mapping[str, Any]]) -> list[str]:
+    """``## Sensitivities``: for candidate searches, each parameter's fitted length
+    scale and local effect near the worst point, highest effect first."""
+    rows = [[entry["case"], entry["requirement"], str(rank), item["parameter"],
+             f"{item['effect']:.3f}", f"{item['length_scale']:.3g} {item['unit']} "
+             f"({item['relative_length_scale']:.2f} of the range)"]
+            for entry in entries if entry.get("sensitivity")
+            for rank, item in enumerate(entry["sensitivity"], start=1)]
+    if not rows:
+        return []
+    return ["## Sensitivities", "",
+            "Near the worst point found, per parameter, under a GP fitted to every run of the "
+            "search (its length scales between a tenth of each range and the whole range): "
+            "the local effect (max − min of its mean along the parameter's range, the others "
+            "at the worst point) and the fitted length scale (the whole range: no measurable "
+            "effect). The slices below show the same GP for the four highest ranked.", "",
+            *_markdown_table(["case", "requirement", "rank", "parameter", "local effect [-]",
+                              "length scale"], rows), ""]
 
 
 def _probability_at(entry: Mapping[str, Any], counterexample: Mapping[str, Any]) -> str:
@@ -294,7 +325,8 @@ def _violation_claim(entry: Mapping[str, Any]) -> str:
 
 
 def _claim_lines(entries: Sequence[Mapping[str, Any]]) -> list[str]:
-    """``## Claims``: the Verified claims, their words once per kind and settings
+    """``## Claims``: the claims (Verified ones, and a candidate search's bound), their
+    words once per kind and settings
     followed by a table of their numbers (one row per case × requirement), and
     what the validation gate withheld."""
     groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = {}
@@ -388,7 +420,8 @@ def _validation_cell(result: Mapping[str, Any] | None) -> str:
 
 
 def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
-    """Print the verdict table of ``run_dir/summary.json`` as aligned text."""
+    """Print the verdict table of ``run_dir/summary.json`` as aligned text, then the
+    bound on the violating fraction of every candidate search that stated one."""
     run_dir = Path(run_dir)
     summary = load_summary(run_dir)
     rows = [_VERDICT_HEADER, *_verdict_rows(summary, load_run_campaign(run_dir))]
@@ -397,5 +430,12 @@ def print_verdicts(run_dir: Path, file: IO[str] | None = None) -> None:
     for row in rows:
         print("  ".join(cell.ljust(width) for cell, width in zip(row, widths)).rstrip(),
               file=out)
+    for entry in summary["entries"]:
+        claim = entry.get("claim") or {}
+        if claim.get("kind") == "binomial":
+            print(f"{entry['case']}/{entry['requirement']}: the violating fraction is at most "
+                  f"{claim['bound']:.3g} with confidence {1 - claim['delta']:g} "
+                  f"({claim['violations']} of {claim['runs']} uniform runs violated it)",
+                  file=out)
 
 __all__ = ["print_verdicts", "render_markdown", "write_report"]

@@ -8,8 +8,8 @@ of RUN_DIR that the new campaign would simulate identically:
 - its case exists in the new campaign with the same scenario, whose file is
   unchanged (``scenarios``: the names the caller found identical), and the
   run's complete scenario parameters (swept, fixed and defaults) are those
-  the new case gives the same grid point, which must lie exactly on the new
-  grid;
+  the new case gives the same point, which must lie exactly on the new grid
+  (on a continuous range: within it);
 - only the robustness of requirements with the same definition in both
   campaigns (name, formula, normalisation, per-obstacle) is taken over.
 
@@ -51,7 +51,7 @@ def select(records: Sequence[RunRecord], source: CampaignConfig, config: Campaig
             continue
         point = dict(record.parameters)
         try:
-            on_grid = new.point(new.index_of(point)) == point
+            on_grid = new.canonical(point) == point  # a grid point, or a continuous value
         except CampaignError:
             continue
         if not on_grid or new.scenario_parameters(point) != old.scenario_parameters(point):
