@@ -24,7 +24,7 @@ from stl_monitor.core.requirements import (BOOLEAN_SIGNALS, COLREG_TEXT, MISSION
                                            REAL_SIGNALS, SAFETY_TEXT)
 from test_manager.orchestration.composition import load_bench_campaign
 from test_manager.search.campaign import parse_campaign
-from test_manager.search.case import CampaignError
+from test_manager.search.case import MAX_GRID_POINTS, CampaignError
 
 E2E_FILE = ROOT / "tests" / "data" / "e2e.yaml"  # a built-in and a user requirement
 TOP_KEYS = {"campaign", "mode", "seed", "budget", "gp", "requirements", "sim", "cases"}
@@ -125,7 +125,9 @@ def test_any_numbers_of_a_range_make_a_grid_or_are_refused_naming_the_range(
         return
     event("a grid")
     (axis,) = case.parameters
-    assert axis.count == case.n_points >= 1 and axis.values[-1] == axis.high
+    assert axis.count == case.n_points >= 1 and (axis.count > 1) == (axis.low != axis.high)
+    if axis.count <= MAX_GRID_POINTS:  # a larger grid is searched on candidates, never held
+        assert axis.values[-1] == axis.high
 
 
 E2E = E2E_FILE.read_text(encoding="utf-8")
