@@ -7,9 +7,12 @@ journal, resume and replay are tested on synthetic runs in
 test_manager/test/test_falsifier.py."""
 from __future__ import annotations
 
+import contextlib
 import json
+import resource
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -21,6 +24,18 @@ from test_manager.orchestration.composition import load_bench_campaign
 from test_manager.search.falsifier import Falsifier
 
 FULL = ROOT / "campaigns" / "imazu_full.yaml"
+
+
+@contextlib.contextmanager
+def address_space_limit(extra_bytes: int):
+    """This process may map at most ``extra_bytes`` more than it has mapped now."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    mapped = int(Path("/proc/self/statm").read_text().split()[0]) * resource.getpagesize()
+    resource.setrlimit(resource.RLIMIT_AS, (mapped + extra_bytes, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
 
 
 def test_imazu_full_sweeps_every_parameter_of_four_situations_on_candidates():
@@ -157,3 +172,21 @@ def test_a_stochastic_case_on_continuous_ranges_is_refused(tmp_path, capsys):
     assert code == 2 and not (tmp_path / "runs").exists()
     assert "cases[0].parameters: a stochastic case is searched on its grid only" in err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_grid_too_large_to_hold_is_searched_without_building_it(tmp_path, capsys):
+    """A step of 1e-7 deg over 320 deg is 3.2e9 grid values: checking an asked
+    point against the grid built all of them (24 GB) until ParameterRange.value."""
+    data = yaml.safe_load((ROOT / "tests" / "data" / "e2e.yaml").read_text())
+    data["budget"] = 3
+    data["cases"][0]["parameters"]["theta"]["step"] = 1e-7
+    campaign = tmp_path / "huge.yaml"
+    campaign.write_text(yaml.safe_dump(data))
+    case = load_bench_campaign(campaign).cases[0]
+    assert case.n_points == 3_200_000_001 and not case.grid_fits(3)
+    with address_space_limit(extra_bytes=4 << 30):  # a MemoryError, not the OOM killer
+        run_dir, _, entry = _run(tmp_path, capsys, campaign, "runs")
+    assert len(journal(run_dir)) == 3
+    for record in journal(run_dir):
+        theta = record["parameters"]["theta"]
+        assert case.parameters[0].value(case.parameters[0].axis_index(theta)) == theta

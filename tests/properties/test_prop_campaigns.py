@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hypothesis import event, example, given
@@ -128,6 +129,29 @@ def test_any_numbers_of_a_range_make_a_grid_or_are_refused_naming_the_range(
     assert axis.count == case.n_points >= 1 and (axis.count > 1) == (axis.low != axis.high)
     if axis.count <= MAX_GRID_POINTS:  # a larger grid is searched on candidates, never held
         assert axis.values[-1] == axis.high
+        assert [axis.value(i) for i in {0, axis.count // 3, axis.count - 1}] == \
+            [axis.values[i] for i in {0, axis.count // 3, axis.count - 1}]
+    assert axis.value(axis.count - 1) == axis.high
+
+
+@fuzz(examples=100)
+@given(st.floats(-1e6, 1e6), st.floats(1e-9, 1e3), st.integers(1, 10**6), st.data())
+def test_a_grid_value_is_the_grid_array_s_bit_for_bit(low, step, intervals, data):
+    """ParameterRange.value(i) replaces values[i], which built the whole grid (24 GB
+    for a grid searched on candidates): both must give the same float."""
+    high = low + step * intervals
+    campaign = {"campaign": "t", "budget": 3, "requirements": ["safety"],
+                "cases": [{"name": "c", "scenario": "s", "parameters": {"theta": {
+                    "low": low, "step": step, "high": high, "unit": "deg",
+                    "length_scale": 1.0}}}]}
+    try:
+        (axis,) = parse_campaign(campaign).cases[0].parameters
+    except CampaignError:  # rounding made high - low no whole number of steps
+        return
+    if axis.count > MAX_GRID_POINTS:
+        return
+    index = data.draw(st.integers(0, axis.count - 1))
+    assert np.float64(axis.value(index)).tobytes() == axis.values[index].tobytes()
 
 
 E2E = E2E_FILE.read_text(encoding="utf-8")

@@ -237,6 +237,20 @@ class ParameterRange:
         """The grid values ``low, low + step, ..., high`` [unit]."""
         return np.linspace(float(self.low), float(self.high), self.count)
 
+    def value(self, index: int) -> float:
+        """Grid value ``index`` [unit], bit for bit ``values[index]`` (np.linspace's
+        arithmetic) without building the grid: a grid searched on candidates may have
+        more values than memory holds."""
+        count = self.count
+        if not 0 <= index < count:
+            raise CampaignError(self.name, f"grid index must be in [0, {count}), got {index}")
+        if index == count - 1 and count > 1:
+            return float(self.high)
+        intervals, delta = max(count - 1, 1), float(self.high) - float(self.low)
+        step = delta / intervals
+        scaled = float(index) / intervals * delta if step == 0.0 else float(index) * step
+        return scaled + float(self.low)
+
     def axis_index(self, value: float) -> int:
         """Index of ``value`` on this axis; raises if it is not a grid value."""
         if self.step is None:
@@ -253,7 +267,7 @@ class ParameterRange:
         when continuous; raises :class:`CampaignError` otherwise."""
         number = check_number(value, self.name)
         if self.step is not None:
-            return float(self.values[self.axis_index(number)])
+            return self.value(self.axis_index(number))
         if not self.low <= number <= self.high:
             raise CampaignError(self.name, f"{number!r} is outside the range "
                                            f"[{self.low:g}, {self.high:g}] {self.unit}")
@@ -486,7 +500,7 @@ class CaseDefinition:
         if not 0 <= index < self.n_points:
             raise CampaignError(self.name, f"grid index must be in [0, {self.n_points}), got {index}")
         axis = np.unravel_index(index, self.shape)
-        return {p.name: float(p.values[i]) for p, i in zip(self.parameters, axis)}
+        return {p.name: p.value(int(i)) for p, i in zip(self.parameters, axis)}
 
     def canonical(self, point: Mapping[str, float]) -> dict[str, float]:
         """``point`` as the search asks it: a grid point's exact grid values, a
