@@ -25,6 +25,7 @@ import sys
 import rclpy
 from autosim_contract import ROUTE, SETPOINT, TOPIC_QOS, TRAFFIC, spin_until_shutdown
 from autosim_msgs.msg import CourseSpeedSetpoint, Route, TrafficState
+from autosim_time import seconds, stamp_nanoseconds
 from rclpy.node import Node
 
 from bcmpc_ca.core.variants import UNFLAWED, VARIANTS, UnknownVariantError, make_planner
@@ -63,7 +64,8 @@ class CANode(Node):
     def answer(self, msg: TrafficState) -> None:
         decision = self.planner.plan_or_fallback(
             msg.ownship, msg.obstacles, self.route.waypoints_north,
-            self.route.waypoints_east, self.route.cruise_speed)
+            self.route.waypoints_east, self.route.cruise_speed,
+            t=seconds(stamp_nanoseconds(msg.header.stamp.sec, msg.header.stamp.nanosec)))
         if decision.fallback:
             self.get_logger().error(f"run {msg.run_id} t={msg.header.stamp.sec}: "
                                     f"{decision.detail}")

@@ -149,6 +149,17 @@ class BCMPCConfig:
     ``from`` to ``to``, in which obstacles are not seen; () for none."""
     obstacle_prediction: str = "constant_velocity"
     """"constant_velocity", or "stationary": obstacles' speed is ignored (predicted at rest)."""
+    max_track_jump: float = math.inf
+    """A track whose position at a decision lies farther than this from where its
+    position and velocity at the previous decision put it is not seen at this
+    decision [m]: a plausibility gate on track updates (inf: none)."""
+    max_speed_change: float = math.inf
+    """A track whose speed changed by more than this since the previous decision is
+    taken as stopping and predicted at rest [m/s]: a manoeuvre check (inf: none)."""
+    distrust_time: float = 0.0
+    """How long a track that failed a check (``max_track_jump``, ``max_speed_change``)
+    stays distrusted [s] (0: at that decision only): unseen after a jump, at rest
+    after a speed change."""
     head_on_passing_side: str = "port"
     """Rule 14: the side to pass a head-on obstacle on, "port" (port to port, as COLREG
     requires) or "starboard"; with "starboard" the Rule-14 penalties are mirrored."""
@@ -169,6 +180,7 @@ class BCMPCConfig:
             "colreg_conflict_time", "colreg_relevance_distance", "keep_clear_distance",
             "stand_on_release_distance", "stand_on_release_time",
             "cross_track_scale", "contact_cost", "detection_range", "max_tracked_speed",
+            "max_track_jump", "max_speed_change",
         }
         for spec in fields(self):
             if spec.name in _NOT_NUMBERS:
@@ -260,7 +272,8 @@ _BRANCH_SETS = ("root_speed_factors", "level1_course_changes_deg", "level2_cours
 _CHOICES = {"obstacle_prediction": ("constant_velocity", "stationary"),
             "head_on_passing_side": ("port", "starboard")}
 _NOT_NUMBERS = (*_BRANCH_SETS, "blind_sector_deg", *_CHOICES)
-_MAY_BE_INFINITE = ("detection_range", "max_tracked_speed")
+_MAY_BE_INFINITE = ("detection_range", "max_tracked_speed", "max_track_jump",
+                    "max_speed_change")
 
 
 def _check_branch_set(name: str, values: tuple[float, ...], low: float, high: float,

@@ -94,7 +94,7 @@ from .config import BCMPCConfig
 from .cost import (CostBreakdown, PreviousChoice, collision_cost, colreg_cost, obstacle_ranges,
                    path_cost, transition_cost)
 from .guidance import LOSGuidance, Route, wrap_angle
-from .perception import perceive
+from .perception import TrackHistory, perceive, remembers_tracks
 from .tree import TrajectoryTree, build_tree
 
 VESSEL_ATTRIBUTES = ("north", "east", "course", "speed", "yaw_rate", "length", "beam")
@@ -150,27 +150,36 @@ class BCMPCPlanner:
         self._guidance = LOSGuidance(config.los_lookahead, config.waypoint_acceptance_radius)
         self._route: Route | None = None
         self._previous: PreviousChoice | None = None
+        self._history = TrackHistory()
 
     def reset(self) -> None:
-        """Forget the route progress and the previous decision (a new run starts)."""
+        """Forget the route progress, the previous decision and the tracks' fixes
+        (a new run starts)."""
         self._guidance.reset()
         self._route = None
         self._previous = None
+        self._history.reset()
 
     def plan(self, ownship: Any, obstacles: Iterable[Any], route_north: Sequence[float],
-             route_east: Sequence[float], cruise_speed: float) -> Decision:
+             route_east: Sequence[float], cruise_speed: float, *,
+             t: float | None = None) -> Decision:
         """Choose the course [rad] and speed [m/s] setpoint for the next CA period.
 
         ``route_north``/``route_east`` are the route waypoints [m],
         ``cruise_speed`` the nominal speed [m/s] (limited to ``u_max``).
-        Raises :class:`PlannerInputError` (or ``RouteError``) for bad input,
-        before any internal state changes.
+        ``t`` is the decision's time [s] (the request's stamp); a configuration
+        that reads tracks against the previous decision (``obstacle_velocity``
+        "fixes", a finite ``max_track_jump``) needs it, and the obstacles' ``id``
+        attributes. Raises :class:`PlannerInputError` (or ``RouteError``) for bad
+        input, before any internal state changes.
         """
         cfg = self.config
         own = _read_vessel(ownship, "ownship")
+        obstacles = list(obstacles)
         obstacle_list = [_read_vessel(obs, f"obstacles[{i}]") for i, obs in enumerate(obstacles)]
         route = Route.from_waypoints(route_north, route_east)
         cruise = _read_cruise_speed(cruise_speed)
+        ids = _read_history_input(self._history, t, obstacles) if remembers_tracks(cfg) else None
         notes = []
         if cruise > cfg.u_max:
             notes.append(f"cruise speed {cruise:g} m/s limited to u_max {cfg.u_max:g} m/s")
@@ -182,7 +191,10 @@ class BCMPCPlanner:
         los = self._guidance.update(own.north, own.east, route)
         tree = build_tree(own.north, own.east, own.course, own.speed, own.yaw_rate,
                           los.course, cruise, cfg)
-        obs = perceive(own.north, own.east, own.course, _obstacle_arrays(obstacle_list), cfg)
+        obs = _obstacle_arrays(obstacle_list)
+        if ids is not None:
+            obs = self._history.apply(float(t), ids, obs, cfg)
+        obs = perceive(own.north, own.east, own.course, obs, cfg)
         if obs.size < len(obstacle_list):
             notes.append(f"{len(obstacle_list) - obs.size} of {len(obstacle_list)} obstacles "
                          "not seen")
@@ -215,7 +227,8 @@ class BCMPCPlanner:
         )
 
     def plan_or_fallback(self, ownship: Any, obstacles: Iterable[Any], route_north: Sequence[float],
-                         route_east: Sequence[float], cruise_speed: float) -> Decision:
+                         route_east: Sequence[float], cruise_speed: float, *,
+                         t: float | None = None) -> Decision:
         """:meth:`plan`, or :func:`safe_fallback` (``fallback=True``) if planning raises.
 
         The lock-step simulator waits for an answer to every request, so a
@@ -224,7 +237,7 @@ class BCMPCPlanner:
         decision is forgotten, since the fallback is not a tree branch.
         """
         try:
-            return self.plan(ownship, obstacles, route_north, route_east, cruise_speed)
+            return self.plan(ownship, obstacles, route_north, route_east, cruise_speed, t=t)
         except Exception as error:  # any planner failure must still yield a setpoint
             self._previous = None
             return safe_fallback(ownship, f"{type(error).__name__}: {error}", self.config)
@@ -278,6 +291,32 @@ def _read_vessel(obj: Any, name: str) -> _Vessel:
         if values[attr] <= 0.0:
             raise PlannerInputError(f"{name}.{attr} must be > 0 m, got {values[attr]!r}")
     return _Vessel(**values)
+
+
+def _read_history_input(history: TrackHistory, t: Any, obstacles: list[Any]) -> list[str]:
+    """The obstacles' track ids, once ``t`` [s] is checked against ``history``."""
+    if t is None:
+        raise PlannerInputError("t (the decision's time) is needed: this configuration reads "
+                                "each track against its fix at the previous decision")
+    try:
+        time = float(t)
+    except (TypeError, ValueError):
+        raise PlannerInputError(f"t must be a real number, got {t!r}") from None
+    if not math.isfinite(time):
+        raise PlannerInputError(f"t must be finite, got {time!r}")
+    try:
+        history.check_time(time)
+    except ValueError as error:
+        raise PlannerInputError(str(error)) from None
+    ids = []
+    for i, obs in enumerate(obstacles):
+        if not isinstance(getattr(obs, "id", None), str):
+            raise PlannerInputError(f"obstacles[{i}] has no track id (a text attribute 'id'), "
+                                    "which this configuration needs")
+        ids.append(obs.id)
+    if len(set(ids)) != len(ids):
+        raise PlannerInputError(f"obstacles repeat a track id: {ids!r}")
+    return ids
 
 
 def _read_cruise_speed(cruise_speed: Any) -> float:

@@ -56,6 +56,16 @@ VARIANTS = MappingProxyType({v.name: v for v in (
             "the tracker drops obstacles faster than 18 m/s (a velocity gate set for "
             "slow traffic)",
             BCMPCConfig(max_tracked_speed=18.0)),
+    Variant("track_jump_gate",
+            "distrusts a track for 10 s after it moves more than 3 m off where its "
+            "previous fix and velocity put it, and does not see it meanwhile (a "
+            "plausibility check tuned on perfect tracks)",
+            BCMPCConfig(max_track_jump=3.0, distrust_time=10.0)),
+    Variant("speed_change_stop",
+            "takes a target whose speed estimate changes by more than 0.2 m/s between "
+            "decisions as stopping and predicts it at rest for 10 s (a manoeuvre check "
+            "tuned on perfect tracks)",
+            BCMPCConfig(max_speed_change=0.2, distrust_time=10.0)),
 )})
 
 

@@ -22,12 +22,15 @@ one to PNG.
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 from scipy import stats
+from vessel_sim.core import PerceivedInput
 
 from ..search.case import CaseDefinition
 from ..search.validation import NormalizedErrors
@@ -41,6 +44,8 @@ _FALSIFIED_COLOUR = "tab:red"
 # Time-lapse marker spacing [s]: the smallest of these giving at most ~8 markers.
 _MARKER_SPACINGS = (5.0, 10.0, 15.0, 20.0, 30.0, 60.0, 90.0, 120.0, 180.0, 300.0, 600.0, 1200.0)
 _MAX_MARKERS = 8
+# Perceived tracks: dark colours apart from the vessels' C0-C9 lines.
+_TRACK_COLOURS = ("black", "tab:brown", "tab:purple", "tab:olive", "tab:gray")
 
 
 class FigureError(ValueError):
@@ -227,6 +232,28 @@ def marker_spacing(duration: float) -> float:
     return _MARKER_SPACINGS[-1]
 
 
+def _draw_perception(axes: Any, perceived: Sequence[PerceivedInput]) -> None:
+    """Overlay what the CA system perceived: the measured own ship (small blue dots)
+    and each track's positions (one colour per track id, crosses), so that a late
+    track start, a jump or a clutter track away from every vessel shows against
+    the truth; each track is labelled at its first position with its id and the
+    time it was first perceived [s]."""
+    axes.plot([p.ownship.east for p in perceived], [p.ownship.north for p in perceived], ".",
+              color="tab:blue", markersize=1.5, alpha=0.6, label="own ship, measured")
+    tracks: dict[int, list[tuple[float, float, float]]] = {}
+    for p in perceived:
+        for track in p.tracks:
+            tracks.setdefault(track.id, []).append((p.t, track.north, track.east))
+    for number, (track_id, fixes) in enumerate(sorted(tracks.items())):
+        t, north, east = np.array(fixes).T
+        axes.plot(east, north, "x", color=_TRACK_COLOURS[number % len(_TRACK_COLOURS)],
+                  markersize=2.5, linewidth=0.6, alpha=0.8,
+                  label="tracks (perceived)" if number == 0 else None)
+        axes.annotate(f"track {track_id} ({t[0]:g} s)", (east[0], north[0]),
+                      textcoords="offset points", xytext=(4, -9), fontsize=6,
+                      color=_TRACK_COLOURS[number % len(_TRACK_COLOURS)])
+
+
 def time_lapse(data: TimeLapse, *, title: str, falsified: tuple[str, ...] = ()) -> Figure:
     """Tracks and online robustness of one run (paper Fig. 18).
 
@@ -237,7 +264,9 @@ def time_lapse(data: TimeLapse, *, title: str, falsified: tuple[str, ...] = ()) 
     robustness of each requirement against time [s], its interval ("possible
     final values") shaded until it closes on the final value at the run's
     end, titled in red where the run violates it; ``falsified`` names the
-    requirements whose counterexample this run is.
+    requirements whose counterexample this run is. A run with perception
+    (``data.perceived``) also shows what the CA system perceived: the
+    measured own ship and the tracks at each decision (:func:`_draw_perception`).
     """
     n_requirements = len(data.requirements)
     figure = Figure(figsize=(13.0, max(5.0, 2.0 * n_requirements + 1.0)))
@@ -283,6 +312,8 @@ def time_lapse(data: TimeLapse, *, title: str, falsified: tuple[str, ...] = ()) 
                             textcoords="offset points", xytext=(5, 3) if v == 0 else (-5, -3),
                             ha="left" if v == 0 else "right", va="bottom" if v == 0 else "top",
                             fontsize=7, color=colour)
+    if data.perceived:
+        _draw_perception(tracks, data.perceived)
     tracks.set_aspect("equal", adjustable="box")
     tracks.set_xlabel("east [m]")
     tracks.set_ylabel("north [m]")

@@ -45,7 +45,7 @@ import numpy as np
 from autosim_time import seconds, stamp_nanoseconds
 from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from stl_monitor.core.scoring import RunScorer, minimum_obstacle, overall_robustness
-from vessel_sim.core import ParamsError, ScenarioError, make_scenario
+from vessel_sim.core import ParamsError, PerceivedInput, ScenarioError, make_scenario
 
 from ..orchestration.ca import BCMPC
 from ..orchestration.direct import simulate
@@ -109,7 +109,9 @@ class TimeLapse:
     for a per-obstacle requirement, one value for an own-ship one;
     ``minimum_vessel`` names, per requirement, the obstacle whose robustness
     is the run's (None for an own-ship requirement). ``source`` is ``mcap``
-    or ``resimulated``.
+    or ``resimulated``. ``perceived`` is what the CA system perceived at each
+    decision of a resimulated run with perception (``DirectResult.perceived``;
+    empty otherwise).
     """
 
     run_id: str
@@ -130,6 +132,7 @@ class TimeLapse:
     final: Mapping[str, float]
     final_by_obstacle: Mapping[str, tuple[float, ...]]
     minimum_vessel: Mapping[str, str | None]
+    perceived: tuple[PerceivedInput, ...] = ()
 
     @property
     def samples(self) -> int:
@@ -494,7 +497,8 @@ def resimulate(scenario: str, parameters: Mapping[str, float],
         obstacles=trace.obstacles.copy(), obstacle_ids=tuple(trace.obstacle_ids),
         route_north=np.array(route.waypoints_north, dtype=float),
         route_east=np.array(route.waypoints_east, dtype=float),
-        **scored.time_lapse_fields(requirements, tuple(trace.obstacle_ids)))
+        **scored.time_lapse_fields(requirements, tuple(trace.obstacle_ids)),
+        perceived=result.perceived)
     return time_lapse, result.valid
 
 

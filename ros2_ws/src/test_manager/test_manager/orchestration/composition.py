@@ -245,9 +245,17 @@ def run_seed_of(config: CampaignConfig, case: CaseDefinition, parameters: Mappin
     """The run seed of ``ask``'s run (``parameters``: every scenario parameter) when
     its scenario is stochastic: ``run_seed(campaign seed, run key, point,
     REPETITION)``; None when the run draws no random numbers."""
+    return point_seed(config, case, parameters, ask.run_key, ask.point)
+
+
+def point_seed(config: CampaignConfig, case: CaseDefinition, parameters: Mapping[str, float],
+               run_key: str, point: Mapping[str, float]) -> int | None:
+    """The run seed of the run of ``point`` (the swept parameters) in search
+    ``run_key`` (the case's name in shared mode) when its scenario is stochastic
+    (``parameters``: every scenario parameter); None when it draws no random numbers."""
     if not scenario_spec(case).make(parameters).is_stochastic:
         return None
-    return run_seed(config.seed, ask.run_key, ask.point, REPETITION)
+    return run_seed(config.seed, run_key, point, REPETITION)
 
 
 def requirement_specs(config: CampaignConfig) -> list[object]:

@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from autosim_time import seconds
 from bcmpc_ca.core.planner import BCMPCPlanner
 from bcmpc_ca.core.variants import make_planner
 from stl_monitor.core.requirements import Requirement
@@ -96,7 +97,7 @@ def simulate(scenario: str, parameters: Mapping[str, float],
         if request is not None:
             decision = planner.plan_or_fallback(
                 step.traffic.ownship, step.traffic.obstacles, route.waypoints_north,
-                route.waypoints_east, route.cruise_speed)
+                route.waypoints_east, route.cruise_speed, t=seconds(request.t_ns))
             setpoint = Setpoint(decision.course, decision.speed)
             fallbacks += int(decision.fallback)
         step = driver.step(setpoint)

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.figures import png_bytes
-from ..orchestration.composition import complete_parameters, requirement_specs
+from ..orchestration.composition import complete_parameters, point_seed, requirement_specs
 from ..orchestration.ca import BCMPC
 from ..orchestration.pool import Job, SimSettings, open_pool
 from ..search.campaign import CampaignConfig
@@ -118,6 +118,15 @@ def _format_seconds(seconds: float) -> str:
     return f"{seconds // 3600:d}h{seconds // 60 % 60:02d}m{seconds % 60:02d}s"
 
 
+def _job(config: CampaignConfig, case: CaseDefinition, index: int) -> Job:
+    """The simulation of grid point ``index``; a stochastic scenario's run seed is the
+    one a shared-mode campaign gives the point (run key: the case's name)."""
+    point = case.point(index)
+    parameters = complete_parameters(case, case.scenario_parameters(point))
+    return Job(case.scenario, parameters, f"ground_truth_{index}", case.scenario_text,
+               point_seed(config, case, parameters, case.name, point))
+
+
 def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, workers: int,
             checkpoint: int, fresh: bool, root: Path, sources: Path, env: Mapping[str, str],
             ray_address: str | None = None) -> Path:
@@ -141,9 +150,7 @@ def compute(case: CaseDefinition, config: CampaignConfig, ca: str, out: Path, wo
     print(f"ground truth {case.name} of CA {ca}: {total} points, {already} already done, "
           f"{pending.size} to simulate with {workers} worker(s) -> {final}",
           file=sys.stderr, flush=True)
-    jobs = [(str(int(i)), Job(case.scenario, complete_parameters(
-        case, case.scenario_parameters(case.point(int(i)))), f"ground_truth_{int(i)}",
-        case.scenario_text)) for i in pending]
+    jobs = [(str(int(i)), _job(config, case, int(i))) for i in pending]
     settings = SimSettings(tuple(specs), config.sim.sample_period, config.sim.ca_period, ca)
     pool = open_pool(settings, workers, address=ray_address, env=env)
     started = time.monotonic()  # Ray's start-up is not computation
