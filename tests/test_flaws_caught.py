@@ -18,6 +18,13 @@ simulations to FALSIFIED measured over campaign seeds 1-6, rounded up
 short_horizon 7, head_on_port 7, speed_gate 16). The seed is 2, because with
 seed 1 the single LHS seed point of Case 2 falls inside speed_gate's region
 and the search would not be exercised.
+
+The variants that only perception exposes (track_jump_gate, speed_change_stop)
+are caught on Case 1 with the typical coastal perception (the same grid; the
+run seeds from the campaign seed; measured over seeds 1-6: track_jump_gate 3,
+speed_change_stop 4 at most), and are not falsified on the same Case 1 with
+perfect perception within the same budget, where they plan exactly as the
+unflawed BC-MPC; the unflawed BC-MPC is not falsified with the perception either.
 """
 from __future__ import annotations
 
@@ -45,6 +52,11 @@ CASE2 = {"name": "case2", "scenario": "case2_headon_maneuver",
                         "obstacle_speed": {"low": 14, "high": 20, "step": 1, "length_scale": 2,
                                            "unit": "m/s"}},
          "fixed": {"duration": 90}}
+# Case 1 as the CA system perceives it with the typical coastal perception (the
+# coastal_case1 case of campaigns/perception_flaws.yaml): the variants that only
+# perception exposes fail here and are bit-identical to the unflawed planner on CASE1.
+CASE1_COASTAL = {**CASE1, "name": "coastal_case1", "perception": {"preset": "typical_coastal"}}
+PERCEPTION_ONLY = ("track_jump_gate", "speed_change_stop")
 # variant: (case, the requirement it fails there, budget of simulations)
 CATCHES = {
     "late_reaction": (CASE1, "safety", 5),
@@ -53,6 +65,8 @@ CATCHES = {
     "short_horizon": (CASE1, "colreg", 11),
     "head_on_port": (CASE1, "colreg", 11),
     "speed_gate": (CASE2, "safety", 24),
+    "track_jump_gate": (CASE1_COASTAL, "safety", 5),
+    "speed_change_stop": (CASE1_COASTAL, "safety", 6),
 }
 # The unflawed planner on each case and requirement, with the largest budget used there.
 SETTINGS = {}
@@ -93,6 +107,16 @@ def test_flawed_variant_is_falsified_within_its_budget(tmp_path, variant):
     assert verdict is Verdict.FALSIFIED, (
         f"bcmpc:{variant} ({VARIANTS[variant].flaw}) was not caught on {case['name']} / "
         f"{requirement}: {verdict.name} after {simulations} of {budget} simulations")
+
+
+@pytest.mark.parametrize("variant", PERCEPTION_ONLY)
+def test_a_perception_only_flaw_is_not_caught_with_perfect_perception(tmp_path, variant):
+    _, requirement, budget = CATCHES[variant]
+    verdict, simulations = campaign_verdict(tmp_path, f"bcmpc:{variant}", CASE1, requirement,
+                                            budget)
+    assert verdict is not Verdict.FALSIFIED, (
+        f"bcmpc:{variant} is falsified on case1 / {requirement} with perfect perception after "
+        f"{simulations} simulations: its flaw is not one that only perception exposes")
 
 
 @pytest.mark.parametrize("setting", list(SETTINGS), ids="/".join)

@@ -12,7 +12,7 @@ with the truth. With ``--figures DIR`` it also draws the time-lapse of each
 case's worst perceived run, truth and perception together
 (``perception_<case>.png``).
 
-``--quick``: two points of Case 1 with short runs (the encounter at 30 s,
+``--quick``: three points of Case 1 with short runs (the encounter at 30 s,
 40 s runs), one seed: the same code in seconds (the test runs it).
 
 A bad option, campaign or output path: one line on stderr, exit status 2.
@@ -53,13 +53,14 @@ class StudyCase:
     fixed: tuple[tuple[str, float], ...] = ()
 
 
-STUDY = (
-    StudyCase("default", "case1", (10,)),                  # theta every 10 deg: 33 points
-    StudyCase("paper_case_study", "case2", (5, 4)),        # theta every 10 deg x U every 2 m/s
-    StudyCase("imazu", "imazu_01", (3, 2)),                # course offset every 7.5 deg x
-    StudyCase("imazu", "imazu_02", (3, 2)),                # speed factor every 0.2: 30 points
-    StudyCase("imazu", "imazu_08", (3, 2)),
-    StudyCase("imazu", "imazu_13", (3, 2)),
+STUDY = (  # coarse grids: the whole study is about 5 min of CPU on this machine
+    StudyCase("default", "case1", (20,)),                  # theta every 20 deg: 17 points
+    StudyCase("paper_case_study", "case2", (10, 8)),       # theta every 20 deg x U every
+                                                           # 4 m/s: 42 points
+    StudyCase("imazu", "imazu_01", (3, 5)),                # course offset every 7.5 deg x
+    StudyCase("imazu", "imazu_02", (3, 5)),                # speed factor 0.5, 1, 1.5:
+    StudyCase("imazu", "imazu_08", (3, 5)),                # 15 points
+    StudyCase("imazu", "imazu_13", (3, 5)),
 )
 QUICK = (StudyCase("default", "case1", (120,), (("time_to_collision", 30.0),
                                                  ("duration", 40.0))),)
@@ -68,7 +69,7 @@ QUICK = (StudyCase("default", "case1", (120,), (("time_to_collision", 30.0),
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = ArgumentParser(prog="perception_study.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, default=1, help="perceived runs per point (1)")
-    parser.add_argument("--quick", action="store_true", help="two short Case 1 points")
+    parser.add_argument("--quick", action="store_true", help="three short Case 1 points")
     parser.add_argument("--output", default=None, help="the Markdown report (stdout)")
     parser.add_argument("--figures", default=None, help="folder of the time-lapse figures")
     args = parser.parse_args(argv)
@@ -90,8 +91,9 @@ def main(argv: list[str], checkout: Checkout) -> int:
         print(f"perception_study: {error}", file=sys.stderr)
         return 2
     sections = [f"Command: `python3 scripts/perception_study.py --seeds {args.seeds}"
-                f"{' --quick' if args.quick else ''}`; perception and current: `{COASTAL.strip()}`"
-                " appended to each case's scenario; direct backend.\n"]
+                f"{' --quick' if args.quick else ''}`; "
+                + " and ".join(f"`{line}`" for line in COASTAL.strip().splitlines())
+                + " appended to each case's scenario; direct backend.\n"]
     spent = time.process_time()
     for entry in study:
         campaign = campaigns[entry.campaign]
@@ -202,7 +204,7 @@ def _figure(campaign: CampaignConfig, case: CaseDefinition, entry: StudyCase,
              f"{point.seeds[k]}): {name} ρ = {rho:+.3f} (with the truth "
              f"{point.truth[name]:+.3f})")
     path = folder / f"perception_{case.name}.png"
-    write_atomic(path, png_bytes(time_lapse(data, title=title, falsified=(name,)), dpi=72))
+    write_atomic(path, png_bytes(time_lapse(data, title=title, falsified=(name,) if rho < 0 else ()), dpi=72))
     print(f"perception_study: wrote {checkout.relative(path)}", file=sys.stderr)
 
 
