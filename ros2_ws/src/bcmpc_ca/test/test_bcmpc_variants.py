@@ -12,8 +12,8 @@ import pytest
 
 from bcmpc_ca.core.colreg import ObstacleArrays
 from bcmpc_ca.core.config import BCMPCConfig
-from bcmpc_ca.core.perception import perceive, visible
-from bcmpc_ca.core.planner import BCMPCPlanner
+from bcmpc_ca.core.perception import TrackHistory, perceive, visible
+from bcmpc_ca.core.planner import BCMPCPlanner, PlannerInputError
 from bcmpc_ca.core.variants import (UNFLAWED, VARIANTS, UnknownVariantError, make_planner,
                                     variant_config)
 
@@ -45,6 +45,9 @@ def _at_bearings(bearings_deg, ranges_m):
                                          "'constant_velocity', 'stationary'"),
     ("head_on_passing_side", "either", "head_on_passing_side must be one of 'port', "
                                        "'starboard'"),
+    ("max_track_jump", 0.0, "max_track_jump must be > 0"),
+    ("max_speed_change", -1.0, "max_speed_change must be > 0"),
+    ("distrust_time", -1.0, "distrust_time must be >= 0"),
 ])
 def test_bad_perception_values_raise_naming_the_field(field, value, message):
     with pytest.raises(ValueError, match=re.escape(message)):
@@ -89,6 +92,64 @@ def test_an_unseen_obstacle_is_planned_for_as_if_it_were_absent():
     assert decision.chosen == BCMPCPlanner().plan(own, [], *ROUTE, SPEED).chosen
     assert "1 of 1 obstacles not seen" in decision.detail
     assert BCMPCPlanner().plan(own, [threat], *ROUTE, SPEED).chosen != decision.chosen
+
+
+def _track_at(t: float, north_offset: float = 0.0, speed: float = SPEED) -> ObstacleArrays:
+    """One track heading south from 1000 m north at ``speed`` [m/s], at time ``t`` [s]
+    (``north_offset`` [m]: off where constant velocity puts it)."""
+    return ObstacleArrays(np.array([1000.0 - SPEED * t + north_offset]), np.array([0.0]),
+                          np.array([math.pi]), np.array([speed]), np.array([8.45]),
+                          np.array([2.71]))
+
+
+def test_perfect_tracks_pass_the_plausibility_checks():
+    config = BCMPCConfig(max_track_jump=0.01, max_speed_change=0.01, distrust_time=10.0)
+    history = TrackHistory()
+    for t in np.arange(0.0, 30.0, 1.0):
+        read = history.apply(float(t), ["track_1"], _track_at(float(t)), config)
+        assert read.size == 1 and read.speed[0] == SPEED
+
+
+def test_a_track_that_jumps_is_unseen_for_the_distrust_time():
+    config = BCMPCConfig(max_track_jump=3.0, distrust_time=10.0)
+    history = TrackHistory()
+    seen = [history.apply(float(t), ["track_1"],
+                          _track_at(float(t), 4.0 if t >= 5 else 0.0), config).size
+            for t in range(30)]
+    # the jump at t = 5 s; after it the track is consistent again, and trusted at 15 s
+    assert seen == [1] * 5 + [0] * 10 + [1] * 15
+    # a 2.9 m jump passes a 3 m gate
+    history.reset()
+    assert [history.apply(float(t), ["track_1"], _track_at(float(t), 2.9 if t >= 5 else 0.0),
+                          config).size for t in range(10)] == [1] * 10
+
+
+def test_a_track_whose_speed_changes_is_predicted_at_rest_for_the_distrust_time():
+    config = BCMPCConfig(max_speed_change=0.2, distrust_time=10.0)
+    history = TrackHistory()
+    speeds = [float(history.apply(float(t), ["track_1"],
+                                  _track_at(float(t), speed=SPEED + (0.3 if t == 5 else 0.0)),
+                                  config).speed[0]) for t in range(20)]
+    # changed at 5 s (+0.3) and back at 6 s (-0.3): at rest until 16 s
+    assert speeds == [SPEED] * 5 + [0.0] * 11 + [SPEED] * 4
+
+
+def test_a_new_id_has_no_history_and_the_planner_needs_the_time_and_ids():
+    config = BCMPCConfig(max_track_jump=3.0, distrust_time=10.0)
+    history = TrackHistory()
+    history.apply(0.0, ["track_1"], _track_at(0.0), config)
+    assert history.apply(1.0, ["track_2"], _track_at(1.0, 100.0), config).size == 1
+    planner = BCMPCPlanner(config)
+    own = Ship(0.0, 0.0, 0.0, SPEED)
+    with pytest.raises(PlannerInputError, match="t \\(the decision's time\\) is needed"):
+        planner.plan(own, [], *ROUTE, SPEED)
+    with pytest.raises(PlannerInputError, match="obstacles\\[0\\] has no track id"):
+        planner.plan(own, [Ship(500.0, 0.0, math.pi, SPEED)], *ROUTE, SPEED, t=0.0)
+    planner.plan(own, [], *ROUTE, SPEED, t=1.0)
+    with pytest.raises(PlannerInputError, match="is not after the previous decision's"):
+        planner.plan(own, [], *ROUTE, SPEED, t=1.0)
+    planner.reset()
+    planner.plan(own, [], *ROUTE, SPEED, t=0.0)
 
 
 def _passing_side(planner: BCMPCPlanner) -> tuple[float, float]:
