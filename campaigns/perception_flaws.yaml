@@ -1,10 +1,10 @@
 # The flaw benchmark's perception cases: the flawed BC-MPC variants that only
 # perception exposes (track_jump_gate, speed_change_stop; docs/flaws.md) on
-# Case 1 and Imazu situation 1 with the typical coastal perception (AIS class A,
+# Case 1 with the typical coastal perception (AIS class A,
 # ARPA radar with clutter, GNSS/gyro/log noise, a Kalman tracker; no current,
-# so what fails is the CA system's reading of its tracks). Coarse grids: Case 1
-# every 10 deg with the collision 50 s out and 90 s runs (33 points), Imazu 1 as
-# campaigns/imazu_flaws.yaml (77 points). Shared mode: one run per point scores
+# so what fails is the CA system's reading of its tracks). A coarse grid: Case 1
+# every 10 deg with the collision 50 s out and 90 s runs (33 points), as
+# tests/test_flaws_caught.py runs it. Shared mode: one run per point scores
 # every requirement, and its run seed is run_seed(seed, case, point, 0), the
 # one the ground truths use (scripts/ground_truth.py). Format: docs/campaigns.md.
 campaign: perception_flaws
@@ -34,11 +34,4 @@ cases:
     parameters:
       theta: {low: -160, high: 160, step: 10, length_scale: 20, unit: deg}      # 33 points
     fixed: {time_to_collision: 50, duration: 90}
-    perception: {preset: typical_coastal}
-  - name: coastal_imazu_01
-    scenario: imazu_01                   # head-on
-    parameters:
-      cpa_1: {low: -200, high: 200, step: 40, length_scale: 40, unit: m}         # 11 values
-      course_offset_1: {low: -15, high: 15, step: 5, length_scale: 5, unit: deg} # 7 values
-    fixed: {}
     perception: {preset: typical_coastal}

@@ -165,3 +165,23 @@ def test_a_run_simulated_again_from_its_journal_line_or_its_file_gives_its_robus
         assert valid and dict(again.final) == record["robustness"]
         from_file, valid = resimulate_run_file(run_dir / record["mcap"])
         assert valid and dict(from_file.final) == record["robustness"]
+
+
+def test_a_perception_only_flaw_runs_the_same_in_the_bcmpc_node_as_in_process(tmp_path):
+    """bcmpc:track_jump_gate reads each track against its fix at the previous decision
+    (by the request's stamp and the track ids): the bcmpc_ca node over DDS and the
+    direct backend give the same runs, and they are not the unflawed planner's."""
+    fields = ("parameters", "robustness", "samples", "seed")
+
+    def runs(*extra: str) -> list[dict]:
+        done = subprocess.run([sys.executable, *campaign_args(
+            "--campaign", str(CAMPAIGN), "--out", str(tmp_path), "--fail-on", "none", *extra)],
+            cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stdout + done.stderr
+        return [{k: r[k] for k in fields} for r in journal(run_dir_of(done.stdout))]
+
+    flawed = runs("--ca", "bcmpc:track_jump_gate")
+    assert runs("--ca", "bcmpc:track_jump_gate", "--backend", "direct") == flawed
+    unflawed = runs("--backend", "direct")
+    assert [r["seed"] for r in unflawed] == [r["seed"] for r in flawed]
+    assert any(a["robustness"] != b["robustness"] for a, b in zip(unflawed, flawed))
