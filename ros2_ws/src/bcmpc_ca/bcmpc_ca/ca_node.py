@@ -7,7 +7,8 @@ on what the message holds and publishes ``ca/setpoint`` with the request's
 exact stamp. With a scenario's perception that is the measured own ship and
 the tracks, never the truth (docs/interface.md), and the number of tracks
 may change from one decision to the next; the planner takes each request's
-obstacles as they come. A new ``run_id`` on the route resets the planner's memory; a request
+obstacles as they come, with the request's stamp as the decision's time (the
+variants that read a track against its previous fix need it and the track ids). A new ``run_id`` on the route resets the planner's memory; a request
 that overtakes its run's route (they travel on different topics) waits for
 it, so the answer never depends on delivery order. A planner
 failure is logged and answered with the planner's safe fallback (hold
