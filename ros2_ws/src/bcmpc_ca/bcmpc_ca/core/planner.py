@@ -277,14 +277,7 @@ def _read_vessel(obj: Any, name: str) -> _Vessel:
         if not hasattr(obj, attr):
             raise PlannerInputError(
                 f"{name} has no attribute {attr!r}; a vessel needs {', '.join(VESSEL_ATTRIBUTES)}")
-        raw = getattr(obj, attr)
-        try:
-            value = float(raw)
-        except (TypeError, ValueError):
-            raise PlannerInputError(f"{name}.{attr} must be a real number, got {raw!r}") from None
-        if not math.isfinite(value):
-            raise PlannerInputError(f"{name}.{attr} must be finite, got {value!r}")
-        values[attr] = value
+        values[attr] = _finite(getattr(obj, attr), f"{name}.{attr}")
     if values["speed"] < 0.0:
         raise PlannerInputError(f"{name}.speed must be >= 0 m/s, got {values['speed']!r}")
     for attr in ("length", "beam"):
@@ -293,17 +286,23 @@ def _read_vessel(obj: Any, name: str) -> _Vessel:
     return _Vessel(**values)
 
 
+def _finite(raw: Any, name: str) -> float:
+    """``raw`` as a finite float, else :class:`PlannerInputError` naming ``name``."""
+    try:
+        value = float(raw)
+    except (TypeError, ValueError):
+        raise PlannerInputError(f"{name} must be a real number, got {raw!r}") from None
+    if not math.isfinite(value):
+        raise PlannerInputError(f"{name} must be finite, got {value!r}")
+    return value
+
+
 def _read_history_input(history: TrackHistory, t: Any, obstacles: list[Any]) -> list[str]:
     """The obstacles' track ids, once ``t`` [s] is checked against ``history``."""
     if t is None:
         raise PlannerInputError("t (the decision's time) is needed: this configuration reads "
                                 "each track against its fix at the previous decision")
-    try:
-        time = float(t)
-    except (TypeError, ValueError):
-        raise PlannerInputError(f"t must be a real number, got {t!r}") from None
-    if not math.isfinite(time):
-        raise PlannerInputError(f"t must be finite, got {time!r}")
+    time = _finite(t, "t")
     try:
         history.check_time(time)
     except ValueError as error:
