@@ -82,9 +82,9 @@ class RecordingPlanner(BCMPCPlanner):
         super().__init__()
         self.inputs = []
 
-    def plan_or_fallback(self, ownship, obstacles, *args):
+    def plan_or_fallback(self, ownship, obstacles, *args, **kwargs):
         self.inputs.append((ownship, tuple(obstacles)))
-        return super().plan_or_fallback(ownship, obstacles, *args)
+        return super().plan_or_fallback(ownship, obstacles, *args, **kwargs)
 
 
 def test_with_noise_on_the_planner_gets_no_kinematic_field_of_the_truth():
