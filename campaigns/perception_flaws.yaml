@@ -4,9 +4,12 @@
 # ARPA radar with clutter, GNSS/gyro/log noise, a Kalman tracker; no current,
 # so what fails is the CA system's reading of its tracks). A coarse grid: Case 1
 # every 10 deg with the collision 50 s out and 90 s runs (33 points), as
-# tests/test_flaws_caught.py runs it. Shared mode: one run per point scores
-# every requirement, and its run seed is run_seed(seed, case, point, 0), the
-# one the ground truths use (scripts/ground_truth.py). Format: docs/campaigns.md.
+# tests/test_flaws_caught.py runs it. The perception makes the case stochastic,
+# so the campaign states the stochastic claim (docs/verification.md, "Stochastic
+# cases"). Shared mode: one run scores every requirement, and the run of a
+# point's repetition r has the seed run_seed(seed, case, point, r), the one the
+# repeated ground truths use (scripts/ground_truth.py --repetitions). Format:
+# docs/campaigns.md.
 campaign: perception_flaws
 mode: shared
 seed: 1
@@ -14,12 +17,11 @@ budget: 300
 
 gp:
   n_seed: 1
-  n_conf: 3
+  confidence: {delta: 0.01, violation_probability: 0.001}
+  repetitions: {initial: 1}
   kappa: 2
   sigma: 0.5
   sigma_n: 0.02
-  variance: latent
-  fit_hyperparameters: false
 
 requirements: [safety, mission, colreg]
 

@@ -52,7 +52,8 @@ def smooth(theta: float) -> float:
 
 # --- the campaign file format is unchanged: fingerprints computed on main -------------
 
-#: Every campaign file's fingerprint (scenario digests included), as main computed it.
+#: Every campaign file's fingerprint (scenario digests included), as main computed it
+#: (live.yaml's since its case declares perception, see its entry).
 FILE_FINGERPRINTS = {
     "campaigns/default.yaml":
         "sha256:16f6e8df05a31ae4ecc3206820c26f5218aab25aa7ddca442624a12d70ec2470",
@@ -66,8 +67,10 @@ FILE_FINGERPRINTS = {
         "sha256:bd5f17b4874986c5afe56a3677b24367e07a4475634f6dd2e2a7a0f0db374e32",
     "tests/data/e2e_fine.yaml":
         "sha256:295cd0cedd64c91e0b8f29eaf1ca60a9e385e4d8c7118f59cd7c91748d976c45",
+    # Its perception makes the case stochastic, so its gp states the stochastic claim
+    # (issue 24): a file main never read; the others pin that the algorithm is unchanged.
     "tests/data/live.yaml":
-        "sha256:c818a7d638c350f3f73fca3984db5694ed733fc178fa6dcc04aaf3d6b2ed996d",
+        "sha256:82e6bdac567b682de3dbbd8b4bb7790802df98c998883bfbb03d12b14431059e",
     "tests/data/workers.yaml":
         "sha256:348881976afaf895f1fb88dec9b9d4266bab5d5a82237f11a1fc26cd2890b132",
     "tests/reliability/data/other.yaml":

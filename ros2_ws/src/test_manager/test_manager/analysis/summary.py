@@ -27,6 +27,16 @@ exist, e.g. a min LCB before the first observation, are ``null``)::
                   "cross_validation": {"k", "n", "mean", "std"} | {"n", "note"},
                   "claim": {"kind", "title", "words", "table": {column: text}, "statement",
                             "not_covered", "grid_points", ...the kind's numbers} | null,
+                  "violation": {"violation_probability", "delta", "max_upper",
+                                "max_upper_point",
+                                "max_estimate", "unmet": [{"point", "upper", "runs"}],
+                                "unmet_count", "points_run",
+                                "most_runs": [{"point", "runs"}],
+                                "counterexample": {"point", "violations", "runs",
+                                                   "interval", "confidence", "estimate",
+                                                   "upper"} | null} | null (stochastic
+                                cases only; the counterexample's entry also has its
+                                "repetition"),
                   "gate": [{"after_observations", "check", "action"}],
                   "reference": {"n", "missing", "mean", "std"} | null,
                   "figures": [paths relative to run_dir]}],
@@ -70,7 +80,7 @@ from stl_monitor.core.requirements import Requirement, requirements_from_spec
 from . import figures
 from ..orchestration.composition import (complete_parameters, load_run_campaign,
                                          requirement_specs, scenario_spec)
-from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca
+from ..orchestration.ca import BCMPC, EXTERNAL, CAChoiceError, check_ca, is_python, policy
 from ..search.case import CaseDefinition
 from ..runs.atomic import write_atomic
 from ..runs.journal import STATUSES, RunRecord
@@ -78,7 +88,7 @@ from ..runs.mcap_log import McapLogError
 from ..runs.run_folder import LoadedRun, RunFolder, RunFolderError
 from ..search.validation import NormalizedErrors, ValidationError, cross_validation_errors, \
     normalized_errors
-from ..search.verifier import VerifierState
+from ..search.verifier import Observation, VerifierState
 from .replay import ReplayError, TimeLapse, rescore, resimulate
 
 SUMMARY_VERSION = 1
@@ -88,6 +98,8 @@ CV_MIN_OBSERVATIONS = 10
 CV_FOLDS = 5
 #: Lowest observations listed per case and requirement (report: cases with > 2 parameters).
 WORST_POINTS = 5
+#: Points listed per stochastic case and requirement: unmet bounds, most runs.
+VIOLATION_POINTS = 5
 #: Resolution of the per-case geometry thumbnails (an 8 in figure: 256 px).
 GEOMETRY_DPI = 32
 
@@ -202,7 +214,8 @@ def _time_lapse(run: ReportRun, record: RunRecord, requirements: Sequence[Requir
                 ) -> tuple[TimeLapse, dict[str, Any]]:
     """The counterexample run's time-lapse data: from its MCAP file if readable,
     else re-simulated with the run folder's CA system (the built-in BC-MPC for
-    an external one, which cannot run here); and how it was obtained."""
+    an external one, which cannot run here, or a policy in Python that cannot be
+    loaded now); and how it was obtained."""
     ca = run.ca
     note = "the run has no MCAP file (the direct backend records none)"
     if record.mcap:
@@ -219,7 +232,14 @@ def _time_lapse(run: ReportRun, record: RunRecord, requirements: Sequence[Requir
             note = f"its MCAP file {record.mcap} is missing"
     case = run.case(record.case)
     sim = run.config.sim
-    stand_in = BCMPC if ca == EXTERNAL else ca
+    stand_in, absent = ca, ""
+    if ca == EXTERNAL:
+        stand_in, absent = BCMPC, "the external CA system"
+    elif is_python(ca):
+        try:
+            policy(ca)
+        except CAChoiceError as error:  # e.g. a report made where the file is not
+            stand_in, absent = BCMPC, f"the policy in Python ({error})"
     data, valid = resimulate(case.scenario,
                              complete_parameters(case, case.scenario_parameters(record.parameters)),
                              requirements, sample_period=sim.sample_period,
@@ -230,11 +250,10 @@ def _time_lapse(run: ReportRun, record: RunRecord, requirements: Sequence[Requir
                        if data.final.get(name) != value)
     if differing:
         outcome = ("it does NOT reproduce the journaled robustness of " + ", ".join(differing)
-                   + (" (the CA system under test was your own)" if ca == EXTERNAL else ""))
+                   + (" (the CA system under test was your own)" if absent else ""))
     else:
         outcome = "it reproduces the journaled robustness exactly"
-    system = ("the built-in BC-MPC in place of the external CA system" if ca == EXTERNAL
-              else f"CA system {ca}")
+    system = f"the built-in BC-MPC in place of {absent}" if absent else f"CA system {ca}"
     return data, {"source": "resimulated",
                   "note": f"{note}, so the run was simulated again with the direct backend "
                           f"and {system}; {outcome}",
@@ -258,8 +277,9 @@ def _cross_validation(run: ReportRun, case_index: int, requirement: str) -> dict
     return {"k": CV_FOLDS, **_validation_summary(errors)}
 
 
-def _record_of(run: ReportRun, state: VerifierState, point: Mapping[str, float]) -> RunRecord:
-    return run.record_of(state.case, state.requirement, point)
+def _record_of(run: ReportRun, state: VerifierState, observation: Observation) -> RunRecord:
+    return run.record_of(state.case, state.requirement, observation.point,
+                         observation.repetition)
 
 
 def _counterexample(run: ReportRun, state: VerifierState,
@@ -270,13 +290,13 @@ def _counterexample(run: ReportRun, state: VerifierState,
     (drawn once per run: in shared mode one run may falsify several) and the
     target vessel whose robustness is the requirement's minimum in that run."""
     assert state.counterexample is not None
-    record = _record_of(run, state, state.counterexample.point)
+    record = _record_of(run, state, state.counterexample)
     case = run.case(record.case)
     if record.run_id not in time_lapses:
         data, info = _time_lapse(run, record, requirements)
         falsified = tuple(name for (c, name), other in states.items()
                           if c == case.name and other.counterexample is not None
-                          and _record_of(run, other, other.counterexample.point) is record)
+                          and _record_of(run, other, other.counterexample) is record)
         source = "MCAP file" if info["source"] == "mcap" else "re-simulated"
         blamed = ", ".join(f"{name} by {data.minimum_vessel[name]}" for name in falsified
                            if data.minimum_vessel.get(name))
@@ -293,6 +313,7 @@ def _counterexample(run: ReportRun, state: VerifierState,
                       state.requirement) else None)
     return {"point": dict(state.counterexample.point),
             "robustness": state.counterexample.robustness, "run_id": record.run_id,
+            "repetition": state.counterexample.repetition,
             "vessel": data.minimum_vessel.get(state.requirement),
             "robustness_by_vessel": per_vessel,
             "fallbacks": record.fallbacks, "mcap": record.mcap or None,
@@ -339,12 +360,15 @@ def _entry(run: ReportRun, case_index: int, state: VerifierState,
     else:
         entry_figures.append(writer.save(
             figures.robustness_slices(state, case, state.n_conf), f"{stem}_slices"))
+    if state.violation is not None and len(case.parameters) <= 2:
+        entry_figures.append(writer.save(figures.violation_map(state, case),
+                                         f"{stem}_violation"))
     worst = sorted(state.observations, key=lambda o: o.robustness)[:WORST_POINTS]
     min_observed = None
     if state.min_observed is not None:
         min_observed = {"point": dict(state.min_observed.point),
                         "robustness": state.min_observed.robustness,
-                        "run_id": _record_of(run, state, state.min_observed.point).run_id}
+                        "run_id": _record_of(run, state, state.min_observed).run_id}
     counterexample = None
     if state.counterexample is not None:
         counterexample = _counterexample(run, state, states, writer, time_lapses, requirements)
@@ -362,12 +386,44 @@ def _entry(run: ReportRun, case_index: int, state: VerifierState,
         "decided_at": state.decided_at, "min_lcb": _number(state.min_lcb),
         "min_observed": min_observed, "counterexample": counterexample,
         "worst_points": [{"point": dict(o.point), "robustness": o.robustness,
-                          "run_id": _record_of(run, state, o.point).run_id} for o in worst],
+                          "run_id": _record_of(run, state, o).run_id} for o in worst],
         "excluded": [{"point": dict(e.point), "reason": e.reason} for e in state.excluded],
         "contradictions": contradictions,
-        "cross_validation": _cross_validation(run, case_index, state.requirement),
+        "cross_validation": (_cross_validation(run, case_index, state.requirement)
+                             if state.violation is None else
+                             {"n": state.n_obs, "note": "not run for a stochastic case (its "
+                                                        "runs are draws around the mean)"}),
+        "violation": None if state.violation is None else _violation(state, case),
         "claim": None if state.claim is None else state.claim.to_dict(),
         "gate": _gate(state), "reference": reference, "figures": entry_figures}
+
+
+def _violation(state: VerifierState, case: CaseDefinition) -> dict[str, Any]:
+    """A stochastic case's violation probability: p, the largest upper bound and where
+    it is, the points whose bound exceeds p (the worst first), where the runs went,
+    and at a counterexample's point the runs, how many violated, their
+    Clopper–Pearson interval and the model's estimate and bound."""
+    violation = state.violation
+    assert violation is not None
+    runs = violation.runs
+    busiest = np.argsort(-runs, kind="stable")[:VIOLATION_POINTS]
+    unmet = violation.unmet
+    worst = int(np.argmax(violation.upper))
+    estimate = violation.counterexample
+    return {
+        "violation_probability": violation.violation_probability, "delta": violation.delta,
+        "max_upper": float(violation.upper[worst]), "max_upper_point": case.point(worst),
+        "max_estimate": float(violation.estimate.max()),
+        "unmet": [{"point": case.point(int(i)), "upper": float(violation.upper[i]),
+                   "runs": int(runs[i])} for i in unmet[:VIOLATION_POINTS]],
+        "unmet_count": int(unmet.size), "points_run": int(np.count_nonzero(runs)),
+        "most_runs": [{"point": case.point(int(i)), "runs": int(runs[i])}
+                      for i in busiest if runs[i] > 0],
+        "counterexample": None if estimate is None else {
+            "point": case.point(estimate.index), "violations": estimate.violations,
+            "runs": estimate.runs, "interval": list(estimate.interval),
+            "confidence": estimate.confidence, "estimate": estimate.estimate,
+            "upper": estimate.upper}}
 
 
 def _totals(records: Sequence[RunRecord], wall_time_s: float | None) -> dict[str, Any]:

@@ -34,7 +34,7 @@ checks (start geometry, consistency rules) run before any simulation.
 
 The run seed of a stochastic scenario's run (its perception or environment
 draws random numbers) is :func:`run_seed_of`: ``vessel_sim.core.run_seed``
-of the campaign seed, the run key, the asked point and the repetition (0).
+of the campaign seed, the run key, the asked point and the ask's repetition.
 Both backends get it from the session's planned run, and the journal
 records it.
 """
@@ -58,8 +58,6 @@ from ..search.case import CampaignError, CaseDefinition, ScenarioSource
 
 #: Most swept parameters whose 2^k box corners are all built before a campaign.
 MAX_CORNER_PARAMETERS = 10
-#: The repetition of every run: one run per point, until stochastic verdicts ask for more.
-REPETITION = 0
 
 
 def resolve_scenario(case: str, reference: str, *, base: Path | None,
@@ -160,10 +158,11 @@ def _scenario_error(case: CaseDefinition, error: ScenarioError, where: str) -> C
     return CampaignError("scenario", f"{where}{error}")
 
 
-def check_scenario(case: CaseDefinition) -> None:
+def check_scenario(case: CaseDefinition) -> bool:
     """Raise CampaignError unless the case's parameters exist in its scenario and fit
-    (paths as for :func:`_corner_scenarios`)."""
-    _corner_scenarios(case)
+    (paths as for :func:`_corner_scenarios`); return whether the scenario is
+    stochastic at some corner of the box (``Scenario.is_stochastic``)."""
+    return any(scenario.is_stochastic for scenario in _corner_scenarios(case))
 
 
 def _requirement(spec: RequirementSpec) -> Requirement:
@@ -244,18 +243,12 @@ def run_seed_of(config: CampaignConfig, case: CaseDefinition, parameters: Mappin
                 ask: Ask) -> int | None:
     """The run seed of ``ask``'s run (``parameters``: every scenario parameter) when
     its scenario is stochastic: ``run_seed(campaign seed, run key, point,
-    REPETITION)``; None when the run draws no random numbers."""
-    return point_seed(config, case, parameters, ask.run_key, ask.point)
-
-
-def point_seed(config: CampaignConfig, case: CaseDefinition, parameters: Mapping[str, float],
-               run_key: str, point: Mapping[str, float]) -> int | None:
-    """The run seed of the run of ``point`` (the swept parameters) in search
-    ``run_key`` (the case's name in shared mode) when its scenario is stochastic
-    (``parameters``: every scenario parameter); None when it draws no random numbers."""
+    repetition)`` (the ask's: a stochastic case runs a point again with the
+    next repetition, a deterministic one asks repetition 0 only); None when the
+    run draws no random numbers."""
     if not scenario_spec(case).make(parameters).is_stochastic:
         return None
-    return run_seed(config.seed, run_key, point, REPETITION)
+    return run_seed(config.seed, ask.run_key, ask.point, ask.repetition)
 
 
 def requirement_specs(config: CampaignConfig) -> list[object]:
