@@ -20,11 +20,14 @@ seed 1 the single LHS seed point of Case 2 falls inside speed_gate's region
 and the search would not be exercised.
 
 The variants that only perception exposes (track_jump_gate, speed_change_stop)
-are caught on Case 1 with the typical coastal perception (the same grid; the
-run seeds from the campaign seed; measured over seeds 1-6: track_jump_gate 3,
-speed_change_stop 4 at most), and are not falsified on the same Case 1 with
-perfect perception within the same budget, where they plan exactly as the
-unflawed BC-MPC; the unflawed BC-MPC is not falsified with the perception either.
+are caught on Case 1 with the typical coastal perception (the same grid, a
+stochastic case: its campaigns state the stochastic claim, one run of a point
+when first asked, each run seeded with run_seed(campaign seed, case, point,
+repetition); measured over seeds 1-6: track_jump_gate 5, speed_change_stop 4 at
+most), and are not falsified on the same Case 1 with perfect perception (its
+deterministic twin, under the deterministic claim) within the same budget,
+where they plan exactly as the unflawed BC-MPC; the unflawed BC-MPC is not
+falsified with the perception either.
 """
 from __future__ import annotations
 
@@ -54,8 +57,12 @@ CASE2 = {"name": "case2", "scenario": "case2_headon_maneuver",
          "fixed": {"duration": 90}}
 # Case 1 as the CA system perceives it with the typical coastal perception (the
 # coastal_case1 case of campaigns/perception_flaws.yaml): the variants that only
-# perception exposes fail here and are bit-identical to the unflawed planner on CASE1.
+# perception exposes fail here and are bit-identical to the unflawed planner on CASE1,
+# its deterministic twin. The perception makes it stochastic: its campaigns state
+# the stochastic claim (perception_flaws.yaml's).
 CASE1_COASTAL = {**CASE1, "name": "coastal_case1", "perception": {"preset": "typical_coastal"}}
+STOCHASTIC_CLAIM = {"confidence": {"delta": 0.01, "violation_probability": 0.001},
+                    "repetitions": {"initial": 1}}
 PERCEPTION_ONLY = ("track_jump_gate", "speed_change_stop")
 # variant: (case, the requirement it fails there, budget of simulations)
 CATCHES = {
@@ -65,7 +72,7 @@ CATCHES = {
     "short_horizon": (CASE1, "colreg", 11),
     "head_on_port": (CASE1, "colreg", 11),
     "speed_gate": (CASE2, "safety", 24),
-    "track_jump_gate": (CASE1_COASTAL, "safety", 5),
+    "track_jump_gate": (CASE1_COASTAL, "safety", 8),
     "speed_change_stop": (CASE1_COASTAL, "safety", 6),
 }
 # The unflawed planner on each case and requirement, with the largest budget used there.
@@ -78,9 +85,12 @@ for _case, _requirement, _budget in CATCHES.values():
 def campaign_verdict(tmp_path: Path, ca: str, case: dict, requirement: str,
                      budget: int) -> tuple[Verdict, int]:
     """Run a one-case, one-requirement campaign with CA system ``ca`` through the
-    direct backend; return its verdict and the simulations it took."""
+    direct backend (the stochastic claim on a case with perception, else the
+    deterministic one); return its verdict and the simulations it took."""
     spec = {"campaign": f"flaw_{case['name']}_{requirement}", "seed": SEED, "budget": budget,
             "requirements": [requirement], "cases": [case]}
+    if "perception" in case:
+        spec["gp"] = STOCHASTIC_CLAIM
     campaign = tmp_path / "campaign.yaml"
     campaign.write_text(yaml.safe_dump(spec, sort_keys=False))
     config = load_bench_campaign(campaign)
