@@ -9,9 +9,7 @@ CASE is a case of the campaign (default ``campaigns/paper_case_study.yaml``).
 Every grid point is simulated with the direct backend (in-process
 simulator + built-in BC-MPC, or with ``--ca`` one of its flawed variants
 (docs/flaws.md), + monitor, deterministic) and scored against
-every requirement of the campaign (a stochastic case, e.g. one with a
-``perception:`` block, with the run seed a shared-mode campaign gives the
-point: ``run_seed(campaign seed, case name, point, 0)``): with ``--workers N`` > 1 on N Ray
+every requirement of the campaign: with ``--workers N`` > 1 on N Ray
 workers (a local Ray by default, an existing cluster with
 ``--ray-address ADDR``; ``test_manager.orchestration.pool``), with one
 worker in this process. A progress line (points done / total, rate, ETA)
