@@ -8,7 +8,9 @@ on what the message holds and publishes ``ca/setpoint`` with the request's
 exact stamp. With a scenario's perception that is the measured own ship and
 the tracks, never the truth (docs/interface.md), and the number of tracks
 may change from one decision to the next; the planner takes each request's
-obstacles as they come. A new ``run_id`` on the route resets the planner's memory; a request
+obstacles as they come, with the request's stamp as the decision's time (the
+variants that read a track against its previous fix need it and the track
+ids). A new ``run_id`` on the route resets the planner's memory; a request
 that overtakes its run's route (they travel on different topics) waits for
 it, so the answer never depends on delivery order. A planner
 failure is logged and answered with the planner's safe fallback (hold
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 from autosim_contract import LockStepCANode, run_node
 from autosim_msgs.msg import CourseSpeedSetpoint, Route, TrafficState
+from autosim_time import seconds, stamp_nanoseconds
 
 from bcmpc_ca.core.variants import UNFLAWED, VARIANTS, UnknownVariantError, make_planner
 
@@ -41,7 +44,8 @@ class CANode(LockStepCANode):
     def setpoint(self, msg: TrafficState, route: Route) -> CourseSpeedSetpoint:
         decision = self.planner.plan_or_fallback(
             msg.ownship, msg.obstacles, route.waypoints_north, route.waypoints_east,
-            route.cruise_speed)
+            route.cruise_speed,
+            t=seconds(stamp_nanoseconds(msg.header.stamp.sec, msg.header.stamp.nanosec)))
         if decision.fallback:
             self.get_logger().error(f"run {msg.run_id} t={msg.header.stamp.sec}: "
                                     f"{decision.detail}")
