@@ -121,12 +121,13 @@ def test_a_mutated_scenario_text_loads_or_is_refused_naming_a_line(tmp_path_fact
 @fuzz(examples=40)
 @given(st.data())
 def test_every_library_scenario_builds_anywhere_in_its_box(data):
-    """The Imazu files build at every point of their box; the paper's cases sweep
-    the run's duration and the encounter time independently, so part of their
-    box is refused (the campaign loader checks a case's corners before it runs)."""
+    """The Imazu files build at every point of their box; the files that sweep the
+    run's duration (the paper's cases and their coastal twins) sweep it
+    independently of the encounter, so part of their box is refused (the
+    campaign loader checks a case's corners before it runs)."""
     path = data.draw(FILES)
     spec = load_scenario_file(path)
-    if path.parent.name == "paper":
+    if "duration" in {p.name for p in spec.parameters}:
         build_everywhere(spec, data)
         return
     for values in data.draw(box_points(spec)):
