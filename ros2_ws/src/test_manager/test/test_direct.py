@@ -1,11 +1,16 @@
 """The direct backend counts the CA planner's fallback decisions, as the DDS manager does."""
 from __future__ import annotations
 
+import os
+import signal
+
+import pytest
 from bcmpc_ca.core.planner import BCMPCPlanner
 from stl_monitor.core.requirements import requirements_from_spec
 
 from vessel_sim.core import SCENARIOS
 from test_manager.orchestration.direct import simulate
+from test_manager.orchestration.orchestrator import Interrupted, _raise_interrupted
 
 
 class FailingPlanner(BCMPCPlanner):
@@ -22,6 +27,20 @@ class FailingPlanner(BCMPCPlanner):
         return super().plan(*args, **kwargs)
 
 
+class SignalledPlanner(BCMPCPlanner):
+    """The built-in planner; the process gets SIGTERM during its 3rd decision."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.calls = 0
+
+    def plan(self, *args, **kwargs):
+        self.calls += 1
+        if self.calls == 3:
+            os.kill(os.getpid(), signal.SIGTERM)
+        return super().plan(*args, **kwargs)
+
+
 def test_fallback_decisions_are_counted_and_the_run_is_still_scored():
     parameters = SCENARIOS["case1_radial"].with_defaults({"theta": 40.0, "duration": 40.0,
                                                           "time_to_collision": 30.0})
@@ -34,3 +53,19 @@ def test_fallback_decisions_are_counted_and_the_run_is_still_scored():
     assert failing.valid and set(failing.robustness) == {"safety"}
     # The fallback (hold course, slow down) is the behaviour scored.
     assert failing.robustness != plain.robustness
+
+
+def test_sigterm_during_a_decision_stops_the_run_and_is_no_fallback():
+    """The campaign's SIGTERM handler raises where the main thread is, mostly in the
+    planner: its failure guard must let the stop through."""
+    parameters = SCENARIOS["case1_radial"].with_defaults({"theta": 40.0, "duration": 40.0,
+                                                          "time_to_collision": 30.0})
+    planner = SignalledPlanner()
+    previous = signal.signal(signal.SIGTERM, _raise_interrupted)
+    try:
+        with pytest.raises(Interrupted):
+            simulate("case1_radial", parameters, requirements_from_spec(["safety"]),
+                     planner=planner)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert planner.calls == 3

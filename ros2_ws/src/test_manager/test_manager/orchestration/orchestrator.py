@@ -82,8 +82,14 @@ class CampaignFailed(RuntimeError):
     """The campaign cannot go on; the message says why and what to look at."""
 
 
-class Interrupted(Exception):
-    """The user asked the campaign to stop (SIGINT or SIGTERM)."""
+class Interrupted(BaseException):
+    """The user asked the campaign to stop (SIGINT or SIGTERM).
+
+    A ``BaseException``, as ``KeyboardInterrupt`` is: raised by the SIGTERM
+    handler wherever the main thread is, it must not be caught by an
+    ``except Exception`` on its way, such as the planner's failure guard
+    (which turned it into a fallback decision of a run that was then
+    journaled as valid, and the campaign went on)."""
 
 
 def _raise_interrupted(_signum: int, _frame: object) -> None:
