@@ -274,6 +274,86 @@ def test_the_budget_ends_inconclusive_naming_the_points_where_the_bound_fails():
     assert verifier.state.violation.unmet.size > 0
 
 
+def bimodal_at(hopeless: float, spread: float = 0.04, seed: int = 10):
+    """Runs of mean 0.6 and std ``spread``, except at theta = ``hopeless``: 0.25 and
+    0.65 in turn (mean 0.45, std 0.2: a Gaussian violation probability of 0.012 > p,
+    though no run ever violates), a bimodal outcome such as two manoeuvres."""
+    rng = np.random.default_rng(seed)
+    turns = iter(np.tile([0.25, 0.65], 10_000))
+    return lambda theta: next(turns) if theta == hopeless else 0.6 + spread * rng.standard_normal()
+
+
+def test_a_hopeless_point_gets_its_hunting_runs_after_every_other_bound_is_met():
+    verifier = StochasticVerifier(CASE, "safety", budget=1500, seed=0,
+                                  settings=GPSettings(confidence=CLAIM))
+    drive(verifier, bimodal_at(0.0))
+    state = verifier.state
+    hopeless = CASE.index_of({"theta": 0.0})
+    assert state.verdict is Verdict.INCONCLUSIVE
+    np.testing.assert_array_equal(state.violation.unmet, [hopeless])
+    assert state.violation.runs.argmax() == hopeless  # the hunt for a counterexample
+    assert "at 1 of 41 grid points: {'theta': 0.0}" in state.detail
+
+
+def run_draw(theta: float, repetition: int, mean: float, std: float) -> float:
+    """A Gaussian run of the given mean and std [-], fixed by its point and repetition
+    (so a search's runs do not depend on its ask order)."""
+    seed = [int(round(theta)) + 1000, repetition]
+    return mean + std * float(np.random.default_rng(seed).standard_normal())
+
+
+def test_in_stochastic_shared_mode_the_requirements_take_turns():
+    """A point at colreg's boundary (mean 0.55, std 0.16: Gaussian violation probability
+    3e-4, just below p; no run below 0.01) needs thousands of repetitions; safety (std
+    0.05) a few runs a point. Taking turns, safety is verified within 3 times the runs
+    it needs alone (three requirements); by the lowest value alone colreg takes every
+    run and safety ends INCONCLUSIVE."""
+    def runs(theta, repetition):
+        colreg = (0.55, 0.16) if theta in (-96.0, -104.0) else (0.8, 0.03)
+        return {"safety": run_draw(theta, repetition, 0.6, 0.05),
+                "mission": run_draw(theta + 500, repetition, 0.7, 0.04),
+                "colreg": max(run_draw(theta + 900, repetition, *colreg), 0.01)}  # never < 0
+
+    alone = StochasticVerifier(CASE, "safety", budget=2000, seed=0,
+                               settings=GPSettings(confidence=CLAIM))
+    while alone.verdict is Verdict.RUNNING and (point := alone.ask()) is not None:
+        repetition = alone.runs_at(CASE.index_of(point))
+        alone.tell(point, runs(point["theta"], repetition)["safety"], repetition)
+    assert alone.verdict is Verdict.VERIFIED
+    case = CaseDefinition("c", "case1_radial", CASE.parameters, {},
+                          ("safety", "mission", "colreg"))
+    search = CampaignVerifier(case, budget=2000, seed=0, settings=GPSettings(confidence=CLAIM))
+    while not search.done and (ask := search.ask()) is not None:
+        search.tell(ask.point, runs(ask.point["theta"], ask.repetition), ask.repetition)
+    safety = search.states["safety"]
+    assert safety.verdict is Verdict.VERIFIED
+    assert safety.decided_at <= 3 * alone.n_obs, (safety.decided_at, alone.n_obs)
+
+
+def test_in_shared_mode_a_hunting_requirement_yields_to_the_others():
+    case = CaseDefinition("c", "case1_radial", CASE.parameters, {}, ("colreg", "safety"))
+    search = CampaignVerifier(case, budget=3000, seed=0, settings=GPSettings(confidence=CLAIM))
+    hopeless, fine = bimodal_at(0.0, 0.02, seed=11), bimodal_at(None, 0.08, seed=12)
+    colreg, safety = search.verifiers["colreg"], search.verifiers["safety"]
+
+    def run_one() -> None:
+        ask = search.ask()
+        theta = ask.point["theta"]
+        search.tell(ask.point, {"colreg": hopeless(theta), "safety": fine(theta)},
+                    ask.repetition)
+
+    for _ in range(1000):
+        if colreg.propose().hunting:
+            break
+        run_one()
+    assert colreg.propose().hunting, "colreg never hunted in 1,000 runs"
+    for _ in range(4):  # turns alone would give colreg every other ask
+        assert safety.verdict is Verdict.RUNNING and colreg.propose().hunting
+        assert colreg.propose().point["theta"] == 0.0 and not safety.propose().hunting
+        assert search.propose().point == safety.propose().point
+        run_one()
+
+
 def test_a_told_repetition_is_never_told_again():
     verifier = StochasticVerifier(CASE, "safety", budget=100, seed=0,
                                   settings=GPSettings(confidence=CLAIM))

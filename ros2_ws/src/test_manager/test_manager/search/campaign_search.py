@@ -9,7 +9,15 @@ case, where one simulation scores every requirement, in one of two modes:
   normalised acquisition value (mean − κ·std)/σ at its own argmin — i.e.
   the point with the lowest lower confidence bound over all undecided
   requirements, in units of the prior std; seeds come first, and ties go
-  to the requirement listed first. The budget counts the case's
+  to the requirement listed first. In a stochastic case the undecided
+  requirements take turns instead: the next ask is the proposal of the one
+  with the fewest asks made on its proposals so far (then the lowest value),
+  since there a point near one requirement's boundary can take thousands of
+  repetitions, and the lowest value alone would give them all to it while
+  the others, a few runs a point from their verdicts, wait. A stochastic
+  requirement's hunting proposal (a run that can only find a
+  counterexample, :class:`~test_manager.search.verifier.Proposal`) comes
+  after every other requirement's proposal, whatever its turn or value. The budget counts the case's
   simulations, and the case is done when every requirement is decided.
   With pending runs the rule is the same, each requirement's std being
   conditioned on the pending runs, which are pending for every undecided
@@ -120,6 +128,9 @@ class CampaignVerifier:
         self._retries: list[Ask] = []
         self._invalid_attempts: dict[tuple[str, object, int], int] = {}
         self._repetitions: dict[tuple[str, object], int] = {}  # the next, per (run key, point)
+        # Stochastic shared mode: the asks made on each requirement's proposal.
+        self._turns = ({requirement: 0 for requirement in case.requirements}
+                       if self.stochastic and self.mode == "shared" else {})
         self._simulations = 0
         self._invalid_runs = 0
         self._contradictions: list[tuple[str, Observation]] = []
@@ -163,27 +174,36 @@ class CampaignVerifier:
     def propose(self) -> Ask | None:
         """The run :meth:`ask` would ask now, without asking it; None when the
         case is done or nothing can be asked until a pending run is told."""
+        return self._propose()[0]
+
+    def _propose(self) -> tuple[Ask | None, str | None]:
+        """The next ask and the requirement whose turn it is (None for a retry)."""
         running = [v for v in self._verifiers.values() if v.verdict is Verdict.RUNNING]
         if not running:
-            return None
+            return None, None
         if self._retries:
             retry = self._retries[0]
             return self._make_ask(retry.point, retry.run_key,
                                   tuple(r for r in retry.requirements
                                         if self._verifiers[r].verdict is Verdict.RUNNING),
-                                  retry.repetition)
+                                  retry.repetition), None
         if self.mode == "separate":
-            proposal, serving = running[0].propose(), [running[0]]
-            run_key = f"{self.case.name}/{running[0].requirement}"
+            owner, serving = running[0], [running[0]]
+            proposal = owner.propose()
+            run_key = f"{self.case.name}/{owner.requirement}"
         else:
-            proposals = [v.propose() for v in running]
-            if any(p is None for p in proposals):
-                return None
-            proposal = min(proposals, key=lambda p: p.acquisition)  # first of ties wins
+            proposals = [(v.propose(), v) for v in running]
+            if any(p is None for p, _ in proposals):
+                return None, None
+            # A hunting run helps no claim: the others' first; then (stochastic) the
+            # requirement with the fewest turns; then the lowest value; first of ties wins.
+            proposal, owner = min(proposals, key=lambda pv: (
+                pv[0].hunting, self._turns.get(pv[1].requirement, 0), pv[0].acquisition))
             serving, run_key = running, self.case.name
         if proposal is None:
-            return None
-        return self._make_ask(proposal.point, run_key, tuple(v.requirement for v in serving))
+            return None, None
+        return (self._make_ask(proposal.point, run_key, tuple(v.requirement for v in serving)),
+                owner.requirement)
 
     def ask(self, point: Mapping[str, float] | None = None,
             repetition: int | None = None) -> Ask | None:
@@ -195,7 +215,7 @@ class CampaignVerifier:
         given, must be the one that run gets (the journal's, checked); a due
         retry of an invalid run cannot be replaced.
         """
-        ask = self.propose()
+        ask, owner = self._propose()
         if ask is None:
             if point is not None:
                 raise VerifierError(f"case {self.case.name!r} asks nothing now; {dict(point)} "
@@ -217,6 +237,8 @@ class CampaignVerifier:
             for requirement in ask.requirements:
                 self._verifiers[requirement].ask(ask.point)
             self._repetitions[(ask.run_key, index)] = ask.repetition + 1
+            if owner in self._turns:
+                self._turns[owner] += 1
         self._pending[(self._index(ask.point), ask.repetition)] = ask
         return ask
 

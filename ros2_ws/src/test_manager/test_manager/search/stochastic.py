@@ -32,6 +32,12 @@ gives another robustness). It has the public interface of
   from the boundary keeps its one run. (Without that restriction the argmin
   would settle on the worst point for good: its margin there only tightens
   towards the true one with more runs, and stays the smallest.)
+  A *hopeless* point, where even the optimistic mean + κ·std with the
+  estimated noise gives a violation probability above p, will not meet its
+  bound; runs there can only find a counterexample. The argmin leaves such
+  points out while another unmet point is left, and then hunts among them
+  (``Proposal.hunting``, which in shared mode yields to the other
+  requirements' proposals): the claim's map first, the hunt after.
 - VERIFIED (p, δ) when the seeds are done and, at every grid point,
 
       mean − c·std ≥ z_p·√g_U
@@ -333,23 +339,33 @@ class StochasticVerifier(AskTell):
             return self._proposal_at(int(started[0]), -np.inf)
         if not askable.any():
             return None
-        unmet = askable & (self._bound() > self.violation_probability)
-        if unmet.any():  # a point whose bound is met needs no run for the claim
-            askable = unmet
         std = self._posterior.std
         if self._pending:
             _, std = noise.mean_posterior(self._covariance, self._runs, self._noise.upper,
                                           pending=self._pending_count)
+        unmet = askable & (self._bound() > self.violation_probability)
+        hunting = False
+        if unmet.any():  # a point whose bound is met needs no run for the claim
+            reachable = unmet & ~self._hopeless(std)
+            hunting = not reachable.any()  # hunt at a hopeless point once the others are met
+            askable = unmet if hunting else reachable
         sigma = self.settings.sigma
         spread = np.sqrt(np.minimum(self._noise_acquisition.upper, sigma**2))
         acquisition = (self._posterior.mean - self.settings.kappa * std
                        - self.margin * spread) / sigma
         acquisition[~askable] = np.inf
         index = int(np.argmin(acquisition))
-        return self._proposal_at(index, float(acquisition[index]))
+        return self._proposal_at(index, float(acquisition[index]), hunting)
 
-    def _proposal_at(self, index: int, acquisition: float) -> Proposal:
-        return Proposal(index, MappingProxyType(self.case.point(index)), acquisition)
+    def _hopeless(self, std: np.ndarray) -> np.ndarray:
+        """The grid points where even an optimistic mean, mean + κ·std, with the
+        estimated noise violates with probability above p: their bound will not be
+        met, and a run there can only find a counterexample."""
+        optimistic = self._posterior.mean + self.settings.kappa * std
+        return optimistic < self.margin * np.sqrt(self._noise.estimate)
+
+    def _proposal_at(self, index: int, acquisition: float, hunting: bool = False) -> Proposal:
+        return Proposal(index, MappingProxyType(self.case.point(index)), acquisition, hunting)
 
     # --- verdicts -----------------------------------------------------------------------------
 

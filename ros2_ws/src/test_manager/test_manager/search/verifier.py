@@ -375,12 +375,16 @@ class Proposal:
     """A verifier's next point and its normalised acquisition value.
 
     ``acquisition`` is (mean − κ·std)/σ at the point [-], the std conditioned on
-    the pending points when there are any; −inf for a seed.
+    the pending points when there are any; −inf for a seed. ``hunting``: the
+    run can only find a counterexample, not help the claim (a stochastic
+    verifier whose unmet points all have a hopeless bound); in shared mode it
+    yields to every other requirement's proposal.
     """
 
     index: int
     point: Mapping[str, float]
     acquisition: float
+    hunting: bool = False
 
 
 @dataclass(frozen=True)
