@@ -17,8 +17,9 @@ case, where one simulation scores every requirement, in one of two modes:
   the others, a few runs a point from their verdicts, wait. A stochastic
   requirement's hunting proposal (a run that can only find a
   counterexample, :class:`~test_manager.search.verifier.Proposal`) comes
-  after every other requirement's proposal, whatever its turn or value. The budget counts the case's
-  simulations, and the case is done when every requirement is decided.
+  after every other requirement's proposal, whatever its turn or value.
+  The budget counts the case's simulations, and the case is done when
+  every requirement is decided.
   With pending runs the rule is the same, each requirement's std being
   conditioned on the pending runs, which are pending for every undecided
   requirement (each will be told their result). A requirement decided

@@ -346,7 +346,7 @@ class StochasticVerifier(AskTell):
         unmet = askable & (self._bound() > self.violation_probability)
         hunting = False
         if unmet.any():  # a point whose bound is met needs no run for the claim
-            reachable = unmet & ~self._hopeless(std)
+            reachable = unmet & ~self._hopeless()
             hunting = not reachable.any()  # hunt at a hopeless point once the others are met
             askable = unmet if hunting else reachable
         sigma = self.settings.sigma
@@ -357,11 +357,11 @@ class StochasticVerifier(AskTell):
         index = int(np.argmin(acquisition))
         return self._proposal_at(index, float(acquisition[index]), hunting)
 
-    def _hopeless(self, std: np.ndarray) -> np.ndarray:
-        """The grid points where even an optimistic mean, mean + κ·std, with the
-        estimated noise violates with probability above p: their bound will not be
-        met, and a run there can only find a counterexample."""
-        optimistic = self._posterior.mean + self.settings.kappa * std
+    def _hopeless(self) -> np.ndarray:
+        """The grid points where even an optimistic mean, mean + κ·std (of the told
+        runs), with the estimated noise violates with probability above p: their
+        bound will not be met, and a run there can only find a counterexample."""
+        optimistic = self._posterior.mean + self.settings.kappa * self._posterior.std
         return optimistic < self.margin * np.sqrt(self._noise.estimate)
 
     def _proposal_at(self, index: int, acquisition: float, hunting: bool = False) -> Proposal:
