@@ -458,7 +458,7 @@ def violation_map(state: VerifierState, case: CaseDefinition) -> Figure:
     estimate = np.clip(violation.estimate, _VIOLATION_FLOOR, 1.0)
     upper = np.clip(violation.upper, _VIOLATION_FLOOR, 1.0)
     p = violation.violation_probability
-    title = f"{verdict_title(state)}: violation probability (p = {p:g}), {state.n_obs} runs"
+    title = f"{verdict_title(state)}: violation probability (p = {p:g})"
     if len(case.parameters) == 1:
         x = case.grid[:, 0]
         figure = Figure(figsize=(8.0, 6.0))
