@@ -4,6 +4,7 @@ the stochastic verifier and the campaign keys (no simulator; docs/verification.m
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 
 import numpy as np
 import pytest
@@ -17,7 +18,8 @@ from test_manager.search.case import CampaignError, CaseDefinition, ParameterRan
 from test_manager.search.claims import (HeteroscedasticNoise, HomoscedasticNoise,
                                         NoiseShapeCheck, ViolationBound, ViolationClaim)
 from test_manager.search.stochastic import StochasticVerifier
-from test_manager.search.verifier import GPSettings, Repetitions, Verdict, VerifierError
+from test_manager.search.verifier import (GPSettings, Proposal, Repetitions, Verdict,
+                                          VerifierError)
 from vessel_sim.core import run_seed
 
 # 41 points 8 deg apart, length scale 20 deg.
@@ -283,7 +285,7 @@ def bimodal_at(hopeless: float, spread: float = 0.04, seed: int = 10):
     return lambda theta: next(turns) if theta == hopeless else 0.6 + spread * rng.standard_normal()
 
 
-def test_a_hopeless_point_gets_its_hunting_runs_after_every_other_bound_is_met():
+def test_a_hopeless_point_is_left_unmet_alone_and_gets_the_most_runs():
     verifier = StochasticVerifier(CASE, "safety", budget=1500, seed=0,
                                   settings=GPSettings(confidence=CLAIM))
     drive(verifier, bimodal_at(0.0))
@@ -352,6 +354,29 @@ def test_in_shared_mode_a_hunting_requirement_yields_to_the_others():
         assert colreg.propose().point["theta"] == 0.0 and not safety.propose().hunting
         assert search.propose().point == safety.propose().point
         run_one()
+
+
+def test_a_requirement_that_stops_hunting_takes_turns_without_a_debt():
+    """colreg hunts (its proposals yield) for 20 asks, then proposes theta = 0 as an
+    ordinary run: it takes turns with safety from there, not the next 20 asks in a row
+    (a debt from the asks it did not want)."""
+    case = CaseDefinition("c", "case1_radial", CASE.parameters, {}, ("colreg", "safety"))
+    search = CampaignVerifier(case, budget=3000, seed=0, settings=GPSettings(confidence=CLAIM))
+    colreg = search.verifiers["colreg"]
+    at = MappingProxyType(case.point(case.index_of({"theta": 0.0})))
+    hunting = [True]
+    colreg.propose = lambda: Proposal(case.index_of(at), at, -10.0, hunting[0])
+    rng = np.random.default_rng(13)
+
+    def run_one() -> float:
+        ask = search.ask()
+        search.tell(ask.point, {"colreg": 0.8, "safety": 0.6 + 0.05 * rng.standard_normal()},
+                    ask.repetition)
+        return ask.point["theta"]
+
+    assert 0.0 not in [run_one() for _ in range(20)]  # all safety's
+    hunting[0] = False
+    assert [run_one() for _ in range(10)].count(0.0) <= 6
 
 
 def test_a_told_repetition_is_never_told_again():

@@ -177,17 +177,19 @@ class CampaignVerifier:
         case is done or nothing can be asked until a pending run is told."""
         return self._propose()[0]
 
-    def _propose(self) -> tuple[Ask | None, str | None]:
-        """The next ask and the requirement whose turn it is (None for a retry)."""
+    def _propose(self) -> tuple[Ask | None, str | None, tuple[str, ...]]:
+        """The next ask, the requirement whose turn it is (None for a retry) and those
+        whose hunting proposals yielded to it."""
         running = [v for v in self._verifiers.values() if v.verdict is Verdict.RUNNING]
         if not running:
-            return None, None
+            return None, None, ()
         if self._retries:
             retry = self._retries[0]
             return self._make_ask(retry.point, retry.run_key,
                                   tuple(r for r in retry.requirements
                                         if self._verifiers[r].verdict is Verdict.RUNNING),
-                                  retry.repetition), None
+                                  retry.repetition), None, ()
+        yielded: tuple[str, ...] = ()
         if self.mode == "separate":
             owner, serving = running[0], [running[0]]
             proposal = owner.propose()
@@ -195,16 +197,18 @@ class CampaignVerifier:
         else:
             proposals = [(v.propose(), v) for v in running]
             if any(p is None for p, _ in proposals):
-                return None, None
+                return None, None, ()
             # A hunting run helps no claim: the others' first; then (stochastic) the
             # requirement with the fewest turns; then the lowest value; first of ties wins.
             proposal, owner = min(proposals, key=lambda pv: (
                 pv[0].hunting, self._turns.get(pv[1].requirement, 0), pv[0].acquisition))
             serving, run_key = running, self.case.name
+            if not proposal.hunting:
+                yielded = tuple(v.requirement for p, v in proposals if p.hunting)
         if proposal is None:
-            return None, None
+            return None, None, ()
         return (self._make_ask(proposal.point, run_key, tuple(v.requirement for v in serving)),
-                owner.requirement)
+                owner.requirement, yielded)
 
     def ask(self, point: Mapping[str, float] | None = None,
             repetition: int | None = None) -> Ask | None:
@@ -216,7 +220,7 @@ class CampaignVerifier:
         given, must be the one that run gets (the journal's, checked); a due
         retry of an invalid run cannot be replaced.
         """
-        ask, owner = self._propose()
+        ask, owner, yielded = self._propose()
         if ask is None:
             if point is not None:
                 raise VerifierError(f"case {self.case.name!r} asks nothing now; {dict(point)} "
@@ -240,6 +244,9 @@ class CampaignVerifier:
             self._repetitions[(ask.run_key, index)] = ask.repetition + 1
             if owner in self._turns:
                 self._turns[owner] += 1
+                for requirement in yielded:  # no debt: it did not want the turn
+                    self._turns[requirement] = max(self._turns[requirement],
+                                                   self._turns[owner])
         self._pending[(self._index(ask.point), ask.repetition)] = ask
         return ask
 
