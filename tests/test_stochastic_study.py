@@ -106,6 +106,9 @@ def test_a_landscape_worst_point_violates_at_twice_p_and_draws_its_noise():
     assert worlds["gaussian"].violation.max() == pytest.approx(2e-3, rel=1e-9)
     assert worlds["heavy"].violation.max() == pytest.approx(2e-3, rel=1e-9)
     assert worlds["safe"].violation.max() < 1e-6 and not worlds["safe"].falsely_verifiable
+    isolated = worlds["isolated"]
+    assert isolated.violation.max() == pytest.approx(2e-3, rel=1e-9)
+    assert np.count_nonzero(isolated.noise_std > 0.05) == 1  # one noisy grid point
     rng = np.random.default_rng(1)
     growing = worlds["growing"]
     worst = int(np.argmax(growing.violation))
@@ -122,7 +125,7 @@ def test_the_quick_study_writes_both_tables(tmp_path, capsys):
                                                   "--output", str(output)], capsys)
     assert code == 0, err
     text = output.read_text(encoding="utf-8")
-    for name in ("homo", "het+shape", "gaussian", "growing", "heavy", "rare", "safe",
+    for name in ("homo", "het+shape", "gaussian", "growing", "heavy", "rare", "safe", "isolated",
                  "per-point Clopper–Pearson", "uniform random, same budget",
                  "case1 bcmpc safety", "case1 bcmpc mission"):
         assert name in text, name

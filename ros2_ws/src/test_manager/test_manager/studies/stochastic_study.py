@@ -12,7 +12,8 @@ Two measurements (docs/RESULTS.md, "Stochastic verdicts"):
   heavy-tailed noise (Student t, 3 degrees of freedom: no Gaussian model
   holds) and a rare second outcome (a 1-in-200 run far below the others near
   the failure region: outside every model; what the claim does not cover),
-  and a safe world (every point far from violating) for the power.
+  a safe world (every point far from violating) for the power, and an
+  isolated noisy point (noise that changes faster than the length scale).
 - **Cost** (:func:`cost`): the stochastic verifier against the baselines a
   user would pick for the same claim on the same grid: per-point
   Clopper–Pearson testing (every point run until n* runs without a
@@ -161,7 +162,18 @@ def landscapes(case: CaseDefinition = CALIBRATION_CASE) -> tuple[Landscape, ...]
                   region=rare_region),
         Landscape("safe", "Gaussian noise, std 0.08, the dip only to 0.45 (no point near "
                           "violating)", dipped(0.45), constant),
+        Landscape("isolated", "Gaussian noise, std 0.05 and mean 0.6, except at the grid point "
+                              "nearest 40 deg: std 0.20, mean 0.58 (noise that changes faster than "
+                              "the length scale)", *_isolated(theta, 40.0, worst)),
     )
+
+
+def _isolated(theta: np.ndarray, at: float, worst: float) -> tuple[np.ndarray, np.ndarray]:
+    """Mean [-] and noise std [-] of the isolated world: the grid point nearest ``at``
+    [deg] has std 0.2 and the mean that makes it violate with probability EXCESS·p,
+    the others N(0.6, 0.05²)."""
+    point = np.arange(theta.size) == np.argmin(np.abs(theta - at))
+    return np.where(point, worst * 0.2, 0.6), np.where(point, 0.2, 0.05)
 
 
 @dataclass(frozen=True)
